@@ -10,7 +10,10 @@ use nalgebra::{Complex, DMatrix, DVector, SVector};
 use ridegen::interpreted::InterpretedModel;
 use ridegen::model_spec::derive::derive;
 use ridegen::model_spec::spec::load_file;
-use ridegen::runtime::frequency::{input_vector, output_row, response_selected, solve_dynamic_lu};
+use ridegen::runtime::frequency::{
+    OutputSelection, input_vector, output_row, response_factored, response_selected, solve_dynamic_lu,
+};
+use ridegen::runtime::model::DynamicFactor;
 use ridegen::runtime::time::Newmark;
 use ridegen::runtime::{Matrices, Model, OutputMaps};
 use std::hint::black_box;
@@ -109,6 +112,8 @@ fn benches(c: &mut Criterion) {
     });
     g.finish();
 
+    // The coordinates the selected outputs read (the back-substitution skips the others).
+    let selection = OutputSelection::new(&maps, SELECTED);
     let mut g = c.benchmark_group("frequency_point");
     g.bench_function("generated_ldlt", |b| {
         b.iter(|| {
@@ -117,8 +122,17 @@ fn benches(c: &mut Criterion) {
                 &maps,
                 black_box(omega),
                 &u,
-                &SELECTED,
+                &selection,
             )
+        })
+    });
+    g.bench_function("generated_factored", |b| {
+        let mut factor = DynamicFactor::new();
+        b.iter(|| {
+            let w = black_box(omega);
+            TractorSemitrailer::factor_dynamic(&mats, w, &mut factor).then(|| {
+                response_factored::<TractorSemitrailer, 9, 6, 16, 3>(&mats, &maps, &factor, w, &u, &selection)
+            })
         })
     });
     g.bench_function("nalgebra_lu", |b| {
@@ -139,7 +153,7 @@ fn benches(c: &mut Criterion) {
             for &w in &freqs {
                 let u = delayed_inputs(w);
                 if let Some(y) =
-                    response_selected::<TractorSemitrailer, 9, 6, 16, 3>(&mats, &maps, w, &u, &SELECTED)
+                    response_selected::<TractorSemitrailer, 9, 6, 16, 3>(&mats, &maps, w, &u, &selection)
                 {
                     acc += y[0].norm_sqr() + y[1].norm_sqr() + y[2].norm_sqr();
                 }

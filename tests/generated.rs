@@ -6,7 +6,10 @@ use ridegen::interpreted::InterpretedModel;
 use ridegen::model_spec::derive::derive;
 use ridegen::model_spec::spec::{ParameterSet, load_file};
 use ridegen::runtime::Model;
-use ridegen::runtime::frequency::{input_vector, solve_dynamic_dense, solve_dynamic_lu};
+use ridegen::runtime::frequency::{
+    factor_dynamic_dense, input_vector, solve_dynamic_dense, solve_dynamic_lu, solve_factored_dense,
+};
+use ridegen::runtime::model::DynamicFactor;
 
 ridegen::model!(QuarterCar, "models/quarter_car.yaml");
 ridegen::model!(TractorSemitrailer, "models/tractor_semitrailer.yaml");
@@ -137,6 +140,38 @@ fn check_model<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize
             let scale = x2.iter().fold(0.0_f64, |m, z| m.max(z.norm()));
             for (a, b) in x1.iter().zip(x2.iter()) {
                 assert!((a - b).norm() <= 1e-10 * scale, "{file} at {f} Hz: {a} vs {b}");
+            }
+            // Factor once, solve with every coordinate needed, then with each single
+            // coordinate needed: the needed one must still match LU (the gating skips only
+            // back-substitutions nothing needed depends on).
+            let mut factor = DynamicFactor::<N>::new();
+            assert!(T::factor_dynamic(&generated, w, &mut factor), "factor at {f} Hz");
+            let mut dense = DynamicFactor::<N>::new();
+            assert!(
+                factor_dynamic_dense(&generated, w, &mut dense),
+                "dense factor at {f} Hz"
+            );
+            let mut x4 = b;
+            T::solve_factored(&factor, &mut x4, &[true; N]);
+            let mut x5 = b;
+            solve_factored_dense(&dense, &mut x5);
+            for i in 0..N {
+                assert!(
+                    (x4[i] - x2[i]).norm() <= 1e-10 * scale,
+                    "{file} factored at {f} Hz, {i}"
+                );
+                assert!(
+                    (x5[i] - x2[i]).norm() <= 1e-10 * scale,
+                    "{file} dense factored at {f} Hz, {i}"
+                );
+                let mut needed = [false; N];
+                needed[i] = true;
+                let mut x6 = b;
+                T::solve_factored(&factor, &mut x6, &needed);
+                assert!(
+                    (x6[i] - x2[i]).norm() <= 1e-10 * scale,
+                    "{file} gated at {f} Hz, {i}"
+                );
             }
         }
     }
@@ -278,7 +313,7 @@ fn generated_time_stepping_matches_the_dense_operators() {
 /// under a sinusoidal road (delayed per contact) equals |H(f)| from the transfer function.
 #[test]
 fn time_domain_steady_state_matches_the_transfer_function() {
-    use ridegen::runtime::frequency::response_selected;
+    use ridegen::runtime::frequency::{OutputSelection, response_selected};
     use ridegen::runtime::time::Newmark;
     let p = TractorSemitrailerParams::default();
     let mats = TractorSemitrailer::matrices(&p);
@@ -287,8 +322,14 @@ fn time_domain_steady_state_matches_the_transfer_function() {
     for f in [1.5, 3.0, 8.0] {
         let w = 2.0 * std::f64::consts::PI * f;
         let u: [Complex<f64>; 6] = core::array::from_fn(|j| Complex::from_polar(1.0, -w * BEHIND[j] / speed));
-        let h = response_selected::<TractorSemitrailer, 9, 6, 16, 1>(&mats, &maps, w, &u, &[0])
-            .expect("solves")[0];
+        let h = response_selected::<TractorSemitrailer, 9, 6, 16, 1>(
+            &mats,
+            &maps,
+            w,
+            &u,
+            &OutputSelection::new(&maps, [0]),
+        )
+        .expect("solves")[0];
         let dt = 2e-4;
         let mut sim = Newmark::<TractorSemitrailer, 9, 6, 16>::new(&mats, dt).expect("integrator");
         let amp = 1e-3;

@@ -156,6 +156,9 @@ pub fn generate(d: &Derivation, type_name: &str, options: &Options) -> Result<To
     let solver = if options.specialised_solver {
         let plan = solver::elimination_plan(d);
         let body = solver::emit_solver(&plan, rt);
+        let needed_body = solver::emit_solver_needed(&plan, rt);
+        let factor = solver::emit_dynamic_factor(&plan, rt);
+        let solve = solver::emit_dynamic_solve(&plan);
         quote! {
             fn solve_dynamic(
                 matrices: &#rt::Matrices<#nl, #rl>,
@@ -163,6 +166,28 @@ pub fn generate(d: &Derivation, type_name: &str, options: &Options) -> Result<To
                 b: &mut #rt::nalgebra::SVector<#rt::nalgebra::Complex<f64>, #nl>,
             ) -> bool {
                 #body
+            }
+            fn solve_dynamic_needed(
+                matrices: &#rt::Matrices<#nl, #rl>,
+                omega: f64,
+                b: &mut #rt::nalgebra::SVector<#rt::nalgebra::Complex<f64>, #nl>,
+                needed: &[bool; #nl],
+            ) -> bool {
+                #needed_body
+            }
+            fn factor_dynamic(
+                matrices: &#rt::Matrices<#nl, #rl>,
+                omega: f64,
+                factor: &mut #rt::model::DynamicFactor<#nl>,
+            ) -> bool {
+                #factor
+            }
+            fn solve_factored(
+                factor: &#rt::model::DynamicFactor<#nl>,
+                b: &mut #rt::nalgebra::SVector<#rt::nalgebra::Complex<f64>, #nl>,
+                needed: &[bool; #nl],
+            ) {
+                #solve
             }
         }
     } else {

@@ -130,41 +130,66 @@ fn l(i: usize, j: usize) -> Ident {
     format_ident!("l{}_{}", i, j)
 }
 
-/// The body of `solve_dynamic(matrices, omega, b) -> bool`.
-pub(crate) fn emit_solver(plan: &EliminationPlan, rt: &TokenStream) -> TokenStream {
+/// Which arithmetic a factorisation walk emits.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Arithmetic {
+    /// `K − ω²M + iωC`, complex symmetric, read from `matrices`.
+    Dynamic,
+    /// A real symmetric positive definite `a` (e.g. Newmark's effective stiffness).
+    Real,
+}
+
+/// Where a factorisation walk leaves its results.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Store {
+    /// In local variables only (the single-shot solver substitutes right after).
+    Locals,
+    /// Also into `factor` (`factor.<field>` for L, `factor.inv_d` for the pivots' reciprocals).
+    Factor,
+}
+
+/// Columns of L: `columns[k]` lists the rows i > k with `(i, k)` in the factor pattern.
+fn columns(plan: &EliminationPlan) -> Vec<Vec<usize>> {
+    let mut cols = vec![Vec::new(); plan.order.len()];
+    for &(i, j) in &plan.factor {
+        cols[j].push(i);
+    }
+    cols
+}
+
+/// The statements that assemble the permuted lower pattern of A and factorise it, right-looking
+/// `A = L D Lᵀ`: one walk for the complex dynamic stiffness and the real symmetric matrices, so
+/// both solvers share one elimination order and fill. A failed pivot returns `fail`.
+fn factor_walk(
+    plan: &EliminationPlan,
+    kind: Arithmetic,
+    store: Store,
+    fail: &TokenStream,
+) -> Vec<TokenStream> {
     let n = plan.order.len();
     let order = &plan.order;
-    let complex = quote!(C64);
+    let cols = columns(plan);
     // How often each permuted entry is written during the factorisation: matrix entries
     // written at least once, and fill entries (whose first write declares them) written at
     // least twice, need `mut`.
     let mut writes: HashMap<(usize, usize), usize> = HashMap::new();
-    for k in 0..n {
-        let col: Vec<usize> = plan
-            .factor
-            .iter()
-            .filter(|&&(_, j)| j == k)
-            .map(|&(i, _)| i)
-            .collect();
-        for &i in &col {
-            for &j in &col {
+    for col in &cols {
+        for &i in col {
+            for &j in col {
                 if j <= i {
                     *writes.entry((i, j)).or_default() += 1;
                 }
             }
         }
     }
-    let needs_mut =
-        |e: (usize, usize), is_fill: bool| writes.get(&e).copied().unwrap_or(0) > usize::from(is_fill);
+    let mutability = |e: (usize, usize), is_fill: bool| {
+        if writes.get(&e).copied().unwrap_or(0) > usize::from(is_fill) {
+            quote!(mut)
+        } else {
+            quote!()
+        }
+    };
     let mut body = Vec::new();
-    body.push(quote! {
-        type C64 = #rt::nalgebra::Complex<f64>;
-        let w2 = omega * omega;
-        let m = &matrices.mass;
-        let c = &matrices.damping;
-        let k = &matrices.stiffness;
-    });
-    // Assemble the pattern entries of A (permuted, lower).
     let mut declared: HashSet<(usize, usize)> = HashSet::new();
     for pi in 0..n {
         for pj in 0..=pi {
@@ -179,63 +204,74 @@ pub(crate) fn emit_solver(plan: &EliminationPlan, rt: &TokenStream) -> TokenStre
                 continue;
             }
             let (il, jl) = (Literal::usize_unsuffixed(oi), Literal::usize_unsuffixed(oj));
-            let re = match (hk, hm) {
-                (true, true) => quote!(k.data.0[#jl][#il] - w2 * m.data.0[#jl][#il]),
-                (true, false) => quote!(k.data.0[#jl][#il]),
-                (false, true) => quote!(-w2 * m.data.0[#jl][#il]),
-                (false, false) => quote!(0.0),
+            let value = match kind {
+                Arithmetic::Real => quote!(a.data.0[#jl][#il]),
+                Arithmetic::Dynamic => {
+                    let re = match (hk, hm) {
+                        (true, true) => quote!(k.data.0[#jl][#il] - w2 * m.data.0[#jl][#il]),
+                        (true, false) => quote!(k.data.0[#jl][#il]),
+                        (false, true) => quote!(-w2 * m.data.0[#jl][#il]),
+                        (false, false) => quote!(0.0),
+                    };
+                    let im = if hc {
+                        quote!(omega * c.data.0[#jl][#il])
+                    } else {
+                        quote!(0.0)
+                    };
+                    quote!(C64::new(#re, #im))
+                }
             };
-            let im = if hc {
-                quote!(omega * c.data.0[#jl][#il])
-            } else {
-                quote!(0.0)
-            };
-            let id = a(pi, pj);
-            let mutability = if needs_mut((pi, pj), false) {
-                quote!(mut)
-            } else {
-                quote!()
-            };
-            body.push(quote!(let #mutability #id = #complex::new(#re, #im);));
+            let (id, mutability) = (a(pi, pj), mutability((pi, pj), false));
+            body.push(quote!(let #mutability #id = #value;));
             declared.insert((pi, pj));
         }
     }
-    // Factorise: A = L D Lᵀ, right-looking.
-    for kk in 0..n {
+    let field = match kind {
+        Arithmetic::Dynamic => quote!(lu),
+        Arithmetic::Real => quote!(l),
+    };
+    for (kk, col) in cols.iter().enumerate() {
         let akk = a(kk, kk);
         let inv = format_ident!("inv{}", kk);
-        // 1/a = ā/|a|²: one real division instead of a general complex division.
-        let s = format_ident!("s{}", kk);
-        body.push(quote! {
-            let #s = #akk.re * #akk.re + #akk.im * #akk.im;
-            if #s == 0.0 || !#s.is_finite() {
-                return false;
+        let kl = Literal::usize_unsuffixed(kk);
+        body.push(match kind {
+            // 1/a = ā/|a|²: one real division instead of a general complex division.
+            Arithmetic::Dynamic => {
+                let s = format_ident!("s{}", kk);
+                quote! {
+                    let #s = #akk.re * #akk.re + #akk.im * #akk.im;
+                    if #s == 0.0 || !#s.is_finite() {
+                        return #fail;
+                    }
+                    let #s = 1.0 / #s;
+                    let #inv = C64::new(#akk.re * #s, -#akk.im * #s);
+                }
             }
-            let #s = 1.0 / #s;
-            let #inv = #complex::new(#akk.re * #s, -#akk.im * #s);
+            Arithmetic::Real => quote! {
+                if !(#akk > 0.0 && #akk.is_finite()) {
+                    return #fail;
+                }
+                let #inv = 1.0 / #akk;
+            },
         });
-        let col: Vec<usize> = plan
-            .factor
-            .iter()
-            .filter(|&&(_, j)| j == kk)
-            .map(|&(i, _)| i)
-            .collect();
-        for &i in &col {
-            let (lik, aik) = (l(i, kk), a(i, kk));
-            body.push(quote!(let #lik = #aik * #inv;));
+        if store == Store::Factor {
+            body.push(quote!(factor.inv_d.data.0[0][#kl] = #inv;));
         }
-        for &i in &col {
-            for &j in &col {
+        for &i in col {
+            let (lik, aik, il) = (l(i, kk), a(i, kk), Literal::usize_unsuffixed(i));
+            body.push(quote!(let #lik = #aik * #inv;));
+            if store == Store::Factor {
+                body.push(quote!(factor.#field.data.0[#kl][#il] = #lik;));
+            }
+        }
+        for &i in col {
+            for &j in col {
                 if j > i {
                     continue;
                 }
                 let (aij, lik, ajk) = (a(i, j), l(i, kk), a(j, kk));
                 if declared.insert((i, j)) {
-                    let mutability = if needs_mut((i, j), true) {
-                        quote!(mut)
-                    } else {
-                        quote!()
-                    };
+                    let mutability = mutability((i, j), true);
                     body.push(quote!(let #mutability #aij = -(#lik * #ajk);));
                 } else {
                     body.push(quote!(#aij -= #lik * #ajk;));
@@ -243,135 +279,180 @@ pub(crate) fn emit_solver(plan: &EliminationPlan, rt: &TokenStream) -> TokenStre
             }
         }
     }
-    // Substitutions on the permuted right-hand side.
-    for (pk, &ok) in order.iter().enumerate() {
-        let y = format_ident!("y{}", pk);
-        let ol = Literal::usize_unsuffixed(ok);
-        body.push(quote!(let mut #y = b.data.0[0][#ol];));
+    body
+}
+
+/// Where the substitutions read L and the pivots' reciprocals.
+#[derive(Clone, Copy)]
+enum Source<'a> {
+    /// The locals `l{i}_{j}`, `inv{k}` of a [`factor_walk`] just emitted.
+    Locals,
+    /// `factor.<field>` and `factor.inv_d`.
+    Factor(&'a TokenStream),
+}
+
+/// Forward, diagonal and backward substitution on `b` (permuted into locals `y{k}` and back).
+/// With `gated`, the back-substitution of a coordinate runs only if some coordinate in
+/// `needed` depends on it: `y_k` feeds `y_j` (j < k) through `L[k][j]`, so the flags are
+/// closed over the factor pattern in elimination order first.
+fn substitutions(plan: &EliminationPlan, source: Source<'_>, gated: bool) -> Vec<TokenStream> {
+    let n = plan.order.len();
+    let cols = columns(plan);
+    let lij = |i: usize, j: usize| -> TokenStream {
+        match source {
+            Source::Locals => {
+                let id = l(i, j);
+                quote!(#id)
+            }
+            Source::Factor(field) => {
+                let (il, jl) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
+                quote!(factor.#field.data.0[#jl][#il])
+            }
+        }
+    };
+    let inv = |k: usize| -> TokenStream {
+        match source {
+            Source::Locals => {
+                let id = format_ident!("inv{}", k);
+                quote!(#id)
+            }
+            Source::Factor(_) => {
+                let kl = Literal::usize_unsuffixed(k);
+                quote!(factor.inv_d.data.0[0][#kl])
+            }
+        }
+    };
+    let y = |k: usize| format_ident!("y{}", k);
+    let mut body = Vec::new();
+    for (pk, &ok) in plan.order.iter().enumerate() {
+        let (yk, ol) = (y(pk), Literal::usize_unsuffixed(ok));
+        body.push(quote!(let mut #yk = b.data.0[0][#ol];));
     }
-    for kk in 0..n {
-        let yk = format_ident!("y{}", kk);
-        for &(i, j) in plan.factor.iter().filter(|&&(_, j)| j == kk) {
-            let (yi, lij) = (format_ident!("y{}", i), l(i, j));
-            body.push(quote!(#yi -= #lij * #yk;));
+    for (kk, col) in cols.iter().enumerate() {
+        let yk = y(kk);
+        for &i in col {
+            let (yi, lik) = (y(i), lij(i, kk));
+            body.push(quote!(#yi -= #lik * #yk;));
         }
     }
+    if gated {
+        // need{i} = needed[coordinate] or any earlier need{k} with L[i][k] ≠ 0.
+        let mut feeds: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for &(i, k) in &plan.factor {
+            feeds[i].push(k);
+        }
+        for (pk, &ok) in plan.order.iter().enumerate() {
+            let (flag, ol) = (format_ident!("need{}", pk), Literal::usize_unsuffixed(ok));
+            let earlier = feeds[pk].iter().map(|&k| format_ident!("need{}", k));
+            body.push(quote!(let #flag = needed[#ol] #(|| #earlier)*;));
+        }
+        for kk in (0..n).rev() {
+            let (yk, flag, invk, ol) = (
+                y(kk),
+                format_ident!("need{}", kk),
+                inv(kk),
+                Literal::usize_unsuffixed(plan.order[kk]),
+            );
+            let terms = cols[kk].iter().map(|&i| {
+                let (yi, lik) = (y(i), lij(i, kk));
+                quote!(#yk -= #lik * #yi;)
+            });
+            body.push(quote! {
+                if #flag {
+                    #yk *= #invk;
+                    #(#terms)*
+                    b.data.0[0][#ol] = #yk;
+                }
+            });
+        }
+        return body;
+    }
     for kk in 0..n {
-        let (yk, inv) = (format_ident!("y{}", kk), format_ident!("inv{}", kk));
-        body.push(quote!(#yk *= #inv;));
+        let (yk, invk) = (y(kk), inv(kk));
+        body.push(quote!(#yk *= #invk;));
     }
     for kk in (0..n).rev() {
-        let yk = format_ident!("y{}", kk);
-        for &(i, j) in plan.factor.iter().filter(|&&(_, j)| j == kk) {
-            let (yi, lij) = (format_ident!("y{}", i), l(i, j));
-            body.push(quote!(#yk -= #lij * #yi;));
+        let yk = y(kk);
+        for &i in &cols[kk] {
+            let (yi, lik) = (y(i), lij(i, kk));
+            body.push(quote!(#yk -= #lik * #yi;));
         }
     }
-    for (pk, &ok) in order.iter().enumerate() {
-        let y = format_ident!("y{}", pk);
-        let ol = Literal::usize_unsuffixed(ok);
-        body.push(quote!(b.data.0[0][#ol] = #y;));
+    for (pk, &ok) in plan.order.iter().enumerate() {
+        let (yk, ol) = (y(pk), Literal::usize_unsuffixed(ok));
+        body.push(quote!(b.data.0[0][#ol] = #yk;));
     }
-    body.push(quote!(true));
-    quote!(#(#body)*)
+    body
+}
+
+fn dynamic_prelude(rt: &TokenStream) -> TokenStream {
+    quote! {
+        type C64 = #rt::nalgebra::Complex<f64>;
+        let w2 = omega * omega;
+        let m = &matrices.mass;
+        let c = &matrices.damping;
+        let k = &matrices.stiffness;
+    }
+}
+
+/// The body of `solve_dynamic(matrices, omega, b) -> bool`: factorise and substitute in one
+/// straight line, L kept in registers.
+pub(crate) fn emit_solver(plan: &EliminationPlan, rt: &TokenStream) -> TokenStream {
+    let prelude = dynamic_prelude(rt);
+    let factor = factor_walk(plan, Arithmetic::Dynamic, Store::Locals, &quote!(false));
+    let subs = substitutions(plan, Source::Locals, false);
+    quote!(#prelude #(#factor)* #(#subs)* true)
+}
+
+/// The body of `solve_dynamic_needed(matrices, omega, b, needed) -> bool`: as
+/// [`emit_solver`], with the back-substitution gated by `needed`.
+pub(crate) fn emit_solver_needed(plan: &EliminationPlan, rt: &TokenStream) -> TokenStream {
+    let prelude = dynamic_prelude(rt);
+    let factor = factor_walk(plan, Arithmetic::Dynamic, Store::Locals, &quote!(false));
+    let subs = substitutions(plan, Source::Locals, true);
+    quote!(#prelude #(#factor)* #(#subs)* true)
+}
+
+/// The body of `factor_dynamic(matrices, omega, factor) -> bool`.
+pub(crate) fn emit_dynamic_factor(plan: &EliminationPlan, rt: &TokenStream) -> TokenStream {
+    let prelude = dynamic_prelude(rt);
+    let factor = factor_walk(plan, Arithmetic::Dynamic, Store::Factor, &quote!(false));
+    quote!(#prelude #(#factor)* true)
+}
+
+/// The body of `solve_factored(factor, b, needed)`: back-substitution gated by `needed`.
+pub(crate) fn emit_dynamic_solve(plan: &EliminationPlan) -> TokenStream {
+    let subs = substitutions(plan, Source::Factor(&quote!(lu)), true);
+    quote!(#(#subs)*)
 }
 
 /// The body of `factor_symmetric(a) -> Option<SymmetricFactor<N>>`: the same elimination order
 /// and fill as the complex solver, real arithmetic, the factor stored in permuted indices.
 pub(crate) fn emit_real_factor(plan: &EliminationPlan, rt: &TokenStream) -> TokenStream {
-    let n = plan.order.len();
-    let order = &plan.order;
-    let nl = Literal::usize_unsuffixed(n);
-    let mut body = vec![quote! {
-        let mut f = #rt::model::SymmetricFactor::<#nl> {
-            l: #rt::nalgebra::SMatrix::<f64, #nl, #nl>::zeros(),
-            inv_d: #rt::nalgebra::SVector::<f64, #nl>::zeros(),
-        };
-    }];
-    let mut declared: HashSet<(usize, usize)> = HashSet::new();
-    for pi in 0..n {
-        for pj in 0..=pi {
-            let (oi, oj) = (order[pi], order[pj]);
-            let key = (oi.max(oj), oi.min(oj));
-            if !(plan.mass.contains(&key) || plan.damping.contains(&key) || plan.stiffness.contains(&key)) {
-                continue;
-            }
-            let (il, jl) = (Literal::usize_unsuffixed(oi), Literal::usize_unsuffixed(oj));
-            let id = a(pi, pj);
-            body.push(quote!(let mut #id = a.data.0[#jl][#il];));
-            declared.insert((pi, pj));
+    let nl = Literal::usize_unsuffixed(plan.order.len());
+    let walk = factor_walk(
+        plan,
+        Arithmetic::Real,
+        Store::Factor,
+        &quote!(::core::option::Option::None),
+    );
+    quote! {
+        #[allow(unused_mut, unused_assignments)]
+        {
+            let mut factor = #rt::model::SymmetricFactor::<#nl> {
+                l: #rt::nalgebra::SMatrix::<f64, #nl, #nl>::zeros(),
+                inv_d: #rt::nalgebra::SVector::<f64, #nl>::zeros(),
+            };
+            #(#walk)*
+            ::core::option::Option::Some(factor)
         }
     }
-    for kk in 0..n {
-        let akk = a(kk, kk);
-        let inv = format_ident!("inv{}", kk);
-        let kl = Literal::usize_unsuffixed(kk);
-        body.push(quote! {
-            if !(#akk > 0.0 && #akk.is_finite()) {
-                return ::core::option::Option::None;
-            }
-            let #inv = 1.0 / #akk;
-            f.inv_d.data.0[0][#kl] = #inv;
-        });
-        let col: Vec<usize> = plan
-            .factor
-            .iter()
-            .filter(|&&(_, j)| j == kk)
-            .map(|&(i, _)| i)
-            .collect();
-        for &i in &col {
-            let (lik, aik, il) = (l(i, kk), a(i, kk), Literal::usize_unsuffixed(i));
-            body.push(quote!(let #lik = #aik * #inv; f.l.data.0[#kl][#il] = #lik;));
-        }
-        for &i in &col {
-            for &j in &col {
-                if j > i {
-                    continue;
-                }
-                let (aij, lik, ajk) = (a(i, j), l(i, kk), a(j, kk));
-                if declared.insert((i, j)) {
-                    body.push(quote!(let mut #aij = -(#lik * #ajk);));
-                } else {
-                    body.push(quote!(#aij -= #lik * #ajk;));
-                }
-            }
-        }
-    }
-    body.push(quote!(::core::option::Option::Some(f)));
-    quote!(#[allow(unused_mut, unused_assignments)] { #(#body)* })
 }
 
 /// The body of `solve_symmetric(factor, b)`.
 pub(crate) fn emit_real_solve(plan: &EliminationPlan) -> TokenStream {
-    let n = plan.order.len();
-    let mut body = Vec::new();
-    for (pk, &ok) in plan.order.iter().enumerate() {
-        let (y, ol) = (format_ident!("y{}", pk), Literal::usize_unsuffixed(ok));
-        body.push(quote!(let mut #y = b.data.0[0][#ol];));
-    }
-    for kk in 0..n {
-        let (yk, kl) = (format_ident!("y{}", kk), Literal::usize_unsuffixed(kk));
-        for &(i, _) in plan.factor.iter().filter(|&&(_, j)| j == kk) {
-            let (yi, il) = (format_ident!("y{}", i), Literal::usize_unsuffixed(i));
-            body.push(quote!(#yi -= factor.l.data.0[#kl][#il] * #yk;));
-        }
-    }
-    for kk in 0..n {
-        let (yk, kl) = (format_ident!("y{}", kk), Literal::usize_unsuffixed(kk));
-        body.push(quote!(#yk *= factor.inv_d.data.0[0][#kl];));
-    }
-    for kk in (0..n).rev() {
-        let (yk, kl) = (format_ident!("y{}", kk), Literal::usize_unsuffixed(kk));
-        for &(i, _) in plan.factor.iter().filter(|&&(_, j)| j == kk) {
-            let (yi, il) = (format_ident!("y{}", i), Literal::usize_unsuffixed(i));
-            body.push(quote!(#yk -= factor.l.data.0[#kl][#il] * #yi;));
-        }
-    }
-    for (pk, &ok) in plan.order.iter().enumerate() {
-        let (y, ol) = (format_ident!("y{}", pk), Literal::usize_unsuffixed(ok));
-        body.push(quote!(b.data.0[0][#ol] = #y;));
-    }
-    quote!(#(#body)*)
+    let subs = substitutions(plan, Source::Factor(&quote!(l)), false);
+    quote!(#(#subs)*)
 }
 
 /// The body of a sparse symmetric matrix–vector product `out = A x` over a pattern (lower

@@ -51,6 +51,42 @@ pub struct SymmetricFactor<const N: usize> {
     pub inv_d: SVector<f64, N>,
 }
 
+/// A factorisation of the dynamic stiffness `K − ω²M + iωC` at one ω, produced by
+/// [`Model::factor_dynamic`] and consumed by [`Model::solve_factored`], so one factorisation
+/// serves many right-hand sides (several speeds, i.e. input phasor sets, at one frequency).
+/// The layout belongs to the implementation: the default stores a dense LU with partial
+/// pivoting (`lu` holds L strictly below the diagonal and U on and above it, `pivots` the row
+/// swaps); generated models store `L` of their `L D Lᵀ` in permuted indices, only on their
+/// sparsity pattern, and the reciprocal pivots in `inv_d`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DynamicFactor<const N: usize> {
+    /// Factor entries (see the type's documentation for the layout).
+    pub lu: SMatrix<Complex<f64>, N, N>,
+    /// Reciprocals of the pivots.
+    pub inv_d: SVector<Complex<f64>, N>,
+    /// Row interchanges of the default LU (`pivots[k]` was swapped with row k); unused by
+    /// generated models.
+    pub pivots: [usize; N],
+}
+
+impl<const N: usize> DynamicFactor<N> {
+    /// A zeroed factor, to be filled by [`Model::factor_dynamic`]. Allocate it once and reuse
+    /// it across frequencies.
+    pub fn new() -> Self {
+        DynamicFactor {
+            lu: SMatrix::zeros(),
+            inv_d: SVector::zeros(),
+            pivots: [0; N],
+        }
+    }
+}
+
+impl<const N: usize> Default for DynamicFactor<N> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 /// A linear ride model of fixed size, usually generated at compile time from YAML.
 pub trait Model<const N: usize, const R: usize, const O: usize> {
     /// The parameter struct.
@@ -78,6 +114,35 @@ pub trait Model<const N: usize, const R: usize, const O: usize> {
     /// [`frequency::solve_dynamic_lu`](crate::frequency::solve_dynamic_lu) for comparison.
     fn solve_dynamic(matrices: &Matrices<N, R>, omega: f64, b: &mut SVector<Complex<f64>, N>) -> bool {
         crate::frequency::solve_dynamic_dense(matrices, omega, b)
+    }
+
+    /// As [`Model::solve_dynamic`], but only the coordinates with `needed[i]` are guaranteed
+    /// on return (see [`Model::solve_factored`]). The default solves everything.
+    fn solve_dynamic_needed(
+        matrices: &Matrices<N, R>,
+        omega: f64,
+        b: &mut SVector<Complex<f64>, N>,
+        needed: &[bool; N],
+    ) -> bool {
+        let _ = needed;
+        Self::solve_dynamic(matrices, omega, b)
+    }
+
+    /// Factorises the dynamic stiffness `K − ω²M + iωC` into `factor`; returns false if it is
+    /// singular. The default is a dense LU with partial pivoting; generated models emit their
+    /// straight-line sparse `L D Lᵀ`.
+    fn factor_dynamic(matrices: &Matrices<N, R>, omega: f64, factor: &mut DynamicFactor<N>) -> bool {
+        crate::frequency::factor_dynamic_dense(matrices, omega, factor)
+    }
+
+    /// Solves `(K − ω²M + iωC) x = b` in place with a factor from [`Model::factor_dynamic`].
+    /// Only the coordinates with `needed[i]` (in model order) are guaranteed on return; the
+    /// others may be left partially solved. Generated models skip the back-substitution of
+    /// coordinates that no needed coordinate depends on (an axle whose response no selected
+    /// output reads); the default solves everything.
+    fn solve_factored(factor: &DynamicFactor<N>, b: &mut SVector<Complex<f64>, N>, needed: &[bool; N]) {
+        let _ = needed;
+        crate::frequency::solve_factored_dense(factor, b);
     }
 
     /// `M x`. Generated models skip structural zeros.

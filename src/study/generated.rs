@@ -6,13 +6,14 @@
 //! (once per run); the contact phasors `e^{−iω d_j/V}` (once per speed, for every load); the
 //! road PSD's shape `G_r(f)/Gd(n0)` (once per speed: a road's roughness only scales it); and
 //! each load × speed case's `|H(f)|²`, whose integrals against that shape give every road and
-//! both modes by one multiplication. Per case the work is one
-//! [`response_selected`] per frequency.
+//! both modes by one multiplication. Per load and frequency the work is one factorisation of
+//! the dynamic stiffness ([`Model::factor_dynamic`]), then per speed one
+//! [`response_factored`] (right-hand side, gated substitution, outputs).
 
 use nalgebra::Complex;
-use ridegen_runtime::frequency::response_selected;
+use ridegen_runtime::frequency::{OutputSelection, response_factored};
 use ridegen_runtime::metrics::Band;
-use ridegen_runtime::model::Model;
+use ridegen_runtime::model::{DynamicFactor, Model};
 use ridegen_runtime::road::RoadProfile;
 use ridegen_runtime::weighting::Weighting;
 use std::f64::consts::PI;
@@ -149,7 +150,8 @@ pub struct GeneratedResults {
 /// Reusable buffers: the grid, the weightings on it, phasors per speed and frequency, the road
 /// shape per speed, the per-case integrals.
 #[derive(Debug, Clone, Default)]
-pub struct Scratch<const R: usize> {
+pub struct Scratch<const N: usize, const R: usize> {
+    factor: DynamicFactor<N>,
     frequencies: Vec<f64>,
     weights: Vec<f64>,
     /// `[output · points + i]`: `|W(f_i)|²`.
@@ -165,7 +167,7 @@ pub struct Scratch<const R: usize> {
 pub fn run<T, const N: usize, const R: usize, const O: usize, const K: usize>(
     plan: &Plan<R, K>,
     set: impl Fn(&mut T::Params, &str, f64) -> bool,
-    scratch: &mut Scratch<R>,
+    scratch: &mut Scratch<N, R>,
 ) -> Result<GeneratedResults, PlanError>
 where
     T: Model<N, R, O>,
@@ -221,14 +223,26 @@ where
         }
         let m = T::matrices(&p);
         let maps = T::output_maps(&p);
-        for si in 0..ns {
-            let acc = &mut scratch.unit[(li * ns + si) * K..(li * ns + si + 1) * K];
-            for (i, &f) in scratch.frequencies.iter().enumerate() {
-                let w = 2.0 * PI * f;
+        let selection = OutputSelection::new(&maps, plan.outputs);
+        // The dynamic stiffness depends on the load and ω, not on the speed: factor it once
+        // per frequency and solve for every speed's phasors with that factor.
+        for (i, &f) in scratch.frequencies.iter().enumerate() {
+            let w = 2.0 * PI * f;
+            if !T::factor_dynamic(&m, w, &mut scratch.factor) {
+                return Err(PlanError(format!("singular at {f} Hz")));
+            }
+            for si in 0..ns {
                 let k = si * nf + i;
-                let y = response_selected::<T, N, R, O, K>(&m, &maps, w, &scratch.phasors[k], &plan.outputs)
-                    .ok_or_else(|| PlanError(format!("singular at {f} Hz")))?;
+                let y = response_factored::<T, N, R, O, K>(
+                    &m,
+                    &maps,
+                    &scratch.factor,
+                    w,
+                    &scratch.phasors[k],
+                    &selection,
+                );
                 let g = scratch.weights[i] * scratch.shape[k];
+                let acc = &mut scratch.unit[(li * ns + si) * K..(li * ns + si + 1) * K];
                 for o in 0..K {
                     let h2g = y[o].norm_sqr() * g;
                     acc[o].0 += h2g;
