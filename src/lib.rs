@@ -17,6 +17,10 @@
 //! [`simulate`] the time-domain one, and [`study`] runs study files (roads × loads × speeds)
 //! into reports. The `ridegen` binary is a thin CLI over them.
 
+// `ridegen::model!` expands to `::ridegen::…` paths; this lets the crate use it on its own
+// bundled models (the variation backends).
+extern crate self as ridegen;
+
 pub use ridegen_macros::model;
 pub use ridegen_model_spec as model_spec;
 pub use ridegen_runtime as runtime;
@@ -33,3 +37,4 @@ pub mod output;
 pub mod plot;
 pub mod simulate;
 pub mod study;
+pub mod variation;

@@ -12,6 +12,8 @@ use std::sync::Once;
 
 use crate::output;
 
+pub mod variation;
+
 /// How a series is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Stroke {

@@ -6,6 +6,7 @@
 
 mod render;
 mod ride;
+mod variation;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use ridegen::interpreted::InterpretedModel;
@@ -132,6 +133,54 @@ enum Command {
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
+    /// Evaluates a study's sampling design (grid, lhs, halton, random) in parallel, streaming
+    /// every variant to sweep.csv; resumable and shardable.
+    Sweep {
+        #[command(flatten)]
+        args: variation::VariationArgs,
+        /// Continue an interrupted run in the same --out (checks it is the same run).
+        #[arg(long)]
+        resume: bool,
+        /// Run part K of N (1-based) of the design, for batch schedulers; join with `merge`.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
+    },
+    /// Minimises the study's objective over its range variables subject to its constraints
+    /// (multi-start bounded Nelder–Mead), then confirms the result in the time domain.
+    Optimize {
+        #[command(flatten)]
+        args: variation::VariationArgs,
+        /// Length of each time-domain confirmation record, s (0: skip the confirmation).
+        #[arg(
+            long = "confirm-seconds",
+            default_value_t = 60.0,
+            allow_negative_numbers = true
+        )]
+        confirm_seconds: f64,
+        /// Sampling rate of the confirmation, Hz.
+        #[arg(long = "confirm-rate", default_value_t = 1000.0)]
+        confirm_rate: f64,
+        /// Seed of the confirmation's road realisations.
+        #[arg(long = "confirm-seed", default_value_t = 1)]
+        confirm_seed: u64,
+    },
+    /// Normalised sensitivities ∂ln J/∂ln p of the objective to every model parameter (exact,
+    /// checked by finite differences), ranked, with a bar chart.
+    Sensitivity {
+        #[command(flatten)]
+        args: variation::VariationArgs,
+        /// Step in ln p of the finite-difference check.
+        #[arg(long, default_value_t = 1e-3)]
+        step: f64,
+    },
+    /// Joins the shard files of a sweep (`sweep --shard K/N`) into one sweep.csv and summary.
+    Merge {
+        #[command(flatten)]
+        args: variation::VariationArgs,
+        /// The shard files (sweep.shard-K-of-N.csv), all N of them.
+        #[arg(required = true, num_args = 1..)]
+        shards: Vec<PathBuf>,
+    },
 }
 
 /// A failure already reported to the user.
@@ -164,6 +213,17 @@ pub fn run() -> ExitCode {
         }) => ride::simulate(args, road, *duration, *rate, *seed, *lead_in, out),
         Some(Command::Weighting { name, format }) => ride::weighting(name, *format),
         Some(Command::Study { study, out, format }) => ride::study(study, out, *format),
+        Some(Command::Sweep { args, resume, shard }) => {
+            variation::sweep_command(args, *resume, shard.as_deref())
+        }
+        Some(Command::Optimize {
+            args,
+            confirm_seconds,
+            confirm_rate,
+            confirm_seed,
+        }) => variation::optimize_command(args, *confirm_seconds, *confirm_rate, *confirm_seed),
+        Some(Command::Sensitivity { args, step }) => variation::sensitivity_command(args, *step),
+        Some(Command::Merge { args, shards }) => variation::merge_command(args, shards),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -190,12 +190,13 @@ impl fmt::Display for StudyError {
 
 impl std::error::Error for StudyError {}
 
-struct Cx {
-    file: Arc<str>,
-    diags: Vec<Diagnostic>,
+/// A validation context: the file being read and every problem found so far.
+pub(crate) struct Cx {
+    pub(crate) file: Arc<str>,
+    pub(crate) diags: Vec<Diagnostic>,
 }
 
-fn join(path: &str, key: &str) -> String {
+pub(crate) fn join(path: &str, key: &str) -> String {
     if path.is_empty() {
         key.to_string()
     } else {
@@ -204,7 +205,7 @@ fn join(path: &str, key: &str) -> String {
 }
 
 impl Cx {
-    fn error(&mut self, pos: Pos, path: &str, message: impl Into<String>, hint: Option<String>) {
+    pub(crate) fn error(&mut self, pos: Pos, path: &str, message: impl Into<String>, hint: Option<String>) {
         self.diags.push(Diagnostic {
             severity: Severity::Error,
             file: self.file.clone(),
@@ -217,7 +218,7 @@ impl Cx {
 
     /// The entries of a mapping, checking key names against `allowed` (None: any identifier)
     /// and reporting duplicates. Returns `None` (after an error) if the node is not a mapping.
-    fn map<'a>(
+    pub(crate) fn map<'a>(
         &mut self,
         node: &'a Node,
         path: &str,
@@ -259,7 +260,7 @@ impl Cx {
         Some(out)
     }
 
-    fn string(&mut self, node: &Node, path: &str) -> Option<String> {
+    pub(crate) fn string(&mut self, node: &Node, path: &str) -> Option<String> {
         match &node.value {
             Value::Str(s) => Some(s.clone()),
             Value::Number(_, text) => Some(text.clone()),
@@ -275,7 +276,7 @@ impl Cx {
         }
     }
 
-    fn number(&mut self, node: &Node, path: &str, what: &str) -> Option<f64> {
+    pub(crate) fn number(&mut self, node: &Node, path: &str, what: &str) -> Option<f64> {
         match &node.value {
             Value::Number(v, _) if v.is_finite() => Some(*v),
             other => {
@@ -290,7 +291,7 @@ impl Cx {
         }
     }
 
-    fn positive(&mut self, node: &Node, path: &str, what: &str) -> Option<f64> {
+    pub(crate) fn positive(&mut self, node: &Node, path: &str, what: &str) -> Option<f64> {
         let v = self.number(node, path, what)?;
         if v > 0.0 {
             Some(v)
@@ -301,11 +302,11 @@ impl Cx {
     }
 }
 
-fn get<'a>(entries: &[(&'a Key, &'a Node)], key: &str) -> Option<(&'a Key, &'a Node)> {
+pub(crate) fn get<'a>(entries: &[(&'a Key, &'a Node)], key: &str) -> Option<(&'a Key, &'a Node)> {
     entries.iter().find(|(k, _)| k.name == key).copied()
 }
 
-fn is_identifier(s: &str) -> bool {
+pub(crate) fn is_identifier(s: &str) -> bool {
     let mut chars = s.chars();
     matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
@@ -324,6 +325,12 @@ const TOP_KEYS: &[&str] = &[
     "loads",
     "reference",
     "assumptions",
+    // Parameter variation (read by `crate::variation::spec`; a plain study ignores them).
+    "variables",
+    "sampling",
+    "objective",
+    "constraints",
+    "optimizer",
 ];
 
 /// Reads and validates a study file; the model path in it is relative to the file.
@@ -531,7 +538,7 @@ pub fn load_study_str(source: &str, path: &Path) -> Result<Study, StudyError> {
     })
 }
 
-fn finish(cx: Cx) -> StudyError {
+pub(crate) fn finish(cx: Cx) -> StudyError {
     let mut items = cx.diags;
     if items.is_empty() {
         // Unreachable in practice (every None above has reported); keep the error located.

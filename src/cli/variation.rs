@@ -1,0 +1,497 @@
+//! `ridegen sweep | optimize | sensitivity | merge STUDY`: parameter variation from the CLI.
+
+use ridegen::plot::variation::{
+    ParallelAxis, ParallelChart, SensitivityChart, parallel_coordinates, response_surface, sensitivity_chart,
+};
+use ridegen::study::StudyError;
+use ridegen::variation::engine::{Backend, CasePlan, Workspace, evaluate};
+use ridegen::variation::optimize::{Optimum, confirm_in_time_domain, optimize};
+use ridegen::variation::report;
+use ridegen::variation::sensitivity::{self, ParameterSensitivity};
+use ridegen::variation::spec::{Scale, VariationStudy, load_variation};
+use ridegen::variation::sweep::{self, Shard, SweepOptions, SweepRun};
+use ridegen::variation::{WithBackend, dispatch};
+use std::fmt::Write as _;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+use super::{Format, Reported, emit, fail, report_diagnostics};
+
+/// Options shared by the variation commands.
+#[derive(clap::Args, Debug)]
+pub struct VariationArgs {
+    /// The study file (YAML) with its variation sections.
+    pub study: PathBuf,
+    /// Output directory (default: results/<study name>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Use the interpreted model even when the study's model is a bundled, compiled one.
+    #[arg(long)]
+    pub interpreted: bool,
+    /// Output format of the summary printed.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+}
+
+fn load(args: &VariationArgs) -> Result<(VariationStudy, CasePlan, PathBuf), Reported> {
+    if args.format == Format::Latex {
+        return Err(fail("--format latex is available for `matrices` only"));
+    }
+    let v = load_variation(&args.study).map_err(|e| match e {
+        StudyError::Invalid(d) => report_diagnostics(&d, args.format),
+        other => fail(other),
+    })?;
+    let plan = CasePlan::new(&v).map_err(fail)?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("results").join(&v.study.name));
+    Ok((v, plan, out))
+}
+
+/// Runs `f` on a pool of `threads` workers (or rayon's global pool).
+fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> Result<T, Reported> {
+    match threads {
+        None => Ok(f()),
+        Some(0) => Err(fail("--threads must be at least 1")),
+        Some(n) => {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .map_err(fail)?;
+            Ok(pool.install(f))
+        }
+    }
+}
+
+fn file_names(paths: &[PathBuf]) -> String {
+    paths
+        .iter()
+        .map(|p| {
+            p.file_name()
+                .map_or_else(String::new, |n| n.to_string_lossy().into_owned())
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+struct SweepJob<'a> {
+    v: &'a VariationStudy,
+    plan: &'a CasePlan,
+    options: &'a SweepOptions,
+}
+
+impl WithBackend for SweepJob<'_> {
+    type Output = Result<SweepRun, sweep::SweepError>;
+    fn run<B: Backend + Sync>(self, backend: B) -> Self::Output {
+        sweep::run(self.v, self.plan, &backend, self.options)
+    }
+}
+
+/// The summary and plots of a complete sweep file.
+fn finish_sweep(
+    v: &VariationStudy,
+    csv: &Path,
+    out: &Path,
+) -> Result<(serde_json::Value, Vec<PathBuf>), Reported> {
+    let (_, _, rows, _) = sweep::read_csv(csv).map_err(fail)?;
+    let total = sweep::Variants::new(v).map_err(fail)?.total();
+    let summary = report::sweep_json(v, &rows, total);
+    let json = out.join("sweep.json");
+    report::write_json(&json, &summary).map_err(|e| fail(format!("{}: {e}", json.display())))?;
+    let mut written = vec![csv.to_path_buf(), json];
+    // Plots: parallel coordinates of the variables and the objective; a response surface over
+    // the first two variables.
+    let ok: Vec<&sweep::Row> = rows.iter().filter(|r| r.error.is_none()).collect();
+    if !ok.is_empty() {
+        let mut axes: Vec<ParallelAxis> = v
+            .variables
+            .iter()
+            .map(|x| ParallelAxis {
+                name: x.name.clone(),
+                unit: x.unit.clone(),
+                log: matches!(
+                    x.domain,
+                    ridegen::variation::spec::Domain::Range {
+                        scale: Scale::Log,
+                        ..
+                    }
+                ),
+            })
+            .collect();
+        let o = &v.study.outputs[v.objective.output];
+        axes.push(ParallelAxis {
+            name: format!(
+                "{} {} ({})",
+                v.objective.aggregate.name(),
+                v.objective.quantity.name(),
+                o.name
+            ),
+            unit: o.unit.to_string(),
+            log: false,
+        });
+        // Infeasible variants are not drawn as candidates, unless none is feasible.
+        let any_feasible = ok.iter().any(|r| r.feasible);
+        let chart_rows: Vec<Vec<f64>> = ok
+            .iter()
+            .map(|r| {
+                let mut x = r.values.clone();
+                x.push(if r.feasible || !any_feasible {
+                    r.objective
+                } else {
+                    f64::NAN
+                });
+                x
+            })
+            .collect();
+        let best = sweep::best(&rows).and_then(|b| ok.iter().position(|r| r.index == b.index));
+        let chart = ParallelChart {
+            title: if any_feasible {
+                format!(
+                    "{}: {} variants, feasible ones coloured by the objective",
+                    v.study.name,
+                    rows.len()
+                )
+            } else {
+                format!(
+                    "{}: {} variants, none feasible; coloured by the objective",
+                    v.study.name,
+                    rows.len()
+                )
+            },
+            axes,
+            rows: chart_rows,
+            colour_axis: v.variables.len(),
+            highlight: best.filter(|&i| ok[i].feasible),
+        };
+        match parallel_coordinates(&chart, &out.join("sweep_parallel")) {
+            Ok(p) => written.extend(p),
+            Err(e) => eprintln!("warning: parallel-coordinates plot not written: {e}"),
+        }
+        if v.variables.len() >= 2 {
+            match response_surface(&chart, 0, 1, &out.join("sweep_surface")) {
+                Ok(p) => written.extend(p),
+                Err(e) => eprintln!("warning: response-surface plot not written: {e}"),
+            }
+        }
+    }
+    Ok((summary, written))
+}
+
+fn summary_text(v: &VariationStudy, summary: &serde_json::Value) -> String {
+    let mut s = String::new();
+    let o = &v.study.outputs[v.objective.output];
+    let _ = writeln!(
+        s,
+        "{} variants evaluated ({} feasible, {} failed)",
+        summary["evaluated"], summary["feasible"], summary["failed"]
+    );
+    if let Some(best) = summary["best"].as_object() {
+        let _ = writeln!(
+            s,
+            "best: variant {} — {} {} = {:.5} {}{}",
+            best["index"],
+            v.objective.aggregate.name(),
+            v.objective.quantity.name(),
+            best["objective"].as_f64().unwrap_or(f64::NAN),
+            o.unit,
+            if best["feasible"].as_bool() == Some(true) {
+                ""
+            } else {
+                " (infeasible)"
+            }
+        );
+        for x in &v.variables {
+            let _ = writeln!(
+                s,
+                "  {:<20} {:>14.6e} {}",
+                x.name,
+                best["values"][&x.name].as_f64().unwrap_or(f64::NAN),
+                x.unit
+            );
+        }
+    }
+    s
+}
+
+/// `ridegen sweep`.
+pub fn sweep_command(args: &VariationArgs, resume: bool, shard: Option<&str>) -> Result<(), Reported> {
+    let (v, plan, out) = load(args)?;
+    let shard = match shard {
+        None => Shard::WHOLE,
+        Some(s) => Shard::parse(s).map_err(fail)?,
+    };
+    let options = SweepOptions {
+        out: out.clone(),
+        resume,
+        shard,
+        progress: std::io::stderr().is_terminal(),
+    };
+    let ((result, kind), threads) = with_threads(args.threads, || {
+        (
+            dispatch(
+                &v.study,
+                args.interpreted,
+                SweepJob {
+                    v: &v,
+                    plan: &plan,
+                    options: &options,
+                },
+            ),
+            rayon::current_num_threads(),
+        )
+    })?;
+    let run = result.map_err(fail)?;
+    let rate = run.evaluated as f64 / run.elapsed.as_secs_f64().max(1e-9);
+    let mut text = format!(
+        "sweep {}: shard {}/{} — {} variants ({} evaluated now, {} resumed) in {:.2} s on {threads} thread(s): {:.0} variants/s; backend {kind}\n",
+        v.study.name,
+        shard.index,
+        shard.count,
+        run.variants,
+        run.evaluated,
+        run.variants - run.evaluated,
+        run.elapsed.as_secs_f64(),
+        rate
+    );
+    let mut written = vec![run.csv.clone()];
+    let mut json = serde_json::json!({"csv": run.csv.display().to_string(), "variants": run.variants, "evaluated_now": run.evaluated});
+    if shard == Shard::WHOLE {
+        let (summary, w) = finish_sweep(&v, &run.csv, &out)?;
+        text.push_str(&summary_text(&v, &summary));
+        written = w;
+        json = summary;
+    } else {
+        let _ = writeln!(
+            text,
+            "a shard: join the shards with `ridegen merge {} --out DIR SHARD_FILES…`",
+            args.study.display()
+        );
+    }
+    let _ = writeln!(text, "written to {}: {}", out.display(), file_names(&written));
+    match args.format {
+        Format::Json => emit(&format!(
+            "{}\n",
+            serde_json::to_string_pretty(&json).unwrap_or_default()
+        )),
+        _ => emit(&text),
+    }
+}
+
+/// `ridegen merge`.
+pub fn merge_command(args: &VariationArgs, shards: &[PathBuf]) -> Result<(), Reported> {
+    let (v, _, out) = load(args)?;
+    let target = out.join(Shard::WHOLE.file_name());
+    if target.exists() {
+        return Err(fail(format!(
+            "{} exists; merge writes a new file and overwrites nothing — move it away or choose another --out",
+            target.display()
+        )));
+    }
+    let csv = sweep::merge(&v, shards, &out).map_err(fail)?;
+    let (summary, written) = finish_sweep(&v, &csv, &out)?;
+    match args.format {
+        Format::Json => emit(&format!(
+            "{}\n",
+            serde_json::to_string_pretty(&summary).unwrap_or_default()
+        )),
+        _ => emit(&format!(
+            "merged {} shard(s)\n{}written to {}: {}\n",
+            shards.len(),
+            summary_text(&v, &summary),
+            out.display(),
+            file_names(&written)
+        )),
+    }
+}
+
+struct OptimizeJob<'a> {
+    v: &'a VariationStudy,
+    plan: &'a CasePlan,
+}
+
+impl WithBackend for OptimizeJob<'_> {
+    type Output = Result<Optimum, ridegen::variation::optimize::OptimizeError>;
+    fn run<B: Backend + Sync>(self, backend: B) -> Self::Output {
+        optimize(self.v, self.plan, &backend)
+    }
+}
+
+/// `ridegen optimize`.
+pub fn optimize_command(
+    args: &VariationArgs,
+    confirm_seconds: f64,
+    confirm_rate: f64,
+    seed: u64,
+) -> Result<(), Reported> {
+    let (v, plan, out) = load(args)?;
+    if !(confirm_seconds >= 0.0 && confirm_seconds.is_finite()) {
+        return Err(fail(format!(
+            "--confirm-seconds must be 0 or positive, got {confirm_seconds}"
+        )));
+    }
+    let started = std::time::Instant::now();
+    let ((result, kind), check) = with_threads(args.threads, || {
+        let (result, kind) = dispatch(&v.study, args.interpreted, OptimizeJob { v: &v, plan: &plan });
+        let check = match (&result, confirm_seconds > 0.0) {
+            (Ok(o), true) => Some(confirm_in_time_domain(&v, o, confirm_seconds, confirm_rate, seed)),
+            _ => None,
+        };
+        ((result, kind), check)
+    })?;
+    let o = result.map_err(fail)?;
+    let check = check.transpose().map_err(fail)?;
+    let backend = kind.to_string();
+    std::fs::create_dir_all(&out).map_err(|e| fail(format!("{}: {e}", out.display())))?;
+    let json = report::optimize_json(&v, &o, check.as_ref(), &backend);
+    let md = report::optimize_markdown(&v, &o, check.as_ref(), &backend);
+    let (jp, mp) = (out.join("optimize.json"), out.join("optimize.md"));
+    report::write_json(&jp, &json).map_err(|e| fail(format!("{}: {e}", jp.display())))?;
+    ridegen::output::write_atomic(&mp, md.as_bytes()).map_err(|e| fail(format!("{}: {e}", mp.display())))?;
+    let evaluations: usize = o.starts.iter().map(|s| s.evaluations).sum();
+    match args.format {
+        Format::Json => emit(&format!(
+            "{}\n",
+            serde_json::to_string_pretty(&json).unwrap_or_default()
+        )),
+        _ => emit(&format!(
+            "{md}\n{evaluations} evaluations in {:.2} s; written to {}: optimize.json, optimize.md\n",
+            started.elapsed().as_secs_f64(),
+            out.display()
+        )),
+    }
+}
+
+struct FiniteDifferenceJob<'a> {
+    v: &'a VariationStudy,
+    plan: &'a CasePlan,
+    names: &'a [String],
+    step: f64,
+}
+
+impl WithBackend for FiniteDifferenceJob<'_> {
+    type Output = Result<(Vec<f64>, f64), ridegen::variation::engine::EvalError>;
+    fn run<B: Backend + Sync>(self, mut backend: B) -> Self::Output {
+        let mut work = Workspace::default();
+        let base = evaluate(self.plan, &self.v.study, &mut backend, &[], &mut work)?.objective;
+        Ok((
+            sensitivity::finite_difference(self.v, self.plan, &mut backend, self.names, self.step)?,
+            base,
+        ))
+    }
+}
+
+/// `ridegen sensitivity`.
+pub fn sensitivity_command(args: &VariationArgs, step: f64) -> Result<(), Reported> {
+    let (v, plan, out) = load(args)?;
+    if !(step > 0.0 && step < 0.1) {
+        return Err(fail(format!(
+            "--step is a relative step in ln p between 0 and 0.1, got {step}"
+        )));
+    }
+    let params = sensitivity::parameters(&v);
+    let names: Vec<String> = params.iter().map(|(n, _)| n.clone()).collect();
+    let (result, kind) = with_threads(args.threads, || {
+        dispatch(
+            &v.study,
+            args.interpreted,
+            FiniteDifferenceJob {
+                v: &v,
+                plan: &plan,
+                names: &names,
+                step,
+            },
+        )
+    })?;
+    let (fd, baseline) = result.map_err(fail)?;
+    let exact = sensitivity::exact(&v, &plan, &names).map_err(fail)?;
+    let mut rows: Vec<ParameterSensitivity> = params
+        .iter()
+        .zip(exact.iter().zip(&fd))
+        .map(|((n, x), (e, f))| ParameterSensitivity {
+            parameter: n.clone(),
+            value: *x,
+            exact: *e,
+            finite_difference: *f,
+        })
+        .collect();
+    rows.sort_by(|a, b| {
+        b.exact
+            .abs()
+            .partial_cmp(&a.exact.abs())
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    std::fs::create_dir_all(&out).map_err(|e| fail(format!("{}: {e}", out.display())))?;
+    let json = report::sensitivity_json(&v, &rows, baseline);
+    let (jp, cp) = (out.join("sensitivity.json"), out.join("sensitivity.csv"));
+    report::write_json(&jp, &json).map_err(|e| fail(format!("{}: {e}", jp.display())))?;
+    ridegen::output::write_atomic(&cp, report::sensitivity_csv(&rows).as_bytes())
+        .map_err(|e| fail(format!("{}: {e}", cp.display())))?;
+    let mut written = vec![jp, cp];
+    let o = &v.study.outputs[v.objective.output];
+    let chart = SensitivityChart {
+        title: format!(
+            "{}: sensitivity of the {} {} of {} ({} cases)",
+            v.study.name,
+            v.objective.aggregate.name(),
+            v.objective.quantity.name(),
+            o.name,
+            v.objective.cases.len()
+        ),
+        quantity: "∂ln J / ∂ln p (exact)".into(),
+        bars: rows
+            .iter()
+            .filter(|r| r.exact != 0.0)
+            .map(|r| (r.parameter.clone(), r.exact))
+            .collect(),
+    };
+    if !chart.bars.is_empty() {
+        match sensitivity_chart(&chart, &out.join("sensitivity")) {
+            Ok(p) => written.extend(p),
+            Err(e) => eprintln!("warning: sensitivity chart not written: {e}"),
+        }
+    }
+    match args.format {
+        Format::Json => emit(&format!(
+            "{}\n",
+            serde_json::to_string_pretty(&json).unwrap_or_default()
+        )),
+        _ => {
+            let mut s = format!(
+                "sensitivities of J = {} {} of {} over {} case(s), J = {:.5} {} at the model's values\n\
+                 exact: symbolic derivatives through the matrices; check: central differences in ln p (step {step}) on the {kind} backend\n\n\
+                 {:<14} {:>14} {:>14} {:>14}\n",
+                v.objective.aggregate.name(),
+                v.objective.quantity.name(),
+                o.name,
+                v.objective.cases.len(),
+                baseline,
+                o.unit,
+                "parameter",
+                "value",
+                "exact",
+                "finite diff."
+            );
+            for r in &rows {
+                let _ = writeln!(
+                    s,
+                    "{:<14} {:>14.6e} {:>14.6} {:>14.6}",
+                    r.parameter, r.value, r.exact, r.finite_difference
+                );
+            }
+            let _ = writeln!(
+                s,
+                "\nlargest |exact − finite difference|: {:.2e}\nwritten to {}: {}",
+                json["max_abs_difference_exact_vs_finite_difference"]
+                    .as_f64()
+                    .unwrap_or(f64::NAN),
+                out.display(),
+                file_names(&written)
+            );
+            emit(&s)
+        }
+    }
+}

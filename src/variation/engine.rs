@@ -1,0 +1,691 @@
+//! Evaluating one variant: the objective's cases and the constraints at one parameter set.
+//!
+//! # What one evaluation computes
+//!
+//! For each load the objective's cases use, the variant's parameters are the model's values,
+//! then the design variables, then the load's overrides. At those parameters the backend
+//! builds `M, C, K, Kq, Cq` and the output maps; for each grid frequency `f_i` it factors
+//! `K − ω²M + iωC` once and, for each speed the load's cases use, solves for the delayed
+//! contact phasors `u_j = e^{−iω d_j / V}` (wheelbase filtering: contact `j` sees the front
+//! contact's profile `d_j / V` later) and forms the tracked outputs' transfer values `H_y`.
+//! With the road displacement PSD `G_r(f) = Gd(n0) · g_V(f)` (a road's roughness only scales
+//! it), the mean square of output `y` on road `ρ` is
+//!
+//! `σ²_y = Gd_ρ · Σ_i w_i |W(f_i)|² |H_y(f_i)|² g_V(f_i)`
+//!
+//! with the grid's quadrature weights `w_i` (the study's logarithmic grid over its band) and
+//! the ISO 2631-1 weighting `W` of the objective (1 for constraints). Everything that does not
+//! depend on the parameters — the grid, `|W|²`, the phasors, `g_V` — is in a [`CasePlan`],
+//! built once per study; a worker's [`Backend`] holds the buffers, so an evaluation on a
+//! generated model allocates nothing but its result.
+//!
+//! Static measures use the static equilibrium `K q_s = f_g`: an output's static value is its
+//! displacement row times `q_s` (no road input). For a dynamic tire force that is the static
+//! wheel load; for a suspension deflection the static deflection from the unloaded length.
+
+use nalgebra::{Complex, DMatrix, DVector, SVector};
+use ridegen_model_spec::spec::ParameterSet;
+use ridegen_runtime::model::{DynamicFactor, Model};
+use ridegen_runtime::statics;
+use std::f64::consts::PI;
+
+use super::spec::{Aggregate, Measure, VariationStudy};
+use crate::analysis::{LogGrid, contact_offsets};
+use crate::interpreted::InterpretedModel;
+use crate::study::{Quantity, Study};
+
+/// Everything an evaluation needs that does not depend on the parameters.
+#[derive(Debug, Clone)]
+pub struct CasePlan {
+    /// Grid frequencies, Hz.
+    pub frequencies: Vec<f64>,
+    /// Quadrature weights, Hz.
+    pub weights: Vec<f64>,
+    /// `|W(f_i)|²` of the objective (1 without weighting).
+    pub objective_weighting: Vec<f64>,
+    /// Contacts.
+    pub contacts: usize,
+    /// `phasors[(speed · points + i) · contacts + j]`.
+    pub phasors: Vec<Complex<f64>>,
+    /// `shape[speed · points + i]`: the road PSD per unit Gd(n0), m²/Hz per m³.
+    pub shape: Vec<f64>,
+    /// Gd(n0) per road, m³.
+    pub roads_gd: Vec<f64>,
+    /// Per load: overrides `(parameter, SI value)`.
+    pub loads: Vec<Vec<(String, f64)>>,
+    /// The loads the cases use, each with the speeds its cases use.
+    pub load_speeds: Vec<(usize, Vec<usize>)>,
+    /// The objective's cases: `(road, load, speed, weight)`.
+    pub cases: Vec<(usize, usize, usize, f64)>,
+    /// Model outputs whose r.m.s. is computed; the objective's output is slot 0.
+    pub tracked: Vec<usize>,
+    /// Whether slot 0 is weighted.
+    pub weighted: bool,
+    /// Mean or worst.
+    pub aggregate: Aggregate,
+    /// Model outputs whose static value is needed.
+    pub statics: Vec<usize>,
+    /// Constraints in study order.
+    pub constraints: Vec<ConstraintPlan>,
+    /// Whether a design variable moves the contacts (then the phasors are per variant).
+    pub geometry_varies: bool,
+    /// Speeds, m/s.
+    pub speeds_mps: Vec<f64>,
+    /// The road shape's speed-independent description, for per-variant phasors.
+    pub offsets: Vec<f64>,
+}
+
+/// A constraint in slots of [`CasePlan::tracked`] and [`CasePlan::statics`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConstraintPlan {
+    /// What it measures.
+    pub measure: Measure,
+    /// Per output: (tracked slot, static slot), as the measure needs.
+    pub slots: Vec<(Option<usize>, Option<usize>)>,
+    /// Upper limit.
+    pub max: Option<f64>,
+    /// Lower limit (static).
+    pub min: Option<f64>,
+}
+
+/// Why a plan or an evaluation failed.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct EvalError(pub String);
+
+impl std::fmt::Display for EvalError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for EvalError {}
+
+fn slot(list: &mut Vec<usize>, o: usize) -> usize {
+    match list.iter().position(|&x| x == o) {
+        Some(i) => i,
+        None => {
+            list.push(o);
+            list.len() - 1
+        }
+    }
+}
+
+impl CasePlan {
+    /// Prepares a study's cases, objective and constraints.
+    pub fn new(v: &VariationStudy) -> Result<CasePlan, EvalError> {
+        let study = &v.study;
+        let grid = LogGrid::new(study.band, study.points).map_err(|e| EvalError(e.to_string()))?;
+        let frequencies = grid.frequencies().to_vec();
+        let weights = grid.weights().to_vec();
+        let out = &study.outputs[v.objective.output];
+        let weighted = v.objective.quantity == Quantity::WeightedRms && out.weighting.is_some();
+        let objective_weighting = if weighted {
+            grid.weighting_squared(out.weighting)
+        } else {
+            vec![1.0; frequencies.len()]
+        };
+        let base = study.model.default_parameters();
+        let offsets_at = |p: &ParameterSet| -> Result<Vec<f64>, EvalError> {
+            Ok(contact_offsets(&study.model, p)
+                .map_err(|e| EvalError(e.to_string()))?
+                .into_iter()
+                .map(|(_, d)| d)
+                .collect())
+        };
+        let offsets = offsets_at(&base)?;
+        for l in &study.loads {
+            if offsets_at(&l.params)? != offsets {
+                return Err(EvalError(format!(
+                    "load '{}' moves the contacts; not supported in variation studies",
+                    l.name
+                )));
+            }
+        }
+        // A variable moves the contacts if setting it to either end of its values does.
+        let mut geometry_varies = false;
+        for var in &v.variables {
+            for u in [0.0, 1.0] {
+                let mut p = base.clone();
+                for name in &var.parameters {
+                    let _ = p.set(name, var.value(u));
+                }
+                if offsets_at(&p).map(|o| o != offsets).unwrap_or(true) {
+                    geometry_varies = true;
+                }
+            }
+        }
+        let speeds_mps: Vec<f64> = study.speeds_kmh.iter().map(|k| k / 3.6).collect();
+        let first = study
+            .roads
+            .first()
+            .ok_or_else(|| EvalError("no roads".into()))?
+            .profile;
+        let unit_shape = ridegen_runtime::road::RoadProfile { gd_n0: 1.0, ..first };
+        for r in &study.roads {
+            if (ridegen_runtime::road::RoadProfile {
+                gd_n0: 1.0,
+                ..r.profile
+            }) != unit_shape
+            {
+                return Err(EvalError(format!(
+                    "road '{}' has another spectrum shape (waviness, band) than the first; variation studies scale one shape",
+                    r.name
+                )));
+            }
+        }
+        let mut shape = Vec::with_capacity(speeds_mps.len() * frequencies.len());
+        for &speed in &speeds_mps {
+            let road = unit_shape.at_speed(speed).map_err(|e| EvalError(e.to_string()))?;
+            shape.extend(frequencies.iter().map(|&f| road.displacement_psd(f)));
+        }
+        let phasors = phasors(&frequencies, &speeds_mps, &offsets);
+        let loads: Vec<Vec<(String, f64)>> = study
+            .loads
+            .iter()
+            .map(|l| {
+                l.overrides
+                    .iter()
+                    .map(|(n, _)| (n.clone(), l.params.get(n).unwrap_or(f64::NAN)))
+                    .collect()
+            })
+            .collect();
+        let cases: Vec<(usize, usize, usize, f64)> = v
+            .objective
+            .cases
+            .iter()
+            .map(|c| (c.road, c.load, c.speed, c.weight))
+            .collect();
+        let mut load_speeds: Vec<(usize, Vec<usize>)> = Vec::new();
+        for &(_, l, s, _) in &cases {
+            match load_speeds.iter_mut().find(|(x, _)| *x == l) {
+                Some((_, speeds)) => {
+                    if !speeds.contains(&s) {
+                        speeds.push(s);
+                    }
+                }
+                None => load_speeds.push((l, vec![s])),
+            }
+        }
+        for (_, speeds) in &mut load_speeds {
+            speeds.sort_unstable();
+        }
+        load_speeds.sort_by_key(|(l, _)| *l);
+        let mut tracked = vec![out.index];
+        let mut statics = Vec::new();
+        let constraints = v
+            .constraints
+            .iter()
+            .map(|c| ConstraintPlan {
+                measure: c.measure,
+                slots: c
+                    .outputs
+                    .iter()
+                    .map(|&(_, o)| match c.measure {
+                        Measure::Rms => (Some(slot(&mut tracked, o)), None),
+                        Measure::Static => (None, Some(slot(&mut statics, o))),
+                        Measure::DynamicLoadCoefficient => {
+                            (Some(slot(&mut tracked, o)), Some(slot(&mut statics, o)))
+                        }
+                    })
+                    .collect(),
+                max: c.max,
+                min: c.min,
+            })
+            .collect();
+        Ok(CasePlan {
+            frequencies,
+            weights,
+            objective_weighting,
+            contacts: offsets.len(),
+            phasors,
+            shape,
+            roads_gd: study.roads.iter().map(|r| r.profile.gd_n0).collect(),
+            loads,
+            load_speeds,
+            cases,
+            tracked,
+            weighted,
+            aggregate: v.objective.aggregate,
+            statics,
+            constraints,
+            geometry_varies,
+            speeds_mps,
+            offsets,
+        })
+    }
+
+    /// Grid points.
+    pub fn points(&self) -> usize {
+        self.frequencies.len()
+    }
+}
+
+/// `phasors[(speed · points + i) · contacts + j] = e^{−iω_i d_j / V}`.
+fn phasors(frequencies: &[f64], speeds_mps: &[f64], offsets: &[f64]) -> Vec<Complex<f64>> {
+    let mut out = Vec::with_capacity(speeds_mps.len() * frequencies.len() * offsets.len());
+    for &v in speeds_mps {
+        for &f in frequencies {
+            let w = 2.0 * PI * f;
+            out.extend(offsets.iter().map(|&d| {
+                if d == 0.0 {
+                    Complex::new(1.0, 0.0)
+                } else {
+                    let (s, c) = (w * d / v).sin_cos();
+                    Complex::new(c, -s)
+                }
+            }));
+        }
+    }
+    out
+}
+
+/// A variant's result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Evaluation {
+    /// The objective (mean or worst of `case_values`).
+    pub objective: f64,
+    /// The objective's quantity per case, in [`CasePlan::cases`] order.
+    pub case_values: Vec<f64>,
+    /// Per constraint: the largest and smallest value over its outputs and cases.
+    pub constraint_values: Vec<(f64, f64)>,
+    /// Total relative violation `Σ max(0, v/max − 1) + max(0, 1 − v/min)`; 0 when feasible.
+    pub violation: f64,
+}
+
+impl Evaluation {
+    /// Feasible: no constraint violated.
+    pub fn feasible(&self) -> bool {
+        self.violation == 0.0
+    }
+
+    /// The feasibility-first ordering key: feasible beats infeasible, then the smaller
+    /// violation, then the smaller objective (Deb's rules, for comparison-based optimisers).
+    pub fn key(&self) -> (f64, f64) {
+        (self.violation, self.objective)
+    }
+}
+
+/// The numeric model at one parameter set: what [`evaluate`] needs from a compiled or an
+/// interpreted model.
+pub trait Backend: Clone + Send {
+    /// Builds the model at the defaults with `overrides` applied, and prepares the tracked
+    /// outputs.
+    fn prepare(&mut self, overrides: &[(&str, f64)], tracked: &[usize]) -> Result<(), EvalError>;
+    /// Static values of `outputs` at the prepared parameters.
+    fn static_values(&mut self, outputs: &[usize], out: &mut [f64]) -> Result<(), EvalError>;
+    /// Factors the dynamic stiffness at `omega`; false if singular.
+    fn factor(&mut self, omega: f64) -> bool;
+    /// The tracked outputs' transfer values for the contact phasors `inputs`.
+    fn respond(&mut self, omega: f64, inputs: &[Complex<f64>], out: &mut [Complex<f64>]);
+}
+
+/// Reusable buffers of one worker.
+#[derive(Debug, Clone, Default)]
+pub struct Workspace {
+    overrides: Vec<(String, f64)>,
+    /// `[speed · tracked + slot]`: `Σ w |W|² |H|² g`.
+    sums: Vec<f64>,
+    /// `[load][slot]` static values.
+    statics: Vec<f64>,
+    responses: Vec<Complex<f64>>,
+    phasors: Vec<Complex<f64>>,
+    /// `[(load · speeds + speed) · tracked + slot]` per-unit-Gd mean squares.
+    unit: Vec<f64>,
+}
+
+/// Evaluates a variant: `values` are `(parameter, SI value)` set on top of the model's values
+/// (the design variables expanded to their parameters).
+pub fn evaluate<B: Backend>(
+    plan: &CasePlan,
+    model: &Study,
+    backend: &mut B,
+    values: &[(&str, f64)],
+    work: &mut Workspace,
+) -> Result<Evaluation, EvalError> {
+    evaluate_scaled(plan, model, backend, values, None, work)
+}
+
+/// As [`evaluate`], with one parameter multiplied by a factor in every case after the loads'
+/// overrides (`(parameter, factor)`): the perturbation of a logarithmic sensitivity.
+pub fn evaluate_scaled<B: Backend>(
+    plan: &CasePlan,
+    model: &Study,
+    backend: &mut B,
+    values: &[(&str, f64)],
+    scaled: Option<(&str, f64)>,
+    work: &mut Workspace,
+) -> Result<Evaluation, EvalError> {
+    let nf = plan.points();
+    let ns = plan.speeds_mps.len();
+    let nt = plan.tracked.len();
+    let nl = plan.loads.len();
+    let r = plan.contacts;
+    work.unit.clear();
+    work.unit.resize(nl * ns * nt, 0.0);
+    work.statics.clear();
+    work.statics.resize(nl * plan.statics.len(), 0.0);
+    work.responses.clear();
+    work.responses.resize(nt, Complex::new(0.0, 0.0));
+    // The contacts move only if a variable (or the scaled parameter) is a station's geometry.
+    let phasors: &[Complex<f64>] = if plan.geometry_varies || scaled.is_some() {
+        let mut p = model.model.default_parameters();
+        for (n, v) in values {
+            p.set(n, *v).map_err(|e| EvalError(e.to_string()))?;
+        }
+        if let Some((name, factor)) = scaled {
+            let x = p
+                .get(name)
+                .ok_or_else(|| EvalError(format!("unknown parameter '{name}'")))?;
+            p.set(name, x * factor).map_err(|e| EvalError(e.to_string()))?;
+        }
+        let offsets: Vec<f64> = contact_offsets(&model.model, &p)
+            .map_err(|e| EvalError(e.to_string()))?
+            .into_iter()
+            .map(|(_, d)| d)
+            .collect();
+        if offsets == plan.offsets {
+            &plan.phasors
+        } else {
+            work.phasors = phasors(&plan.frequencies, &plan.speeds_mps, &offsets);
+            &work.phasors
+        }
+    } else {
+        &plan.phasors
+    };
+    for (load, speeds) in &plan.load_speeds {
+        work.overrides.clear();
+        work.overrides
+            .extend(values.iter().map(|(n, v)| (n.to_string(), *v)));
+        work.overrides.extend(plan.loads[*load].iter().cloned());
+        if let Some((name, factor)) = scaled {
+            let in_use = match work.overrides.iter().rev().find(|(n, _)| n == name) {
+                Some((_, v)) => *v,
+                None => model
+                    .model
+                    .default_parameters()
+                    .get(name)
+                    .ok_or_else(|| EvalError(format!("unknown parameter '{name}'")))?,
+            };
+            work.overrides.push((name.to_string(), in_use * factor));
+        }
+        let overrides: Vec<(&str, f64)> = work.overrides.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+        backend.prepare(&overrides, &plan.tracked)?;
+        if !plan.statics.is_empty() {
+            let s = plan.statics.len();
+            backend.static_values(&plan.statics, &mut work.statics[load * s..(load + 1) * s])?;
+        }
+        work.sums.clear();
+        work.sums.resize(speeds.len() * nt, 0.0);
+        for i in 0..nf {
+            let omega = 2.0 * PI * plan.frequencies[i];
+            if !backend.factor(omega) {
+                return Err(EvalError(format!(
+                    "the dynamic stiffness is singular at {} Hz",
+                    plan.frequencies[i]
+                )));
+            }
+            for (k, &s) in speeds.iter().enumerate() {
+                let at = s * nf + i;
+                backend.respond(omega, &phasors[at * r..(at + 1) * r], &mut work.responses);
+                let g = plan.weights[i] * plan.shape[at];
+                let sums = &mut work.sums[k * nt..(k + 1) * nt];
+                sums[0] += work.responses[0].norm_sqr() * g * plan.objective_weighting[i];
+                for (sum, y) in sums.iter_mut().zip(&work.responses).skip(1) {
+                    *sum += y.norm_sqr() * g;
+                }
+            }
+        }
+        for (k, &s) in speeds.iter().enumerate() {
+            let at = (load * ns + s) * nt;
+            work.unit[at..at + nt].copy_from_slice(&work.sums[k * nt..(k + 1) * nt]);
+        }
+    }
+    // Cases: objective and constraints.
+    let mut case_values = Vec::with_capacity(plan.cases.len());
+    let mut constraint_values = vec![(f64::NEG_INFINITY, f64::INFINITY); plan.constraints.len()];
+    let (mut sum, mut weight, mut worst) = (0.0, 0.0, f64::NEG_INFINITY);
+    let nstat = plan.statics.len();
+    for &(road, load, speed, w) in &plan.cases {
+        let gd = plan.roads_gd[road];
+        let unit = &work.unit[(load * ns + speed) * nt..(load * ns + speed + 1) * nt];
+        let value = (gd * unit[0]).sqrt();
+        case_values.push(value);
+        sum += w * value;
+        weight += w;
+        worst = worst.max(value);
+        for (c, cv) in plan.constraints.iter().zip(&mut constraint_values) {
+            for &(t, st) in &c.slots {
+                let v = match c.measure {
+                    Measure::Rms => t.map_or(f64::NAN, |t| (gd * unit[t]).sqrt()),
+                    Measure::Static => st.map_or(f64::NAN, |s| work.statics[load * nstat + s].abs()),
+                    Measure::DynamicLoadCoefficient => match (t, st) {
+                        (Some(t), Some(s)) => (gd * unit[t]).sqrt() / work.statics[load * nstat + s].abs(),
+                        _ => f64::NAN,
+                    },
+                };
+                cv.0 = cv.0.max(v);
+                cv.1 = cv.1.min(v);
+            }
+        }
+    }
+    let objective = match plan.aggregate {
+        Aggregate::Mean => sum / weight,
+        Aggregate::Worst => worst,
+    };
+    let mut violation = 0.0;
+    for (c, &(hi, lo)) in plan.constraints.iter().zip(&constraint_values) {
+        if !hi.is_finite() || !lo.is_finite() {
+            violation += 1.0e6; // undefined (e.g. zero static load): never feasible
+            continue;
+        }
+        if let Some(max) = c.max {
+            violation += (hi / max - 1.0).max(0.0);
+        }
+        if let Some(min) = c.min {
+            violation += (1.0 - lo / min).max(0.0);
+        }
+    }
+    if !objective.is_finite() {
+        return Err(EvalError("the objective is not finite".into()));
+    }
+    Ok(Evaluation {
+        objective,
+        case_values,
+        constraint_values,
+        violation,
+    })
+}
+
+/// A compile-time generated model (`ridegen::model!`): fixed-size, allocation-free solves with
+/// the generated structure-specialised factorisation.
+pub struct Generated<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> {
+    set: fn(&mut T::Params, &str, f64) -> bool,
+    matrices: ridegen_runtime::Matrices<N, R>,
+    maps: ridegen_runtime::OutputMaps<N, R, O>,
+    gravity: SVector<f64, N>,
+    factor: DynamicFactor<N>,
+    needed: [bool; N],
+    tracked: Vec<usize>,
+}
+
+impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Clone for Generated<T, N, R, O> {
+    fn clone(&self) -> Self {
+        Generated {
+            set: self.set,
+            matrices: self.matrices,
+            maps: self.maps,
+            gravity: self.gravity,
+            factor: self.factor,
+            needed: self.needed,
+            tracked: self.tracked.clone(),
+        }
+    }
+}
+
+impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Generated<T, N, R, O> {
+    /// A backend for `T`; `set` is its parameter setter by name (`|p, n, v| p.set(n, v).is_ok()`).
+    pub fn new(set: fn(&mut T::Params, &str, f64) -> bool) -> Self {
+        let p = T::Params::default();
+        Generated {
+            set,
+            matrices: T::matrices(&p),
+            maps: T::output_maps(&p),
+            gravity: T::gravity_force(&p),
+            factor: DynamicFactor::new(),
+            needed: [true; N],
+            tracked: Vec::new(),
+        }
+    }
+}
+
+impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Backend for Generated<T, N, R, O> {
+    fn prepare(&mut self, overrides: &[(&str, f64)], tracked: &[usize]) -> Result<(), EvalError> {
+        let mut p = T::Params::default();
+        for (n, v) in overrides {
+            if !(self.set)(&mut p, n, *v) {
+                return Err(EvalError(format!("unknown parameter '{n}'")));
+            }
+        }
+        self.matrices = T::matrices(&p);
+        self.maps = T::output_maps(&p);
+        self.gravity = T::gravity_force(&p);
+        self.tracked.clear();
+        self.tracked.extend_from_slice(tracked);
+        self.needed = [false; N];
+        for &o in tracked {
+            for i in 0..N {
+                self.needed[i] |= self.maps.displacement[(o, i)] != 0.0
+                    || self.maps.velocity[(o, i)] != 0.0
+                    || self.maps.acceleration[(o, i)] != 0.0;
+            }
+        }
+        Ok(())
+    }
+
+    fn static_values(&mut self, outputs: &[usize], out: &mut [f64]) -> Result<(), EvalError> {
+        let factor = T::factor_symmetric(&self.matrices.stiffness)
+            .ok_or_else(|| EvalError("no static equilibrium: the stiffness matrix is singular".into()))?;
+        let mut q = self.gravity;
+        T::solve_symmetric(&factor, &mut q);
+        for (o, v) in outputs.iter().zip(out.iter_mut()) {
+            *v = (0..N).map(|i| self.maps.displacement[(*o, i)] * q[i]).sum();
+        }
+        Ok(())
+    }
+
+    fn factor(&mut self, omega: f64) -> bool {
+        T::factor_dynamic(&self.matrices, omega, &mut self.factor)
+    }
+
+    fn respond(&mut self, omega: f64, inputs: &[Complex<f64>], out: &mut [Complex<f64>]) {
+        let u: [Complex<f64>; R] = core::array::from_fn(|j| inputs[j]);
+        let mut x = T::input_rhs(&self.matrices, omega, &u);
+        T::solve_factored(&self.factor, &mut x, &self.needed);
+        for (slot, &o) in out.iter_mut().zip(&self.tracked) {
+            *slot = T::output(&self.maps, o, omega, &x, &u);
+        }
+    }
+}
+
+/// The interpreted model (any model file): the symbolic matrices evaluated at each parameter
+/// set, dense complex LU per frequency.
+#[derive(Clone)]
+pub struct Interpreted<'s> {
+    study: &'s Study,
+    model: Option<InterpretedModel<'s>>,
+    lu: Option<nalgebra::LU<Complex<f64>, nalgebra::Dyn, nalgebra::Dyn>>,
+    tracked: Vec<usize>,
+}
+
+impl<'s> Interpreted<'s> {
+    /// A backend over the study's derivation.
+    pub fn new(study: &'s Study) -> Self {
+        Interpreted {
+            study,
+            model: None,
+            lu: None,
+            tracked: Vec::new(),
+        }
+    }
+}
+
+impl Backend for Interpreted<'_> {
+    fn prepare(&mut self, overrides: &[(&str, f64)], tracked: &[usize]) -> Result<(), EvalError> {
+        let mut p = self.study.model.default_parameters();
+        for (n, v) in overrides {
+            p.set(n, *v).map_err(|e| EvalError(e.to_string()))?;
+        }
+        self.model =
+            Some(InterpretedModel::new(&self.study.derivation, &p).map_err(|e| EvalError(e.to_string()))?);
+        self.tracked = tracked.to_vec();
+        Ok(())
+    }
+
+    fn static_values(&mut self, outputs: &[usize], out: &mut [f64]) -> Result<(), EvalError> {
+        let m = self
+            .model
+            .as_ref()
+            .ok_or_else(|| EvalError("not prepared".into()))?;
+        let f = DVector::from_column_slice(&m.numeric.gravity_force);
+        let q = statics::static_deflection(&m.stiffness, &f)
+            .map_err(|e| EvalError(format!("static equilibrium: {e}")))?;
+        for (o, v) in outputs.iter().zip(out.iter_mut()) {
+            *v = m.numeric.outputs[*o]
+                .displacement
+                .iter()
+                .zip(q.iter())
+                .map(|(a, b)| a * b)
+                .sum();
+        }
+        Ok(())
+    }
+
+    fn factor(&mut self, omega: f64) -> bool {
+        let Some(m) = &self.model else {
+            return false;
+        };
+        let n = m.mass.nrows();
+        let a = DMatrix::from_fn(n, n, |i, j| {
+            Complex::new(
+                m.stiffness[(i, j)] - omega * omega * m.mass[(i, j)],
+                omega * m.damping[(i, j)],
+            )
+        });
+        let lu = a.lu();
+        let ok = lu.is_invertible();
+        self.lu = Some(lu);
+        ok
+    }
+
+    fn respond(&mut self, omega: f64, inputs: &[Complex<f64>], out: &mut [Complex<f64>]) {
+        let (Some(m), Some(lu)) = (&self.model, &self.lu) else {
+            return;
+        };
+        let n = m.mass.nrows();
+        let b = DVector::from_fn(n, |i, _| {
+            inputs
+                .iter()
+                .enumerate()
+                .map(|(j, u)| Complex::new(m.input_stiffness[(i, j)], omega * m.input_damping[(i, j)]) * u)
+                .sum::<Complex<f64>>()
+        });
+        let Some(x) = lu.solve(&b) else {
+            out.fill(Complex::new(f64::NAN, 0.0));
+            return;
+        };
+        for (slot, &o) in out.iter_mut().zip(&self.tracked) {
+            let row = &m.numeric.outputs[o];
+            let mut y = Complex::new(0.0, 0.0);
+            for i in 0..n {
+                y += Complex::new(
+                    row.displacement[i] - omega * omega * row.acceleration[i],
+                    omega * row.velocity[i],
+                ) * x[i];
+            }
+            for (j, u) in inputs.iter().enumerate() {
+                y += Complex::new(row.road[j], omega * row.road_rate[j]) * u;
+            }
+            *slot = y;
+        }
+    }
+}

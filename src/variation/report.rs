@@ -1,0 +1,351 @@
+//! Summaries of sweeps, optimisations and sensitivities: JSON (a stable contract for scripts),
+//! Markdown for people, and the plots. Everything is written atomically.
+
+use serde_json::{Map, Value, json};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use super::engine::Evaluation;
+use super::optimize::{Optimum, TimeDomainCheck, active_constraints};
+use super::sensitivity::ParameterSensitivity;
+use super::spec::VariationStudy;
+use super::sweep::{Row, best};
+use crate::output::write_atomic;
+
+/// Four significant digits, for people.
+fn sig(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let e = x.abs().log10().floor() as i32;
+    if (-3..5).contains(&e) {
+        let decimals = (3 - e).max(0) as usize;
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+fn values_json(v: &VariationStudy, values: &[f64]) -> Value {
+    let mut m = Map::new();
+    for (x, val) in v.variables.iter().zip(values) {
+        m.insert(x.name.clone(), json!(val));
+    }
+    Value::Object(m)
+}
+
+fn case_name(v: &VariationStudy, i: usize) -> String {
+    let c = &v.objective.cases[i];
+    let s = &v.study;
+    format!(
+        "{}/{}/{}",
+        s.roads[c.road].name, s.loads[c.load].name, s.speeds_kmh[c.speed]
+    )
+}
+
+/// The objective's description.
+pub fn objective_json(v: &VariationStudy) -> Value {
+    json!({
+        "output": v.study.outputs[v.objective.output].name,
+        "quantity": v.objective.quantity.name(),
+        "aggregate": v.objective.aggregate.name(),
+        "cases": v.objective.cases.len(),
+    })
+}
+
+/// An evaluation with its constraints.
+pub fn evaluation_json(v: &VariationStudy, e: &Evaluation) -> Value {
+    let mut constraints = Map::new();
+    for (c, &(hi, lo)) in v.constraints.iter().zip(&e.constraint_values) {
+        constraints.insert(
+            c.name.clone(),
+            json!({
+                "measure": c.measure.name(),
+                "largest": hi,
+                "smallest": lo,
+                "max": c.max,
+                "min": c.min,
+                "unit": c.unit,
+            }),
+        );
+    }
+    let mut cases = Map::new();
+    for (i, x) in e.case_values.iter().enumerate() {
+        cases.insert(case_name(v, i), json!(x));
+    }
+    json!({
+        "objective": e.objective,
+        "feasible": e.feasible(),
+        "violation": e.violation,
+        "constraints": constraints,
+        "cases": cases,
+    })
+}
+
+/// The variables' description.
+pub fn variables_json(v: &VariationStudy) -> Value {
+    Value::Array(
+        v.variables
+            .iter()
+            .map(|x| {
+                json!({
+                    "name": x.name,
+                    "label": x.label,
+                    "parameters": x.parameters,
+                    "unit": x.unit,
+                    "baseline": x.baseline,
+                })
+            })
+            .collect(),
+    )
+}
+
+/// The sweep summary, computed from the rows of the CSV (so a merged run's summary equals the
+/// single run's).
+pub fn sweep_json(v: &VariationStudy, rows: &[Row], total: usize) -> Value {
+    let failed = rows.iter().filter(|r| r.error.is_some()).count();
+    let feasible = rows.iter().filter(|r| r.feasible).count();
+    let s = v.sampling;
+    json!({
+        "study": v.study.name,
+        "fingerprint": format!("{:016x}", v.fingerprint),
+        "method": s.map(|s| s.method.name()),
+        "seed": s.map(|s| s.seed),
+        "variants": total,
+        "evaluated": rows.len(),
+        "failed": failed,
+        "feasible": feasible,
+        "variables": variables_json(v),
+        "objective": objective_json(v),
+        "best": best(rows).map(|b| json!({
+            "index": b.index,
+            "values": values_json(v, &b.values),
+            "objective": b.objective,
+            "feasible": b.feasible,
+            "violation": b.violation,
+        })),
+    })
+}
+
+/// Writes JSON atomically.
+pub fn write_json(path: &Path, value: &Value) -> std::io::Result<()> {
+    let text = serde_json::to_string_pretty(value).unwrap_or_default() + "\n";
+    write_atomic(path, text.as_bytes())
+}
+
+/// The optimisation summary.
+pub fn optimize_json(
+    v: &VariationStudy,
+    o: &Optimum,
+    check: Option<&TimeDomainCheck>,
+    backend: &str,
+) -> Value {
+    let best = o.best();
+    json!({
+        "study": v.study.name,
+        "backend": backend,
+        "objective": objective_json(v),
+        "variables": variables_json(v),
+        "settings": {
+            "starts": v.optimizer.starts,
+            "max_evaluations": v.optimizer.max_evaluations,
+            "tolerance": v.optimizer.tolerance,
+            "seed": v.optimizer.seed,
+        },
+        "baseline": {
+            "values": values_json(v, &o.baseline.0),
+            "evaluation": evaluation_json(v, &o.baseline.1),
+        },
+        "best": {
+            "values": values_json(v, &best.best),
+            "evaluation": evaluation_json(v, &best.evaluation),
+            "start": o.best,
+        },
+        "improvement_percent": o.improvement_percent(),
+        "active_constraints": active_constraints(v, &best.evaluation, 0.01),
+        "starts": o.starts.iter().map(|s| json!({
+            "start": values_json(v, &s.start),
+            "best": values_json(v, &s.best),
+            "objective": s.evaluation.objective,
+            "feasible": s.evaluation.feasible(),
+            "evaluations": s.evaluations,
+            "converged": s.converged,
+        })).collect::<Vec<_>>(),
+        "time_domain": check.map(|c| json!({
+            "duration_s": c.duration_s,
+            "rate_hz": c.rate_hz,
+            "seed": c.seed,
+            "cases": c.cases.iter().map(|k| json!({
+                "case": k.case,
+                "baseline": {"frequency_domain": k.baseline_frequency, "time_domain": k.baseline_time},
+                "best": {"frequency_domain": k.best_frequency, "time_domain": k.best_time},
+            })).collect::<Vec<_>>(),
+            "improvement_percent": {
+                "frequency_domain": c.improvement_percent().0,
+                "time_domain": c.improvement_percent().1,
+            },
+        })),
+    })
+}
+
+/// The optimisation summary for people.
+pub fn optimize_markdown(
+    v: &VariationStudy,
+    o: &Optimum,
+    check: Option<&TimeDomainCheck>,
+    backend: &str,
+) -> String {
+    let best = o.best();
+    let obj = &v.study.outputs[v.objective.output];
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "# Optimisation: {}\n",
+        v.study.title.as_deref().unwrap_or(&v.study.name)
+    );
+    let _ = writeln!(
+        s,
+        "Objective: the {} of the {} {} over {} case(s) ({}). Backend: {backend}. \
+         {} Nelder–Mead start(s), at most {} evaluations each.\n",
+        v.objective.aggregate.name(),
+        v.objective.quantity.name(),
+        obj.name,
+        v.objective.cases.len(),
+        obj.unit,
+        o.starts.len(),
+        v.optimizer.max_evaluations
+    );
+    let _ = writeln!(
+        s,
+        "| variable | parameters | baseline | best | unit |\n|---|---|---:|---:|---|"
+    );
+    for (i, x) in v.variables.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} |",
+            x.label,
+            x.parameters.join(", "),
+            sig(o.baseline.0[i]),
+            sig(best.best[i]),
+            x.unit
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nObjective: baseline {} → best {} {} ({:+.1} %).",
+        sig(o.baseline.1.objective),
+        sig(best.evaluation.objective),
+        obj.unit,
+        o.improvement_percent()
+    );
+    if !v.constraints.is_empty() {
+        let _ = writeln!(
+            s,
+            "\n| constraint | measure | baseline | best | limit |\n|---|---|---:|---:|---|"
+        );
+        for (i, c) in v.constraints.iter().enumerate() {
+            let limit = match (c.min, c.max) {
+                (Some(lo), Some(hi)) => format!("{} … {} {}", sig(lo), sig(hi), c.unit),
+                (None, Some(hi)) => format!("≤ {} {}", sig(hi), c.unit),
+                (Some(lo), None) => format!("≥ {} {}", sig(lo), c.unit),
+                (None, None) => String::new(),
+            };
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {limit} |",
+                c.name,
+                c.measure.name(),
+                sig(o.baseline.1.constraint_values[i].0),
+                sig(best.evaluation.constraint_values[i].0),
+            );
+        }
+        let active = active_constraints(v, &best.evaluation, 0.01);
+        let _ = writeln!(
+            s,
+            "\nActive constraints at the best set (within 1 % of a limit): {}.",
+            if active.is_empty() {
+                "none".to_string()
+            } else {
+                active.join(", ")
+            }
+        );
+        if !o.baseline.1.feasible() {
+            let _ = writeln!(
+                s,
+                "\nThe baseline itself violates the constraints (by {}), so the best feasible set can be \
+                 less comfortable than the baseline.",
+                sig(o.baseline.1.violation)
+            );
+        }
+        if !best.evaluation.feasible() {
+            let _ = writeln!(
+                s,
+                "\n**No feasible set was found**: the best set violates the constraints by {}.",
+                sig(best.evaluation.violation)
+            );
+        }
+    }
+    if let Some(c) = check {
+        let (f, t) = c.improvement_percent();
+        let _ = writeln!(
+            s,
+            "\n## Time-domain confirmation\n\n{} s records at {} Hz (seed {}), the output's digital ISO 2631-1 weighting\
+             , every case of the objective:\n\n| case | baseline (freq.) | baseline (time) | best (freq.) | best (time) |\n|---|---:|---:|---:|---:|",
+            c.duration_s, c.rate_hz, c.seed
+        );
+        for k in &c.cases {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {} |",
+                k.case,
+                sig(k.baseline_frequency),
+                sig(k.baseline_time),
+                sig(k.best_frequency),
+                sig(k.best_time)
+            );
+        }
+        let _ = writeln!(
+            s,
+            "\nImprovement of the mean: {f:+.1} % in the frequency domain, {t:+.1} % in the time domain."
+        );
+    }
+    s
+}
+
+/// The sensitivity table, ranked by |exact|.
+pub fn sensitivity_json(v: &VariationStudy, s: &[ParameterSensitivity], baseline: f64) -> Value {
+    let max_diff = s
+        .iter()
+        .map(|p| (p.exact - p.finite_difference).abs())
+        .fold(0.0, f64::max);
+    json!({
+        "study": v.study.name,
+        "objective": objective_json(v),
+        "baseline_objective": baseline,
+        "quantity": "d ln J / d ln p",
+        "method": "exact (symbolic derivatives of M, C, K, Kq, Cq and the output rows; direct differentiation of the frequency response), checked by central differences in ln p",
+        "max_abs_difference_exact_vs_finite_difference": max_diff,
+        "parameters": s.iter().map(|p| json!({
+            "parameter": p.parameter,
+            "value": p.value,
+            "exact": p.exact,
+            "finite_difference": p.finite_difference,
+        })).collect::<Vec<_>>(),
+    })
+}
+
+/// The sensitivity table as CSV.
+pub fn sensitivity_csv(s: &[ParameterSensitivity]) -> String {
+    let mut out = String::from("parameter,value,exact,finite_difference\n");
+    for p in s {
+        let _ = writeln!(
+            out,
+            "{},{},{},{}",
+            p.parameter, p.value, p.exact, p.finite_difference
+        );
+    }
+    out
+}
+
+/// Files written, for the CLI to list.
+pub type Written = Vec<PathBuf>;

@@ -1,0 +1,267 @@
+//! Normalised local sensitivities `S_p = ∂ln J / ∂ln p` of the objective `J` to every model
+//! parameter, at the baseline (the model's values, with each load's overrides).
+//!
+//! # Exact derivatives through the symbolic matrices
+//!
+//! The derivation holds `M, C, K, Kq, Cq` and the output rows as exact expressions, so their
+//! partial derivatives `∂M/∂p, …` are exact expressions too ([`differentiate`]). At each
+//! frequency, with `A = K − ω²M + iωC`, `b = (Kq + iωCq) u`, `A X = b` and the output
+//! `y = c X + d u`:
+//!
+//! `∂X = A⁻¹ (∂b − ∂A X)`, `∂y = ∂c X + c ∂X + ∂d u + (c A⁻¹ (Kq + iωCq) + d) ∂u`,
+//!
+//! where `∂u_j = −iω (∂d_j/∂p) / V · u_j` when `p` moves contact `j` (an axle station; the
+//! stations are linear in the geometry, so `∂d_j/∂p` is taken by a central difference, exact
+//! to round-off). Then `∂σ²/∂p = Σ_i w_i |W|² g_V 2 Re(ȳ ∂y)` and, per case,
+//! `∂a/∂p = Gd ∂σ²/∂p / (2a)`. For the mean objective `J = Σ w_c a_c / Σ w_c`, scaling `p` by
+//! the same factor in every case gives `S_p = Σ w_c p_c ∂a_c/∂p / Σ w_c a_c` (`p_c` the value
+//! in use at case `c`'s load); for the worst case, the baseline's worst case's `S_p`.
+//!
+//! # Check
+//!
+//! [`finite_difference`] computes the same quantity by central differences in `ln p` on the
+//! evaluation a sweep uses (step `h`: `(ln J(p e^h) − ln J(p e^{−h})) / 2h`); `ridegen
+//! sensitivity` reports both and their largest difference, and a test holds them together.
+
+use nalgebra::{Complex, DMatrix, DVector};
+use ridegen_model_spec::derive::{Derivation, NumericModel, SymMatrix};
+use ridegen_model_spec::spec::ParameterSet;
+use ridegen_model_spec::symbolic::{Expr, Symbol};
+use std::f64::consts::PI;
+
+use super::engine::{Backend, CasePlan, EvalError, Workspace, evaluate, evaluate_scaled};
+use super::spec::{Aggregate, VariationStudy};
+use crate::analysis::contact_offsets;
+
+/// The derivation with every matrix entry, output coefficient and gravity term replaced by its
+/// partial derivative with respect to `s`.
+pub fn differentiate(d: &Derivation, s: &Symbol) -> Derivation {
+    let m = |x: &SymMatrix| SymMatrix {
+        rows: x.rows,
+        cols: x.cols,
+        entries: x.entries.iter().map(|e| e.diff(s)).collect(),
+    };
+    let v = |x: &[Expr]| -> Vec<Expr> { x.iter().map(|e| e.diff(s)).collect() };
+    let mut out = d.clone();
+    out.mass = m(&d.mass);
+    out.damping = m(&d.damping);
+    out.stiffness = m(&d.stiffness);
+    out.input_stiffness = m(&d.input_stiffness);
+    out.input_damping = m(&d.input_damping);
+    out.gravity_force = v(&d.gravity_force);
+    for (o, src) in out.outputs.iter_mut().zip(&d.outputs) {
+        o.displacement = v(&src.displacement);
+        o.velocity = v(&src.velocity);
+        o.acceleration = v(&src.acceleration);
+        o.road = v(&src.road);
+        o.road_rate = v(&src.road_rate);
+    }
+    for (c, src) in out.contacts.iter_mut().zip(&d.contacts) {
+        c.tire_stiffness = src.tire_stiffness.diff(s);
+        c.axle_displacement = v(&src.axle_displacement);
+    }
+    out.total_weight = d.total_weight.diff(s);
+    out
+}
+
+/// One parameter's sensitivity.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParameterSensitivity {
+    /// Parameter.
+    pub parameter: String,
+    /// Its model value (SI).
+    pub value: f64,
+    /// Exact `∂ln J/∂ln p`.
+    pub exact: f64,
+    /// By central differences.
+    pub finite_difference: f64,
+}
+
+fn dense(n: usize, m: usize, v: &[f64]) -> DMatrix<f64> {
+    DMatrix::from_row_slice(n, m, v)
+}
+
+/// Parameters sensible to differentiate: every base parameter with a non-zero value.
+pub fn parameters(v: &VariationStudy) -> Vec<(String, f64)> {
+    let p = v.study.model.default_parameters();
+    p.names()
+        .iter()
+        .zip(p.values())
+        .filter(|(_, x)| **x != 0.0)
+        .map(|(n, x)| (n.clone(), *x))
+        .collect()
+}
+
+/// Exact sensitivities of the objective to each of `names`, at the baseline.
+pub fn exact(v: &VariationStudy, plan: &CasePlan, names: &[String]) -> Result<Vec<f64>, EvalError> {
+    let study = &v.study;
+    let d = &study.derivation;
+    let nf = plan.points();
+    let ns = plan.speeds_mps.len();
+    let nl = plan.loads.len();
+    let np = names.len();
+    let r = plan.contacts;
+    let objective = plan.tracked[0];
+    let derivatives: Vec<Derivation> = names.iter().map(|n| differentiate(d, &Symbol::new(n))).collect();
+    // σ² per unit Gd and its derivatives: [(load · ns + speed)], [(load · ns + speed) · np + k].
+    let mut sigma2 = vec![0.0; nl * ns];
+    let mut dsigma2 = vec![0.0; nl * ns * np];
+    let mut in_use = vec![0.0; nl * np];
+    for (load, speeds) in &plan.load_speeds {
+        let mut p: ParameterSet = study.model.default_parameters();
+        for (n, x) in &plan.loads[*load] {
+            p.set(n, *x).map_err(|e| EvalError(e.to_string()))?;
+        }
+        for (k, n) in names.iter().enumerate() {
+            in_use[load * np + k] = p.get(n).unwrap_or(f64::NAN);
+        }
+        let nm: NumericModel = d.evaluate(&p).map_err(|e| EvalError(e.to_string()))?;
+        let dn: Vec<NumericModel> = derivatives
+            .iter()
+            .map(|dd| dd.evaluate(&p).map_err(|e| EvalError(e.to_string())))
+            .collect::<Result<_, _>>()?;
+        // ∂d_j/∂p by a central difference (the stations are linear in the geometry).
+        let offsets = |q: &ParameterSet| -> Result<Vec<f64>, EvalError> {
+            Ok(contact_offsets(&study.model, q)
+                .map_err(|e| EvalError(e.to_string()))?
+                .into_iter()
+                .map(|(_, x)| x)
+                .collect())
+        };
+        let mut doffsets = vec![vec![0.0; r]; np];
+        for (k, n) in names.iter().enumerate() {
+            let x = p.get(n).unwrap_or(0.0);
+            let h = 1e-6 * x.abs().max(1.0);
+            let (mut up, mut down) = (p.clone(), p.clone());
+            let _ = up.set(n, x + h);
+            let _ = down.set(n, x - h);
+            let (a, b) = (offsets(&up)?, offsets(&down)?);
+            for j in 0..r {
+                doffsets[k][j] = (a[j] - b[j]) / (2.0 * h);
+            }
+        }
+        let (n, ri) = (nm.n, nm.r);
+        let (mm, cc, kk) = (
+            dense(n, n, &nm.mass),
+            dense(n, n, &nm.damping),
+            dense(n, n, &nm.stiffness),
+        );
+        let (kq, cq) = (dense(n, ri, &nm.input_stiffness), dense(n, ri, &nm.input_damping));
+        let row = &nm.outputs[objective];
+        for i in 0..nf {
+            let f = plan.frequencies[i];
+            let w = 2.0 * PI * f;
+            let a = DMatrix::from_fn(n, n, |x, y| {
+                Complex::new(kk[(x, y)] - w * w * mm[(x, y)], w * cc[(x, y)])
+            });
+            let lu = a.lu();
+            let c = DVector::from_fn(n, |x, _| {
+                Complex::new(
+                    row.displacement[x] - w * w * row.acceleration[x],
+                    w * row.velocity[x],
+                )
+            });
+            let dcoef = DVector::from_fn(ri, |j, _| Complex::new(row.road[j], w * row.road_rate[j]));
+            let g_in = DMatrix::from_fn(n, ri, |x, j| Complex::new(kq[(x, j)], w * cq[(x, j)]));
+            for &s in speeds {
+                let at = s * nf + i;
+                let u = DVector::from_column_slice(&plan.phasors[at * r..(at + 1) * r]);
+                let b = &g_in * &u;
+                let x = lu
+                    .solve(&b)
+                    .ok_or_else(|| EvalError(format!("singular at {f} Hz")))?;
+                let y = c.dot(&x) + dcoef.dot(&u);
+                let g = plan.weights[i] * plan.shape[at] * plan.objective_weighting[i];
+                sigma2[load * ns + s] += y.norm_sqr() * g;
+                for (k, dm) in dn.iter().enumerate() {
+                    let da = DMatrix::from_fn(n, n, |p_, q| {
+                        Complex::new(
+                            dm.stiffness[p_ * n + q] - w * w * dm.mass[p_ * n + q],
+                            w * dm.damping[p_ * n + q],
+                        )
+                    });
+                    let dg = DMatrix::from_fn(n, ri, |p_, j| {
+                        Complex::new(dm.input_stiffness[p_ * ri + j], w * dm.input_damping[p_ * ri + j])
+                    });
+                    let v_ = plan.speeds_mps[s];
+                    let du = DVector::from_fn(ri, |j, _| Complex::new(0.0, -w * doffsets[k][j] / v_) * u[j]);
+                    let db = &dg * &u + &g_in * &du;
+                    let dx = lu
+                        .solve(&(db - &da * &x))
+                        .ok_or_else(|| EvalError(format!("singular at {f} Hz")))?;
+                    let drow = &dm.outputs[objective];
+                    let dc = DVector::from_fn(n, |p_, _| {
+                        Complex::new(
+                            drow.displacement[p_] - w * w * drow.acceleration[p_],
+                            w * drow.velocity[p_],
+                        )
+                    });
+                    let dd = DVector::from_fn(ri, |j, _| Complex::new(drow.road[j], w * drow.road_rate[j]));
+                    let dy = dc.dot(&x) + c.dot(&dx) + dd.dot(&u) + dcoef.dot(&du);
+                    dsigma2[(load * ns + s) * np + k] += 2.0 * (y.conj() * dy).re * g;
+                }
+            }
+        }
+    }
+    // Cases.
+    let mut out = vec![0.0; np];
+    let (mut num, mut den) = (vec![0.0; np], 0.0);
+    let mut worst: Option<(f64, Vec<f64>)> = None;
+    for &(road, load, speed, wc) in &plan.cases {
+        let gd = plan.roads_gd[road];
+        let at = load * ns + speed;
+        let a = (gd * sigma2[at]).sqrt();
+        let elasticity: Vec<f64> = (0..np)
+            .map(|k| in_use[load * np + k] * gd * dsigma2[at * np + k] / (2.0 * a))
+            .collect();
+        den += wc * a;
+        for k in 0..np {
+            num[k] += wc * elasticity[k];
+        }
+        if worst.as_ref().is_none_or(|(w, _)| a > *w) {
+            worst = Some((a, elasticity.iter().map(|e| e / a).collect()));
+        }
+    }
+    match plan.aggregate {
+        Aggregate::Mean => {
+            for k in 0..np {
+                out[k] = num[k] / den;
+            }
+        }
+        Aggregate::Worst => {
+            if let Some((_, e)) = worst {
+                out = e;
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Central-difference sensitivities `(ln J(p e^h) − ln J(p e^{−h})) / 2h` on `backend`.
+pub fn finite_difference<B: Backend>(
+    v: &VariationStudy,
+    plan: &CasePlan,
+    backend: &mut B,
+    names: &[String],
+    h: f64,
+) -> Result<Vec<f64>, EvalError> {
+    let mut work = Workspace::default();
+    // At the model's values: no design variable applied.
+    let assigned: Vec<(&str, f64)> = Vec::new();
+    evaluate(plan, &v.study, backend, &assigned, &mut work)?;
+    names
+        .iter()
+        .map(|n| {
+            let up = evaluate_scaled(plan, &v.study, backend, &assigned, Some((n, h.exp())), &mut work)?;
+            let down = evaluate_scaled(
+                plan,
+                &v.study,
+                backend,
+                &assigned,
+                Some((n, (-h).exp())),
+                &mut work,
+            )?;
+            Ok((up.objective.ln() - down.objective.ln()) / (2.0 * h))
+        })
+        .collect()
+}

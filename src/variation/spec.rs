@@ -1,0 +1,1406 @@
+//! The variation part of a study file: design variables, sampling, objective, constraints and
+//! optimiser settings, validated against the study's model with every problem located.
+//!
+//! ```yaml
+//! # ... the study keys (model, outputs, roads, loads, speeds_kmh, band, grid) ...
+//! variables:                     # design variables; each sets one or more model parameters
+//!   k_drive:
+//!     set: [k_2, k_3]            # both drive axles get the same value
+//!     range: [0.6 MN/m, 2.5 MN/m]   # or a value without a unit, in SI
+//!     scale: log                 # lin (default) | log
+//!     label: "Drive axle spring rate"
+//!   seat_x: {set: [seat_x], values: [0.8 m, 1.0 m, 1.2 m]}           # a list
+//!   m_s: {set: [m_s], distribution: {normal: {mean: 30 t, sd: 3 t}}}   # for sweeps only
+//! sampling: {method: halton, samples: 512, seed: 7}   # grid | lhs | halton | random
+//!                                                     # grid takes `levels: 5` instead
+//! objective:
+//!   output: driver_seat_vertical # one of the study's outputs
+//!   quantity: weighted_rms       # weighted_rms (default) | rms
+//!   aggregate: mean              # mean (weighted by the case weights) | worst
+//!   cases:                       # default: every road × load × speed, weight 1
+//!     - {road: paved, load: high, weight: 2}      # omitted keys match every value
+//! constraints:                   # each: the worst value over the objective's cases
+//!   suspension_travel: {measure: rms, outputs: "suspension_deflection_*", max: 20 mm}
+//!   tire_load: {measure: dynamic_load_coefficient, outputs: "tire_force_*", max: 0.25}
+//!   static_deflection: {measure: static, outputs: "suspension_deflection_*", max: 150 mm}
+//! optimizer: {starts: 8, max_evaluations: 300, tolerance: 1e-4, seed: 1}
+//! ```
+//!
+//! Conventions. A variable's value is SI. Every variable maps a unit coordinate `u ∈ [0, 1]` to
+//! its value: a range linearly (`lo + u (hi − lo)`) or logarithmically (`lo (hi/lo)^u`); a list
+//! by `values[⌊u n⌋]` (the last for `u = 1`); a distribution by its inverse CDF at `u` (clamped
+//! to `[1e-9, 1 − 1e-9]` so the tails stay finite). Samplers and the optimiser work on `u`.
+//! Variables apply on top of the model's values and are applied before each load's overrides,
+//! so a variable may not set a parameter that a load sets.
+
+use ridegen_model_spec::diagnostics::{Diagnostic, Severity};
+use ridegen_model_spec::spec::SetError;
+use ridegen_model_spec::suggest::did_you_mean;
+use ridegen_model_spec::units::Unit;
+use ridegen_model_spec::yaml::{self, Key, Node, Pos, Value};
+use std::path::Path;
+use std::sync::Arc;
+
+use super::sample::inverse_normal_cdf;
+use crate::study::{Cx, Quantity, Study, StudyError, finish, get, is_identifier, join, load_study_str};
+
+/// How a range is traversed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scale {
+    /// `lo + u (hi − lo)`.
+    Linear,
+    /// `lo (hi/lo)^u`; both bounds positive.
+    Log,
+}
+
+/// The values a design variable takes.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Domain {
+    /// A closed interval.
+    Range {
+        /// Lower bound (SI).
+        lo: f64,
+        /// Upper bound (SI).
+        hi: f64,
+        /// Traversal.
+        scale: Scale,
+    },
+    /// A list of values.
+    Values(Vec<f64>),
+    /// A normal distribution.
+    Normal {
+        /// Mean (SI).
+        mean: f64,
+        /// Standard deviation (SI).
+        sd: f64,
+    },
+    /// A log-normal distribution: `ln x ~ N(ln median, sigma²)`.
+    LogNormal {
+        /// Median (SI).
+        median: f64,
+        /// Standard deviation of `ln x`.
+        sigma: f64,
+    },
+}
+
+/// Tail clamp of distributions' unit coordinate.
+const TAIL: f64 = 1e-9;
+
+/// A design variable.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Variable {
+    /// Name (key).
+    pub name: String,
+    /// Label for reports.
+    pub label: String,
+    /// The model parameters it sets.
+    pub parameters: Vec<String>,
+    /// Its values.
+    pub domain: Domain,
+    /// The SI unit of its parameters.
+    pub unit: String,
+    /// The model's value of its first parameter (the baseline).
+    pub baseline: f64,
+}
+
+impl Variable {
+    /// The value at unit coordinate `u ∈ [0, 1]`.
+    pub fn value(&self, u: f64) -> f64 {
+        let u = u.clamp(0.0, 1.0);
+        match &self.domain {
+            Domain::Range { lo, hi, scale } => match scale {
+                Scale::Linear => lo + u * (hi - lo),
+                Scale::Log => lo * (hi / lo).powf(u),
+            },
+            Domain::Values(v) => v[((u * v.len() as f64) as usize).min(v.len() - 1)],
+            Domain::Normal { mean, sd } => mean + sd * inverse_normal_cdf(u.clamp(TAIL, 1.0 - TAIL)),
+            Domain::LogNormal { median, sigma } => {
+                median * (sigma * inverse_normal_cdf(u.clamp(TAIL, 1.0 - TAIL))).exp()
+            }
+        }
+    }
+
+    /// The unit coordinate of `value` for a range (the inverse of [`Variable::value`]), clamped
+    /// to `[0, 1]`; `None` for lists and distributions.
+    pub fn unit_coordinate(&self, value: f64) -> Option<f64> {
+        match &self.domain {
+            Domain::Range { lo, hi, scale } => Some(
+                match scale {
+                    Scale::Linear => (value - lo) / (hi - lo),
+                    Scale::Log => (value / lo).ln() / (hi / lo).ln(),
+                }
+                .clamp(0.0, 1.0),
+            ),
+            _ => None,
+        }
+    }
+
+    /// Whether the optimiser can move it (a range).
+    pub fn is_range(&self) -> bool {
+        matches!(self.domain, Domain::Range { .. })
+    }
+
+    /// The number of grid levels it has by itself (a list's length), if any.
+    pub fn natural_levels(&self) -> Option<usize> {
+        match &self.domain {
+            Domain::Values(v) => Some(v.len()),
+            _ => None,
+        }
+    }
+}
+
+/// How the sweep's variants are chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// Every combination of `levels` per range or distribution variable (lists: every value).
+    Grid,
+    /// Latin hypercube.
+    LatinHypercube,
+    /// Scrambled Halton low-discrepancy sequence.
+    Halton,
+    /// Independent uniform samples.
+    Random,
+}
+
+impl Method {
+    /// As written in study files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Grid => "grid",
+            Method::LatinHypercube => "lhs",
+            Method::Halton => "halton",
+            Method::Random => "random",
+        }
+    }
+}
+
+/// Sweep settings.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Sampling {
+    /// Design.
+    pub method: Method,
+    /// Samples (not for grids).
+    pub samples: usize,
+    /// Levels per range/distribution variable (grids).
+    pub levels: usize,
+    /// Seed.
+    pub seed: u64,
+}
+
+/// How the objective combines its cases.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Aggregate {
+    /// Weighted mean.
+    Mean,
+    /// Largest value (weights ignored except zero, which drops a case).
+    Worst,
+}
+
+impl Aggregate {
+    /// As written in study files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Aggregate::Mean => "mean",
+            Aggregate::Worst => "worst",
+        }
+    }
+}
+
+/// One case of the objective: indices into the study's roads, loads and speeds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CaseRef {
+    /// Road.
+    pub road: usize,
+    /// Load.
+    pub load: usize,
+    /// Speed.
+    pub speed: usize,
+    /// Weight (positive).
+    pub weight: f64,
+}
+
+/// What is minimised.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Objective {
+    /// Index into [`Study::outputs`].
+    pub output: usize,
+    /// Weighted or plain r.m.s.
+    pub quantity: Quantity,
+    /// Mean or worst.
+    pub aggregate: Aggregate,
+    /// The cases, in study order (road, load, speed).
+    pub cases: Vec<CaseRef>,
+}
+
+/// What a constraint measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Measure {
+    /// Unweighted r.m.s. over the band, in the output's unit.
+    Rms,
+    /// R.m.s. over the band divided by the output's magnitude at static equilibrium (for a
+    /// dynamic tire force: the static wheel load), dimensionless.
+    DynamicLoadCoefficient,
+    /// The output's value at static equilibrium under gravity, in the output's unit (for a
+    /// suspension deflection: the static deflection from the unloaded length).
+    Static,
+}
+
+impl Measure {
+    /// As written in study files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Measure::Rms => "rms",
+            Measure::DynamicLoadCoefficient => "dynamic_load_coefficient",
+            Measure::Static => "static",
+        }
+    }
+}
+
+/// A constraint `min ≤ worst value ≤ max` over the listed outputs and the objective's cases
+/// (static measures: over the loads those cases use; the magnitude is taken).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Constraint {
+    /// Name (key).
+    pub name: String,
+    /// Measure.
+    pub measure: Measure,
+    /// Model outputs: `(name, index)`.
+    pub outputs: Vec<(String, usize)>,
+    /// Upper limit (SI or dimensionless).
+    pub max: Option<f64>,
+    /// Lower limit (static measures only).
+    pub min: Option<f64>,
+    /// Unit of the limits, for reports.
+    pub unit: String,
+}
+
+/// Optimiser settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OptimizerSettings {
+    /// Nelder–Mead starts: the baseline and `starts − 1` scrambled-Halton points.
+    pub starts: usize,
+    /// Evaluations per start.
+    pub max_evaluations: usize,
+    /// Simplex size at convergence, as a fraction of each range.
+    pub tolerance: f64,
+    /// Seed of the start points.
+    pub seed: u64,
+}
+
+impl Default for OptimizerSettings {
+    fn default() -> Self {
+        OptimizerSettings {
+            starts: 6,
+            max_evaluations: 300,
+            tolerance: 1e-4,
+            seed: 1,
+        }
+    }
+}
+
+/// A study with its variation sections.
+#[derive(Debug, Clone)]
+pub struct VariationStudy {
+    /// The base study (model, outputs, cases).
+    pub study: Study,
+    /// Design variables.
+    pub variables: Vec<Variable>,
+    /// Sweep settings (required by `sweep`).
+    pub sampling: Option<Sampling>,
+    /// The objective.
+    pub objective: Objective,
+    /// Constraints.
+    pub constraints: Vec<Constraint>,
+    /// Optimiser settings.
+    pub optimizer: OptimizerSettings,
+    /// FNV-1a hash of the study and model files' bytes: identifies the run for `--resume` and
+    /// `merge`.
+    pub fingerprint: u64,
+}
+
+/// FNV-1a, 64 bit: a stable fingerprint of the inputs (not cryptographic; it guards against
+/// resuming or merging runs of a different study by mistake).
+pub fn fnv1a(bytes: &[u8], mut hash: u64) -> u64 {
+    for b in bytes {
+        hash ^= u64::from(*b);
+        hash = hash.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    hash
+}
+
+/// FNV-1a's offset basis.
+pub const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+
+/// Reads a study file with its variation sections.
+pub fn load_variation(path: &Path) -> Result<VariationStudy, StudyError> {
+    let source = std::fs::read_to_string(path).map_err(|e| StudyError::Io {
+        file: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    load_variation_str(&source, path)
+}
+
+/// As [`load_variation`], from text read from `path`.
+pub fn load_variation_str(source: &str, path: &Path) -> Result<VariationStudy, StudyError> {
+    let study = load_study_str(source, path)?;
+    let mut cx = Cx {
+        file: Arc::from(path.display().to_string()),
+        diags: Vec::new(),
+    };
+    // The base study parsed, so the YAML and its top-level mapping are valid.
+    let Ok(root) = yaml::parse(source) else {
+        return Err(finish(cx));
+    };
+    let Value::Map(top) = &root.value else {
+        return Err(finish(cx));
+    };
+    let top: Vec<(&Key, &Node)> = top.iter().map(|(k, v)| (k, v)).collect();
+
+    let variables = match get(&top, "variables") {
+        Some((_, node)) => read_variables(&mut cx, &study, node),
+        None => Vec::new(),
+    };
+    let sampling = get(&top, "sampling").and_then(|(_, n)| read_sampling(&mut cx, n, &variables));
+    let objective = read_objective(&mut cx, &study, get(&top, "objective").map(|(_, n)| n), root.pos);
+    let constraints = match get(&top, "constraints") {
+        Some((_, node)) => read_constraints(&mut cx, &study, node),
+        None => Vec::new(),
+    };
+    let optimizer = match get(&top, "optimizer") {
+        Some((_, node)) => read_optimizer(&mut cx, node),
+        None => OptimizerSettings::default(),
+    };
+    if !cx.diags.is_empty() {
+        return Err(finish(cx));
+    }
+    let Some(objective) = objective else {
+        return Err(finish(cx));
+    };
+    let model_bytes = std::fs::read(&study.model_path).unwrap_or_default();
+    let fingerprint = fnv1a(&model_bytes, fnv1a(source.as_bytes(), FNV_OFFSET));
+    Ok(VariationStudy {
+        study,
+        variables,
+        sampling,
+        objective,
+        constraints,
+        optimizer,
+        fingerprint,
+    })
+}
+
+/// The parameter's SI value of `node` (a number in SI, or text `VALUE UNIT` checked against the
+/// parameter's dimension).
+fn parameter_value(cx: &mut Cx, study: &Study, parameter: &str, node: &Node, path: &str) -> Option<f64> {
+    let text = match &node.value {
+        Value::Number(v, _) if v.is_finite() => return Some(*v),
+        Value::Str(s) => s.clone(),
+        other => {
+            cx.error(
+                node.pos,
+                path,
+                format!(
+                    "expected a value (a number in SI, or `VALUE UNIT`), found {}",
+                    other.kind_name()
+                ),
+                None,
+            );
+            return None;
+        }
+    };
+    let mut scratch = study.model.default_parameters();
+    match scratch.apply(&format!("{parameter}={text}")) {
+        Ok(()) => scratch.get(parameter),
+        Err(e) => {
+            let message = match e {
+                SetError::BadValue { .. } => format!("'{text}' is not a value (expected `VALUE [UNIT]`)"),
+                other => other.to_string(),
+            };
+            cx.error(node.pos, path, message, None);
+            None
+        }
+    }
+}
+
+/// A value in a given SI unit (for constraint limits): a number, or `VALUE UNIT` of the same
+/// dimension.
+fn quantity_in(cx: &mut Cx, node: &Node, path: &str, si_unit: &str) -> Option<f64> {
+    let text = match &node.value {
+        Value::Number(v, _) if v.is_finite() => return Some(*v),
+        Value::Str(s) => s.trim().to_string(),
+        other => {
+            cx.error(
+                node.pos,
+                path,
+                format!("expected a limit, found {}", other.kind_name()),
+                None,
+            );
+            return None;
+        }
+    };
+    let split = text
+        .find(|c: char| !(c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'e' | 'E')))
+        .unwrap_or(text.len());
+    let (number, unit) = text.split_at(split);
+    let Ok(value) = number.trim().parse::<f64>() else {
+        cx.error(
+            node.pos,
+            path,
+            format!("'{text}' is not a value (expected `VALUE [UNIT]`)"),
+            None,
+        );
+        return None;
+    };
+    let unit = unit.trim();
+    if unit.is_empty() {
+        return Some(value);
+    }
+    let expected = Unit::parse(si_unit).ok()?;
+    match Unit::parse(unit) {
+        Ok(u) if u.dimension == expected.dimension => Some(value * u.to_si),
+        Ok(u) => {
+            cx.error(
+                node.pos,
+                path,
+                format!(
+                    "unit '{unit}' is {} but this limit is {}",
+                    u.dimension.describe(),
+                    expected.dimension.describe()
+                ),
+                None,
+            );
+            None
+        }
+        Err(e) => {
+            cx.error(node.pos, path, e.message, e.hint);
+            None
+        }
+    }
+}
+
+fn list<'a>(cx: &mut Cx, node: &'a Node, path: &str, what: &str) -> Option<&'a [Node]> {
+    match &node.value {
+        Value::Seq(items) if !items.is_empty() => Some(items),
+        Value::Seq(_) => {
+            cx.error(node.pos, path, format!("the list of {what} is empty"), None);
+            None
+        }
+        other => {
+            cx.error(
+                node.pos,
+                path,
+                format!("expected a list of {what}, found {}", other.kind_name()),
+                None,
+            );
+            None
+        }
+    }
+}
+
+fn read_variables(cx: &mut Cx, study: &Study, node: &Node) -> Vec<Variable> {
+    let Some(entries) = cx.map(node, "variables", None) else {
+        return Vec::new();
+    };
+    if entries.is_empty() {
+        cx.error(node.pos, "variables", "no variables listed", None);
+    }
+    let names = study.model.default_parameters().names().to_vec();
+    let mut taken: Vec<(String, String)> = Vec::new(); // (parameter, variable)
+    let mut out = Vec::new();
+    for (key, value) in entries {
+        let path = join("variables", &key.name);
+        if !is_identifier(&key.name) {
+            cx.error(
+                key.pos,
+                &path,
+                format!("variable name '{}' is not an identifier", key.name),
+                None,
+            );
+            continue;
+        }
+        let Some(fields) = cx.map(
+            value,
+            &path,
+            Some(&["set", "range", "scale", "values", "distribution", "label"]),
+        ) else {
+            continue;
+        };
+        let label = get(&fields, "label")
+            .and_then(|(_, n)| cx.string(n, &join(&path, "label")))
+            .unwrap_or_else(|| key.name.clone());
+        // The parameters.
+        let mut parameters = Vec::new();
+        match get(&fields, "set") {
+            None => cx.error(
+                value.pos,
+                &join(&path, "set"),
+                "missing required key 'set'",
+                Some(format!(
+                    "the model parameters this variable sets, e.g. `set: [{}]`",
+                    key.name
+                )),
+            ),
+            Some((_, set)) => {
+                let set_path = join(&path, "set");
+                let items: Vec<&Node> = match &set.value {
+                    Value::Seq(items) => items.iter().collect(),
+                    _ => vec![set],
+                };
+                if items.is_empty() {
+                    cx.error(set.pos, &set_path, "the list of parameters is empty", None);
+                }
+                for (i, item) in items.into_iter().enumerate() {
+                    let item_path = format!("{set_path}[{i}]");
+                    let Some(p) = cx.string(item, &item_path) else {
+                        continue;
+                    };
+                    if !names.contains(&p) {
+                        let hint = did_you_mean(&p, names.iter().map(String::as_str))
+                            .map(|s| format!("did you mean '{s}'?"))
+                            .or_else(|| Some("variables set the model's base parameters".into()));
+                        cx.error(
+                            item.pos,
+                            &item_path,
+                            format!("unknown parameter '{p}' (not in the model)"),
+                            hint,
+                        );
+                        continue;
+                    }
+                    if let Some((_, other)) = taken.iter().find(|(q, _)| *q == p) {
+                        cx.error(
+                            item.pos,
+                            &item_path,
+                            format!("parameter '{p}' is already set by variable '{other}'"),
+                            Some("each parameter belongs to at most one variable".into()),
+                        );
+                        continue;
+                    }
+                    if let Some(load) = study
+                        .loads
+                        .iter()
+                        .find(|l| l.overrides.iter().any(|(n, _)| *n == p))
+                    {
+                        cx.error(
+                            item.pos,
+                            &item_path,
+                            format!(
+                                "parameter '{p}' is set by load '{}', which would override the variable",
+                                load.name
+                            ),
+                            Some("vary it through the loads, or remove it from the load".into()),
+                        );
+                        continue;
+                    }
+                    taken.push((p.clone(), key.name.clone()));
+                    parameters.push(p);
+                }
+            }
+        }
+        let Some(first) = parameters.first().cloned() else {
+            continue;
+        };
+        let defaults = study.model.default_parameters();
+        let baseline = defaults.get(&first).unwrap_or(f64::NAN);
+        let unit = study
+            .model
+            .parameters
+            .iter()
+            .find(|p| p.name == first)
+            .map(|p| p.dimension.si_unit())
+            .unwrap_or_default();
+        // Mixed dimensions would make one value meaningless for some of the parameters.
+        for p in &parameters[1..] {
+            let dim = |n: &str| {
+                study
+                    .model
+                    .parameters
+                    .iter()
+                    .find(|q| q.name == n)
+                    .map(|q| q.dimension)
+            };
+            if dim(p) != dim(&first) {
+                cx.error(
+                    value.pos,
+                    &join(&path, "set"),
+                    format!("parameters '{first}' and '{p}' have different dimensions"),
+                    Some("one variable sets one value; group parameters of the same kind".into()),
+                );
+            }
+        }
+        let kinds: Vec<&str> = ["range", "values", "distribution"]
+            .into_iter()
+            .filter(|k| get(&fields, k).is_some())
+            .collect();
+        if kinds.len() != 1 {
+            cx.error(
+                value.pos,
+                &path,
+                if kinds.is_empty() {
+                    "a variable needs one of 'range', 'values' or 'distribution'".to_string()
+                } else {
+                    format!(
+                        "a variable takes one of 'range', 'values' or 'distribution', not {}",
+                        kinds.join(" and ")
+                    )
+                },
+                Some("e.g. `range: [100 kN/m, 400 kN/m]`".into()),
+            );
+            continue;
+        }
+        let scale = match get(&fields, "scale") {
+            None => Scale::Linear,
+            Some((_, n)) => match cx.string(n, &join(&path, "scale")).as_deref() {
+                Some("lin" | "linear") => Scale::Linear,
+                Some("log") => Scale::Log,
+                Some(other) => {
+                    let hint = did_you_mean(other, ["lin", "log"]).map(|s| format!("did you mean '{s}'?"));
+                    cx.error(
+                        n.pos,
+                        &join(&path, "scale"),
+                        format!("unknown scale '{other}' (lin or log)"),
+                        hint,
+                    );
+                    Scale::Linear
+                }
+                None => Scale::Linear,
+            },
+        };
+        let domain = if let Some((_, range)) = get(&fields, "range") {
+            let rp = join(&path, "range");
+            let Some(items) = list(cx, range, &rp, "two bounds") else {
+                continue;
+            };
+            if items.len() != 2 {
+                cx.error(
+                    range.pos,
+                    &rp,
+                    format!("a range has two bounds [lower, upper], got {}", items.len()),
+                    None,
+                );
+                continue;
+            }
+            let lo = parameter_value(cx, study, &first, &items[0], &format!("{rp}[0]"));
+            let hi = parameter_value(cx, study, &first, &items[1], &format!("{rp}[1]"));
+            let (Some(lo), Some(hi)) = (lo, hi) else {
+                continue;
+            };
+            if lo >= hi {
+                cx.error(
+                    range.pos,
+                    &rp,
+                    if lo == hi {
+                        format!("the range is empty: both bounds are {lo} {unit}")
+                    } else {
+                        format!("the lower bound {lo} {unit} is above the upper bound {hi} {unit}")
+                    },
+                    Some("write [lower, upper] with lower < upper".into()),
+                );
+                continue;
+            }
+            if scale == Scale::Log && lo <= 0.0 {
+                cx.error(
+                    range.pos,
+                    &rp,
+                    format!("a log range needs positive bounds, got {lo} {unit}"),
+                    None,
+                );
+                continue;
+            }
+            Domain::Range { lo, hi, scale }
+        } else if let Some((_, values)) = get(&fields, "values") {
+            let vp = join(&path, "values");
+            let Some(items) = list(cx, values, &vp, "values") else {
+                continue;
+            };
+            let parsed: Vec<Option<f64>> = items
+                .iter()
+                .enumerate()
+                .map(|(i, n)| parameter_value(cx, study, &first, n, &format!("{vp}[{i}]")))
+                .collect();
+            if parsed.iter().any(Option::is_none) {
+                continue;
+            }
+            Domain::Values(parsed.into_iter().flatten().collect())
+        } else {
+            let Some((_, dist)) = get(&fields, "distribution") else {
+                continue;
+            };
+            let dp = join(&path, "distribution");
+            let Some(d) = cx.map(dist, &dp, Some(&["normal", "lognormal", "uniform"])) else {
+                continue;
+            };
+            let Some((dk, dn)) = d.first().copied() else {
+                cx.error(dist.pos, &dp, "expected one of normal, lognormal, uniform", None);
+                continue;
+            };
+            let dpath = join(&dp, &dk.name);
+            match dk.name.as_str() {
+                "uniform" => {
+                    let Some(items) = list(cx, dn, &dpath, "two bounds") else {
+                        continue;
+                    };
+                    if items.len() != 2 {
+                        cx.error(dn.pos, &dpath, "uniform takes [lower, upper]", None);
+                        continue;
+                    }
+                    let lo = parameter_value(cx, study, &first, &items[0], &format!("{dpath}[0]"));
+                    let hi = parameter_value(cx, study, &first, &items[1], &format!("{dpath}[1]"));
+                    let (Some(lo), Some(hi)) = (lo, hi) else {
+                        continue;
+                    };
+                    if lo >= hi {
+                        cx.error(
+                            dn.pos,
+                            &dpath,
+                            format!("lower bound {lo} is not below upper bound {hi}"),
+                            None,
+                        );
+                        continue;
+                    }
+                    Domain::Range {
+                        lo,
+                        hi,
+                        scale: Scale::Linear,
+                    }
+                }
+                "normal" => {
+                    let Some(f) = cx.map(dn, &dpath, Some(&["mean", "sd"])) else {
+                        continue;
+                    };
+                    let mean = get(&f, "mean")
+                        .and_then(|(_, n)| parameter_value(cx, study, &first, n, &join(&dpath, "mean")));
+                    let sd = get(&f, "sd")
+                        .and_then(|(_, n)| parameter_value(cx, study, &first, n, &join(&dpath, "sd")));
+                    match (mean, sd) {
+                        (Some(mean), Some(sd)) if sd > 0.0 => Domain::Normal { mean, sd },
+                        (Some(_), Some(sd)) => {
+                            cx.error(dn.pos, &dpath, format!("sd must be positive, got {sd}"), None);
+                            continue;
+                        }
+                        _ => {
+                            cx.error(dn.pos, &dpath, "normal takes {mean, sd}", None);
+                            continue;
+                        }
+                    }
+                }
+                _ => {
+                    let Some(f) = cx.map(dn, &dpath, Some(&["median", "sigma"])) else {
+                        continue;
+                    };
+                    let median = get(&f, "median")
+                        .and_then(|(_, n)| parameter_value(cx, study, &first, n, &join(&dpath, "median")));
+                    let sigma = get(&f, "sigma")
+                        .and_then(|(_, n)| cx.positive(n, &join(&dpath, "sigma"), "σ of ln x"));
+                    match (median, sigma) {
+                        (Some(median), Some(sigma)) if median > 0.0 => Domain::LogNormal { median, sigma },
+                        _ => {
+                            cx.error(dn.pos, &dpath, "lognormal takes {median > 0, sigma > 0}", None);
+                            continue;
+                        }
+                    }
+                }
+            }
+        };
+        if get(&fields, "scale").is_some() && !matches!(domain, Domain::Range { .. }) {
+            let (k, n) = get(&fields, "scale")
+                .map(|(k, n)| (k.pos, n))
+                .unwrap_or((value.pos, value));
+            let _ = n;
+            cx.error(k, &join(&path, "scale"), "'scale' applies to ranges only", None);
+        }
+        out.push(Variable {
+            name: key.name.clone(),
+            label,
+            parameters,
+            domain,
+            unit,
+            baseline,
+        });
+    }
+    out
+}
+
+/// Whole numbers from 1 to `max`.
+fn count(cx: &mut Cx, node: &Node, path: &str, max: usize) -> Option<usize> {
+    let v = cx.number(node, path, "a count")?;
+    if v.fract() == 0.0 && v >= 1.0 && v <= max as f64 {
+        Some(v as usize)
+    } else {
+        cx.error(
+            node.pos,
+            path,
+            format!("expected a whole number from 1 to {max}, got {v}"),
+            None,
+        );
+        None
+    }
+}
+
+/// The largest sweep accepted (variants), so a typo cannot ask for years of work.
+pub const MAX_SAMPLES: usize = 100_000_000;
+
+fn read_sampling(cx: &mut Cx, node: &Node, variables: &[Variable]) -> Option<Sampling> {
+    let fields = cx.map(node, "sampling", Some(&["method", "samples", "levels", "seed"]))?;
+    let method = match get(&fields, "method") {
+        None => {
+            cx.error(
+                node.pos,
+                "sampling.method",
+                "missing required key 'method'",
+                Some("grid, lhs, halton or random".into()),
+            );
+            return None;
+        }
+        Some((_, n)) => match cx.string(n, "sampling.method")?.as_str() {
+            "grid" => Method::Grid,
+            "lhs" | "latin_hypercube" => Method::LatinHypercube,
+            "halton" => Method::Halton,
+            "random" => Method::Random,
+            other => {
+                let all = ["grid", "lhs", "halton", "random"];
+                let hint = did_you_mean(other, all)
+                    .map(|s| format!("did you mean '{s}'?"))
+                    .or_else(|| Some(format!("one of: {}", all.join(", "))));
+                cx.error(
+                    n.pos,
+                    "sampling.method",
+                    format!("unknown sampling method '{other}'"),
+                    hint,
+                );
+                return None;
+            }
+        },
+    };
+    let seed = match get(&fields, "seed") {
+        None => 0,
+        Some((_, n)) => {
+            let v = cx.number(n, "sampling.seed", "a seed")?;
+            if v.fract() != 0.0 || v < 0.0 || v > 2f64.powi(53) {
+                cx.error(
+                    n.pos,
+                    "sampling.seed",
+                    format!("a seed is a whole number from 0 to 2^53, got {v}"),
+                    None,
+                );
+                return None;
+            }
+            v as u64
+        }
+    };
+    let samples = match (method, get(&fields, "samples")) {
+        (Method::Grid, Some((k, _))) => {
+            cx.error(
+                k.pos,
+                "sampling.samples",
+                "a grid's size follows from its levels",
+                Some("use `levels: N`".into()),
+            );
+            return None;
+        }
+        (Method::Grid, None) => 0,
+        (_, None) => {
+            cx.error(
+                node.pos,
+                "sampling.samples",
+                "missing required key 'samples'",
+                Some("e.g. `samples: 512`".into()),
+            );
+            return None;
+        }
+        (_, Some((_, n))) => count(cx, n, "sampling.samples", MAX_SAMPLES)?,
+    };
+    let levels = match (method, get(&fields, "levels")) {
+        (Method::Grid, Some((_, n))) => count(cx, n, "sampling.levels", 10_000)?,
+        (Method::Grid, None) => 5,
+        (_, Some((k, _))) => {
+            cx.error(
+                k.pos,
+                "sampling.levels",
+                "'levels' applies to grids only",
+                Some("use `samples: N`".into()),
+            );
+            return None;
+        }
+        (_, None) => 0,
+    };
+    if method == Method::Grid {
+        let mut total: usize = 1;
+        for v in variables {
+            total = total.saturating_mul(v.natural_levels().unwrap_or(levels));
+        }
+        if total > MAX_SAMPLES {
+            cx.error(
+                node.pos,
+                "sampling",
+                format!("the grid has {total} variants, more than {MAX_SAMPLES}"),
+                Some("use fewer levels, or lhs/halton sampling".into()),
+            );
+            return None;
+        }
+    }
+    Some(Sampling {
+        method,
+        samples,
+        levels,
+        seed,
+    })
+}
+
+fn read_objective(cx: &mut Cx, study: &Study, node: Option<&Node>, root: Pos) -> Option<Objective> {
+    let all_cases = || {
+        let mut v = Vec::new();
+        for road in 0..study.roads.len() {
+            for load in 0..study.loads.len() {
+                for speed in 0..study.speeds_kmh.len() {
+                    v.push(CaseRef {
+                        road,
+                        load,
+                        speed,
+                        weight: 1.0,
+                    });
+                }
+            }
+        }
+        v
+    };
+    let Some(node) = node else {
+        // Default: the first output, weighted r.m.s., mean over every case.
+        if study.outputs.is_empty() {
+            cx.error(root, "objective", "missing required key 'objective'", None);
+            return None;
+        }
+        return Some(Objective {
+            output: 0,
+            quantity: Quantity::WeightedRms,
+            aggregate: Aggregate::Mean,
+            cases: all_cases(),
+        });
+    };
+    let fields = cx.map(
+        node,
+        "objective",
+        Some(&["output", "quantity", "aggregate", "cases"]),
+    )?;
+    let names: Vec<&str> = study.outputs.iter().map(|o| o.name.as_str()).collect();
+    let output = match get(&fields, "output") {
+        None => 0,
+        Some((_, n)) => {
+            let name = cx.string(n, "objective.output")?;
+            match names.iter().position(|o| *o == name) {
+                Some(i) => i,
+                None => {
+                    let hint = did_you_mean(&name, names.iter().copied())
+                        .map(|s| format!("did you mean '{s}'?"))
+                        .or_else(|| Some(format!("the study's outputs: {}", names.join(", "))));
+                    cx.error(
+                        n.pos,
+                        "objective.output",
+                        format!("unknown output '{name}' (not in the study's outputs)"),
+                        hint,
+                    );
+                    return None;
+                }
+            }
+        }
+    };
+    let quantity = match get(&fields, "quantity") {
+        None => Quantity::WeightedRms,
+        Some((_, n)) => match cx.string(n, "objective.quantity")?.as_str() {
+            "weighted_rms" => Quantity::WeightedRms,
+            "rms" => Quantity::Rms,
+            other => {
+                let hint =
+                    did_you_mean(other, ["weighted_rms", "rms"]).map(|s| format!("did you mean '{s}'?"));
+                cx.error(
+                    n.pos,
+                    "objective.quantity",
+                    format!("unknown quantity '{other}' (weighted_rms or rms)"),
+                    hint,
+                );
+                return None;
+            }
+        },
+    };
+    let aggregate = match get(&fields, "aggregate") {
+        None => Aggregate::Mean,
+        Some((_, n)) => match cx.string(n, "objective.aggregate")?.as_str() {
+            "mean" => Aggregate::Mean,
+            "worst" | "max" => Aggregate::Worst,
+            other => {
+                let hint = did_you_mean(other, ["mean", "worst"]).map(|s| format!("did you mean '{s}'?"));
+                cx.error(
+                    n.pos,
+                    "objective.aggregate",
+                    format!("unknown aggregate '{other}' (mean or worst)"),
+                    hint,
+                );
+                return None;
+            }
+        },
+    };
+    let cases = match get(&fields, "cases") {
+        None => all_cases(),
+        Some((_, n)) => {
+            let items = list(cx, n, "objective.cases", "cases")?;
+            // weight per (road, load, speed); a later filter overrides an earlier one.
+            let (nr, nl, ns) = (study.roads.len(), study.loads.len(), study.speeds_kmh.len());
+            let mut weights = vec![0.0; nr * nl * ns];
+            for (i, item) in items.iter().enumerate() {
+                let path = format!("objective.cases[{i}]");
+                let Some(f) = cx.map(item, &path, Some(&["road", "load", "speed_kmh", "weight"])) else {
+                    continue;
+                };
+                let pick = |cx: &mut Cx, key: &str, names: &[String]| -> Option<Option<usize>> {
+                    let Some((_, n)) = get(&f, key) else {
+                        return Some(None);
+                    };
+                    let p = join(&path, key);
+                    let s = cx.string(n, &p)?;
+                    match names.iter().position(|x| *x == s) {
+                        Some(i) => Some(Some(i)),
+                        None => {
+                            let hint = did_you_mean(&s, names.iter().map(String::as_str))
+                                .map(|s| format!("did you mean '{s}'?"))
+                                .or_else(|| Some(format!("one of: {}", names.join(", "))));
+                            cx.error(n.pos, &p, format!("unknown {key} '{s}'"), hint);
+                            None
+                        }
+                    }
+                };
+                let road_names: Vec<String> = study.roads.iter().map(|r| r.name.clone()).collect();
+                let load_names: Vec<String> = study.loads.iter().map(|l| l.name.clone()).collect();
+                let road = pick(cx, "road", &road_names);
+                let load = pick(cx, "load", &load_names);
+                let speed = match get(&f, "speed_kmh") {
+                    None => Some(None),
+                    Some((_, n)) => {
+                        let p = join(&path, "speed_kmh");
+                        let v = cx.number(n, &p, "km/h");
+                        match v.and_then(|v| study.speeds_kmh.iter().position(|s| *s == v)) {
+                            Some(i) => Some(Some(i)),
+                            None => {
+                                if let Some(v) = v {
+                                    cx.error(
+                                        n.pos,
+                                        &p,
+                                        format!("speed {v} km/h is not one of the study's speeds_kmh"),
+                                        Some(format!("one of: {:?}", study.speeds_kmh)),
+                                    );
+                                }
+                                None
+                            }
+                        }
+                    }
+                };
+                let weight = match get(&f, "weight") {
+                    None => Some(1.0),
+                    Some((_, n)) => {
+                        let p = join(&path, "weight");
+                        let w = cx.number(n, &p, "a weight");
+                        match w {
+                            Some(w) if w >= 0.0 => Some(w),
+                            Some(w) => {
+                                cx.error(n.pos, &p, format!("a weight must not be negative, got {w}"), None);
+                                None
+                            }
+                            None => None,
+                        }
+                    }
+                };
+                let (Some(road), Some(load), Some(speed), Some(weight)) = (road, load, speed, weight) else {
+                    continue;
+                };
+                for r in 0..nr {
+                    for l in 0..nl {
+                        for s in 0..ns {
+                            if road.is_none_or(|x| x == r)
+                                && load.is_none_or(|x| x == l)
+                                && speed.is_none_or(|x| x == s)
+                            {
+                                weights[(r * nl + l) * ns + s] = weight;
+                            }
+                        }
+                    }
+                }
+            }
+            let mut cases = Vec::new();
+            for r in 0..nr {
+                for l in 0..nl {
+                    for s in 0..ns {
+                        let w = weights[(r * nl + l) * ns + s];
+                        if w > 0.0 {
+                            cases.push(CaseRef {
+                                road: r,
+                                load: l,
+                                speed: s,
+                                weight: w,
+                            });
+                        }
+                    }
+                }
+            }
+            if cases.is_empty() && cx.diags.is_empty() {
+                cx.error(n.pos, "objective.cases", "no case has a positive weight", None);
+                return None;
+            }
+            cases
+        }
+    };
+    if quantity == Quantity::WeightedRms && study.outputs.get(output).is_some_and(|o| o.weighting.is_none()) {
+        let path = "objective.quantity";
+        cx.diags.push(Diagnostic {
+            severity: Severity::Error,
+            file: cx.file.clone(),
+            pos: node.pos,
+            path: path.into(),
+            message: format!(
+                "output '{}' has no weighting in the study, so it has no weighted r.m.s.",
+                study.outputs[output].name
+            ),
+            hint: Some("use `quantity: rms`, or give the output a weighting".into()),
+        });
+        return None;
+    }
+    Some(Objective {
+        output,
+        quantity,
+        aggregate,
+        cases,
+    })
+}
+
+fn read_constraints(cx: &mut Cx, study: &Study, node: &Node) -> Vec<Constraint> {
+    let Some(entries) = cx.map(node, "constraints", None) else {
+        return Vec::new();
+    };
+    let outputs = &study.derivation.outputs;
+    let names: Vec<&str> = outputs.iter().map(|o| o.name.as_str()).collect();
+    let mut out = Vec::new();
+    for (key, value) in entries {
+        let path = join("constraints", &key.name);
+        let Some(fields) = cx.map(value, &path, Some(&["measure", "outputs", "max", "min"])) else {
+            continue;
+        };
+        let measure = match get(&fields, "measure") {
+            None => {
+                cx.error(
+                    value.pos,
+                    &join(&path, "measure"),
+                    "missing required key 'measure'",
+                    Some("rms, dynamic_load_coefficient or static".into()),
+                );
+                continue;
+            }
+            Some((_, n)) => match cx.string(n, &join(&path, "measure")).as_deref() {
+                Some("rms") => Measure::Rms,
+                Some("dynamic_load_coefficient") => Measure::DynamicLoadCoefficient,
+                Some("static") => Measure::Static,
+                Some(other) => {
+                    let all = ["rms", "dynamic_load_coefficient", "static"];
+                    let hint = did_you_mean(other, all)
+                        .map(|s| format!("did you mean '{s}'?"))
+                        .or_else(|| Some(format!("one of: {}", all.join(", "))));
+                    cx.error(
+                        n.pos,
+                        &join(&path, "measure"),
+                        format!("unknown measure '{other}'"),
+                        hint,
+                    );
+                    continue;
+                }
+                None => continue,
+            },
+        };
+        let op = join(&path, "outputs");
+        let Some((_, on)) = get(&fields, "outputs") else {
+            cx.error(
+                value.pos,
+                &op,
+                "missing required key 'outputs'",
+                Some("e.g. \"suspension_deflection_*\"".into()),
+            );
+            continue;
+        };
+        let patterns: Vec<(&Node, String)> = match &on.value {
+            Value::Seq(items) => items
+                .iter()
+                .enumerate()
+                .filter_map(|(i, n)| cx.string(n, &format!("{op}[{i}]")).map(|s| (n, s)))
+                .collect(),
+            _ => cx.string(on, &op).map(|s| vec![(on, s)]).unwrap_or_default(),
+        };
+        let mut chosen: Vec<(String, usize)> = Vec::new();
+        for (n, pattern) in &patterns {
+            let matched: Vec<usize> = match pattern.strip_suffix('*') {
+                Some(prefix) => (0..names.len())
+                    .filter(|&i| names[i].starts_with(prefix))
+                    .collect(),
+                None => names.iter().position(|x| x == pattern).into_iter().collect(),
+            };
+            if matched.is_empty() {
+                let hint = did_you_mean(pattern.trim_end_matches('*'), names.iter().copied())
+                    .map(|s| format!("did you mean '{s}'?"))
+                    .or_else(|| Some(format!("the model's outputs: {}", names.join(", "))));
+                cx.error(n.pos, &op, format!("no model output matches '{pattern}'"), hint);
+            }
+            for i in matched {
+                if !chosen.iter().any(|(_, j)| *j == i) {
+                    chosen.push((names[i].to_string(), i));
+                }
+            }
+        }
+        if chosen.is_empty() {
+            if patterns.is_empty() && cx.diags.is_empty() {
+                cx.error(on.pos, &op, "no outputs listed", None);
+            }
+            continue;
+        }
+        let units: Vec<&str> = chosen.iter().map(|(_, i)| outputs[*i].unit).collect();
+        if units.iter().any(|u| *u != units[0]) {
+            cx.error(
+                on.pos,
+                &op,
+                format!("the outputs have different units ({})", units.join(", ")),
+                None,
+            );
+            continue;
+        }
+        let unit = match measure {
+            Measure::DynamicLoadCoefficient => "-".to_string(),
+            _ => units[0].to_string(),
+        };
+        let limit_unit = if measure == Measure::DynamicLoadCoefficient {
+            "1"
+        } else {
+            units[0]
+        };
+        let max = get(&fields, "max").and_then(|(_, n)| quantity_in(cx, n, &join(&path, "max"), limit_unit));
+        let min = get(&fields, "min").and_then(|(_, n)| quantity_in(cx, n, &join(&path, "min"), limit_unit));
+        if get(&fields, "max").is_none() && get(&fields, "min").is_none() {
+            cx.error(
+                value.pos,
+                &path,
+                "a constraint needs 'max' (or, for static measures, 'min')",
+                None,
+            );
+            continue;
+        }
+        if let Some((k, _)) = get(&fields, "min")
+            && measure != Measure::Static
+        {
+            cx.error(
+                k.pos,
+                &join(&path, "min"),
+                "'min' applies to static measures only",
+                None,
+            );
+            continue;
+        }
+        if let Some(m) = max
+            && (m <= 0.0 || !m.is_finite())
+        {
+            let pos = get(&fields, "max").map_or(value.pos, |(_, n)| n.pos);
+            cx.error(
+                pos,
+                &join(&path, "max"),
+                format!("the limit must be positive, got {m}"),
+                Some("constraints bound magnitudes".into()),
+            );
+            continue;
+        }
+        if let (Some(lo), Some(hi)) = (min, max)
+            && lo >= hi
+        {
+            cx.error(
+                value.pos,
+                &path,
+                format!("min {lo} is not below max {hi}: no value is feasible"),
+                None,
+            );
+            continue;
+        }
+        out.push(Constraint {
+            name: key.name.clone(),
+            measure,
+            outputs: chosen,
+            max,
+            min,
+            unit,
+        });
+    }
+    out
+}
+
+fn read_optimizer(cx: &mut Cx, node: &Node) -> OptimizerSettings {
+    let mut s = OptimizerSettings::default();
+    let Some(fields) = cx.map(
+        node,
+        "optimizer",
+        Some(&["starts", "max_evaluations", "tolerance", "seed"]),
+    ) else {
+        return s;
+    };
+    if let Some((_, n)) = get(&fields, "starts")
+        && let Some(v) = count(cx, n, "optimizer.starts", 10_000)
+    {
+        s.starts = v;
+    }
+    if let Some((_, n)) = get(&fields, "max_evaluations")
+        && let Some(v) = count(cx, n, "optimizer.max_evaluations", 10_000_000)
+    {
+        s.max_evaluations = v;
+    }
+    if let Some((_, n)) = get(&fields, "tolerance")
+        && let Some(v) = cx.positive(n, "optimizer.tolerance", "a fraction of each range")
+    {
+        if v < 1.0 {
+            s.tolerance = v;
+        } else {
+            cx.error(
+                n.pos,
+                "optimizer.tolerance",
+                format!("the tolerance is a fraction of each range, below 1; got {v}"),
+                None,
+            );
+        }
+    }
+    if let Some((_, n)) = get(&fields, "seed")
+        && let Some(v) = cx.number(n, "optimizer.seed", "a seed")
+    {
+        if v.fract() == 0.0 && (0.0..=2f64.powi(53)).contains(&v) {
+            s.seed = v as u64;
+        } else {
+            cx.error(
+                n.pos,
+                "optimizer.seed",
+                format!("a seed is a whole number from 0 to 2^53, got {v}"),
+                None,
+            );
+        }
+    }
+    s
+}
+
+/// Errors that only a command can detect (e.g. `optimize` with list variables), located at the
+/// study file's top.
+pub fn command_error(
+    study: &VariationStudy,
+    path: &str,
+    message: String,
+    hint: Option<String>,
+) -> StudyError {
+    StudyError::Invalid(ridegen_model_spec::diagnostics::Diagnostics {
+        items: vec![Diagnostic {
+            severity: Severity::Error,
+            file: Arc::from(study.study.file.display().to_string()),
+            pos: Pos {
+                line: 1,
+                column: 1,
+                byte: None,
+            },
+            path: path.into(),
+            message,
+            hint,
+        }],
+    })
+}

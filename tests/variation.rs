@@ -1,0 +1,290 @@
+//! Parameter variation against independent references: the quarter car's closed-form optimum
+//! damping and mean square, generated vs interpreted evaluation, exact vs finite-difference
+//! sensitivities, and located errors for bad study files.
+
+use ridegen::study::StudyError;
+use ridegen::variation::engine::{CasePlan, Generated, Interpreted, Workspace, evaluate};
+use ridegen::variation::optimize::optimize;
+use ridegen::variation::sensitivity;
+use ridegen::variation::spec::{VariationStudy, load_variation, load_variation_str};
+use ridegen::variation::sweep::{Variants, assignments};
+use ridegen::variation::{QuarterCar, QuarterCarParams, TractorSemitrailer, TractorSemitrailerParams};
+use std::path::Path;
+
+/// A quarter car on a white-velocity road (ISO 8608 waviness 2 over a band much wider than the
+/// integration band) with no tire damping, body acceleration unweighted.
+fn quarter_car_study(extra: &str) -> VariationStudy {
+    let text = format!(
+        r#"
+study: quarter_car_damping
+model: ../models/quarter_car.yaml
+outputs:
+  body_vertical: {{weighting: none}}
+band: {{lo_hz: 0.02, hi_hz: 400}}
+grid: {{points: 4000}}
+speeds_kmh: [72]
+roads:
+  white_velocity: {{road: "gd0=1e-4,w=2,nmin=0.0001,nmax=1000"}}
+loads:
+  no_tire_damping: {{set: {{c_t: 1e-6}}}}
+variables:
+  c_s: {{set: [c_s], range: [100, 5000], scale: log}}
+objective: {{output: body_vertical, quantity: rms}}
+{extra}
+"#
+    );
+    load_variation_str(&text, Path::new("tests/quarter_car_damping.yaml"))
+        .expect("the quarter-car study loads")
+}
+
+/// Closed form for the 2-DOF quarter car without tire damping on road velocity white noise of
+/// one-sided PSD `A` (m²/s² per Hz): with `H(s) = z̈_s/ṙ = k_t (c s² + k s) / D(s)`, the table
+/// integral `I₄ = (1/2π)∫|H|²dω = [k²(m_s+m_u) + c² k_t] / (2 c m_s²)`, and `E[z̈²] = A I₄ / 2`.
+/// Its minimum over `c` is at `c* = k √((m_s+m_u)/k_t)`.
+fn closed_form_mean_square(c: f64) -> f64 {
+    let (ms, mu, k, kt) = (250.0, 35.0, 16_000.0, 160_000.0);
+    let (gd, n0, v) = (1e-4, 0.1, 20.0);
+    let a = 4.0 * std::f64::consts::PI.powi(2) * gd * n0 * n0 * v;
+    a / 4.0 * (k * k * (ms + mu) / c + c * kt) / (ms * ms)
+}
+
+fn quarter_car_backend() -> Generated<QuarterCar, 2, 1, 3> {
+    Generated::new(|p: &mut QuarterCarParams, n, v| p.set(n, v).is_ok())
+}
+
+#[test]
+fn quarter_car_mean_square_matches_the_closed_form() {
+    let v = quarter_car_study("");
+    let plan = CasePlan::new(&v).unwrap();
+    let mut b = quarter_car_backend();
+    let mut work = Workspace::default();
+    for c in [300.0, 675.0, 1000.0, 3000.0] {
+        let e = evaluate(&plan, &v.study, &mut b, &[("c_s", c)], &mut work).unwrap();
+        let expected = closed_form_mean_square(c).sqrt();
+        let rel = (e.objective / expected - 1.0).abs();
+        // The band 0.02–400 Hz truncates the integral: the tail beyond 400 Hz is ~1e-3.
+        assert!(
+            rel < 2e-3,
+            "c = {c}: {} vs closed form {expected} ({rel:e})",
+            e.objective
+        );
+    }
+}
+
+#[test]
+fn optimizer_finds_the_closed_form_optimum_damping() {
+    let v = quarter_car_study("optimizer: {starts: 3, max_evaluations: 200, tolerance: 1e-7, seed: 3}");
+    let plan = CasePlan::new(&v).unwrap();
+    let o = optimize(&v, &plan, &quarter_car_backend()).unwrap();
+    let best = o.best();
+    let c_star = 16_000.0 * (285.0f64 / 160_000.0).sqrt();
+    let rel = (best.best[0] / c_star - 1.0).abs();
+    assert!(rel < 5e-3, "optimum {} vs closed form {c_star}", best.best[0]);
+    // The baseline (1000 N·s/m) is worse than the optimum, by the closed form's amount.
+    let expected = (closed_form_mean_square(c_star) / closed_form_mean_square(1000.0)).sqrt() - 1.0;
+    assert!((o.improvement_percent() / 100.0 - expected).abs() < 2e-3);
+    assert!(best.evaluation.feasible());
+}
+
+#[test]
+fn optimizer_respects_a_binding_constraint() {
+    // Softer damping than the comfort optimum lets the body travel more; cap the suspension
+    // travel below its value at c* so the constraint binds and the optimum moves to stiffer
+    // damping, onto the limit.
+    let mut b = quarter_car_backend();
+    let c_star = 16_000.0 * (285.0f64 / 160_000.0).sqrt();
+    let travel_at = |v: &VariationStudy, plan: &CasePlan, b: &mut Generated<QuarterCar, 2, 1, 3>, c: f64| {
+        let e = evaluate(plan, &v.study, b, &[("c_s", c)], &mut Workspace::default()).unwrap();
+        e.constraint_values[0].0
+    };
+    let limited = quarter_car_study(
+        "constraints:\n  travel: {measure: rms, outputs: [suspension_travel], max: 1 m}\n\
+         optimizer: {starts: 2, max_evaluations: 300, tolerance: 1e-8}",
+    );
+    let lplan = CasePlan::new(&limited).unwrap();
+    let at_star = travel_at(&limited, &lplan, &mut b, c_star);
+    let limit = 0.9 * at_star;
+    let v = quarter_car_study(&format!(
+        "constraints:\n  travel: {{measure: rms, outputs: [suspension_travel], max: {limit}}}\n\
+         optimizer: {{starts: 2, max_evaluations: 300, tolerance: 1e-8}}"
+    ));
+    let vplan = CasePlan::new(&v).unwrap();
+    let o = optimize(&v, &vplan, &quarter_car_backend()).unwrap();
+    let best = o.best();
+    assert!(best.evaluation.feasible(), "{:?}", best.evaluation);
+    assert!(
+        best.best[0] > c_star * 1.01,
+        "the constraint must push the damping up: {}",
+        best.best[0]
+    );
+    let travel = best.evaluation.constraint_values[0].0;
+    assert!(
+        (travel / limit - 1.0).abs() < 1e-3,
+        "on the limit: {travel} vs {limit}"
+    );
+}
+
+fn best_comfort() -> VariationStudy {
+    load_variation(Path::new("studies/best_comfort.yaml")).expect("studies/best_comfort.yaml loads")
+}
+
+#[test]
+fn generated_and_interpreted_evaluations_agree() {
+    let v = best_comfort();
+    let plan = CasePlan::new(&v).unwrap();
+    let mut generated =
+        Generated::<TractorSemitrailer, 9, 6, 16>::new(|p: &mut TractorSemitrailerParams, n, x| {
+            p.set(n, x).is_ok()
+        });
+    let mut interpreted = Interpreted::new(&v.study);
+    let variants = Variants::new(&v).unwrap();
+    let mut values = Vec::new();
+    let (mut wg, mut wi) = (Workspace::default(), Workspace::default());
+    for i in [0, 17, 101] {
+        variants.values(&v, i, &mut values);
+        let a = assignments(&v, &values);
+        let g = evaluate(&plan, &v.study, &mut generated, &a, &mut wg).unwrap();
+        let it = evaluate(&plan, &v.study, &mut interpreted, &a, &mut wi).unwrap();
+        assert!(
+            (g.objective / it.objective - 1.0).abs() < 1e-10,
+            "{} vs {}",
+            g.objective,
+            it.objective
+        );
+        for (x, y) in g.case_values.iter().zip(&it.case_values) {
+            assert!((x / y - 1.0).abs() < 1e-10);
+        }
+        for ((x, _), (y, _)) in g.constraint_values.iter().zip(&it.constraint_values) {
+            assert!((x / y - 1.0).abs() < 1e-9, "constraint {x} vs {y}");
+        }
+        assert_eq!(g.feasible(), it.feasible());
+    }
+}
+
+#[test]
+fn exact_sensitivities_match_finite_differences() {
+    let v = best_comfort();
+    let plan = CasePlan::new(&v).unwrap();
+    // A spread of kinds: stiffness, damping, mass, inertia, geometry (which moves contacts),
+    // tire, seat position, and a load-overridden parameter.
+    let names: Vec<String> = [
+        "k_1", "c_2", "m_t", "I_t", "b_3", "b_6", "kt_1", "ct_2", "seat_x", "m_s", "a_1",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let exact = sensitivity::exact(&v, &plan, &names).unwrap();
+    let mut b = Interpreted::new(&v.study);
+    let fd = sensitivity::finite_difference(&v, &plan, &mut b, &names, 1e-3).unwrap();
+    for ((n, e), f) in names.iter().zip(&exact).zip(&fd) {
+        assert!(
+            (e - f).abs() < 2e-5 + 1e-4 * e.abs(),
+            "{n}: exact {e} vs finite difference {f}"
+        );
+    }
+    // Not trivially zero: the seat position and the steer spring matter.
+    assert!(exact[0].abs() > 0.1 && exact[8].abs() > 0.1, "{exact:?}");
+}
+
+fn load_error(extra: &str, replace: Option<(&str, &str)>) -> String {
+    load_error_all(extra, replace.as_slice())
+}
+
+fn load_error_all(extra: &str, replace: &[(&str, &str)]) -> String {
+    let mut text = std::fs::read_to_string("studies/best_comfort.yaml").unwrap();
+    for &(from, to) in replace {
+        assert!(text.contains(from), "fixture text '{from}' not found");
+        text = text.replace(from, to);
+    }
+    text.push_str(extra);
+    match load_variation_str(&text, Path::new("studies/bad.yaml")) {
+        Ok(_) => panic!("expected an error"),
+        Err(StudyError::Invalid(d)) => d.to_string(),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn bad_study_files_get_located_errors() {
+    // (text replaced in the study, fragments the error must contain)
+    type Case<'a> = (Option<(&'a str, &'a str)>, &'a [&'a str]);
+    let cases: &[Case] = &[
+        (
+            Some(("set: [k_1], range", "set: [k_l], range")),
+            &[
+                "unknown parameter 'k_l'",
+                "did you mean 'k_1'?",
+                "variables.k_steer.set[0]",
+                "bad.yaml:",
+            ],
+        ),
+        (
+            Some(("range: [150 kN/m, 700 kN/m]", "range: [700 kN/m, 700 kN/m]")),
+            &["the range is empty", "variables.k_steer.range"],
+        ),
+        (
+            Some(("range: [150 kN/m, 700 kN/m]", "range: [900 kN/m, 700 kN/m]")),
+            &["lower bound", "above the upper bound", "variables.k_steer.range"],
+        ),
+        (
+            Some(("range: [150 kN/m, 700 kN/m]", "range: [150 kg, 700 kN/m]")),
+            &["unit 'kg'", "variables.k_steer.range[0]"],
+        ),
+        (
+            Some(("max: 150 mm}", "max: 150 mm, min: 200 mm}")),
+            &["no value is feasible", "constraints.static_deflection"],
+        ),
+        (
+            Some(("outputs: \"tire_force_*\"", "outputs: \"tyre_force_*\"")),
+            &[
+                "no model output matches 'tyre_force_*'",
+                "did you mean 'tire_force_1'?",
+            ],
+        ),
+        (
+            Some(("method: halton", "method: sobel")),
+            &["unknown sampling method 'sobel'", "sampling.method"],
+        ),
+        (
+            Some(("set: [c_1]", "set: [m_s]")),
+            &["set by load 'low'", "variables.c_steer.set[0]"],
+        ),
+        (
+            Some(("set: [k_2, k_3]", "set: [k_2, c_2]")),
+            &["different dimensions", "variables.k_drive.set"],
+        ),
+        (
+            Some(("aggregate: mean", "aggregate: average")),
+            &["unknown aggregate 'average'", "objective.aggregate"],
+        ),
+        (
+            Some(("max: 20 mm}", "max: -20 mm}")),
+            &["must be positive", "constraints.suspension_travel.max"],
+        ),
+        (
+            Some(("scale: log}\n  c_steer", "scale: logarithmic}\n  c_steer")),
+            &["unknown scale 'logarithmic'"],
+        ),
+    ];
+    for (replace, expected) in cases {
+        let e = load_error("", *replace);
+        for x in *expected {
+            assert!(e.contains(x), "expected '{x}' in:\n{e}");
+        }
+        // Located: file:line:column.
+        assert!(e.contains("bad.yaml:"), "no location in:\n{e}");
+    }
+    // Several problems at once are all reported.
+    let e = load_error_all(
+        "",
+        &[
+            ("set: [k_1]", "set: [k_l]"),
+            ("range: [2 kN*s/m, 40 kN*s/m]", "range: [40 kN*s/m, 2 kN*s/m]"),
+        ],
+    );
+    assert!(
+        e.contains("unknown parameter 'k_l'") && e.contains("variables.c_steer.range"),
+        "{e}"
+    );
+    assert!(e.contains("2 errors"), "{e}");
+}

@@ -1,0 +1,327 @@
+//! `ridegen sweep | merge | optimize | sensitivity`: shards merged equal the single run, a
+//! killed run resumed equals an uninterrupted one, the thread count changes nothing, nothing
+//! is overwritten, and the JSON summaries carry their contract fields.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn ridegen(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ridegen"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the ridegen binary runs")
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = ridegen(args);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "ridegen {args:?}: {}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn fails(args: &[&str]) -> String {
+    let out = ridegen(args);
+    assert_eq!(out.status.code(), Some(1), "ridegen {args:?} should fail");
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ridegen-variation-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A quarter-car sweep over three variables (the bundled model: generated backend).
+fn study(dir: &Path, samples: usize, points: usize) -> PathBuf {
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/quarter_car.yaml");
+    let text = format!(
+        r#"study: qc_sweep
+model: {}
+outputs:
+  body_vertical: {{weighting: Wk}}
+grid: {{points: {points}}}
+speeds_kmh: [50, 90]
+roads:
+  b: {{road: "iso8608:B"}}
+  c: {{road: "iso8608:C"}}
+loads:
+  nominal: {{set: {{}}}}
+  laden: {{set: {{m_s: 320 kg}}}}
+variables:
+  k_s: {{set: [k_s], range: [10 N/mm, 40 N/mm], scale: log}}
+  c_s: {{set: [c_s], range: [400, 4000], scale: log}}
+  m_u: {{set: [m_u], values: [30 kg, 35 kg, 45 kg]}}
+sampling: {{method: halton, samples: {samples}, seed: 11}}
+objective: {{output: body_vertical, aggregate: worst}}
+constraints:
+  travel: {{measure: rms, outputs: [suspension_travel], max: 12 mm}}
+  grip: {{measure: dynamic_load_coefficient, outputs: [tire_force], max: 0.3}}
+  sag: {{measure: static, outputs: [suspension_travel], max: 300 mm, min: 50 mm}}
+"#,
+        model.display()
+    );
+    let path = dir.join("qc_sweep.yaml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+#[test]
+fn shards_merged_equal_the_single_run_whatever_the_threads() {
+    let dir = scratch("shards");
+    let s = study(&dir, 500, 300);
+    let s = s.to_str().unwrap();
+    let single = dir.join("single");
+    ok(&["sweep", s, "--out", single.to_str().unwrap(), "--threads", "1"]);
+    let two = dir.join("two");
+    ok(&["sweep", s, "--out", two.to_str().unwrap(), "--threads", "2"]);
+    assert_eq!(
+        read(&single.join("sweep.csv")),
+        read(&two.join("sweep.csv")),
+        "thread count changed the rows"
+    );
+    let shards = dir.join("shards");
+    for k in 1..=3 {
+        let out = ok(&[
+            "sweep",
+            s,
+            "--out",
+            shards.to_str().unwrap(),
+            "--shard",
+            &format!("{k}/3"),
+        ]);
+        assert!(out.contains(&format!("shard {k}/3")), "{out}");
+    }
+    let files: Vec<String> = (1..=3)
+        .map(|k| {
+            shards
+                .join(format!("sweep.shard-{k}-of-3.csv"))
+                .display()
+                .to_string()
+        })
+        .collect();
+    // Shards in any order; a missing one is an error.
+    let merged = dir.join("merged");
+    let e = fails(&[
+        "merge",
+        s,
+        "--out",
+        merged.to_str().unwrap(),
+        &files[0],
+        &files[2],
+    ]);
+    assert!(e.contains("missing shards: 2/3"), "{e}");
+    ok(&[
+        "merge",
+        s,
+        "--out",
+        merged.to_str().unwrap(),
+        &files[2],
+        &files[0],
+        &files[1],
+    ]);
+    assert_eq!(read(&single.join("sweep.csv")), read(&merged.join("sweep.csv")));
+    assert_eq!(read(&single.join("sweep.json")), read(&merged.join("sweep.json")));
+    // The summary is a contract.
+    let v: Value = serde_json::from_str(&read(&merged.join("sweep.json"))).unwrap();
+    assert_eq!(v["variants"], 500);
+    assert_eq!(v["evaluated"], 500);
+    assert_eq!(v["method"], "halton");
+    let best = &v["best"];
+    assert!(
+        best["index"].as_u64().is_some() && best["objective"].as_f64().is_some(),
+        "{v}"
+    );
+    // The best row is the feasible minimum of the CSV's objective column.
+    let csv = read(&single.join("sweep.csv"));
+    let mut lines = csv.lines().skip(1);
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let (io, ifeas) = (
+        head.iter().position(|c| *c == "objective").unwrap(),
+        head.iter().position(|c| *c == "feasible").unwrap(),
+    );
+    let min = lines
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|f| f[ifeas] == "true")
+        .map(|f| f[io].parse::<f64>().unwrap())
+        .fold(f64::INFINITY, f64::min);
+    assert_eq!(best["objective"].as_f64().unwrap(), min);
+    // Merging over an existing result is refused.
+    let e = fails(&[
+        "merge",
+        s,
+        "--out",
+        merged.to_str().unwrap(),
+        &files[0],
+        &files[1],
+        &files[2],
+    ]);
+    assert!(e.contains("exists"), "{e}");
+    // Plots of the sweep.
+    for f in ["sweep_parallel.svg", "sweep_parallel.png", "sweep_surface.png"] {
+        assert!(single.join(f).exists(), "{f} missing");
+    }
+}
+
+#[test]
+fn a_killed_sweep_resumes_to_the_same_file() {
+    let dir = scratch("resume");
+    // Large enough that it is still running when killed.
+    let s = study(&dir, 400_000, 200);
+    let s = s.to_str().unwrap();
+    let out = dir.join("run");
+    let csv = out.join("sweep.csv");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_ridegen"))
+        .args(["sweep", s, "--out", out.to_str().unwrap(), "--threads", "2"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    loop {
+        let rows = std::fs::read_to_string(&csv)
+            .map(|t| t.lines().count())
+            .unwrap_or(0);
+        if rows > 1000 || start.elapsed() > Duration::from_secs(60) {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    child.kill().unwrap();
+    let status = child.wait().unwrap();
+    let partial = read(&csv);
+    let rows_before = partial.lines().count() - 2;
+    assert!(
+        !status.success(),
+        "the sweep finished before it was killed; make it larger"
+    );
+    assert!(rows_before < 400_000, "the run was complete");
+    // Without --resume nothing is touched.
+    let e = fails(&["sweep", s, "--out", out.to_str().unwrap()]);
+    assert!(e.contains("--resume"), "{e}");
+    assert_eq!(read(&csv), partial);
+    // Cut the last row in half too (as a kill during a write leaves it).
+    let cut = partial.len() - partial.lines().last().unwrap().len() / 2 - 1;
+    std::fs::write(&csv, &partial[..cut]).unwrap();
+    let said = ok(&["sweep", s, "--out", out.to_str().unwrap(), "--resume"]);
+    assert!(said.contains("resumed"), "{said}");
+    let fresh = dir.join("fresh");
+    ok(&["sweep", s, "--out", fresh.to_str().unwrap()]);
+    let (a, b) = (read(&csv), read(&fresh.join("sweep.csv")));
+    assert_eq!(a.len(), b.len());
+    assert!(a == b, "the resumed file differs from the uninterrupted one");
+    assert_eq!(read(&out.join("sweep.json")), read(&fresh.join("sweep.json")));
+}
+
+#[test]
+fn resuming_another_run_is_refused() {
+    let dir = scratch("mismatch");
+    let s = study(&dir, 50, 100);
+    let out = dir.join("run");
+    ok(&["sweep", s.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let before = read(&out.join("sweep.csv"));
+    // Another seed is another run.
+    std::fs::write(&s, read(&s).replace("seed: 11", "seed: 12")).unwrap();
+    let e = fails(&[
+        "sweep",
+        s.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--resume",
+    ]);
+    assert!(e.contains("belongs to another run"), "{e}");
+    assert_eq!(read(&out.join("sweep.csv")), before);
+    let e = fails(&["sweep", s.to_str().unwrap(), "--shard", "4/3"]);
+    assert!(e.contains("K/N"), "{e}");
+}
+
+#[test]
+fn optimize_and_sensitivity_write_their_summaries() {
+    let dir = scratch("optimize");
+    let s = study(&dir, 10, 300);
+    // The list variable is not optimisable.
+    let e = fails(&["optimize", s.to_str().unwrap(), "--out", dir.to_str().unwrap()]);
+    assert!(e.contains("variable 'm_u' is a list"), "{e}");
+    // Ranges only, and a travel limit the baseline meets (so the optimum must improve on it).
+    let text = read(&s).replace("values: [30 kg, 35 kg, 45 kg]", "range: [30 kg, 45 kg]");
+    std::fs::write(&s, text.replace("max: 12 mm", "max: 20 mm")).unwrap();
+    let out = dir.join("o");
+    let text = ok(&[
+        "optimize",
+        s.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--confirm-seconds",
+        "20",
+        "--format",
+        "json",
+    ]);
+    let v: Value = serde_json::from_str(&text).unwrap();
+    for key in [
+        "baseline",
+        "best",
+        "improvement_percent",
+        "active_constraints",
+        "starts",
+        "time_domain",
+    ] {
+        assert!(!v[key].is_null(), "missing '{key}' in {v}");
+    }
+    assert_eq!(v["baseline"]["evaluation"]["feasible"], true, "{v}");
+    assert_eq!(v["best"]["evaluation"]["feasible"], true, "{v}");
+    let imp = v["improvement_percent"].as_f64().unwrap();
+    assert!(imp < 0.0, "the optimum is no better than the baseline: {imp}");
+    // The time domain confirms the frequency-domain values within a few percent.
+    for c in v["time_domain"]["cases"].as_array().unwrap() {
+        for set in ["baseline", "best"] {
+            let (f, t) = (
+                c[set]["frequency_domain"].as_f64().unwrap(),
+                c[set]["time_domain"].as_f64().unwrap(),
+            );
+            assert!(
+                (t / f - 1.0).abs() < 0.08,
+                "{}: {set} frequency {f} vs time {t}",
+                c["case"]
+            );
+        }
+    }
+    assert!(out.join("optimize.md").exists());
+    let text = ok(&[
+        "sensitivity",
+        s.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    let v: Value = serde_json::from_str(&text).unwrap();
+    assert!(
+        v["max_abs_difference_exact_vs_finite_difference"]
+            .as_f64()
+            .unwrap()
+            < 1e-4,
+        "{v}"
+    );
+    let params = v["parameters"].as_array().unwrap();
+    // Ranked by |exact|.
+    let mags: Vec<f64> = params
+        .iter()
+        .map(|p| p["exact"].as_f64().unwrap().abs())
+        .collect();
+    assert!(mags.windows(2).all(|w| w[0] >= w[1]), "{mags:?}");
+    for f in ["sensitivity.csv", "sensitivity.svg", "sensitivity.png"] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+}
