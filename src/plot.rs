@@ -8,7 +8,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
-use std::sync::Once;
+use std::sync::OnceLock;
 
 use crate::output;
 
@@ -117,17 +117,18 @@ impl From<std::io::Error> for PlotError {
     }
 }
 
-static FONT: Once = Once::new();
+/// Whether the bundled font registered, decided once for the process (a failure must be
+/// reported by every later call too, not only the first).
+static FONT: OnceLock<bool> = OnceLock::new();
 
 fn register_font() -> Result<(), PlotError> {
-    let mut ok = true;
-    FONT.call_once(|| {
-        ok = plotters::style::register_font(
+    let ok = *FONT.get_or_init(|| {
+        plotters::style::register_font(
             "sans-serif",
             FontStyle::Normal,
             epaint_default_fonts::UBUNTU_LIGHT,
         )
-        .is_ok();
+        .is_ok()
     });
     if ok {
         Ok(())

@@ -288,13 +288,38 @@ pub fn check_rate(requests: &[OutputRequest], rate_hz: f64) -> Result<(), Simula
     Ok(())
 }
 
-/// Runs a simulation of the requested outputs.
-pub fn simulate(
+/// A seeded road realisation sampled at every contact for the record and its lead-in: what a
+/// simulation needs from the road. It depends on the road, the speed, the duration, the rate,
+/// the seed and the contact stations only, so simulations of several parameter sets (or
+/// outputs) on one road can share it ([`simulate_on`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RoadInput {
+    /// Contact names and distances behind the front contact, m.
+    pub contacts: Vec<(String, f64)>,
+    /// Per contact: elevation at each sample, m.
+    elevation: Vec<Vec<f64>>,
+    /// Per contact: slope dz/dx at each sample.
+    slope: Vec<Vec<f64>>,
+    /// Lead-in samples.
+    lead: usize,
+    /// Record samples.
+    record: usize,
+    /// Speed, m/s.
+    speed_mps: f64,
+    /// Rate, Hz.
+    rate_hz: f64,
+    /// Harmonics of the realisation.
+    pub harmonics: usize,
+    /// Whether the realisation repeats within the simulated distance.
+    pub repeats: bool,
+}
+
+/// Synthesises the road input of a simulation (validating the settings).
+pub fn road_input(
     model: &InterpretedModel,
     params: &ParameterSet,
-    requests: &[OutputRequest],
     settings: &SimulationSettings,
-) -> Result<Simulation, SimulateError> {
+) -> Result<RoadInput, SimulateError> {
     let v = positive("the speed (m/s)", settings.speed_mps)?;
     let duration = positive("the duration (s)", settings.duration_s)?;
     let rate = positive("the sampling rate (Hz)", settings.rate_hz)?;
@@ -304,16 +329,14 @@ pub fn simulate(
             value: settings.lead_in_s,
         });
     }
-    check_rate(requests, rate)?;
     settings
         .road
         .validate()
         .map_err(|e| SimulateError::Road(e.to_string()))?;
     let lead = (settings.lead_in_s * rate).round();
     let record = (duration * rate).round().max(1.0);
-    // Memory: every sample holds each contact's elevation and slope and each output raw and
-    // weighted; refuse records that would need more than MAX_VALUES of them.
-    let per_sample = (2 * model.input_stiffness.ncols() + 2 * requests.len() + 1) as f64;
+    // Memory: the contacts' elevations and slopes; the outputs are checked in `simulate_on`.
+    let per_sample = (2 * model.input_stiffness.ncols() + 1) as f64;
     if (lead + record) * per_sample > MAX_VALUES {
         return Err(SimulateError::TooLong {
             samples: lead + record,
@@ -338,13 +361,65 @@ pub fn simulate(
             samples: total as f64,
         });
     }
-
-    let r_count = contacts.len();
-    let (elev, slope): (Vec<Vec<f64>>, Vec<Vec<f64>>) = contacts
+    let (elevation, slope): (Vec<Vec<f64>>, Vec<Vec<f64>>) = contacts
         .iter()
         .map(|(_, d)| sample_with_slope(&realisation, -d, v * dt, total))
         .unzip();
+    Ok(RoadInput {
+        contacts,
+        elevation,
+        slope,
+        lead,
+        record,
+        speed_mps: v,
+        rate_hz: rate,
+        harmonics,
+        repeats,
+    })
+}
 
+/// Runs a simulation of the requested outputs.
+pub fn simulate(
+    model: &InterpretedModel,
+    params: &ParameterSet,
+    requests: &[OutputRequest],
+    settings: &SimulationSettings,
+) -> Result<Simulation, SimulateError> {
+    // The order of the checks is the order users read the errors in: inputs, then the rate.
+    positive("the speed (m/s)", settings.speed_mps)?;
+    positive("the duration (s)", settings.duration_s)?;
+    check_rate(requests, settings.rate_hz)?;
+    let road = road_input(model, params, settings)?;
+    simulate_on(model, requests, &road)
+}
+
+/// Runs a simulation of the requested outputs on a synthesised road input (whose contacts
+/// must be the model's).
+pub fn simulate_on(
+    model: &InterpretedModel,
+    requests: &[OutputRequest],
+    road: &RoadInput,
+) -> Result<Simulation, SimulateError> {
+    let rate = road.rate_hz;
+    let v = road.speed_mps;
+    check_rate(requests, rate)?;
+    let r_count = road.contacts.len();
+    if r_count != model.input_stiffness.ncols() {
+        return Err(SimulateError::Road(format!(
+            "the road input has {r_count} contacts, the model {}",
+            model.input_stiffness.ncols()
+        )));
+    }
+    let (lead, record) = (road.lead, road.record);
+    let total = lead + record;
+    if (total * 2 * requests.len()) as f64 > MAX_VALUES {
+        return Err(SimulateError::TooLong {
+            samples: total as f64,
+        });
+    }
+    let dt = 1.0 / rate;
+    let (elev, slope) = (&road.elevation, &road.slope);
+    let (harmonics, repeats) = (road.harmonics, road.repeats);
     let mut stepper = DynamicNewmark::new(model, dt).ok_or(SimulateError::Integrator)?;
     let mut filters: Vec<Option<DigitalWeighting>> = requests
         .iter()
@@ -421,10 +496,11 @@ pub fn simulate(
     }
     Ok(Simulation {
         time: (0..record).map(|i| i as f64 * dt).collect(),
-        contacts: contacts
-            .into_iter()
+        contacts: road
+            .contacts
+            .iter()
             .zip(elev)
-            .map(|((name, d), z)| (name, d, z[lead..].to_vec()))
+            .map(|((name, d), z)| (name.clone(), *d, z[lead..].to_vec()))
             .collect(),
         outputs,
         harmonics,

@@ -262,8 +262,8 @@ fn bad_study_files_get_located_errors() {
             &["must be positive", "constraints.suspension_travel.max"],
         ),
         (
-            Some(("scale: log}\n  c_steer", "scale: logarithmic}\n  c_steer")),
-            &["unknown scale 'logarithmic'"],
+            Some(("700 kN/m], scale: log", "700 kN/m], scale: logarithmic")),
+            &["unknown scale 'logarithmic'", "variables.k_steer.scale"],
         ),
     ];
     for (replace, expected) in cases {
@@ -287,4 +287,29 @@ fn bad_study_files_get_located_errors() {
         "{e}"
     );
     assert!(e.contains("2 errors"), "{e}");
+}
+
+#[test]
+fn best_comfort_grid_is_converged() {
+    // studies/best_comfort.yaml integrates on 500 points; 2000 change the baseline objective by
+    // less than 1e-4 relative (the study file's comment states it).
+    let text = std::fs::read_to_string("studies/best_comfort.yaml").unwrap();
+    let fine = text.replace("grid: {points: 500}", "grid: {points: 2000}");
+    assert_ne!(text, fine);
+    let objective = |t: &str| {
+        let v = load_variation_str(t, Path::new("studies/best_comfort.yaml")).unwrap();
+        let plan = CasePlan::new(&v).unwrap();
+        let mut b =
+            Generated::<TractorSemitrailer, 9, 6, 16>::new(|p: &mut TractorSemitrailerParams, n, x| {
+                p.set(n, x).is_ok()
+            });
+        evaluate(&plan, &v.study, &mut b, &[], &mut Workspace::default())
+            .unwrap()
+            .objective
+    };
+    let (coarse, fine) = (objective(&text), objective(&fine));
+    assert!(
+        (coarse / fine - 1.0).abs() < 1e-4,
+        "500 points {coarse} vs 2000 points {fine}"
+    );
 }

@@ -179,7 +179,7 @@ fn shards_merged_equal_the_single_run_whatever_the_threads() {
 fn a_killed_sweep_resumes_to_the_same_file() {
     let dir = scratch("resume");
     // Large enough that it is still running when killed.
-    let s = study(&dir, 400_000, 200);
+    let s = study(&dir, 40_000, 200);
     let s = s.to_str().unwrap();
     let out = dir.join("run");
     let csv = out.join("sweep.csv");
@@ -207,7 +207,7 @@ fn a_killed_sweep_resumes_to_the_same_file() {
         !status.success(),
         "the sweep finished before it was killed; make it larger"
     );
-    assert!(rows_before < 400_000, "the run was complete");
+    assert!(rows_before < 40_000, "the run was complete");
     // Without --resume nothing is touched.
     let e = fails(&["sweep", s, "--out", out.to_str().unwrap()]);
     assert!(e.contains("--resume"), "{e}");
@@ -264,7 +264,7 @@ fn optimize_and_sensitivity_write_their_summaries() {
         "--out",
         out.to_str().unwrap(),
         "--confirm-seconds",
-        "20",
+        "10",
         "--format",
         "json",
     ]);

@@ -337,7 +337,14 @@ pub fn optimize_command(
     let ((result, kind), check) = with_threads(args.threads, || {
         let (result, kind) = dispatch(&v.study, args.interpreted, OptimizeJob { v: &v, plan: &plan });
         let check = match (&result, confirm_seconds > 0.0) {
-            (Ok(o), true) => Some(confirm_in_time_domain(&v, o, confirm_seconds, confirm_rate, seed)),
+            (Ok(o), true) => Some(confirm_in_time_domain(
+                &v,
+                o,
+                confirm_seconds,
+                confirm_rate,
+                seed,
+                std::io::stderr().is_terminal(),
+            )),
             _ => None,
         };
         ((result, kind), check)

@@ -236,17 +236,35 @@ impl TimeDomainCheck {
     }
 }
 
-/// Simulates every objective case at the baseline and at the optimum.
+/// A progress bar drawn on stderr when `show` (and stderr is a terminal); hidden otherwise.
+pub fn progress_bar(show: bool, length: u64, what: &str) -> indicatif::ProgressBar {
+    let bar = if show {
+        indicatif::ProgressBar::new(length)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template(&format!("{what}: {{wide_bar}} {{pos}}/{{len}}  ETA {{eta}}"))
+    {
+        bar.set_style(style);
+    }
+    bar
+}
+
+/// Simulates every objective case at the baseline and at the optimum (`progress`: a progress
+/// bar on a terminal).
 pub fn confirm_in_time_domain(
     v: &VariationStudy,
     o: &Optimum,
     duration_s: f64,
     rate_hz: f64,
     seed: u64,
+    progress: bool,
 ) -> Result<TimeDomainCheck, OptimizeError> {
     use crate::analysis::OutputRequest;
     use crate::interpreted::InterpretedModel;
-    use crate::simulate::{DEFAULT_LEAD_IN_S, SimulationSettings, simulate};
+    use crate::simulate::{DEFAULT_LEAD_IN_S, RoadInput, SimulationSettings, road_input, simulate_on};
+    use ridegen_model_spec::spec::ParameterSet;
     let study = &v.study;
     let out = &study.outputs[v.objective.output];
     let weighting = if v.objective.quantity == crate::study::Quantity::WeightedRms {
@@ -258,54 +276,115 @@ pub fn confirm_in_time_domain(
         index: out.index,
         weighting,
     }];
-    let run = |values: Option<&[f64]>, case: &super::spec::CaseRef| -> Result<f64, OptimizeError> {
-        let mut p = study.model.default_parameters();
-        if let Some(values) = values {
-            for (n, x) in assignments(v, values) {
-                p.set(n, x).map_err(|e| OptimizeError(e.to_string()))?;
+    let params_at =
+        |values: Option<&[f64]>, case: &super::spec::CaseRef| -> Result<ParameterSet, OptimizeError> {
+            let mut p = study.model.default_parameters();
+            if let Some(values) = values {
+                for (n, x) in assignments(v, values) {
+                    p.set(n, x).map_err(|e| OptimizeError(e.to_string()))?;
+                }
             }
-        }
-        for (n, text) in &study.loads[case.load].overrides {
-            p.apply(&format!("{n}={text}"))
-                .map_err(|e| OptimizeError(e.to_string()))?;
-        }
-        let model = InterpretedModel::new(&study.derivation, &p).map_err(|e| OptimizeError(e.to_string()))?;
-        let settings = SimulationSettings {
-            road: study.roads[case.road].profile,
-            speed_mps: study.speeds_kmh[case.speed] / 3.6,
-            duration_s,
-            rate_hz,
-            seed,
-            lead_in_s: DEFAULT_LEAD_IN_S,
+            for (n, text) in &study.loads[case.load].overrides {
+                p.apply(&format!("{n}={text}"))
+                    .map_err(|e| OptimizeError(e.to_string()))?;
+            }
+            Ok(p)
         };
-        let sim = simulate(&model, &p, &requests, &settings).map_err(|e| OptimizeError(e.to_string()))?;
+    let settings = |case: &super::spec::CaseRef| SimulationSettings {
+        road: study.roads[case.road].profile,
+        speed_mps: study.speeds_kmh[case.speed] / 3.6,
+        duration_s,
+        rate_hz,
+        seed,
+        lead_in_s: DEFAULT_LEAD_IN_S,
+    };
+    let simulate_at = |p: &ParameterSet, road: &RoadInput| -> Result<f64, OptimizeError> {
+        let model = InterpretedModel::new(&study.derivation, p).map_err(|e| OptimizeError(e.to_string()))?;
+        let sim = simulate_on(&model, &requests, road).map_err(|e| OptimizeError(e.to_string()))?;
         let m = sim.outputs[0].metrics;
         Ok(if weighting.is_some() { m.a_w } else { m.rms })
     };
     let best = o.best();
-    let cases: Vec<Result<CaseCheck, OptimizeError>> = v
-        .objective
-        .cases
+    // The road input depends on the road, the speed and the contacts only: synthesise it once
+    // per (road, speed) and share it between the loads and both parameter sets (unless the
+    // variables move the contacts).
+    let mut groups: Vec<(usize, usize)> = v.objective.cases.iter().map(|c| (c.road, c.speed)).collect();
+    groups.sort_unstable();
+    groups.dedup();
+    let bar = progress_bar(
+        progress,
+        (2 * v.objective.cases.len()) as u64,
+        "time-domain confirmation",
+    );
+    let results: Vec<Result<Vec<(usize, CaseCheck)>, OptimizeError>> = groups
         .par_iter()
-        .enumerate()
-        .map(|(i, c)| {
-            let name = format!(
-                "{}/{}/{}",
-                study.roads[c.road].name, study.loads[c.load].name, study.speeds_kmh[c.speed]
-            );
-            Ok(CaseCheck {
-                case: name,
-                baseline_frequency: o.baseline.1.case_values[i],
-                baseline_time: run(None, c)?,
-                best_frequency: best.evaluation.case_values[i],
-                best_time: run(Some(&best.best), c)?,
-            })
+        .map(|&(road, speed)| {
+            let mut out = Vec::new();
+            let mut shared: Option<(Vec<f64>, RoadInput)> = None;
+            for (i, c) in v
+                .objective
+                .cases
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| (c.road, c.speed) == (road, speed))
+            {
+                let mut values = [None, Some(best.best.as_slice())].into_iter().map(|values| {
+                    let p = params_at(values, c)?;
+                    let offsets: Vec<f64> = crate::analysis::contact_offsets(&study.model, &p)
+                        .map_err(|e| OptimizeError(e.to_string()))?
+                        .into_iter()
+                        .map(|(_, d)| d)
+                        .collect();
+                    if shared.as_ref().is_none_or(|(o, _)| *o != offsets) {
+                        let model = InterpretedModel::new(&study.derivation, &p)
+                            .map_err(|e| OptimizeError(e.to_string()))?;
+                        let road =
+                            road_input(&model, &p, &settings(c)).map_err(|e| OptimizeError(e.to_string()))?;
+                        shared = Some((offsets, road));
+                    }
+                    let road = shared
+                        .as_ref()
+                        .map(|(_, r)| r)
+                        .ok_or_else(|| OptimizeError("no road".into()))?;
+                    let value = simulate_at(&p, road);
+                    bar.inc(1);
+                    value
+                });
+                let baseline_time = values
+                    .next()
+                    .unwrap_or_else(|| Err(OptimizeError("no value".into())))?;
+                let best_time = values
+                    .next()
+                    .unwrap_or_else(|| Err(OptimizeError("no value".into())))?;
+                let name = format!(
+                    "{}/{}/{}",
+                    study.roads[c.road].name, study.loads[c.load].name, study.speeds_kmh[c.speed]
+                );
+                out.push((
+                    i,
+                    CaseCheck {
+                        case: name,
+                        baseline_frequency: o.baseline.1.case_values[i],
+                        baseline_time,
+                        best_frequency: best.evaluation.case_values[i],
+                        best_time,
+                    },
+                ));
+            }
+            Ok(out)
         })
         .collect();
+    bar.finish_and_clear();
+    let mut cases: Vec<(usize, CaseCheck)> = Vec::new();
+    for r in results {
+        cases.extend(r?);
+    }
+    cases.sort_by_key(|(i, _)| *i);
+    let cases: Vec<CaseCheck> = cases.into_iter().map(|(_, c)| c).collect();
     Ok(TimeDomainCheck {
         duration_s,
         rate_hz,
         seed,
-        cases: cases.into_iter().collect::<Result<_, _>>()?,
+        cases,
     })
 }
