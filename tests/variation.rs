@@ -75,7 +75,7 @@ fn quarter_car_mean_square_matches_the_closed_form() {
 fn optimizer_finds_the_closed_form_optimum_damping() {
     let v = quarter_car_study("optimizer: {starts: 3, max_evaluations: 200, tolerance: 1e-7, seed: 3}");
     let plan = CasePlan::new(&v).unwrap();
-    let o = optimize(&v, &plan, &quarter_car_backend()).unwrap();
+    let o = optimize(&v, &plan, &quarter_car_backend(), false).unwrap();
     let best = o.best();
     let c_star = 16_000.0 * (285.0f64 / 160_000.0).sqrt();
     let rel = (best.best[0] / c_star - 1.0).abs();
@@ -109,7 +109,7 @@ fn optimizer_respects_a_binding_constraint() {
          optimizer: {{starts: 2, max_evaluations: 300, tolerance: 1e-8}}"
     ));
     let vplan = CasePlan::new(&v).unwrap();
-    let o = optimize(&v, &vplan, &quarter_car_backend()).unwrap();
+    let o = optimize(&v, &vplan, &quarter_car_backend(), false).unwrap();
     let best = o.best();
     assert!(best.evaluation.feasible(), "{:?}", best.evaluation);
     assert!(

@@ -124,11 +124,11 @@ fn finish_sweep(
             .collect();
         let o = &v.study.outputs[v.objective.output];
         axes.push(ParallelAxis {
+            // Short: the colour bar's title repeats it at the top right.
             name: format!(
-                "{} {} ({})",
+                "J: {} {}",
                 v.objective.aggregate.name(),
-                v.objective.quantity.name(),
-                o.name
+                v.objective.quantity.name()
             ),
             unit: o.unit.to_string(),
             log: false,
@@ -316,7 +316,7 @@ struct OptimizeJob<'a> {
 impl WithBackend for OptimizeJob<'_> {
     type Output = Result<Optimum, ridegen::variation::optimize::OptimizeError>;
     fn run<B: Backend + Sync>(self, backend: B) -> Self::Output {
-        optimize(self.v, self.plan, &backend)
+        optimize(self.v, self.plan, &backend, std::io::stderr().is_terminal())
     }
 }
 

@@ -86,11 +86,12 @@ pub fn baseline_values(v: &VariationStudy) -> Vec<f64> {
     v.variables.iter().map(|x| x.baseline).collect()
 }
 
-/// Runs the optimiser.
+/// Runs the optimiser (`progress`: a progress bar over the evaluation budget on a terminal).
 pub fn optimize<B: Backend + Sync>(
     v: &VariationStudy,
     plan: &CasePlan,
     backend: &B,
+    progress: bool,
 ) -> Result<Optimum, OptimizeError> {
     if v.variables.is_empty() {
         return Err(OptimizeError("the study has no `variables` to optimise".into()));
@@ -134,6 +135,11 @@ pub fn optimize<B: Backend + Sync>(
         tolerance: s.tolerance,
         initial_step: 0.15,
     };
+    let bar = progress_bar(
+        progress,
+        (starts.len() * s.max_evaluations) as u64,
+        "optimising (evaluation budget)",
+    );
     let lower = vec![0.0; dims];
     let upper = vec![1.0; dims];
     let outcomes: Vec<Result<StartOutcome, OptimizeError>> = starts
@@ -142,6 +148,7 @@ pub fn optimize<B: Backend + Sync>(
             || (backend.clone(), Workspace::default()),
             |(b, work), u0| {
                 let mut objective = |u: &[f64]| -> (f64, f64) {
+                    bar.inc(1);
                     evaluate_values(v, plan, b, work, &to_values(u)).map_or(FAILED, |e| e.key())
                 };
                 let out = minimize(&mut objective, u0, &lower, &upper, &options)
@@ -159,6 +166,7 @@ pub fn optimize<B: Backend + Sync>(
             },
         )
         .collect();
+    bar.finish_and_clear();
     let starts: Vec<StartOutcome> = outcomes.into_iter().collect::<Result<_, _>>()?;
     let best = (0..starts.len())
         .min_by(|&a, &b| {
