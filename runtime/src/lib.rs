@@ -12,6 +12,7 @@ pub mod fixed_modes;
 pub mod frequency;
 pub mod linalg;
 pub mod metrics;
+pub mod modal_response;
 pub mod model;
 #[cfg(feature = "std")]
 pub mod modes;
