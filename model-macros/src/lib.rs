@@ -16,6 +16,8 @@
 use proc_macro::TokenStream;
 use proc_macro2::Span;
 use quote::quote;
+use ridegen_model_spec::diagnostics::Diagnostics;
+use ridegen_model_spec::spec::LoadError;
 use syn::parse::{Parse, ParseStream};
 use syn::{Ident, LitStr, Token};
 
@@ -81,7 +83,7 @@ pub fn model(input: TokenStream) -> TokenStream {
 }
 
 fn expand(input: &Input) -> syn::Result<proc_macro2::TokenStream> {
-    let (text, file_label, tracked, span) = match &input.source {
+    let (text, file_label, tracked, span, inline_at) = match &input.source {
         Source::File(lit) => {
             let dir = std::env::var("CARGO_MANIFEST_DIR").unwrap_or_else(|_| ".".into());
             let path = std::path::Path::new(&dir).join(lit.value());
@@ -94,14 +96,52 @@ fn expand(input: &Input) -> syn::Result<proc_macro2::TokenStream> {
                     ),
                 )
             })?;
-            (text, lit.value(), Some(path.display().to_string()), lit.span())
+            (
+                text,
+                lit.value(),
+                Some(path.display().to_string()),
+                lit.span(),
+                None,
+            )
         }
-        // Line numbers of inline YAML count from the start of the string literal.
-        Source::Inline(lit) => (lit.value(), "<inline>".to_string(), None, lit.span()),
+        Source::Inline(lit) => {
+            // Diagnostics name the Rust file and count lines from it: the literal's own line
+            // and column, shifted past its opening quote (`"`, `r"`, `r#"`, …).
+            let at = lit.span().unwrap();
+            let token = lit.token().to_string();
+            let prefix = token.find('"').map_or(1, |i| i + 1);
+            let label = format!("{} (inline YAML)", at.file());
+            (
+                lit.value(),
+                label,
+                None,
+                lit.span(),
+                Some((at.line(), at.column() + prefix)),
+            )
+        }
     };
-    let model =
-        ridegen_model_spec::spec::load(&text, &file_label).map_err(|e| error(span, &e.to_string()))?;
-    let derivation = ridegen_model_spec::derive::derive(&model).map_err(|d| error(span, &d.to_string()))?;
+    // Line `l`, column `c` of the YAML text is line `line + l − 1` of the Rust file, and on
+    // the literal's first line, column `column + c − 1` (exact for raw strings; escapes in a
+    // plain string shift columns after them).
+    let relocate = |mut d: Diagnostics| -> Diagnostics {
+        if let Some((line, column)) = inline_at {
+            for item in &mut d.items {
+                if item.pos.line >= 1 {
+                    if item.pos.line == 1 {
+                        item.pos.column += column as u64 - 1;
+                    }
+                    item.pos.line += line as u64 - 1;
+                }
+            }
+        }
+        d
+    };
+    let model = ridegen_model_spec::spec::load(&text, &file_label).map_err(|e| match e {
+        LoadError::Invalid(d) => error(span, &relocate(d).to_string()),
+        other => error(span, &other.to_string()),
+    })?;
+    let derivation =
+        ridegen_model_spec::derive::derive(&model).map_err(|d| error(span, &relocate(d).to_string()))?;
     let mut options = ridegen_codegen::Options::default();
     if let Some(path) = &input.runtime {
         options.runtime_path = quote!(#path);

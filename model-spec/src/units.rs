@@ -270,13 +270,22 @@ fn parse_factor(factor: &str, whole: &str) -> Result<Unit, UnitError> {
         }),
         None => {
             let names: Vec<&str> = BASE_UNITS.iter().map(|(n, _, _)| *n).collect();
-            let hint = crate::suggest::did_you_mean(base, names.iter().copied())
-                .map(|s| format!("did you mean '{s}'?"))
+            // A known unit followed by digits (`mm2`, `s2`) is a power written without `^`.
+            let digits = base.trim_end_matches(|c: char| c.is_ascii_digit());
+            let power = (digits.len() < base.len() && names.contains(&digits))
+                .then(|| format!("did you mean '{digits}^{}'?", &base[digits.len()..]));
+            let hint = power
+                .or_else(|| {
+                    crate::suggest::did_you_mean(base, names.iter().copied())
+                        .map(|s| format!("did you mean '{s}'?"))
+                })
                 .or_else(|| Some(format!("known units: {}", names.join(", "))));
-            Err(UnitError {
-                message: format!("unknown unit '{base}' in '{whole}'"),
-                hint,
-            })
+            let message = if base == whole.trim() {
+                format!("unknown unit '{base}'")
+            } else {
+                format!("unknown unit '{base}' in '{whole}'")
+            };
+            Err(UnitError { message, hint })
         }
     }
 }
@@ -316,6 +325,13 @@ mod tests {
         assert_eq!(e.message, "unknown unit 'mn' in 'N/mn'");
         assert!(e.hint.unwrap().contains("'m"));
         assert!(Unit::parse("m^x").is_err());
+        // The whole unit is not repeated; a power without `^` is suggested as one.
+        let e = Unit::parse("kgs").unwrap_err();
+        assert_eq!(e.message, "unknown unit 'kgs'");
+        assert_eq!(e.hint.as_deref(), Some("did you mean 'kg'?"));
+        let e = Unit::parse("N/mm2").unwrap_err();
+        assert_eq!(e.message, "unknown unit 'mm2' in 'N/mm2'");
+        assert_eq!(e.hint.as_deref(), Some("did you mean 'mm^2'?"));
         assert!(Unit::parse("N/m/s").is_err());
     }
 }
