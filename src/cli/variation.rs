@@ -244,7 +244,7 @@ pub fn sweep_command(args: &VariationArgs, resume: bool, shard: Option<&str>) ->
             rayon::current_num_threads(),
         )
     })?;
-    let run = result.map_err(fail)?;
+    let run = result.map_err(|e| fail(format!("{}: {e}", args.study.display())))?;
     let rate = run.evaluated as f64 / run.elapsed.as_secs_f64().max(1e-9);
     let mut text = format!(
         "sweep {}: shard {}/{} — {} variants ({} evaluated now, {} resumed) in {:.2} s on {threads} thread(s): {:.0} variants/s; backend {kind}\n",
@@ -349,7 +349,7 @@ pub fn optimize_command(
         };
         ((result, kind), check)
     })?;
-    let o = result.map_err(fail)?;
+    let o = result.map_err(|e| fail(format!("{}: {e}", args.study.display())))?;
     let check = check.transpose().map_err(fail)?;
     let backend = kind.to_string();
     std::fs::create_dir_all(&out).map_err(|e| fail(format!("{}: {e}", out.display())))?;
