@@ -14,6 +14,7 @@ use ridegen::runtime::frequency::{
     OutputSelection, input_vector, output_row, response_factored, response_selected, solve_dynamic_lu,
 };
 use ridegen::runtime::model::DynamicFactor;
+use ridegen::runtime::road::UniformPhasors;
 use ridegen::runtime::time::Newmark;
 use ridegen::runtime::{Matrices, Model, OutputMaps};
 use std::hint::black_box;
@@ -143,11 +144,46 @@ fn benches(c: &mut Criterion) {
     });
     g.finish();
 
-    let freqs: Vec<f64> = (0..2000)
-        .map(|i| 2.0 * std::f64::consts::PI * (0.5 + i as f64 * 79.5 / 1999.0))
-        .collect();
+    // A uniform grid, so the contact phasors come from a recurrence (`UniformPhasors`: one
+    // complex product per contact and point, exact re-seeding every 64 points) rather than six
+    // sine/cosine pairs per point; every variant gets its inputs the same way.
+    let (w0, dw) = (
+        2.0 * std::f64::consts::PI * 0.5,
+        2.0 * std::f64::consts::PI * 79.5 / 1999.0,
+    );
+    let freqs: Vec<f64> = (0..2000).map(|i| w0 + i as f64 * dw).collect();
+    let delays: [f64; 6] = core::array::from_fn(|j| BEHIND[j] / SPEED);
     let mut g = c.benchmark_group("sweep_2000");
     g.bench_function("generated_ldlt", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            let mut phasors = UniformPhasors::new(w0, dw, &delays);
+            for &w in &freqs {
+                let u = phasors.next_phasors();
+                if let Some(y) =
+                    response_selected::<TractorSemitrailer, 9, 6, 16, 3>(&mats, &maps, w, &u, &selection)
+                {
+                    acc += y[0].norm_sqr() + y[1].norm_sqr() + y[2].norm_sqr();
+                }
+            }
+            acc
+        })
+    });
+    g.bench_function("nalgebra_lu", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            let mut phasors = UniformPhasors::new(w0, dw, &delays);
+            for &w in &freqs {
+                if let Some(y) = lu_selected(&mats, &maps, w, &phasors.next_phasors()) {
+                    acc += y[0].norm_sqr() + y[1].norm_sqr() + y[2].norm_sqr();
+                }
+            }
+            acc
+        })
+    });
+    g.bench_function("generated_ldlt_from_polar", |b| {
+        // The same sweep with one `from_polar` per contact and point (the cost the recurrence
+        // removes), for comparison.
         b.iter(|| {
             let mut acc = 0.0;
             for &w in &freqs {
@@ -161,22 +197,12 @@ fn benches(c: &mut Criterion) {
             acc
         })
     });
-    g.bench_function("nalgebra_lu", |b| {
-        b.iter(|| {
-            let mut acc = 0.0;
-            for &w in &freqs {
-                if let Some(y) = lu_selected(&mats, &maps, w, &delayed_inputs(w)) {
-                    acc += y[0].norm_sqr() + y[1].norm_sqr() + y[2].norm_sqr();
-                }
-            }
-            acc
-        })
-    });
     g.bench_function("interpreted", |b| {
         b.iter(|| {
+            let mut phasors = UniformPhasors::new(w0, dw, &delays);
             freqs
                 .iter()
-                .map(|&w| interpreted_point(&interp, w, &delayed_inputs(w))[0].norm_sqr())
+                .map(|&w| interpreted_point(&interp, w, &phasors.next_phasors())[0].norm_sqr())
                 .sum::<f64>()
         })
     });

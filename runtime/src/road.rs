@@ -391,6 +391,75 @@ pub fn contact_phasors<const R: usize>(
     })
 }
 
+/// Contact phasors `e^{−iω_n τ_j}` on a uniform frequency grid `ω_n = ω_0 + n Δω`, by a
+/// recurrence instead of one sine and cosine per contact and point: `u_{n+1} = u_n s` with the
+/// fixed step phasor `s_j = e^{−iΔω τ_j}`.
+///
+/// Why it stays accurate: each complex product adds a rounding error of a few ulp to the
+/// modulus and phase, so the drift grows linearly with the steps taken since the last exact
+/// value. Every [`UniformPhasors::RESEED`] points the phasors are recomputed exactly from
+/// `ω_n` (which also restores `|u| = 1`), so the relative error stays below ~1e-14 however
+/// long the sweep; the test bounds it at 1e-12 against the direct evaluation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UniformPhasors<const R: usize> {
+    omega0: f64,
+    step: f64,
+    delays: [f64; R],
+    step_phasors: [Complex<f64>; R],
+    current: [Complex<f64>; R],
+    n: usize,
+}
+
+impl<const R: usize> UniformPhasors<R> {
+    /// Points between exact re-evaluations.
+    pub const RESEED: usize = 64;
+
+    /// Phasors for delays `delays_s[j]` (s; `x_j/V` for a contact `x_j` behind the front one
+    /// at speed V) on the grid `ω_n = omega0 + n·step` (rad/s), starting at n = 0.
+    pub fn new(omega0: f64, step: f64, delays_s: &[f64; R]) -> Self {
+        let mut s = UniformPhasors {
+            omega0,
+            step,
+            delays: *delays_s,
+            step_phasors: core::array::from_fn(|j| polar(-step * delays_s[j])),
+            current: [Complex::new(1.0, 0.0); R],
+            n: 0,
+        };
+        s.seed();
+        s
+    }
+
+    /// The grid frequency of the next point, `omega0 + n·step`.
+    pub fn omega(&self) -> f64 {
+        self.omega0 + self.n as f64 * self.step
+    }
+
+    fn seed(&mut self) {
+        let w = self.omega();
+        self.current = core::array::from_fn(|j| polar(-w * self.delays[j]));
+    }
+
+    /// The phasors at the current point `ω_n`, then advances to `ω_{n+1}`.
+    #[inline]
+    pub fn next_phasors(&mut self) -> [Complex<f64>; R] {
+        let u = self.current;
+        self.n += 1;
+        if self.n.is_multiple_of(Self::RESEED) {
+            self.seed();
+        } else {
+            for (c, s) in self.current.iter_mut().zip(&self.step_phasors) {
+                *c *= s;
+            }
+        }
+        u
+    }
+}
+
+/// `e^{iφ}`.
+fn polar(phi: f64) -> Complex<f64> {
+    Complex::new(cos(phi), sin(phi))
+}
+
 #[cfg(feature = "std")]
 pub use with_std::*;
 
@@ -955,6 +1024,27 @@ mod with_std {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The recurrence against one direct evaluation per point, over a long sweep with large
+    /// phases (up to ~600 rad), to 1e-12 relative; and it must hit the grid points exactly
+    /// where it re-seeds.
+    #[test]
+    fn uniform_phasors_match_direct_evaluation() {
+        let delays = [0.0, 0.19, 0.27, 0.57, 0.65, 1.1];
+        let (w0, dw) = (2.0 * PI * 0.5, 2.0 * PI * 79.5 / 1999.0);
+        let mut rec = UniformPhasors::new(w0, dw, &delays);
+        let mut worst = 0.0_f64;
+        for n in 0..5000 {
+            let w = w0 + n as f64 * dw;
+            assert_eq!(rec.omega(), w);
+            let u = rec.next_phasors();
+            for (j, &tau) in delays.iter().enumerate() {
+                let exact = Complex::new(cos(w * tau), -sin(w * tau));
+                worst = worst.max((u[j] - exact).norm());
+            }
+        }
+        assert!(worst < 1e-12, "worst deviation {worst}");
+    }
 
     #[test]
     fn class_letters_round_trip() {
