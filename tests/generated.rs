@@ -309,6 +309,39 @@ fn generated_time_stepping_matches_the_dense_operators() {
     );
 }
 
+/// The generated fused effective force (Newmark's right-hand side) against the dense default
+/// composition of input force, M and C products, for arbitrary states, road rates and
+/// coefficients (every term non-zero, so a dropped or misplaced entry shows).
+#[test]
+fn generated_effective_force_matches_the_dense_operators() {
+    let p = TractorSemitrailerParams::default();
+    let mats = TractorSemitrailer::matrices(&p);
+    let vec = |s: f64| nalgebra::SVector::<f64, 9>::from_fn(|i, _| (s * (i as f64 + 1.0)).sin());
+    for (n, (m, c)) in [
+        ([4e6, 4e3, 1.0], [2e3, 1.0, 0.0]),
+        ([1.5, -2.0, 0.25], [0.5, 3.0, -1.25]),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let s = 0.3 + n as f64;
+        let (q, v, a) = (vec(s) * 1e-2, vec(2.0 * s) * 1e-1, vec(3.0 * s));
+        let r: [f64; 6] = core::array::from_fn(|j| 1e-3 * (j as f64 + s).cos());
+        let rd: [f64; 6] = core::array::from_fn(|j| 1e-2 * (j as f64 - s).sin());
+        let fast = TractorSemitrailer::effective_force(&mats, &m, &c, &q, &v, &a, &r, &rd);
+        let dense = DenseTractor::effective_force(&mats, &m, &c, &q, &v, &a, &r, &rd);
+        let direct = mats.input_stiffness * nalgebra::SVector::<f64, 6>::from(r)
+            + mats.input_damping * nalgebra::SVector::<f64, 6>::from(rd)
+            + mats.mass * (q * m[0] + v * m[1] + a * m[2])
+            + mats.damping * (q * c[0] + v * c[1] + a * c[2]);
+        assert!(
+            (fast - dense).norm() <= 1e-13 * dense.norm(),
+            "case {n}: {fast} vs {dense}"
+        );
+        assert!((dense - direct).norm() <= 1e-13 * direct.norm(), "case {n}");
+    }
+}
+
 /// Frequency domain against time domain: the steady-state amplitude of the seat acceleration
 /// under a sinusoidal road (delayed per contact) equals |H(f)| from the transfer function.
 #[test]

@@ -200,6 +200,7 @@ pub fn generate(d: &Derivation, type_name: &str, options: &Options) -> Result<To
     let apply_mass = solver::emit_sym_matvec(&plan.mass, &quote!(mass), n, rt);
     let apply_damping = solver::emit_sym_matvec(&plan.damping, &quote!(damping), n, rt);
     let input_force = solver::emit_input_force(d, rt);
+    let effective_force = solver::emit_effective_force(d, &plan, rt);
     let output_real = solver::emit_output_real(d);
     let output_fn = solver::emit_output(d, rt);
     let type_doc = format!(
@@ -369,12 +370,30 @@ pub fn generate(d: &Derivation, type_name: &str, options: &Options) -> Result<To
                 #input_force
             }
 
+            // Inlined into the stepper, so a step's force, solve and update stay in
+            // registers instead of passing through memory between calls.
+            #[inline(always)]
+            #[allow(clippy::too_many_arguments)]
+            fn effective_force(
+                matrices: &#rt::Matrices<#nl, #rl>,
+                m: &[f64; 3],
+                c: &[f64; 3],
+                q: &#rt::nalgebra::SVector<f64, #nl>,
+                v: &#rt::nalgebra::SVector<f64, #nl>,
+                a: &#rt::nalgebra::SVector<f64, #nl>,
+                r: &[f64; #rl],
+                rd: &[f64; #rl],
+            ) -> #rt::nalgebra::SVector<f64, #nl> {
+                #effective_force
+            }
+
             fn factor_symmetric(
                 a: &#rt::nalgebra::SMatrix<f64, #nl, #nl>,
             ) -> ::core::option::Option<#rt::model::SymmetricFactor<#nl>> {
                 #real_factor
             }
 
+            #[inline(always)]
             fn solve_symmetric(
                 factor: &#rt::model::SymmetricFactor<#nl>,
                 b: &mut #rt::nalgebra::SVector<f64, #nl>,

@@ -520,6 +520,70 @@ pub(crate) fn emit_input_force(d: &Derivation, rt: &TokenStream) -> TokenStream 
     }
 }
 
+/// The body of `effective_force(matrices, m, c, q, v, a, r, rd)`:
+/// `Kq r + Cq ṙ + M (m·(q, v, a)) + C (c·(q, v, a))`, structural non-zeros only. The
+/// combinations `u_j = m[0] q_j + m[1] v_j + m[2] a_j` (and `w_j` with `c`) are formed once,
+/// only for the columns j that M (C) has entries in; the patterns are the lower triangles in
+/// original indices, read from the stored lower entry for both halves (M and C are symmetric).
+pub(crate) fn emit_effective_force(d: &Derivation, plan: &EliminationPlan, rt: &TokenStream) -> TokenStream {
+    let n = d.coordinates.len();
+    let mut rows: Vec<Vec<TokenStream>> = vec![Vec::new(); n];
+    for (i, row) in rows.iter_mut().enumerate() {
+        for j in 0..d.inputs.len() {
+            let (il, jl) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
+            if !d.input_stiffness.get(i, j).is_zero() {
+                row.push(quote!(kq.data.0[#jl][#il] * r[#jl]));
+            }
+            if !d.input_damping.get(i, j).is_zero() {
+                row.push(quote!(cq.data.0[#jl][#il] * rd[#jl]));
+            }
+        }
+    }
+    let mut combos = Vec::new();
+    for (pattern, field, coef, prefix) in [
+        (&plan.mass, quote!(mm), quote!(m), "u"),
+        (&plan.damping, quote!(cm), quote!(c), "w"),
+    ] {
+        let mut used = BTreeSet::new();
+        for &(i, j) in pattern {
+            let (il, jl) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
+            let (ui, uj) = (format_ident!("{}{}", prefix, i), format_ident!("{}{}", prefix, j));
+            rows[i].push(quote!(#field.data.0[#jl][#il] * #uj));
+            used.insert(j);
+            if i != j {
+                rows[j].push(quote!(#field.data.0[#jl][#il] * #ui));
+                used.insert(i);
+            }
+        }
+        for j in used {
+            let (uj, jl) = (format_ident!("{}{}", prefix, j), Literal::usize_unsuffixed(j));
+            combos.push(quote! {
+                let #uj = #coef[0] * q.data.0[0][#jl] + #coef[1] * v.data.0[0][#jl] + #coef[2] * a.data.0[0][#jl];
+            });
+        }
+    }
+    let sets = rows
+        .iter()
+        .enumerate()
+        .filter(|(_, t)| !t.is_empty())
+        .map(|(i, t)| {
+            let il = Literal::usize_unsuffixed(i);
+            quote!(f.data.0[0][#il] = #(#t)+*;)
+        });
+    let nl = Literal::usize_unsuffixed(n);
+    quote! {
+        let mm = &matrices.mass;
+        let cm = &matrices.damping;
+        let kq = &matrices.input_stiffness;
+        let cq = &matrices.input_damping;
+        let _ = (mm, cm, kq, cq, m, c, q, v, a, r, rd);
+        #(#combos)*
+        let mut f = #rt::nalgebra::SVector::<f64, #nl>::zeros();
+        #(#sets)*
+        f
+    }
+}
+
 /// The body of `output_real`: one match arm per output, structural non-zeros only.
 pub(crate) fn emit_output_real(d: &Derivation) -> TokenStream {
     let mut arms = Vec::new();

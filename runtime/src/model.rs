@@ -166,6 +166,28 @@ pub trait Model<const N: usize, const R: usize, const O: usize> {
         f
     }
 
+    /// A time stepper's effective force in one pass:
+    /// `Kq r + Cq ṙ + M (m[0] q + m[1] q̇ + m[2] q̈) + C (c[0] q + c[1] q̇ + c[2] q̈)`
+    /// (Newmark's right-hand side with `m`, `c` its mass and damping coefficients). The
+    /// default composes [`Model::input_force`], [`Model::apply_mass`] and
+    /// [`Model::apply_damping`]; generated models emit it straight-line over the structural
+    /// non-zeros, forming the combinations of q, q̇, q̈ only for the columns M or C touch.
+    #[allow(clippy::too_many_arguments)]
+    fn effective_force(
+        matrices: &Matrices<N, R>,
+        m: &[f64; 3],
+        c: &[f64; 3],
+        q: &SVector<f64, N>,
+        v: &SVector<f64, N>,
+        a: &SVector<f64, N>,
+        r: &[f64; R],
+        rd: &[f64; R],
+    ) -> SVector<f64, N> {
+        Self::input_force(matrices, r, rd)
+            + Self::apply_mass(matrices, &(q * m[0] + v * m[1] + a * m[2]))
+            + Self::apply_damping(matrices, &(q * c[0] + v * c[1] + a * c[2]))
+    }
+
     /// Factorises a symmetric positive definite matrix with the pattern of `M`, `C`, `K`
     /// (e.g. Newmark's effective stiffness). `None` if a pivot is not positive and finite.
     /// The default is a dense LDLᵀ in natural order; generated models use their elimination

@@ -82,9 +82,16 @@ impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Newmark<
         let a2 = 1.0 / (2.0 * BETA) - 1.0;
         let (c0, c1) = (GAMMA / (BETA * h), GAMMA / BETA - 1.0);
         let c2 = h * (GAMMA / (2.0 * BETA) - 1.0);
-        let mut rhs = T::input_force(&self.matrices, r, rd)
-            + T::apply_mass(&self.matrices, &(self.q * a0 + self.v * a1 + self.a * a2))
-            + T::apply_damping(&self.matrices, &(self.q * c0 + self.v * c1 + self.a * c2));
+        let mut rhs = T::effective_force(
+            &self.matrices,
+            &[a0, a1, a2],
+            &[c0, c1, c2],
+            &self.q,
+            &self.v,
+            &self.a,
+            r,
+            rd,
+        );
         T::solve_symmetric(&self.effective, &mut rhs);
         let q_new = rhs;
         let a_new = (q_new - self.q) * a0 - self.v * a1 - self.a * a2;
