@@ -291,6 +291,12 @@ impl RoadProfile {
 
     /// The power law `Gd(n0)(n/n0)^−w` without band limits, m³.
     pub fn gd_law(&self, n: f64) -> f64 {
+        if self.waviness == 2.0 {
+            // ISO 8608's waviness: a square instead of a general power (within an ulp or
+            // two of `powf`, several times cheaper; a study evaluates thousands).
+            let t = self.n0 / n;
+            return self.gd_n0 * (t * t);
+        }
         self.gd_n0 * ComplexField::powf(n / self.n0, -self.waviness)
     }
 
@@ -1044,6 +1050,17 @@ mod tests {
             }
         }
         assert!(worst < 1e-12, "worst deviation {worst}");
+    }
+
+    /// The waviness-2 fast path against the general power law.
+    #[test]
+    fn square_law_matches_the_power_law() {
+        let p = RoadProfile::new(16e-6, 2.0).unwrap();
+        for i in 0..1000 {
+            let n = 0.011 * 1.01_f64.powi(i);
+            let general = p.gd_n0 * ComplexField::powf(n / p.n0, -p.waviness);
+            assert!((p.gd_law(n) / general - 1.0).abs() < 1e-15, "n = {n}");
+        }
     }
 
     #[test]

@@ -200,13 +200,12 @@ where
     scratch.shape.clear();
     for &v in &plan.speeds_mps {
         let road = plan.shape.at_speed(v).map_err(|e| PlanError(e.to_string()))?;
+        // Delays once per speed; the front contact's τ = 0 gives exactly 1.
+        let tau: [f64; R] = core::array::from_fn(|j| plan.offsets[j] / v);
         for &f in &scratch.frequencies {
             let w = 2.0 * PI * f;
             scratch.phasors.push(core::array::from_fn(|j| {
-                if plan.offsets[j] == 0.0 {
-                    return Complex::new(1.0, 0.0); // the front contact: no delay
-                }
-                let (s, c) = (w * plan.offsets[j] / v).sin_cos();
+                let (s, c) = (w * tau[j]).sin_cos();
                 Complex::new(c, -s)
             }));
             scratch.shape.push(road.displacement_psd(f));
