@@ -642,17 +642,13 @@ pub(crate) fn emit_input_rhs(d: &Derivation, rt: &TokenStream) -> TokenStream {
                 continue;
             }
             let (il, jl) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
-            let re = if hk {
-                quote!(kq.data.0[#jl][#il])
-            } else {
-                quote!(0.0)
-            };
-            let im = if hc {
-                quote!(omega * cq.data.0[#jl][#il])
-            } else {
-                quote!(0.0)
-            };
-            terms.push(quote!(C64::new(#re, #im) * inputs[#jl]));
+            // Real (or imaginary) coefficients scale the input: see `emit_output`.
+            let (re, im) = (quote!(kq.data.0[#jl][#il]), quote!(omega * cq.data.0[#jl][#il]));
+            terms.push(match (hk, hc) {
+                (true, false) => quote!(inputs[#jl] * #re),
+                (false, true) => quote!(C64::new(-inputs[#jl].im * #im, inputs[#jl].re * #im)),
+                _ => quote!(C64::new(#re, #im) * inputs[#jl]),
+            });
         }
         if !terms.is_empty() {
             let il = Literal::usize_unsuffixed(i);
@@ -695,12 +691,13 @@ pub(crate) fn emit_output(d: &Derivation, rt: &TokenStream) -> TokenStream {
                 (false, true) => quote!(-w2 * maps.acceleration.data.0[#il][#ol]),
                 (false, false) => quote!(0.0),
             };
-            let im = if hv {
-                quote!(omega * maps.velocity.data.0[#il][#ol])
-            } else {
-                quote!(0.0)
-            };
-            terms.push(quote!(C64::new(#re, #im) * x.data.0[0][#il]));
+            // A purely real (or purely imaginary) coefficient scales x: 2 products, not a
+            // full complex multiplication.
+            terms.push(match (hq || ha, hv) {
+                (true, false) => quote!(x.data.0[0][#il] * (#re)),
+                (false, true) => quote!(i_times(x.data.0[0][#il], omega * maps.velocity.data.0[#il][#ol])),
+                _ => quote!(C64::new(#re, omega * maps.velocity.data.0[#il][#ol]) * x.data.0[0][#il]),
+            });
         }
         for j in 0..d.inputs.len() {
             let (hr, hrv) = (!out.road[j].is_zero(), !out.road_rate[j].is_zero());
@@ -713,12 +710,11 @@ pub(crate) fn emit_output(d: &Derivation, rt: &TokenStream) -> TokenStream {
             } else {
                 quote!(0.0)
             };
-            let im = if hrv {
-                quote!(omega * maps.road_rate.data.0[#jl][#ol])
-            } else {
-                quote!(0.0)
-            };
-            terms.push(quote!(C64::new(#re, #im) * inputs[#jl]));
+            terms.push(match (hr, hrv) {
+                (true, false) => quote!(inputs[#jl] * (#re)),
+                (false, true) => quote!(i_times(inputs[#jl], omega * maps.road_rate.data.0[#jl][#ol])),
+                _ => quote!(C64::new(#re, omega * maps.road_rate.data.0[#jl][#ol]) * inputs[#jl]),
+            });
         }
         let body = if terms.is_empty() {
             quote!(C64::new(0.0, 0.0))
@@ -729,6 +725,12 @@ pub(crate) fn emit_output(d: &Derivation, rt: &TokenStream) -> TokenStream {
     }
     quote! {
         type C64 = #rt::nalgebra::Complex<f64>;
+        /// `i c z` for real c.
+        #[inline(always)]
+        #[allow(dead_code)]
+        fn i_times(z: C64, c: f64) -> C64 {
+            C64::new(-z.im * c, z.re * c)
+        }
         let w2 = omega * omega;
         let _ = (maps, w2, x, inputs);
         match index {
