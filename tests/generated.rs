@@ -70,6 +70,27 @@ fn check_model<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize
         }
         let interp = InterpretedModel::new(&d, &set_i).expect("evaluates");
         let generated = T::matrices(&params);
+        // The fused effective force (Newmark's right-hand side) against the dense products,
+        // random states, road rates and coefficients (every term present).
+        {
+            // Its own generator, so the parameter draws above and below are unchanged.
+            let mut rng = Lcg(0xf0ce ^ N as u64);
+            let mut vec_n = || nalgebra::SVector::<f64, N>::from_fn(|_, _| rng.next() - 0.5);
+            let (q, v, a) = (vec_n(), vec_n(), vec_n());
+            let r: [f64; R] = core::array::from_fn(|_| rng.next() - 0.5);
+            let rd: [f64; R] = core::array::from_fn(|_| rng.next() - 0.5);
+            let m = [1e6 * rng.next(), 1e3 * rng.next(), 1.0 + rng.next()];
+            let c = [1e3 * rng.next(), 1.0 + rng.next(), rng.next() - 0.5];
+            let fast = T::effective_force(&generated, &m, &c, &q, &v, &a, &r, &rd);
+            let direct = generated.input_stiffness * nalgebra::SVector::<f64, R>::from(r)
+                + generated.input_damping * nalgebra::SVector::<f64, R>::from(rd)
+                + generated.mass * (q * m[0] + v * m[1] + a * m[2])
+                + generated.damping * (q * c[0] + v * c[1] + a * c[2]);
+            assert!(
+                (fast - direct).norm() <= 1e-12 * direct.norm(),
+                "{file}: effective force {fast} vs {direct}"
+            );
+        }
         let flat = |m: &DMatrix<f64>| m.transpose().as_slice().to_vec();
         let flat_s = |m: &[f64], r: usize, c: usize| {
             DMatrix::from_column_slice(r, c, m)
