@@ -276,6 +276,27 @@ impl Cx {
         }
     }
 
+    /// One of `options` (`(spelling, value)`; several spellings may share a value); an unknown
+    /// one is reported with a did-you-mean hint, or the list of choices.
+    pub(crate) fn choose<T: Copy>(
+        &mut self,
+        node: &Node,
+        path: &str,
+        what: &str,
+        options: &[(&str, T)],
+    ) -> Option<T> {
+        let text = self.string(node, path)?;
+        if let Some((_, v)) = options.iter().find(|(s, _)| *s == text) {
+            return Some(*v);
+        }
+        let names: Vec<&str> = options.iter().map(|(s, _)| *s).collect();
+        let hint = did_you_mean(&text, names.iter().copied())
+            .map(|s| format!("did you mean '{s}'?"))
+            .or_else(|| Some(format!("one of: {}", names.join(", "))));
+        self.error(node.pos, path, format!("unknown {what} '{text}'"), hint);
+        None
+    }
+
     pub(crate) fn number(&mut self, node: &Node, path: &str, what: &str) -> Option<f64> {
         match &node.value {
             Value::Number(v, _) if v.is_finite() => Some(*v),
@@ -822,21 +843,12 @@ fn read_reference(
     };
     let quantity = match get(&entries, "quantity") {
         None => Quantity::WeightedRms,
-        Some((_, n)) => match cx.string(n, "reference.quantity")?.as_str() {
-            "weighted_rms" => Quantity::WeightedRms,
-            "rms" => Quantity::Rms,
-            other => {
-                let hint =
-                    did_you_mean(other, ["weighted_rms", "rms"]).map(|s| format!("did you mean '{s}'?"));
-                cx.error(
-                    n.pos,
-                    "reference.quantity",
-                    format!("unknown quantity '{other}'"),
-                    hint.or(Some("weighted_rms or rms".into())),
-                );
-                return None;
-            }
-        },
+        Some((_, n)) => cx.choose(
+            n,
+            "reference.quantity",
+            "quantity",
+            &[("weighted_rms", Quantity::WeightedRms), ("rms", Quantity::Rms)],
+        )?,
     };
     let mut values = vec![vec![vec![None; speeds]; loads.len()]; roads.len()];
     let Some((_, vnode)) = get(&entries, "values") else {

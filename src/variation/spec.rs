@@ -649,21 +649,18 @@ fn read_variables(cx: &mut Cx, study: &Study, node: &Node) -> Vec<Variable> {
         }
         let scale = match get(&fields, "scale") {
             None => Scale::Linear,
-            Some((_, n)) => match cx.string(n, &join(&path, "scale")).as_deref() {
-                Some("lin" | "linear") => Scale::Linear,
-                Some("log") => Scale::Log,
-                Some(other) => {
-                    let hint = did_you_mean(other, ["lin", "log"]).map(|s| format!("did you mean '{s}'?"));
-                    cx.error(
-                        n.pos,
-                        &join(&path, "scale"),
-                        format!("unknown scale '{other}' (lin or log)"),
-                        hint,
-                    );
-                    Scale::Linear
-                }
-                None => Scale::Linear,
-            },
+            Some((_, n)) => cx
+                .choose(
+                    n,
+                    &join(&path, "scale"),
+                    "scale",
+                    &[
+                        ("lin", Scale::Linear),
+                        ("log", Scale::Log),
+                        ("linear", Scale::Linear),
+                    ],
+                )
+                .unwrap_or(Scale::Linear),
         };
         let domain = if let Some((_, range)) = get(&fields, "range") {
             let rp = join(&path, "range");
@@ -851,25 +848,18 @@ fn read_sampling(cx: &mut Cx, node: &Node, variables: &[Variable]) -> Option<Sam
             );
             return None;
         }
-        Some((_, n)) => match cx.string(n, "sampling.method")?.as_str() {
-            "grid" => Method::Grid,
-            "lhs" | "latin_hypercube" => Method::LatinHypercube,
-            "halton" => Method::Halton,
-            "random" => Method::Random,
-            other => {
-                let all = ["grid", "lhs", "halton", "random"];
-                let hint = did_you_mean(other, all)
-                    .map(|s| format!("did you mean '{s}'?"))
-                    .or_else(|| Some(format!("one of: {}", all.join(", "))));
-                cx.error(
-                    n.pos,
-                    "sampling.method",
-                    format!("unknown sampling method '{other}'"),
-                    hint,
-                );
-                return None;
-            }
-        },
+        Some((_, n)) => cx.choose(
+            n,
+            "sampling.method",
+            "sampling method",
+            &[
+                ("grid", Method::Grid),
+                ("lhs", Method::LatinHypercube),
+                ("halton", Method::Halton),
+                ("random", Method::Random),
+                ("latin_hypercube", Method::LatinHypercube),
+            ],
+        )?,
     };
     let seed = match get(&fields, "seed") {
         None => 0,
@@ -1005,38 +995,25 @@ fn read_objective(cx: &mut Cx, study: &Study, node: Option<&Node>, root: Pos) ->
     };
     let quantity = match get(&fields, "quantity") {
         None => Quantity::WeightedRms,
-        Some((_, n)) => match cx.string(n, "objective.quantity")?.as_str() {
-            "weighted_rms" => Quantity::WeightedRms,
-            "rms" => Quantity::Rms,
-            other => {
-                let hint =
-                    did_you_mean(other, ["weighted_rms", "rms"]).map(|s| format!("did you mean '{s}'?"));
-                cx.error(
-                    n.pos,
-                    "objective.quantity",
-                    format!("unknown quantity '{other}' (weighted_rms or rms)"),
-                    hint,
-                );
-                return None;
-            }
-        },
+        Some((_, n)) => cx.choose(
+            n,
+            "objective.quantity",
+            "quantity",
+            &[("weighted_rms", Quantity::WeightedRms), ("rms", Quantity::Rms)],
+        )?,
     };
     let aggregate = match get(&fields, "aggregate") {
         None => Aggregate::Mean,
-        Some((_, n)) => match cx.string(n, "objective.aggregate")?.as_str() {
-            "mean" => Aggregate::Mean,
-            "worst" | "max" => Aggregate::Worst,
-            other => {
-                let hint = did_you_mean(other, ["mean", "worst"]).map(|s| format!("did you mean '{s}'?"));
-                cx.error(
-                    n.pos,
-                    "objective.aggregate",
-                    format!("unknown aggregate '{other}' (mean or worst)"),
-                    hint,
-                );
-                return None;
-            }
-        },
+        Some((_, n)) => cx.choose(
+            n,
+            "objective.aggregate",
+            "aggregate",
+            &[
+                ("mean", Aggregate::Mean),
+                ("worst", Aggregate::Worst),
+                ("max", Aggregate::Worst),
+            ],
+        )?,
     };
     let cases = match get(&fields, "cases") {
         None => all_cases(),
@@ -1191,25 +1168,17 @@ fn read_constraints(cx: &mut Cx, study: &Study, node: &Node) -> Vec<Constraint> 
                 );
                 continue;
             }
-            Some((_, n)) => match cx.string(n, &join(&path, "measure")).as_deref() {
-                Some("rms") => Measure::Rms,
-                Some("dynamic_load_coefficient") => Measure::DynamicLoadCoefficient,
-                Some("static") => Measure::Static,
-                Some(other) => {
-                    let all = ["rms", "dynamic_load_coefficient", "static"];
-                    let hint = did_you_mean(other, all)
-                        .map(|s| format!("did you mean '{s}'?"))
-                        .or_else(|| Some(format!("one of: {}", all.join(", "))));
-                    cx.error(
-                        n.pos,
-                        &join(&path, "measure"),
-                        format!("unknown measure '{other}'"),
-                        hint,
-                    );
-                    continue;
+            Some((_, n)) => {
+                let options = [
+                    ("rms", Measure::Rms),
+                    ("dynamic_load_coefficient", Measure::DynamicLoadCoefficient),
+                    ("static", Measure::Static),
+                ];
+                match cx.choose(n, &join(&path, "measure"), "measure", &options) {
+                    Some(m) => m,
+                    None => continue,
                 }
-                None => continue,
-            },
+            }
         };
         let op = join(&path, "outputs");
         let Some((_, on)) = get(&fields, "outputs") else {
