@@ -313,3 +313,40 @@ fn best_comfort_grid_is_converged() {
         "500 points {coarse} vs 2000 points {fine}"
     );
 }
+
+#[test]
+fn grid_designs_enumerate_every_level_combination() {
+    let text = r#"
+study: grid
+model: ../models/quarter_car.yaml
+outputs: {body_vertical: {weighting: Wk}}
+speeds_kmh: [72]
+roads: {b: {road: "iso8608:B"}}
+loads: {nominal: {set: {}}}
+variables:
+  c_s: {set: [c_s], range: [100, 5000], scale: log}
+  k_s: {set: [k_s], values: [12 N/mm, 20 N/mm]}
+  m_u: {set: [m_u], distribution: {normal: {mean: 35 kg, sd: 3 kg}}}
+sampling: {method: grid, levels: 3}
+"#;
+    let v = load_variation_str(text, Path::new("tests/grid.yaml")).expect("the grid study loads");
+    let variants = Variants::new(&v).unwrap();
+    // c_s (range, 3 levels) × k_s (list of 2) × m_u (distribution, 3 levels).
+    assert_eq!(variants.total(), 18);
+    let mut seen = Vec::new();
+    let mut values = Vec::new();
+    for i in 0..18 {
+        variants.values(&v, i, &mut values);
+        seen.push(values.clone());
+    }
+    // The first variable varies slowest: c_s = 100 for the first six variants, then √(100·5000), then 5000.
+    let c_levels = [100.0, (100.0f64 * 5000.0).sqrt(), 5000.0];
+    // Mid-quantiles of N(35, 3²) at 1/6, 1/2, 5/6: Φ⁻¹(5/6) = 0.967421566101701.
+    let m_levels = [35.0 - 3.0 * 0.967421566101701, 35.0, 35.0 + 3.0 * 0.967421566101701];
+    for (i, x) in seen.iter().enumerate() {
+        let (c, k, m) = (i / 6, (i / 3) % 2, i % 3);
+        assert!((x[0] / c_levels[c] - 1.0).abs() < 1e-12, "variant {i}: {x:?}");
+        assert_eq!(x[1], [12_000.0, 20_000.0][k], "variant {i}: {x:?}");
+        assert!((x[2] - m_levels[m]).abs() < 1e-9, "variant {i}: {x:?}");
+    }
+}

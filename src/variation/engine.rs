@@ -71,7 +71,7 @@ pub struct CasePlan {
     pub geometry_varies: bool,
     /// Speeds, m/s.
     pub speeds_mps: Vec<f64>,
-    /// The road shape's speed-independent description, for per-variant phasors.
+    /// Contacts' distances behind the front one at the model's values, m (the phasors' delays).
     pub offsets: Vec<f64>,
 }
 

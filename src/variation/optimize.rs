@@ -251,9 +251,9 @@ pub fn progress_bar(show: bool, length: u64, what: &str) -> indicatif::ProgressB
     } else {
         indicatif::ProgressBar::hidden()
     };
-    if let Ok(style) =
-        indicatif::ProgressStyle::with_template(&format!("{what}: {{wide_bar}} {{pos}}/{{len}}  ETA {{eta}}"))
-    {
+    if let Ok(style) = indicatif::ProgressStyle::with_template(&format!(
+        "{what}: {{wide_bar}} {{pos}}/{{len}}  {{per_sec}}  ETA {{eta}}"
+    )) {
         bar.set_style(style);
     }
     bar

@@ -103,12 +103,12 @@ impl Shard {
     }
 }
 
-/// How the design's variants map to values.
+/// A sweep's variants: index → variable values, through a [`Sampler`] of the study's design
+/// (grids: every level combination, the first variable varying slowest).
 pub struct Variants {
-    sampler: Option<Sampler>,
-    /// Per variable: grid levels (grids only).
+    sampler: Sampler,
+    /// Per variable: grid levels (grids only; empty otherwise).
     levels: Vec<usize>,
-    total: usize,
 }
 
 impl Variants {
@@ -122,71 +122,53 @@ impl Variants {
                 "the study has no `variables`; `sweep` needs at least one".into(),
             ));
         }
-        let dims = v.variables.len();
+        let study = |e: super::sample::SampleError| SweepError::Study(e.to_string());
         if s.method == Method::Grid {
             let levels: Vec<usize> = v
                 .variables
                 .iter()
                 .map(|x| x.natural_levels().unwrap_or(s.levels))
                 .collect();
-            let total = levels.iter().try_fold(1usize, |a, &l| a.checked_mul(l));
-            let total = total.ok_or_else(|| SweepError::Study("the grid is too large".into()))?;
-            return Ok(Variants {
-                sampler: None,
-                levels,
-                total,
-            });
+            let sampler = Sampler::grid(levels.clone()).map_err(study)?;
+            return Ok(Variants { sampler, levels });
         }
         let design = match s.method {
             Method::LatinHypercube => Design::LatinHypercube,
             Method::Halton => Design::Halton,
             _ => Design::Random,
         };
-        let sampler =
-            Sampler::new(design, dims, s.samples, s.seed).map_err(|e| SweepError::Study(e.to_string()))?;
+        let sampler = Sampler::new(design, v.variables.len(), s.samples, s.seed).map_err(study)?;
         Ok(Variants {
-            sampler: Some(sampler),
+            sampler,
             levels: Vec::new(),
-            total: s.samples,
         })
     }
 
     /// Variants in all.
     pub fn total(&self) -> usize {
-        self.total
+        self.sampler.count()
     }
 
     /// Variant `index`'s variable values (SI).
     pub fn values(&self, v: &VariationStudy, index: usize, out: &mut Vec<f64>) {
         out.clear();
-        match &self.sampler {
-            Some(s) => {
-                let mut u = vec![0.0; v.variables.len()];
-                match s.point(index, &mut u) {
-                    Ok(()) => out.extend(v.variables.iter().zip(&u).map(|(x, &u)| x.value(u))),
-                    // Out of range (not reachable from `run`): NaN values make the row an error.
-                    Err(_) => out.extend(v.variables.iter().map(|_| f64::NAN)),
+        let mut u = vec![0.0; v.variables.len()];
+        if self.sampler.point(index, &mut u).is_err() {
+            // Out of range (not reachable from `run`): NaN values make the row an error.
+            out.extend(v.variables.iter().map(|_| f64::NAN));
+            return;
+        }
+        for (k, (x, &u)) in v.variables.iter().zip(&u).enumerate() {
+            out.push(match (&x.domain, self.levels.get(k)) {
+                // A grid level of a distribution is its level's mid-quantile (the grid's ends
+                // would be ±∞): level `d = u (L − 1)` → `(d + ½) / L`.
+                (Domain::Normal { .. } | Domain::LogNormal { .. }, Some(&l)) => {
+                    let d = if l > 1 { (u * (l - 1) as f64).round() } else { 0.0 };
+                    x.value((d + 0.5) / l as f64)
                 }
-            }
-            None => {
-                // Mixed radix, the first variable varying slowest (like nested loops).
-                let mut rest = index;
-                let mut digits = vec![0usize; self.levels.len()];
-                for (d, &l) in digits.iter_mut().zip(&self.levels).rev() {
-                    *d = rest % l;
-                    rest /= l;
-                }
-                for (x, (&d, &l)) in v.variables.iter().zip(digits.iter().zip(&self.levels)) {
-                    out.push(match &x.domain {
-                        Domain::Values(vals) => vals[d],
-                        // Distributions: the levels' mid-quantiles (the ends would be ±∞).
-                        Domain::Normal { .. } | Domain::LogNormal { .. } => {
-                            x.value((d as f64 + 0.5) / l as f64)
-                        }
-                        Domain::Range { .. } => x.value(if l == 1 { 0.5 } else { d as f64 / (l - 1) as f64 }),
-                    });
-                }
-            }
+                // Ranges take `u` as it is; a list's `values[⌊u n⌋]` is level `d` for `u = d/(n−1)`.
+                _ => x.value(u),
+            });
         }
     }
 }
