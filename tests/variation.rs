@@ -342,7 +342,11 @@ sampling: {method: grid, levels: 3}
     // The first variable varies slowest: c_s = 100 for the first six variants, then √(100·5000), then 5000.
     let c_levels = [100.0, (100.0f64 * 5000.0).sqrt(), 5000.0];
     // Mid-quantiles of N(35, 3²) at 1/6, 1/2, 5/6: Φ⁻¹(5/6) = 0.967421566101701.
-    let m_levels = [35.0 - 3.0 * 0.967421566101701, 35.0, 35.0 + 3.0 * 0.967421566101701];
+    let m_levels = [
+        35.0 - 3.0 * 0.967421566101701,
+        35.0,
+        35.0 + 3.0 * 0.967421566101701,
+    ];
     for (i, x) in seen.iter().enumerate() {
         let (c, k, m) = (i / 6, (i / 3) % 2, i % 3);
         assert!((x[0] / c_levels[c] - 1.0).abs() < 1e-12, "variant {i}: {x:?}");
