@@ -6,6 +6,7 @@ use ridegen::runtime::Model;
 use ridegen::runtime::frequency::response;
 use ridegen::runtime::time::Newmark;
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 ridegen::model!(TractorSemitrailer, "models/tractor_semitrailer.yaml");
@@ -13,9 +14,22 @@ ridegen::model!(TractorSemitrailer, "models/tractor_semitrailer.yaml");
 struct Counting;
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    /// Counting is on for this thread only: the test harness's own threads (its main thread
+    /// waiting on the test, output capture) allocate at times of their own and must not count.
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count() {
+    // `try_with`: a thread being torn down has no thread-locals left; it does not count.
+    if COUNTING.try_with(Cell::get).unwrap_or(false) {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+    }
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         // SAFETY: forwarded unchanged to the system allocator.
         unsafe { System.alloc(layout) }
     }
@@ -24,7 +38,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         // SAFETY: forwarded unchanged to the system allocator.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -37,6 +51,7 @@ static GLOBAL: Counting = Counting;
 fn sweeps_modes_and_time_steps_do_not_allocate() {
     // Set-up (may allocate, e.g. the test harness): parameters and matrices.
     let params = TractorSemitrailerParams::default();
+    COUNTING.with(|c| c.set(true));
     let before = ALLOCATIONS.load(Ordering::SeqCst);
 
     let mats = TractorSemitrailer::matrices(&params);
@@ -61,6 +76,7 @@ fn sweeps_modes_and_time_steps_do_not_allocate() {
     }
 
     let after = ALLOCATIONS.load(Ordering::SeqCst);
+    COUNTING.with(|c| c.set(false));
     assert!(checksum.is_finite());
     assert_eq!(
         after - before,

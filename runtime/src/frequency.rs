@@ -28,54 +28,19 @@ where
     lu.solve_mut(b)
 }
 
-/// Solves `(K − ω²M + iωC) x = b` by dense Gaussian elimination with partial pivoting on a
-/// stack copy of the matrix. Returns false if a pivot is exactly zero.
+/// Solves `(K − ω²M + iωC) x = b` by dense LU with partial pivoting on a stack copy of the
+/// matrix ([`factor_dynamic_dense`], [`solve_factored_dense`]). Returns false if a pivot is
+/// zero or not finite.
 pub fn solve_dynamic_dense<const N: usize, const R: usize>(
     m: &Matrices<N, R>,
     omega: f64,
     b: &mut SVector<Complex<f64>, N>,
 ) -> bool {
-    let mut a: SMatrix<Complex<f64>, N, N> = SMatrix::from_fn(|i, j| {
-        Complex::new(
-            m.stiffness[(i, j)] - omega * omega * m.mass[(i, j)],
-            omega * m.damping[(i, j)],
-        )
-    });
-    for k in 0..N {
-        let mut p = k;
-        for i in k + 1..N {
-            if a[(i, k)].norm_sqr() > a[(p, k)].norm_sqr() {
-                p = i;
-            }
-        }
-        if a[(p, k)].norm_sqr() == 0.0 {
-            return false;
-        }
-        if p != k {
-            a.swap_rows(p, k);
-            b.swap_rows(p, k);
-        }
-        let inv = Complex::new(1.0, 0.0) / a[(k, k)];
-        for i in k + 1..N {
-            let f = a[(i, k)] * inv;
-            if f.norm_sqr() == 0.0 {
-                continue;
-            }
-            for j in k + 1..N {
-                let v = a[(k, j)];
-                a[(i, j)] -= f * v;
-            }
-            let bk = b[k];
-            b[i] -= f * bk;
-        }
+    let mut f = DynamicFactor::new();
+    if !factor_dynamic_dense(m, omega, &mut f) {
+        return false;
     }
-    for k in (0..N).rev() {
-        let mut s = b[k];
-        for j in k + 1..N {
-            s -= a[(k, j)] * b[j];
-        }
-        b[k] = s / a[(k, k)];
-    }
+    solve_factored_dense(&f, b);
     true
 }
 
@@ -86,15 +51,22 @@ pub fn factor_dynamic_dense<const N: usize, const R: usize>(
     omega: f64,
     f: &mut DynamicFactor<N>,
 ) -> bool {
-    let a = &mut f.lu;
     for j in 0..N {
         for i in 0..N {
-            a[(i, j)] = Complex::new(
+            f.lu[(i, j)] = Complex::new(
                 m.stiffness[(i, j)] - omega * omega * m.mass[(i, j)],
                 omega * m.damping[(i, j)],
             );
         }
     }
+    lu_in_place(f)
+}
+
+/// Dense LU with partial pivoting of the complex matrix already in `f.lu`, in place (L strictly
+/// below the diagonal, U on and above it, whole rows interchanged; `f.pivots` and the
+/// reciprocal pivots `f.inv_d` filled). Returns false if a pivot is exactly zero or not finite.
+pub fn lu_in_place<const N: usize>(f: &mut DynamicFactor<N>) -> bool {
+    let a = &mut f.lu;
     for k in 0..N {
         let mut p = k;
         for i in k + 1..N {
@@ -127,7 +99,8 @@ pub fn factor_dynamic_dense<const N: usize, const R: usize>(
     true
 }
 
-/// Solves with a factor from [`factor_dynamic_dense`] (the default [`Model::solve_factored`]).
+/// Solves with a factor from [`factor_dynamic_dense`] or [`lu_in_place`] (the default
+/// [`Model::solve_factored`]).
 pub fn solve_factored_dense<const N: usize>(f: &DynamicFactor<N>, b: &mut SVector<Complex<f64>, N>) {
     // The stored L has every later row interchange applied, so all swaps come first.
     for k in 0..N {

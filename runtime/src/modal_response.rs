@@ -20,14 +20,16 @@
 //!
 //! The poles come from [`crate::fixed_modes::poles`]; each right eigenvector by three steps of
 //! inverse iteration with the shift `λ_k (1 + 10⁻¹²)` (a nearly singular system whose solution
-//! is dominated by the wanted eigenvector), `W` by inverting `V` (LU with partial pivoting).
+//! is dominated by the wanted eigenvector), `W` by inverting `V` — both with the runtime's dense
+//! complex LU ([`lu_in_place`]).
 //! [`PoleResidue::new`] returns `None` for a defective or nearly defective `A`
 //! (`‖V‖ ‖V⁻¹‖ > 10¹⁰`), where modal superposition is ill-conditioned; use the direct solve.
 
 use crate::fixed_modes::poles;
-use crate::model::{Matrices, OutputMaps};
+use crate::frequency::{lu_in_place, solve_factored_dense};
+use crate::model::{DynamicFactor, Matrices, OutputMaps};
 use nalgebra::allocator::Allocator;
-use nalgebra::{Complex, Const, DefaultAllocator, DimDiff, DimSub, U1};
+use nalgebra::{ArrayStorage, Complex, Const, DefaultAllocator, DimDiff, DimSub, SMatrix, SVector, U1};
 
 type C64 = Complex<f64>;
 
@@ -49,49 +51,6 @@ pub struct PoleResidue<const N: usize, const N2: usize, const R: usize, const K:
     /// Direct road terms of the outputs.
     road: [[f64; R]; K],
     road_rate: [[f64; R]; K],
-}
-
-/// LU with partial pivoting of a small complex matrix, in place; `None` if singular.
-fn lu<const M: usize>(a: &mut [[C64; M]; M]) -> Option<[usize; M]> {
-    let mut pivots = [0usize; M];
-    for k in 0..M {
-        let p = (k..M).max_by(|&i, &j| a[i][k].norm_sqr().total_cmp(&a[j][k].norm_sqr()))?;
-        if a[p][k].norm_sqr() == 0.0 || !a[p][k].norm_sqr().is_finite() {
-            return None;
-        }
-        a.swap(p, k);
-        pivots[k] = p;
-        let inv = C64::new(1.0, 0.0) / a[k][k];
-        let pivot_row = a[k];
-        for row in a.iter_mut().skip(k + 1) {
-            let l = row[k] * inv;
-            row[k] = l;
-            for (x, t) in row.iter_mut().zip(&pivot_row).skip(k + 1) {
-                *x -= l * t;
-            }
-        }
-    }
-    Some(pivots)
-}
-
-fn lu_solve<const M: usize>(a: &[[C64; M]; M], pivots: &[usize; M], b: &mut [C64; M]) {
-    // Whole rows were swapped (the stored L too), so every interchange comes first.
-    for (k, &p) in pivots.iter().enumerate() {
-        b.swap(k, p);
-    }
-    for k in 0..M {
-        let bk = b[k];
-        for i in k + 1..M {
-            b[i] -= a[i][k] * bk;
-        }
-    }
-    for k in (0..M).rev() {
-        let mut s = b[k];
-        for j in k + 1..M {
-            s -= a[k][j] * b[j];
-        }
-        b[k] = s / a[k][k];
-    }
 }
 
 fn norm(v: &[C64]) -> f64 {
@@ -126,49 +85,58 @@ impl<const N: usize, const N2: usize, const R: usize, const K: usize> PoleResidu
         let mass_inv = m.mass.cholesky()?.inverse();
         let mk = mass_inv * m.stiffness;
         let mc = mass_inv * m.damping;
-        let mut a = [[ZERO; N2]; N2];
+        let mut a = SMatrix::<C64, N2, N2>::from_array_storage(ArrayStorage([[ZERO; N2]; N2]));
         for i in 0..N {
-            a[i][N + i] = C64::new(1.0, 0.0);
+            a[(i, N + i)] = C64::new(1.0, 0.0);
             for j in 0..N {
-                a[N + i][j] = C64::new(-mk[(i, j)], 0.0);
-                a[N + i][N + j] = C64::new(-mc[(i, j)], 0.0);
+                a[(N + i, j)] = C64::new(-mk[(i, j)], 0.0);
+                a[(N + i, N + j)] = C64::new(-mc[(i, j)], 0.0);
             }
         }
+        // One dense complex LU for both systems below (the runtime's default factorisation).
+        let mut factor = DynamicFactor::<N2>::new();
         // Right eigenvectors by inverse iteration: columns of V.
         let scale = lambda.iter().map(|l| abs(*l)).fold(1.0, f64::max);
         let mut v = [[ZERO; N2]; N2]; // v[row][mode]
         for (k, &l) in lambda.iter().enumerate() {
             let shift = l + C64::new(1e-12 * scale, 1e-12 * scale);
-            let mut shifted = a;
-            for (i, row) in shifted.iter_mut().enumerate() {
-                row[i] -= shift;
+            factor.lu = a;
+            for i in 0..N2 {
+                factor.lu[(i, i)] -= shift;
             }
-            let pivots = lu(&mut shifted)?;
+            if !lu_in_place(&mut factor) {
+                return None;
+            }
             // A start with a component along every eigenvector (deterministic).
-            let mut x: [C64; N2] =
-                core::array::from_fn(|i| C64::new(1.0 + 0.1 * i as f64, 0.3 - 0.05 * k as f64));
+            let mut x = SVector::<C64, N2>::from_array_storage(ArrayStorage([core::array::from_fn(|i| {
+                C64::new(1.0 + 0.1 * i as f64, 0.3 - 0.05 * k as f64)
+            })]));
             for _ in 0..3 {
-                lu_solve(&shifted, &pivots, &mut x);
-                let n = norm(&x);
+                solve_factored_dense(&factor, &mut x);
+                let n = norm(x.as_slice());
                 if !(n > 0.0 && n.is_finite()) {
                     return None;
                 }
-                for xi in &mut x {
-                    *xi /= n;
-                }
+                x /= C64::new(n, 0.0);
             }
             for i in 0..N2 {
                 v[i][k] = x[i];
             }
         }
         // W = V⁻¹, column by column.
-        let mut vl = v;
-        let pivots = lu(&mut vl)?;
+        for (i, row) in v.iter().enumerate() {
+            for (k, x) in row.iter().enumerate() {
+                factor.lu[(i, k)] = *x;
+            }
+        }
+        if !lu_in_place(&mut factor) {
+            return None;
+        }
         let mut w = [[ZERO; N2]; N2]; // w[mode][row]
         for c in 0..N2 {
-            let mut e = [ZERO; N2];
+            let mut e = SVector::<C64, N2>::from_array_storage(ArrayStorage([[ZERO; N2]]));
             e[c] = C64::new(1.0, 0.0);
-            lu_solve(&vl, &pivots, &mut e);
+            solve_factored_dense(&factor, &mut e);
             for k in 0..N2 {
                 w[k][c] = e[k];
             }
