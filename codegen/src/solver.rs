@@ -489,21 +489,28 @@ pub(crate) fn emit_sym_matvec(
     }
 }
 
+/// Row `i` of `Kq r + Cq ṙ` as terms over the structural non-zeros (`kq`, `cq`, `r`, `rd` in
+/// scope in the emitted code).
+fn road_force_terms(d: &Derivation, i: usize) -> Vec<TokenStream> {
+    let mut terms = Vec::new();
+    for j in 0..d.inputs.len() {
+        let (il, jl) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
+        if !d.input_stiffness.get(i, j).is_zero() {
+            terms.push(quote!(kq.data.0[#jl][#il] * r[#jl]));
+        }
+        if !d.input_damping.get(i, j).is_zero() {
+            terms.push(quote!(cq.data.0[#jl][#il] * rd[#jl]));
+        }
+    }
+    terms
+}
+
 /// The body of `input_force(matrices, r, rd)`: `Kq r + Cq ṙ`, structural non-zeros only.
 pub(crate) fn emit_input_force(d: &Derivation, rt: &TokenStream) -> TokenStream {
     let n = d.coordinates.len();
     let mut rows = Vec::new();
     for i in 0..n {
-        let mut terms = Vec::new();
-        for j in 0..d.inputs.len() {
-            let (il, jl) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
-            if !d.input_stiffness.get(i, j).is_zero() {
-                terms.push(quote!(kq.data.0[#jl][#il] * r[#jl]));
-            }
-            if !d.input_damping.get(i, j).is_zero() {
-                terms.push(quote!(cq.data.0[#jl][#il] * rd[#jl]));
-            }
-        }
+        let terms = road_force_terms(d, i);
         if !terms.is_empty() {
             let il = Literal::usize_unsuffixed(i);
             rows.push(quote!(f.data.0[0][#il] = #(#terms)+*;));
@@ -529,15 +536,7 @@ pub(crate) fn emit_effective_force(d: &Derivation, plan: &EliminationPlan, rt: &
     let n = d.coordinates.len();
     let mut rows: Vec<Vec<TokenStream>> = vec![Vec::new(); n];
     for (i, row) in rows.iter_mut().enumerate() {
-        for j in 0..d.inputs.len() {
-            let (il, jl) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
-            if !d.input_stiffness.get(i, j).is_zero() {
-                row.push(quote!(kq.data.0[#jl][#il] * r[#jl]));
-            }
-            if !d.input_damping.get(i, j).is_zero() {
-                row.push(quote!(cq.data.0[#jl][#il] * rd[#jl]));
-            }
-        }
+        row.extend(road_force_terms(d, i));
     }
     let mut combos = Vec::new();
     for (pattern, field, coef, prefix) in [
