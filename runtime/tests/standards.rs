@@ -1,5 +1,6 @@
 //! The ISO 2631-1 weightings, ISO 8608 roads and ISO 2631-1 metrics against the standards'
-//! published numbers (`../shared/reference/*.json`, read at test time) and against
+//! published numbers (`tests/data/*.json`, copied into the repository with their citation in
+//! `tests/data/README.md`) and against
 //! independent closed forms.
 
 use std::f64::consts::PI;
@@ -189,7 +190,7 @@ impl Parser<'_> {
 
 fn reference(name: &str) -> Json {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../shared/reference")
+        .join("tests/data")
         .join(name);
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
     Parser {
