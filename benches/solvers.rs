@@ -7,9 +7,6 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Complex, DMatrix, DVector, SVector};
-use ridegen::interpreted::InterpretedModel;
-use ridegen::model_spec::derive::derive;
-use ridegen::model_spec::spec::load_file;
 use ridegen::runtime::frequency::{
     OutputSelection, input_vector, output_row, response_factored, response_selected, solve_dynamic_lu,
 };
@@ -17,6 +14,9 @@ use ridegen::runtime::model::DynamicFactor;
 use ridegen::runtime::road::UniformPhasors;
 use ridegen::runtime::time::Newmark;
 use ridegen::runtime::{Matrices, Model, OutputMaps};
+use ridegen_analysis::interpreted::InterpretedModel;
+use ridegen_model_spec::derive::derive;
+use ridegen_model_spec::spec::load_file;
 use std::hint::black_box;
 
 ridegen::model!(TractorSemitrailer, "models/tractor_semitrailer.yaml");

@@ -1,38 +1,34 @@
 //! The whole Table 5 study (27 cases: 3 roads × 3 loads × 3 speeds, 2000 frequency points,
-//! 3 outputs, both the stated-class and the calibrated mode) on one thread with the generated
-//! model. The study file is read and the plan (the study's numbers) prepared before timing;
-//! the timed work is everything computed from them: the grid and its weights, |W|² of each
-//! output, the phasors per speed, the road shape per speed, the matrices of each load, 9
-//! load × speed sweeps of `response_selected` (18 000 solves), the integrals, the calibration
-//! fit and the 2 × 27 × 3 case values.
+//! 3 outputs, both the stated-class and the calibrated mode, the modes of each load and every
+//! case's PSD) on one thread, through the one engine, on each backend: the generated model
+//! (`model!`), and the interpreted reference. The study file is read before timing.
 //!
 //! `cargo bench --bench study`
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use ridegen::study::generated::{Plan, Scratch, run};
-use ridegen::study::load_study;
+use ridegen_analysis::engine::{Generated, Interpreted};
+use ridegen_analysis::study::{load_study, run_with};
 use std::hint::black_box;
 
 ridegen::model!(TractorSemitrailer, "models/tractor_semitrailer.yaml");
 
 fn bench(c: &mut Criterion) {
     let study = load_study(std::path::Path::new("studies/table5.yaml")).expect("the Table 5 study loads");
-    let plan = Plan::<6, 3>::from_study(&study).expect("the study suits the generated model");
     assert_eq!(
-        plan.points * plan.loads.len() * plan.speeds_mps.len() * plan.roads_gd.len(),
+        study.points * study.loads.len() * study.speeds_kmh.len() * study.roads.len(),
         27 * 2000
     );
-    let mut scratch = Scratch::default();
     let mut g = c.benchmark_group("table5_study");
-    g.bench_function("generated_27_cases_2000_points_3_outputs", |b| {
-        b.iter(|| {
-            run::<TractorSemitrailer, 9, 6, 16, 3>(
-                black_box(&plan),
-                |p: &mut TractorSemitrailerParams, n, v| p.set(n, v).is_ok(),
-                &mut scratch,
-            )
-            .expect("runs")
-        })
+    let mut generated =
+        Generated::<TractorSemitrailer, 9, 6, 16>::new(|p: &mut TractorSemitrailerParams, n, v| {
+            p.set(n, v).is_ok()
+        });
+    g.bench_function("generated", |b| {
+        b.iter(|| run_with(black_box(&study), &mut generated).expect("runs"))
+    });
+    let mut interpreted = Interpreted::new(&study.derivation);
+    g.bench_function("interpreted", |b| {
+        b.iter(|| run_with(black_box(&study), &mut interpreted).expect("runs"))
     });
     g.finish();
 }

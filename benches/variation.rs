@@ -9,10 +9,10 @@
 //! `cargo bench --bench variation`
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use ridegen::variation::engine::{CasePlan, Generated, Workspace, evaluate};
-use ridegen::variation::spec::load_variation_str;
-use ridegen::variation::sweep::{Variants, assignments, evaluate_rows};
-use ridegen::variation::{TractorSemitrailer, TractorSemitrailerParams};
+use ridegen_analysis::variation::engine::{CasePlan, Generated, Workspace, evaluate};
+use ridegen_analysis::variation::spec::load_variation_str;
+use ridegen_analysis::variation::sweep::{Variants, assignments, evaluate_rows};
+use ridegen_analysis::variation::{TractorSemitrailer, TractorSemitrailerParams};
 use std::hint::black_box;
 use std::path::Path;
 

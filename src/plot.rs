@@ -3,14 +3,14 @@
 //! Text is drawn with the Ubuntu Light font shipped as bytes by `epaint_default_fonts` and
 //! registered with plotters' `ab_glyph` backend under the family `sans-serif`, so no system
 //! font is needed (CI machines may have none) and nothing is loaded at run time. Files are
-//! written atomically ([`crate::output`]).
+//! written atomically ([`ridegen_analysis::output`]).
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use crate::output;
+use ridegen_analysis::output;
 
 pub mod variation;
 

@@ -504,11 +504,11 @@ fn zero_stiffness_override_is_refused_before_it_makes_a_mechanism() {
 fn singular_statics_names_the_coordinate() {
     // Through the library, which does not refuse the override: K = [[0, 0], [0, k_t]] leaves the
     // body unsupported, and the error must name it rather than an index.
-    let model = ridegen::model_spec::spec::load_file(std::path::Path::new(QUARTER)).unwrap();
-    let d = ridegen::model_spec::derive::derive(&model).unwrap();
+    let model = ridegen_model_spec::spec::load_file(std::path::Path::new(QUARTER)).unwrap();
+    let d = ridegen_model_spec::derive::derive(&model).unwrap();
     let mut p = model.default_parameters();
     p.set("k_s", 0.0).unwrap();
-    let m = ridegen::interpreted::InterpretedModel::new(&d, &p).unwrap();
+    let m = ridegen_analysis::interpreted::InterpretedModel::new(&d, &p).unwrap();
     let err = m.static_equilibrium().unwrap_err().to_string();
     assert!(
         err.contains("body.bounce") && !err.contains("zero-based"),

@@ -1,8 +1,8 @@
 //! The generated Rust of every bundled model, formatted, as a review artefact: a model change
 //! shows up as a readable diff of equations and solver code.
 
-use ridegen::model_spec::derive::derive;
-use ridegen::model_spec::spec::load_file;
+use ridegen_model_spec::derive::derive;
+use ridegen_model_spec::spec::load_file;
 
 fn generated(file: &str) -> String {
     let model = load_file(std::path::Path::new(file)).expect("bundled model loads");

@@ -7,7 +7,7 @@
 //! `x - (z_p - z_g) θ`.
 
 use nalgebra::{DMatrix, DVector};
-use ridegen::interpreted::InterpretedModel;
+use ridegen_analysis::interpreted::InterpretedModel;
 use ridegen_model_spec::derive::{Derivation, SymMatrix, derive};
 use ridegen_model_spec::spec::{
     Anchor, Body, ForeAft, JointKind, Model, Motion, ParameterSet, load, load_file,
@@ -471,7 +471,9 @@ fn parameter_override_changes_the_loads_by_the_weight_removed() {
     };
     let (e0, e1) = (eq(&p0), eq(&p1));
     assert!(rel_close(e0.total_weight - e1.total_weight, dw, 1e-12));
-    let sum = |e: &ridegen::interpreted::StaticEquilibrium| e.contact_loads.iter().map(|c| c.1).sum::<f64>();
+    let sum = |e: &ridegen_analysis::interpreted::StaticEquilibrium| {
+        e.contact_loads.iter().map(|c| c.1).sum::<f64>()
+    };
     assert!(rel_close(sum(&e0) - sum(&e1), dw, 1e-9));
     // Every trailer tire is unloaded by the lighter trailer, and the lighter kingpin load
     // also unloads the tractor's drive axles (the fifth wheel is between them and the CG).

@@ -2,14 +2,15 @@
 //! dynamic-stiffness solver against nalgebra's generic LU.
 
 use nalgebra::{Complex, DMatrix};
-use ridegen::interpreted::InterpretedModel;
-use ridegen::model_spec::derive::derive;
-use ridegen::model_spec::spec::{ParameterSet, load_file};
 use ridegen::runtime::Model;
+use ridegen::runtime::float::max_nan;
 use ridegen::runtime::frequency::{
     factor_dynamic_dense, input_vector, solve_dynamic_dense, solve_dynamic_lu, solve_factored_dense,
 };
 use ridegen::runtime::model::DynamicFactor;
+use ridegen_analysis::interpreted::InterpretedModel;
+use ridegen_model_spec::derive::derive;
+use ridegen_model_spec::spec::{ParameterSet, load_file};
 
 ridegen::model!(QuarterCar, "models/quarter_car.yaml");
 ridegen::model!(TractorSemitrailer, "models/tractor_semitrailer.yaml");
@@ -156,9 +157,9 @@ fn check_model<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize
                 "dense solve at {f} Hz"
             );
             for (a, c) in x3.iter().zip(x2.iter()) {
-                assert!((a - c).norm() <= 1e-10 * x2.iter().fold(0.0_f64, |m, z| m.max(z.norm())));
+                assert!((a - c).norm() <= 1e-10 * x2.iter().fold(0.0_f64, |m, z| max_nan(m, z.norm())));
             }
-            let scale = x2.iter().fold(0.0_f64, |m, z| m.max(z.norm()));
+            let scale = x2.iter().fold(0.0_f64, |m, z| max_nan(m, z.norm()));
             for (a, b) in x1.iter().zip(x2.iter()) {
                 assert!((a - b).norm() <= 1e-10 * scale, "{file} at {f} Hz: {a} vs {b}");
             }
@@ -320,8 +321,8 @@ fn generated_time_stepping_matches_the_dense_operators() {
                 sparse.output(&maps, o, &r, &[0.0; 6]),
                 dense.output(&maps, o, &r, &[0.0; 6]),
             );
-            worst = worst.max((a - b).abs());
-            scale = scale.max(b.abs());
+            worst = max_nan(worst, (a - b).abs());
+            scale = max_nan(scale, b.abs());
         }
     }
     assert!(
@@ -396,7 +397,7 @@ fn time_domain_steady_state_matches_the_transfer_function() {
             let rd: [f64; 6] = core::array::from_fn(|j| amp * w * (w * (t - BEHIND[j] / speed)).cos());
             sim.advance(&r, &rd);
             if t > settle {
-                peak = peak.max(sim.output(&maps, 0, &r, &rd).abs());
+                peak = max_nan(peak, sim.output(&maps, 0, &r, &rd).abs());
             }
         }
         let expected = amp * h.norm();

@@ -2,6 +2,7 @@
 //! bundled model across 0.1–100 Hz, with the 9-DOF model's six delayed contacts.
 
 use nalgebra::Complex;
+use ridegen::runtime::float::max_nan;
 use ridegen::runtime::frequency::response_lu;
 use ridegen::runtime::modal_response::PoleResidue;
 use ridegen::runtime::{Matrices, Model, OutputMaps};
@@ -26,7 +27,7 @@ fn check<const N: usize, const N2: usize, const R: usize, const O: usize>(
         let y = modal.response(w, &u);
         let scale = direct.iter().map(|z| z.norm()).fold(0.0, f64::max);
         for (a, b) in y.iter().zip(&direct) {
-            worst = worst.max((a - b).norm() / scale);
+            worst = max_nan(worst, (a - b).norm() / scale);
         }
     }
     assert!(

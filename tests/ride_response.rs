@@ -3,18 +3,20 @@
 //! Newmark against the runtime's fixed-size one.
 
 use nalgebra::{Complex, DVector, SVector};
-use ridegen::analysis::{
-    self, ContactTransfers, LogGrid, OutputRequest, contact_offsets, ride_response, third_octave_rms,
-};
-use ridegen::interpreted::InterpretedModel;
-use ridegen::model_spec::derive::{Derivation, derive};
-use ridegen::model_spec::spec::{Model, load, load_file};
 use ridegen::runtime::Model as _;
+use ridegen::runtime::float::max_nan;
 use ridegen::runtime::metrics::{self, Band};
 use ridegen::runtime::road::{RoadClass, RoadProfile};
 use ridegen::runtime::time::Newmark;
 use ridegen::runtime::weighting::Weighting;
-use ridegen::simulate::{self, DynamicNewmark, SimulationSettings};
+use ridegen_analysis::interpreted::InterpretedModel;
+use ridegen_analysis::response::{
+    self as response, ContactTransfers, LogGrid, OutputRequest, contact_offsets, ride_response,
+    third_octave_rms,
+};
+use ridegen_analysis::simulate::{self, DynamicNewmark, SimulationSettings};
+use ridegen_model_spec::derive::{Derivation, derive};
+use ridegen_model_spec::spec::{Model, load, load_file};
 use std::f64::consts::PI;
 use std::path::Path;
 
@@ -183,7 +185,7 @@ fn weighted_rms_converges_on_the_log_grid() {
     let (_, d) = tractor();
     let p = d.model.default_parameters();
     let m = InterpretedModel::new(&d, &p).expect("evaluates");
-    let req = analysis::default_requests(&m);
+    let req = response::default_requests(&m);
     let road = RoadProfile::iso8608(RoadClass::B);
     let value = |points: usize| {
         let grid = LogGrid::new(Band::ISO_2631, points).expect("grid");
@@ -195,7 +197,7 @@ fn weighted_rms_converges_on_the_log_grid() {
         ]
     };
     let fine = value(16_000);
-    let default = value(analysis::DEFAULT_POINTS);
+    let default = value(response::DEFAULT_POINTS);
     let coarse = value(60);
     for o in 0..3 {
         let e_default = (default[o] / fine[o] - 1.0).abs();
@@ -247,13 +249,13 @@ fn third_octave_bands_partition_the_mean_square() {
 
 #[test]
 fn bad_inputs_are_errors() {
-    assert!(analysis::speed_mps(-10.0).is_err());
-    assert!(analysis::speed_mps(0.0).is_err());
-    assert!(analysis::speed_mps(f64::NAN).is_err());
-    assert!(analysis::parse_band("80-0.5").is_err());
-    assert!(analysis::parse_band("5-5").is_err());
-    assert!(analysis::parse_band("x-3").is_err());
-    assert!(analysis::parse_band("0.5-80").is_ok());
+    assert!(response::speed_mps(-10.0).is_err());
+    assert!(response::speed_mps(0.0).is_err());
+    assert!(response::speed_mps(f64::NAN).is_err());
+    assert!(response::parse_band("80-0.5").is_err());
+    assert!(response::parse_band("5-5").is_err());
+    assert!(response::parse_band("x-3").is_err());
+    assert!(response::parse_band("0.5-80").is_ok());
     assert!(LogGrid::new(Band::ISO_2631, 1).is_err());
     assert!(LogGrid::new(Band::ISO_2631, usize::MAX).is_err());
 }
@@ -292,8 +294,8 @@ fn dynamic_newmark_matches_the_generated_fixed_size_newmark() {
         fixed.advance(&r, &rd);
         dynamic.advance(&DVector::from_row_slice(&r), &DVector::from_row_slice(&rd));
         for i in 0..9 {
-            worst = worst.max((fixed.a[i] - dynamic.a[i]).abs());
-            scale = scale.max(fixed.a[i].abs());
+            worst = max_nan(worst, (fixed.a[i] - dynamic.a[i]).abs());
+            scale = max_nan(scale, fixed.a[i].abs());
         }
     }
     assert!(scale > 1e-3, "the road excites the model");
@@ -385,10 +387,10 @@ fn simulation_refuses_a_rate_too_low_for_the_weighting() {
 fn nominal_band_frequencies_print_cleanly() {
     use ridegen::runtime::weighting::{FIRST_BAND, THIRD_OCTAVE_CENTRES};
     for (i, &f) in THIRD_OCTAVE_CENTRES.iter().enumerate() {
-        assert_eq!(analysis::nominal_band_hz(FIRST_BAND + i as i32), f);
+        assert_eq!(response::nominal_band_hz(FIRST_BAND + i as i32), f);
     }
-    assert_eq!(analysis::nominal_band_hz(-17), 0.02);
-    assert_eq!(analysis::nominal_band_hz(-8).to_string(), "0.16");
+    assert_eq!(response::nominal_band_hz(-17), 0.02);
+    assert_eq!(response::nominal_band_hz(-8).to_string(), "0.16");
 }
 
 /// The tabulated ISO 2631:1978 8 h FDP boundary follows its shape law (∝ f^−½ to 4 Hz, flat to
@@ -396,7 +398,7 @@ fn nominal_band_frequencies_print_cleanly() {
 /// the reduced-comfort boundary is it divided by 3.15.
 #[test]
 fn the_1978_boundary_table_follows_its_law() {
-    use ridegen::study::boundary::{FDP_8H_VERTICAL, fdp_8h_vertical_law, reduced_comfort_8h_vertical};
+    use ridegen_cli::report::boundary::{FDP_8H_VERTICAL, fdp_8h_vertical_law, reduced_comfort_8h_vertical};
     assert_eq!(FDP_8H_VERTICAL.len(), 20);
     assert_eq!(FDP_8H_VERTICAL[0].0, 1.0);
     assert_eq!(FDP_8H_VERTICAL[19].0, 80.0);

@@ -13,10 +13,11 @@
 //! - mode shapes: **4 decimals** (`{:.4}`; the largest component is +1 by the runtime's sign
 //!   convention, so 4 decimals are 4 digits relative to it), `-0.0000` printed as `0.0000`.
 
-use ridegen::interpreted::InterpretedModel;
-use ridegen::model_spec::derive::Derivation;
 use ridegen::runtime::modes::Mode;
-use ridegen::spec::{derive, load};
+use ridegen_analysis::interpreted::InterpretedModel;
+use ridegen_model_spec::derive::Derivation;
+use ridegen_model_spec::derive::derive;
+use ridegen_model_spec::spec::load;
 use std::fmt::Write;
 
 /// The bundled models, relative to the package root.

@@ -3,7 +3,7 @@
 // The tables are indexed [road][load][speed][output] in parallel; index loops read best.
 #![allow(clippy::needless_range_loop)]
 
-use ridegen::study::{load_study_str, run};
+use ridegen_analysis::study::{load_study_str, run};
 use std::fmt::Write;
 use std::path::Path;
 

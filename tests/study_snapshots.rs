@@ -2,10 +2,11 @@
 //! weighting tables (|W| at the nominal one-third-octave band frequencies, 4 significant
 //! digits), plus the generated-model study against the interpreted one.
 
+use ridegen::runtime::float::max_nan;
 use ridegen::runtime::weighting::Weighting;
-use ridegen::study::generated::{Plan, Scratch};
-use ridegen::study::report::{sig, table_text};
-use ridegen::study::{load_study, run};
+use ridegen_analysis::engine::{Backend, Generated, Interpreted};
+use ridegen_analysis::study::{load_study, run, run_with};
+use ridegen_cli::report::study::{sig, table_text};
 use std::fmt::Write;
 use std::path::Path;
 
@@ -23,64 +24,73 @@ fn weighting_tables() {
     for w in Weighting::ALL {
         let mut s = format!("ISO 2631-1 {} |W(f)| at the nominal band frequencies\n", w.name());
         for n in w.tabulated_bands() {
-            let f = ridegen::analysis::nominal_band_hz(n);
+            let f = ridegen_analysis::response::nominal_band_hz(n);
             let _ = writeln!(s, "{f:>8} {}", sig(w.magnitude(f)));
         }
         insta::assert_snapshot!(format!("weighting_{}", w.name()), s);
     }
 }
 
-/// The generated model (fixed-size, structure-specialised solver, shared work) gives the same
-/// study as the interpreted path (dynamic LU per frequency, all contacts), to 1e-9.
+/// Relative difference that is NaN-proof: NaN or infinite on either side counts as infinitely
+/// different.
+fn rel(a: f64, b: f64) -> f64 {
+    let d = ((a - b) / b).abs();
+    if d.is_finite() { d } else { f64::INFINITY }
+}
+
+/// The study on the generated model (fixed-size, structure-specialised solver) through the
+/// one engine gives the same study as on the interpreted reference (dense LU per frequency), to
+/// 1e-9: every case value of both modes, every PSD point and the calibration.
 #[test]
-#[allow(clippy::needless_range_loop)] // four parallel tables indexed alike
 fn generated_study_equals_the_interpreted_study() {
     let study = load_study(Path::new("studies/table5.yaml")).expect("the study loads");
-    let interpreted = run(&study).expect("runs");
-    let plan = Plan::<6, 3>::from_study(&study).expect("plan");
-    let mut scratch = Scratch::default();
-    let generated = ridegen::study::generated::run::<TractorSemitrailer, 9, 6, 16, 3>(
-        &plan,
-        |p: &mut TractorSemitrailerParams, n, v| p.set(n, v).is_ok(),
-        &mut scratch,
-    )
-    .expect("runs");
-    let cal = interpreted.calibrated.as_ref().expect("calibrated mode");
-    let gcal = generated.calibrated.as_ref().expect("calibrated mode");
+    let interpreted = run_with(&study, &mut Interpreted::new(&study.derivation)).expect("runs");
+    let mut backend =
+        Generated::<TractorSemitrailer, 9, 6, 16>::new(|p: &mut TractorSemitrailerParams, n, v| {
+            p.set(n, v).is_ok()
+        });
+    let generated = run_with(&study, &mut backend).expect("runs");
     let mut worst = 0.0_f64;
     let mut count = 0;
-    for ri in 0..3 {
-        for li in 0..3 {
-            for si in 0..3 {
-                for o in 0..3 {
-                    for (a, b) in [
-                        (
-                            interpreted.iso.values[ri][li][si][o],
-                            generated.iso[ri][li][si][o],
-                        ),
-                        (cal.values[ri][li][si][o], gcal[ri][li][si][o]),
-                    ] {
-                        worst = worst
-                            .max((a.rms / b.0 - 1.0).abs())
-                            .max((a.weighted_rms / b.1 - 1.0).abs());
-                        count += 2;
-                    }
-                }
+    for (a, b) in [
+        (&interpreted.iso, &generated.iso),
+        (
+            interpreted.calibrated.as_ref().expect("calibrated"),
+            generated.calibrated.as_ref().expect("calibrated"),
+        ),
+    ] {
+        for (ra, rb) in a
+            .values
+            .iter()
+            .flatten()
+            .flatten()
+            .flatten()
+            .zip(b.values.iter().flatten().flatten().flatten())
+        {
+            worst = max_nan(
+                max_nan(worst, rel(ra.rms, rb.rms)),
+                rel(ra.weighted_rms, rb.weighted_rms),
+            );
+            count += 2;
+        }
+        for (pa, pb) in a
+            .psd
+            .iter()
+            .flatten()
+            .flatten()
+            .flatten()
+            .zip(b.psd.iter().flatten().flatten().flatten())
+        {
+            for (x, y) in pa.iter().zip(pb) {
+                worst = max_nan(worst, if *x == 0.0 && *y == 0.0 { 0.0 } else { rel(*x, *y) });
             }
         }
     }
     assert_eq!(count, 2 * 2 * 27 * 3);
     assert!(worst < 1e-9, "largest relative difference {worst}");
-    for (c, g) in interpreted.calibration.iter().zip(&generated.calibrated_gd) {
-        assert!((c.gd_n0 / g - 1.0).abs() < 1e-9);
+    for (c, g) in interpreted.calibration.iter().zip(&generated.calibration) {
+        assert!(rel(c.gd_n0, g.gd_n0) < 1e-9);
     }
-    // An unknown parameter in a plan is an error, not a silent default.
-    let mut bad = plan.clone();
-    bad.loads[0].push(("m_q".into(), 1.0));
-    let e = ridegen::study::generated::run::<TractorSemitrailer, 9, 6, 16, 3>(
-        &bad,
-        |p: &mut TractorSemitrailerParams, n, v| p.set(n, v).is_ok(),
-        &mut scratch,
-    );
-    assert!(e.is_err());
+    // An unknown parameter is an error, not a silent default.
+    assert!(backend.prepare(&[("m_q", 1.0)], &[0]).is_err());
 }

@@ -2,13 +2,15 @@
 //! damping and mean square, generated vs interpreted evaluation, exact vs finite-difference
 //! sensitivities, and located errors for bad study files.
 
-use ridegen::study::StudyError;
-use ridegen::variation::engine::{CasePlan, Generated, Interpreted, Workspace, evaluate};
-use ridegen::variation::optimize::optimize;
-use ridegen::variation::sensitivity;
-use ridegen::variation::spec::{VariationStudy, load_variation, load_variation_str};
-use ridegen::variation::sweep::{Variants, assignments};
-use ridegen::variation::{QuarterCar, QuarterCarParams, TractorSemitrailer, TractorSemitrailerParams};
+use ridegen_analysis::study::StudyError;
+use ridegen_analysis::variation::engine::{CasePlan, Generated, Interpreted, Workspace, evaluate};
+use ridegen_analysis::variation::optimize::optimize;
+use ridegen_analysis::variation::sensitivity;
+use ridegen_analysis::variation::spec::{VariationStudy, load_variation, load_variation_str};
+use ridegen_analysis::variation::sweep::{Variants, assignments};
+use ridegen_analysis::variation::{
+    QuarterCar, QuarterCarParams, TractorSemitrailer, TractorSemitrailerParams,
+};
 use std::path::Path;
 
 /// A quarter car on a white-velocity road (ISO 8608 waviness 2 over a band much wider than the
@@ -75,7 +77,13 @@ fn quarter_car_mean_square_matches_the_closed_form() {
 fn optimizer_finds_the_closed_form_optimum_damping() {
     let v = quarter_car_study("optimizer: {starts: 3, max_evaluations: 200, tolerance: 1e-7, seed: 3}");
     let plan = CasePlan::new(&v).unwrap();
-    let o = optimize(&v, &plan, &quarter_car_backend(), false).unwrap();
+    let o = optimize(
+        &v,
+        &plan,
+        &quarter_car_backend(),
+        &ridegen_analysis::variation::NoProgress,
+    )
+    .unwrap();
     let best = o.best();
     let c_star = 16_000.0 * (285.0f64 / 160_000.0).sqrt();
     let rel = (best.best[0] / c_star - 1.0).abs();
@@ -109,7 +117,13 @@ fn optimizer_respects_a_binding_constraint() {
          optimizer: {{starts: 2, max_evaluations: 300, tolerance: 1e-8}}"
     ));
     let vplan = CasePlan::new(&v).unwrap();
-    let o = optimize(&v, &vplan, &quarter_car_backend(), false).unwrap();
+    let o = optimize(
+        &v,
+        &vplan,
+        &quarter_car_backend(),
+        &ridegen_analysis::variation::NoProgress,
+    )
+    .unwrap();
     let best = o.best();
     assert!(best.evaluation.feasible(), "{:?}", best.evaluation);
     assert!(
@@ -136,7 +150,7 @@ fn generated_and_interpreted_evaluations_agree() {
         Generated::<TractorSemitrailer, 9, 6, 16>::new(|p: &mut TractorSemitrailerParams, n, x| {
             p.set(n, x).is_ok()
         });
-    let mut interpreted = Interpreted::new(&v.study);
+    let mut interpreted = Interpreted::new(&v.study.derivation);
     let variants = Variants::new(&v).unwrap();
     let mut values = Vec::new();
     let (mut wg, mut wi) = (Workspace::default(), Workspace::default());
@@ -174,7 +188,7 @@ fn exact_sensitivities_match_finite_differences() {
     .map(|s| s.to_string())
     .collect();
     let exact = sensitivity::exact(&v, &plan, &names).unwrap();
-    let mut b = Interpreted::new(&v.study);
+    let mut b = Interpreted::new(&v.study.derivation);
     let fd = sensitivity::finite_difference(&v, &plan, &mut b, &names, 1e-3).unwrap();
     for ((n, e), f) in names.iter().zip(&exact).zip(&fd) {
         assert!(

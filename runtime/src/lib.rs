@@ -9,6 +9,7 @@
 //! equations are `M q̈ + C q̇ + K q = Kq r + Cq ṙ`.
 
 pub mod fixed_modes;
+pub mod float;
 pub mod frequency;
 pub mod linalg;
 pub mod metrics;

@@ -182,7 +182,7 @@ pub fn max_running_rms(samples: &[f64], sample_rate_hz: f64, tau_s: f64) -> Resu
         sum += samples[end] * samples[end];
         best = best.max(sum);
     }
-    Ok(sqrt(best.max(0.0) / window as f64))
+    Ok(sqrt(crate::float::max_nan(best, 0.0) / window as f64))
 }
 
 /// The integration time ISO 2631-1 6.3.1 recommends for the MTVV, s.
@@ -361,7 +361,7 @@ pub fn rms_from_psd_with(
         });
         w2 * psd(f)
     });
-    sqrt(ms.max(0.0))
+    sqrt(crate::float::max_nan(ms, 0.0))
 }
 
 /// The ISO 2631-1 Annex C comfort reactions.

@@ -9,10 +9,10 @@ mod ride;
 mod variation;
 
 use clap::{Parser, Subcommand, ValueEnum};
-use ridegen::interpreted::InterpretedModel;
-use ridegen::model_spec::derive::{Derivation, derive};
-use ridegen::model_spec::diagnostics::Diagnostics;
-use ridegen::model_spec::spec::{LoadError, Model, ParameterSet, load_file};
+use ridegen_analysis::interpreted::InterpretedModel;
+use ridegen_model_spec::derive::{Derivation, derive};
+use ridegen_model_spec::diagnostics::Diagnostics;
+use ridegen_model_spec::spec::{LoadError, Model, ParameterSet, load_file};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -84,7 +84,7 @@ enum Command {
         #[arg(long, value_name = "LO-HI")]
         band: Option<String>,
         /// Points of the logarithmic frequency grid.
-        #[arg(long, default_value_t = ridegen::analysis::DEFAULT_POINTS)]
+        #[arg(long, default_value_t = ridegen_analysis::response::DEFAULT_POINTS)]
         points: usize,
         /// Also plot the acceleration PSDs to FILE (.svg or .png).
         #[arg(long, value_name = "FILE")]
@@ -107,7 +107,7 @@ enum Command {
         #[arg(long, default_value_t = 1)]
         seed: u64,
         /// Lead-in simulated and discarded before the record, s.
-        #[arg(long = "lead-in", default_value_t = ridegen::simulate::DEFAULT_LEAD_IN_S, allow_negative_numbers = true)]
+        #[arg(long = "lead-in", default_value_t = ridegen_analysis::simulate::DEFAULT_LEAD_IN_S, allow_negative_numbers = true)]
         lead_in: f64,
         /// The CSV file for the time histories (written atomically).
         #[arg(long)]

@@ -1,12 +1,12 @@
 //! Rendering of CLI results. JSON field names here are a contract (see the README).
 
 use nalgebra::DMatrix;
-use ridegen::interpreted::{InterpretedModel, StaticEquilibrium};
-use ridegen::model_spec::derive::{Derivation, SymMatrix};
-use ridegen::model_spec::diagnostics::{Diagnostics, Severity};
-use ridegen::model_spec::spec::Model;
-use ridegen::model_spec::symbolic::latex_name;
 use ridegen::runtime::modes::Mode;
+use ridegen_analysis::interpreted::{InterpretedModel, StaticEquilibrium};
+use ridegen_model_spec::derive::{Derivation, SymMatrix};
+use ridegen_model_spec::diagnostics::{Diagnostics, Severity};
+use ridegen_model_spec::spec::Model;
+use ridegen_model_spec::symbolic::latex_name;
 use serde_json::{Map, Value, json};
 use std::fmt::Write;
 

@@ -1,15 +1,15 @@
 //! The ride-comfort commands: `response`, `simulate`, `weighting`, `study`.
 
 use super::{Format, ModelArgs, Reported, emit, fail, prepare};
-use ridegen::analysis::{self, LogGrid, OutputRequest, RideResponse};
-use ridegen::interpreted::InterpretedModel;
-use ridegen::model_spec::derive::Derivation;
-use ridegen::model_spec::suggest::did_you_mean;
-use ridegen::plot::{self, Figure, Legend, Panel, Series, Stroke};
 use ridegen::runtime::road::{RoadClass, RoadProfile};
 use ridegen::runtime::weighting::Weighting;
-use ridegen::simulate::{self, Simulation, SimulationSettings};
-use ridegen::study;
+use ridegen_analysis::interpreted::InterpretedModel;
+use ridegen_analysis::response::{self, LogGrid, OutputRequest, RideResponse};
+use ridegen_analysis::simulate::{self, Simulation, SimulationSettings};
+use ridegen_analysis::study;
+use ridegen_cli::plot::{self, Figure, Legend, Panel, Series, Stroke};
+use ridegen_model_spec::derive::Derivation;
+use ridegen_model_spec::suggest::did_you_mean;
 use serde_json::{Map, Value, json};
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
@@ -35,12 +35,12 @@ fn parse_road(text: &str) -> Result<RoadProfile, Reported> {
 }
 
 fn parse_speed(kmh: f64) -> Result<f64, Reported> {
-    analysis::speed_mps(kmh).map_err(|e| fail(format!("--speed: {e}")))
+    response::speed_mps(kmh).map_err(|e| fail(format!("--speed: {e}")))
 }
 
 /// The outputs to evaluate with their weightings (defaults, then `--weighting` overrides).
 fn requests(model: &InterpretedModel, overrides: &[String]) -> Result<Vec<OutputRequest>, Reported> {
-    let mut reqs = analysis::default_requests(model);
+    let mut reqs = response::default_requests(model);
     let names: Vec<&str> = model.derivation.outputs.iter().map(|o| o.name.as_str()).collect();
     for item in overrides {
         let (name, w) = item.split_once('=').ok_or_else(|| {
@@ -97,14 +97,14 @@ pub fn response(
     let profile = parse_road(&road.road)?;
     let v = parse_speed(road.speed)?;
     let band = match band {
-        Some(b) => analysis::parse_band(b).map_err(|e| fail(format!("--band: {e}")))?,
+        Some(b) => response::parse_band(b).map_err(|e| fail(format!("--band: {e}")))?,
         None => ridegen::runtime::metrics::Band::ISO_2631,
     };
     let grid = LogGrid::new(band, points).map_err(|e| fail(format!("--points: {e}")))?;
     let (_, derivation, params) = prepare(args)?;
     let model = InterpretedModel::new(&derivation, &params).map_err(fail)?;
     let reqs = requests(&model, &road.weighting)?;
-    let resp = analysis::ride_response(&model, &params, &reqs, &profile, v, &grid).map_err(fail)?;
+    let resp = response::ride_response(&model, &params, &reqs, &profile, v, &grid).map_err(fail)?;
     if let Some(path) = plot_path {
         plot::write_figure_to(&response_figure(&derivation, &resp, road), path).map_err(fail)?;
     }
@@ -238,7 +238,7 @@ pub fn simulate(
         lead_in_s: lead_in,
     };
     let sim = simulate::simulate(&model, &params, &reqs, &settings).map_err(fail)?;
-    ridegen::output::write_atomic(out, simulate::to_csv(&sim).as_bytes())
+    ridegen_analysis::output::write_atomic(out, simulate::to_csv(&sim).as_bytes())
         .map_err(|e| fail(format!("cannot write {}: {e}", out.display())))?;
     match args.format {
         Format::Json => {
@@ -374,7 +374,7 @@ pub fn weighting(name: &str, format: Format) -> Result<(), Reported> {
 pub fn weighting_points(w: Weighting) -> Vec<(f64, f64)> {
     w.tabulated_bands()
         .map(|n| {
-            let f = analysis::nominal_band_hz(n);
+            let f = response::nominal_band_hz(n);
             (f, w.magnitude(f))
         })
         .collect()
@@ -391,17 +391,17 @@ pub fn study(path: &Path, out: &Path, format: Format) -> Result<(), Reported> {
         other => fail(other),
     })?;
     let results = study::run(&spec).map_err(fail)?;
-    let written = study::report::write_all(&spec, &results, out).map_err(fail)?;
+    let written = ridegen_cli::report::study::write_all(&spec, &results, out).map_err(fail)?;
     match format {
         Format::Json => {
-            let v = study::report::results_json(&spec, &results, &written);
+            let v = ridegen_cli::report::study::results_json(&spec, &results, &written);
             emit(&format!(
                 "{}\n",
                 serde_json::to_string_pretty(&v).unwrap_or_default()
             ))?;
         }
         _ => {
-            let mut s = study::report::table_text(&spec, &results);
+            let mut s = ridegen_cli::report::study::table_text(&spec, &results);
             let _ = writeln!(
                 s,
                 "\nwritten to {}: {}",

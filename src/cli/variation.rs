@@ -1,18 +1,18 @@
 //! `ridegen sweep | optimize | sensitivity | merge STUDY`: parameter variation from the CLI.
 
-use ridegen::plot::variation::{
+use ridegen_analysis::study::StudyError;
+use ridegen_analysis::variation::engine::{Backend, CasePlan, Workspace, evaluate};
+use ridegen_analysis::variation::optimize::{Optimum, confirm_in_time_domain, optimize};
+use ridegen_analysis::variation::sensitivity::{self, ParameterSensitivity};
+use ridegen_analysis::variation::spec::{Scale, VariationStudy, load_variation};
+use ridegen_analysis::variation::sweep::{self, Shard, SweepOptions, SweepRun};
+use ridegen_analysis::variation::{WithBackend, dispatch};
+use ridegen_cli::plot::variation::{
     ParallelAxis, ParallelChart, SensitivityChart, parallel_coordinates, response_surface, sensitivity_chart,
 };
-use ridegen::study::StudyError;
-use ridegen::variation::engine::{Backend, CasePlan, Workspace, evaluate};
-use ridegen::variation::optimize::{Optimum, confirm_in_time_domain, optimize};
-use ridegen::variation::report;
-use ridegen::variation::sensitivity::{self, ParameterSensitivity};
-use ridegen::variation::spec::{Scale, VariationStudy, load_variation};
-use ridegen::variation::sweep::{self, Shard, SweepOptions, SweepRun};
-use ridegen::variation::{WithBackend, dispatch};
+use ridegen_cli::progress::TerminalProgress;
+use ridegen_cli::report::variation as report;
 use std::fmt::Write as _;
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use super::{Format, Reported, emit, fail, report_diagnostics};
@@ -87,7 +87,13 @@ struct SweepJob<'a> {
 impl WithBackend for SweepJob<'_> {
     type Output = Result<SweepRun, sweep::SweepError>;
     fn run<B: Backend + Sync>(self, backend: B) -> Self::Output {
-        sweep::run(self.v, self.plan, &backend, self.options)
+        sweep::run(
+            self.v,
+            self.plan,
+            &backend,
+            self.options,
+            &TerminalProgress::new(),
+        )
     }
 }
 
@@ -115,7 +121,7 @@ fn finish_sweep(
                 unit: x.unit.clone(),
                 log: matches!(
                     x.domain,
-                    ridegen::variation::spec::Domain::Range {
+                    ridegen_analysis::variation::spec::Domain::Range {
                         scale: Scale::Log,
                         ..
                     }
@@ -228,7 +234,6 @@ pub fn sweep_command(args: &VariationArgs, resume: bool, shard: Option<&str>) ->
         out: out.clone(),
         resume,
         shard,
-        progress: std::io::stderr().is_terminal(),
     };
     let ((result, kind), threads) = with_threads(args.threads, || {
         (
@@ -314,9 +319,9 @@ struct OptimizeJob<'a> {
 }
 
 impl WithBackend for OptimizeJob<'_> {
-    type Output = Result<Optimum, ridegen::variation::optimize::OptimizeError>;
+    type Output = Result<Optimum, ridegen_analysis::variation::optimize::OptimizeError>;
     fn run<B: Backend + Sync>(self, backend: B) -> Self::Output {
-        optimize(self.v, self.plan, &backend, std::io::stderr().is_terminal())
+        optimize(self.v, self.plan, &backend, &TerminalProgress::new())
     }
 }
 
@@ -343,7 +348,7 @@ pub fn optimize_command(
                 confirm_seconds,
                 confirm_rate,
                 seed,
-                std::io::stderr().is_terminal(),
+                &TerminalProgress::new(),
             )),
             _ => None,
         };
@@ -357,7 +362,8 @@ pub fn optimize_command(
     let md = report::optimize_markdown(&v, &o, check.as_ref(), &backend);
     let (jp, mp) = (out.join("optimize.json"), out.join("optimize.md"));
     report::write_json(&jp, &json).map_err(|e| fail(format!("{}: {e}", jp.display())))?;
-    ridegen::output::write_atomic(&mp, md.as_bytes()).map_err(|e| fail(format!("{}: {e}", mp.display())))?;
+    ridegen_analysis::output::write_atomic(&mp, md.as_bytes())
+        .map_err(|e| fail(format!("{}: {e}", mp.display())))?;
     let evaluations: usize = o.starts.iter().map(|s| s.evaluations).sum();
     match args.format {
         Format::Json => emit(&format!(
@@ -380,7 +386,7 @@ struct FiniteDifferenceJob<'a> {
 }
 
 impl WithBackend for FiniteDifferenceJob<'_> {
-    type Output = Result<(Vec<f64>, f64), ridegen::variation::engine::EvalError>;
+    type Output = Result<(Vec<f64>, f64), ridegen_analysis::variation::engine::EvalError>;
     fn run<B: Backend + Sync>(self, mut backend: B) -> Self::Output {
         let mut work = Workspace::default();
         let base = evaluate(self.plan, &self.v.study, &mut backend, &[], &mut work)?.objective;
@@ -435,7 +441,7 @@ pub fn sensitivity_command(args: &VariationArgs, step: f64) -> Result<(), Report
     let json = report::sensitivity_json(&v, &rows, baseline);
     let (jp, cp) = (out.join("sensitivity.json"), out.join("sensitivity.csv"));
     report::write_json(&jp, &json).map_err(|e| fail(format!("{}: {e}", jp.display())))?;
-    ridegen::output::write_atomic(&cp, report::sensitivity_csv(&rows).as_bytes())
+    ridegen_analysis::output::write_atomic(&cp, report::sensitivity_csv(&rows).as_bytes())
         .map_err(|e| fail(format!("{}: {e}", cp.display())))?;
     let mut written = vec![jp, cp];
     let o = &v.study.outputs[v.objective.output];

@@ -2,7 +2,7 @@
 //! of a sweep and a response surface of the objective over two swept parameters.
 //!
 //! Like [`crate::plot`], every chart is written as `<base>.svg` and `<base>.png`, atomically
-//! ([`crate::output`]), with text in the bundled Ubuntu Light font registered by
+//! ([`ridegen_analysis::output`]), with text in the bundled Ubuntu Light font registered by
 //! [`crate::plot`] (no system font needed). Inputs are checked before anything is drawn, so
 //! a rejected chart leaves no file behind; values that cannot be drawn (NaN, ±inf,
 //! non-positive on a log axis) are skipped and the subtitle says how many.
@@ -12,8 +12,8 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::{Path, PathBuf};
 
-use crate::output;
 use crate::plot::{PlotError, register_font};
+use ridegen_analysis::output;
 
 /// A ranked bar chart of sensitivities, one bar per parameter.
 #[derive(Debug, Clone, PartialEq)]

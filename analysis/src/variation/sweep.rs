@@ -22,7 +22,6 @@
 //! row and continues with the next index. The summary (`sweep.json`) is written atomically
 //! at the end, from the rows in the file.
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::fs::{File, OpenOptions};
@@ -273,7 +272,7 @@ pub fn row(
 }
 
 /// Options of a sweep run.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct SweepOptions {
     /// Output directory.
     pub out: PathBuf,
@@ -281,8 +280,6 @@ pub struct SweepOptions {
     pub resume: bool,
     /// Which part to run.
     pub shard: Shard,
-    /// Show a progress bar (on a terminal, after the first second).
-    pub progress: bool,
 }
 
 /// What a sweep run did.
@@ -390,6 +387,7 @@ pub fn run<B: Backend + Sync>(
     plan: &CasePlan,
     backend: &B,
     options: &SweepOptions,
+    progress: &dyn super::Progress,
 ) -> Result<SweepRun, SweepError> {
     let design = Variants::new(v)?;
     let range = options.shard.range(design.total());
@@ -412,14 +410,11 @@ pub fn run<B: Backend + Sync>(
         range.start
     };
     let mut file = OpenOptions::new().append(true).open(&csv).map_err(io(&csv))?;
-    let bar = ProgressBar::hidden();
-    bar.set_length((range.end - range.start) as u64);
-    bar.set_position((start - range.start) as u64);
-    if let Ok(style) =
-        ProgressStyle::with_template("{spinner} {wide_bar} {pos}/{len} variants  {per_sec}  ETA {eta}")
-    {
-        bar.set_style(style);
-    }
+    progress.start(
+        "variants",
+        (range.end - range.start) as u64,
+        (start - range.start) as u64,
+    );
     let began = Instant::now();
     let mut last_sync = Instant::now();
     let batch = (rayon::current_num_threads() * 32).max(64);
@@ -437,14 +432,11 @@ pub fn run<B: Backend + Sync>(
             file.sync_data().map_err(io(&csv))?;
             last_sync = Instant::now();
         }
-        bar.inc((end - at) as u64);
-        if options.progress && bar.is_hidden() && began.elapsed() > Duration::from_secs(1) {
-            bar.set_draw_target(ProgressDrawTarget::stderr());
-        }
+        progress.advance((end - at) as u64);
         at = end;
     }
     file.sync_all().map_err(io(&csv))?;
-    bar.finish_and_clear();
+    progress.finish();
     Ok(SweepRun {
         csv,
         variants: range.end - range.start,

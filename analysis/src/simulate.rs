@@ -30,8 +30,8 @@ use ridegen_runtime::weighting::{DigitalWeighting, Weighting};
 use std::f64::consts::PI;
 use std::fmt;
 
-use crate::analysis::{OutputRequest, contact_offsets};
 use crate::interpreted::InterpretedModel;
+use crate::response::{OutputRequest, contact_offsets};
 
 /// Default lead-in simulated before the record, s.
 pub const DEFAULT_LEAD_IN_S: f64 = 10.0;

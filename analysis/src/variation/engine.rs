@@ -23,15 +23,14 @@
 //! displacement row times `q_s` (no road input). For a dynamic tire force that is the static
 //! wheel load; for a suspension deflection the static deflection from the unloaded length.
 
-use nalgebra::{Complex, DMatrix, DVector, SVector};
+use nalgebra::Complex;
 use ridegen_model_spec::spec::ParameterSet;
-use ridegen_runtime::model::{DynamicFactor, Model};
-use ridegen_runtime::statics;
-use std::f64::consts::PI;
+use ridegen_runtime::float::{max_nan, min_nan};
 
 use super::spec::{Aggregate, Measure, VariationStudy};
-use crate::analysis::{LogGrid, contact_offsets};
-use crate::interpreted::InterpretedModel;
+pub use crate::engine::{Backend, EvalError, Generated, Interpreted};
+use crate::engine::{PhasorTable, frequency_loop};
+use crate::response::{LogGrid, contact_offsets};
 use crate::study::{Quantity, Study};
 
 /// Everything an evaluation needs that does not depend on the parameters.
@@ -45,8 +44,8 @@ pub struct CasePlan {
     pub objective_weighting: Vec<f64>,
     /// Contacts.
     pub contacts: usize,
-    /// `phasors[(speed · points + i) · contacts + j]`.
-    pub phasors: Vec<Complex<f64>>,
+    /// One phasor set per speed, at the model's values.
+    pub phasors: PhasorTable,
     /// `shape[speed · points + i]`: the road PSD per unit Gd(n0), m²/Hz per m³.
     pub shape: Vec<f64>,
     /// Gd(n0) per road, m³.
@@ -87,18 +86,6 @@ pub struct ConstraintPlan {
     /// Lower limit (static).
     pub min: Option<f64>,
 }
-
-/// Why a plan or an evaluation failed.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct EvalError(pub String);
-
-impl std::fmt::Display for EvalError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for EvalError {}
 
 fn slot(list: &mut Vec<usize>, o: usize) -> usize {
     match list.iter().position(|&x| x == o) {
@@ -178,7 +165,7 @@ impl CasePlan {
             let road = unit_shape.at_speed(speed).map_err(|e| EvalError(e.to_string()))?;
             shape.extend(frequencies.iter().map(|&f| road.displacement_psd(f)));
         }
-        let phasors = phasors(&frequencies, &speeds_mps, &offsets);
+        let phasors = PhasorTable::delayed(&frequencies, &speeds_mps, &offsets);
         let loads: Vec<Vec<(String, f64)>> = study
             .loads
             .iter()
@@ -260,25 +247,6 @@ impl CasePlan {
     }
 }
 
-/// `phasors[(speed · points + i) · contacts + j] = e^{−iω_i d_j / V}`.
-fn phasors(frequencies: &[f64], speeds_mps: &[f64], offsets: &[f64]) -> Vec<Complex<f64>> {
-    let mut out = Vec::with_capacity(speeds_mps.len() * frequencies.len() * offsets.len());
-    for &v in speeds_mps {
-        for &f in frequencies {
-            let w = 2.0 * PI * f;
-            out.extend(offsets.iter().map(|&d| {
-                if d == 0.0 {
-                    Complex::new(1.0, 0.0)
-                } else {
-                    let (s, c) = (w * d / v).sin_cos();
-                    Complex::new(c, -s)
-                }
-            }));
-        }
-    }
-    out
-}
-
 /// A variant's result.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Evaluation {
@@ -305,20 +273,6 @@ impl Evaluation {
     }
 }
 
-/// The numeric model at one parameter set: what [`evaluate`] needs from a compiled or an
-/// interpreted model.
-pub trait Backend: Clone + Send {
-    /// Builds the model at the defaults with `overrides` applied, and prepares the tracked
-    /// outputs.
-    fn prepare(&mut self, overrides: &[(&str, f64)], tracked: &[usize]) -> Result<(), EvalError>;
-    /// Static values of `outputs` at the prepared parameters.
-    fn static_values(&mut self, outputs: &[usize], out: &mut [f64]) -> Result<(), EvalError>;
-    /// Factors the dynamic stiffness at `omega`; false if singular.
-    fn factor(&mut self, omega: f64) -> bool;
-    /// The tracked outputs' transfer values for the contact phasors `inputs`.
-    fn respond(&mut self, omega: f64, inputs: &[Complex<f64>], out: &mut [Complex<f64>]);
-}
-
 /// Reusable buffers of one worker.
 #[derive(Debug, Clone, Default)]
 pub struct Workspace {
@@ -328,7 +282,7 @@ pub struct Workspace {
     /// `[load][slot]` static values.
     statics: Vec<f64>,
     responses: Vec<Complex<f64>>,
-    phasors: Vec<Complex<f64>>,
+    phasors: Option<PhasorTable>,
     /// `[(load · speeds + speed) · tracked + slot]` per-unit-Gd mean squares.
     unit: Vec<f64>,
 }
@@ -359,7 +313,6 @@ pub fn evaluate_scaled<B: Backend>(
     let ns = plan.speeds_mps.len();
     let nt = plan.tracked.len();
     let nl = plan.loads.len();
-    let r = plan.contacts;
     work.unit.clear();
     work.unit.resize(nl * ns * nt, 0.0);
     work.statics.clear();
@@ -367,7 +320,7 @@ pub fn evaluate_scaled<B: Backend>(
     work.responses.clear();
     work.responses.resize(nt, Complex::new(0.0, 0.0));
     // The contacts move only if a variable (or the scaled parameter) is a station's geometry.
-    let phasors: &[Complex<f64>] = if plan.geometry_varies || scaled.is_some() {
+    let phasors: &PhasorTable = if plan.geometry_varies || scaled.is_some() {
         let mut p = model.model.default_parameters();
         for (n, v) in values {
             p.set(n, *v).map_err(|e| EvalError(e.to_string()))?;
@@ -386,8 +339,11 @@ pub fn evaluate_scaled<B: Backend>(
         if offsets == plan.offsets {
             &plan.phasors
         } else {
-            work.phasors = phasors(&plan.frequencies, &plan.speeds_mps, &offsets);
-            &work.phasors
+            work.phasors.insert(PhasorTable::delayed(
+                &plan.frequencies,
+                &plan.speeds_mps,
+                &offsets,
+            ))
         }
     } else {
         &plan.phasors
@@ -416,25 +372,22 @@ pub fn evaluate_scaled<B: Backend>(
         }
         work.sums.clear();
         work.sums.resize(speeds.len() * nt, 0.0);
-        for i in 0..nf {
-            let omega = 2.0 * PI * plan.frequencies[i];
-            if !backend.factor(omega) {
-                return Err(EvalError(format!(
-                    "the dynamic stiffness is singular at {} Hz",
-                    plan.frequencies[i]
-                )));
-            }
-            for (k, &s) in speeds.iter().enumerate() {
-                let at = s * nf + i;
-                backend.respond(omega, &phasors[at * r..(at + 1) * r], &mut work.responses);
-                let g = plan.weights[i] * plan.shape[at];
-                let sums = &mut work.sums[k * nt..(k + 1) * nt];
-                sums[0] += work.responses[0].norm_sqr() * g * plan.objective_weighting[i];
-                for (sum, y) in sums.iter_mut().zip(&work.responses).skip(1) {
+        let sums = &mut work.sums;
+        frequency_loop(
+            backend,
+            &plan.frequencies,
+            phasors,
+            speeds,
+            &mut work.responses,
+            |k, i, h| {
+                let g = plan.weights[i] * plan.shape[speeds[k] * nf + i];
+                let sums = &mut sums[k * nt..(k + 1) * nt];
+                sums[0] += h[0].norm_sqr() * g * plan.objective_weighting[i];
+                for (sum, y) in sums.iter_mut().zip(h).skip(1) {
                     *sum += y.norm_sqr() * g;
                 }
-            }
-        }
+            },
+        )?;
         for (k, &s) in speeds.iter().enumerate() {
             let at = (load * ns + s) * nt;
             work.unit[at..at + nt].copy_from_slice(&work.sums[k * nt..(k + 1) * nt]);
@@ -452,7 +405,7 @@ pub fn evaluate_scaled<B: Backend>(
         case_values.push(value);
         sum += w * value;
         weight += w;
-        worst = worst.max(value);
+        worst = max_nan(worst, value);
         for (c, cv) in plan.constraints.iter().zip(&mut constraint_values) {
             for &(t, st) in &c.slots {
                 let v = match c.measure {
@@ -463,8 +416,8 @@ pub fn evaluate_scaled<B: Backend>(
                         _ => f64::NAN,
                     },
                 };
-                cv.0 = cv.0.max(v);
-                cv.1 = cv.1.min(v);
+                cv.0 = max_nan(cv.0, v);
+                cv.1 = min_nan(cv.1, v);
             }
         }
     }
@@ -494,198 +447,4 @@ pub fn evaluate_scaled<B: Backend>(
         constraint_values,
         violation,
     })
-}
-
-/// A compile-time generated model (`ridegen::model!`): fixed-size, allocation-free solves with
-/// the generated structure-specialised factorisation.
-pub struct Generated<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> {
-    set: fn(&mut T::Params, &str, f64) -> bool,
-    matrices: ridegen_runtime::Matrices<N, R>,
-    maps: ridegen_runtime::OutputMaps<N, R, O>,
-    gravity: SVector<f64, N>,
-    factor: DynamicFactor<N>,
-    needed: [bool; N],
-    tracked: Vec<usize>,
-}
-
-impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Clone for Generated<T, N, R, O> {
-    fn clone(&self) -> Self {
-        Generated {
-            set: self.set,
-            matrices: self.matrices,
-            maps: self.maps,
-            gravity: self.gravity,
-            factor: self.factor,
-            needed: self.needed,
-            tracked: self.tracked.clone(),
-        }
-    }
-}
-
-impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Generated<T, N, R, O> {
-    /// A backend for `T`; `set` is its parameter setter by name (`|p, n, v| p.set(n, v).is_ok()`).
-    pub fn new(set: fn(&mut T::Params, &str, f64) -> bool) -> Self {
-        let p = T::Params::default();
-        Generated {
-            set,
-            matrices: T::matrices(&p),
-            maps: T::output_maps(&p),
-            gravity: T::gravity_force(&p),
-            factor: DynamicFactor::new(),
-            needed: [true; N],
-            tracked: Vec::new(),
-        }
-    }
-}
-
-impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Backend for Generated<T, N, R, O> {
-    fn prepare(&mut self, overrides: &[(&str, f64)], tracked: &[usize]) -> Result<(), EvalError> {
-        let mut p = T::Params::default();
-        for (n, v) in overrides {
-            if !(self.set)(&mut p, n, *v) {
-                return Err(EvalError(format!("unknown parameter '{n}'")));
-            }
-        }
-        self.matrices = T::matrices(&p);
-        self.maps = T::output_maps(&p);
-        self.gravity = T::gravity_force(&p);
-        self.tracked.clear();
-        self.tracked.extend_from_slice(tracked);
-        self.needed = [false; N];
-        for &o in tracked {
-            for i in 0..N {
-                self.needed[i] |= self.maps.displacement[(o, i)] != 0.0
-                    || self.maps.velocity[(o, i)] != 0.0
-                    || self.maps.acceleration[(o, i)] != 0.0;
-            }
-        }
-        Ok(())
-    }
-
-    fn static_values(&mut self, outputs: &[usize], out: &mut [f64]) -> Result<(), EvalError> {
-        let factor = T::factor_symmetric(&self.matrices.stiffness)
-            .ok_or_else(|| EvalError("no static equilibrium: the stiffness matrix is singular".into()))?;
-        let mut q = self.gravity;
-        T::solve_symmetric(&factor, &mut q);
-        for (o, v) in outputs.iter().zip(out.iter_mut()) {
-            *v = (0..N).map(|i| self.maps.displacement[(*o, i)] * q[i]).sum();
-        }
-        Ok(())
-    }
-
-    fn factor(&mut self, omega: f64) -> bool {
-        T::factor_dynamic(&self.matrices, omega, &mut self.factor)
-    }
-
-    fn respond(&mut self, omega: f64, inputs: &[Complex<f64>], out: &mut [Complex<f64>]) {
-        let u: [Complex<f64>; R] = core::array::from_fn(|j| inputs[j]);
-        let mut x = T::input_rhs(&self.matrices, omega, &u);
-        T::solve_factored(&self.factor, &mut x, &self.needed);
-        for (slot, &o) in out.iter_mut().zip(&self.tracked) {
-            *slot = T::output(&self.maps, o, omega, &x, &u);
-        }
-    }
-}
-
-/// The interpreted model (any model file): the symbolic matrices evaluated at each parameter
-/// set, dense complex LU per frequency.
-#[derive(Clone)]
-pub struct Interpreted<'s> {
-    study: &'s Study,
-    model: Option<InterpretedModel<'s>>,
-    lu: Option<nalgebra::LU<Complex<f64>, nalgebra::Dyn, nalgebra::Dyn>>,
-    tracked: Vec<usize>,
-}
-
-impl<'s> Interpreted<'s> {
-    /// A backend over the study's derivation.
-    pub fn new(study: &'s Study) -> Self {
-        Interpreted {
-            study,
-            model: None,
-            lu: None,
-            tracked: Vec::new(),
-        }
-    }
-}
-
-impl Backend for Interpreted<'_> {
-    fn prepare(&mut self, overrides: &[(&str, f64)], tracked: &[usize]) -> Result<(), EvalError> {
-        let mut p = self.study.model.default_parameters();
-        for (n, v) in overrides {
-            p.set(n, *v).map_err(|e| EvalError(e.to_string()))?;
-        }
-        self.model =
-            Some(InterpretedModel::new(&self.study.derivation, &p).map_err(|e| EvalError(e.to_string()))?);
-        self.tracked = tracked.to_vec();
-        Ok(())
-    }
-
-    fn static_values(&mut self, outputs: &[usize], out: &mut [f64]) -> Result<(), EvalError> {
-        let m = self
-            .model
-            .as_ref()
-            .ok_or_else(|| EvalError("not prepared".into()))?;
-        let f = DVector::from_column_slice(&m.numeric.gravity_force);
-        let q = statics::static_deflection(&m.stiffness, &f)
-            .map_err(|e| EvalError(format!("static equilibrium: {e}")))?;
-        for (o, v) in outputs.iter().zip(out.iter_mut()) {
-            *v = m.numeric.outputs[*o]
-                .displacement
-                .iter()
-                .zip(q.iter())
-                .map(|(a, b)| a * b)
-                .sum();
-        }
-        Ok(())
-    }
-
-    fn factor(&mut self, omega: f64) -> bool {
-        let Some(m) = &self.model else {
-            return false;
-        };
-        let n = m.mass.nrows();
-        let a = DMatrix::from_fn(n, n, |i, j| {
-            Complex::new(
-                m.stiffness[(i, j)] - omega * omega * m.mass[(i, j)],
-                omega * m.damping[(i, j)],
-            )
-        });
-        let lu = a.lu();
-        let ok = lu.is_invertible();
-        self.lu = Some(lu);
-        ok
-    }
-
-    fn respond(&mut self, omega: f64, inputs: &[Complex<f64>], out: &mut [Complex<f64>]) {
-        let (Some(m), Some(lu)) = (&self.model, &self.lu) else {
-            return;
-        };
-        let n = m.mass.nrows();
-        let b = DVector::from_fn(n, |i, _| {
-            inputs
-                .iter()
-                .enumerate()
-                .map(|(j, u)| Complex::new(m.input_stiffness[(i, j)], omega * m.input_damping[(i, j)]) * u)
-                .sum::<Complex<f64>>()
-        });
-        let Some(x) = lu.solve(&b) else {
-            out.fill(Complex::new(f64::NAN, 0.0));
-            return;
-        };
-        for (slot, &o) in out.iter_mut().zip(&self.tracked) {
-            let row = &m.numeric.outputs[o];
-            let mut y = Complex::new(0.0, 0.0);
-            for i in 0..n {
-                y += Complex::new(
-                    row.displacement[i] - omega * omega * row.acceleration[i],
-                    omega * row.velocity[i],
-                ) * x[i];
-            }
-            for (j, u) in inputs.iter().enumerate() {
-                y += Complex::new(row.road[j], omega * row.road_rate[j]) * u;
-            }
-            *slot = y;
-        }
-    }
 }

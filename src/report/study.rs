@@ -9,11 +9,11 @@ use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
 use super::boundary::{self, FDP_8H_VERTICAL, REDUCED_COMFORT_DIVISOR};
-use super::run::{ModeResults, StudyResults};
-use super::{Quantity, Study};
-use crate::analysis::third_octave_rms;
-use crate::output;
 use crate::plot::{self, Figure, Legend, Panel, Series, Stroke};
+use ridegen_analysis::output;
+use ridegen_analysis::response::third_octave_rms;
+use ridegen_analysis::study::run::{ModeResults, StudyResults};
+use ridegen_analysis::study::{Quantity, Study};
 
 /// A failure writing the outputs.
 #[derive(Debug)]
@@ -871,8 +871,12 @@ pub fn report_markdown(study: &Study, results: &StudyResults, figures: &[String]
         if nl >= 2
             && let (Some(first), Some(last)) = (results.loads.first(), results.loads.last())
         {
-            let f1 = |la: &super::run::LoadAnalysis| la.modes.first().map_or(f64::NAN, |m| m.undamped_hz);
-            let z1 = |la: &super::run::LoadAnalysis| la.modes.first().map_or(f64::NAN, |m| m.damping_ratio);
+            let f1 = |la: &ridegen_analysis::study::run::LoadAnalysis| {
+                la.modes.first().map_or(f64::NAN, |m| m.undamped_hz)
+            };
+            let z1 = |la: &ridegen_analysis::study::run::LoadAnalysis| {
+                la.modes.first().map_or(f64::NAN, |m| m.damping_ratio)
+            };
             let _ = writeln!(
                 s,
                 "- **Load.** With the suspension and tire parameters unchanged, the loads move the first mode \

@@ -17,8 +17,12 @@ use ridegen_runtime::modes::Mode;
 use ridegen_runtime::road::RoadProfile;
 use std::fmt;
 
-use crate::analysis::{ContactTransfers, LogGrid, ResponseError, contact_offsets, road_psd, speed_mps};
-use crate::interpreted::{AnalysisError, InterpretedModel};
+use nalgebra::Complex;
+use ridegen_runtime::float::max_nan;
+
+use crate::engine::{Backend, PhasorTable, all_parameters, frequency_loop};
+use crate::interpreted::InterpretedModel;
+use crate::response::{LogGrid, ResponseError, contact_offsets, road_psd, speed_mps};
 
 use super::{CaseTable, Quantity, Study};
 
@@ -131,8 +135,17 @@ pub fn load_params(study: &Study, load: usize) -> &ParameterSet {
     &study.loads[load].params
 }
 
-/// Runs a study.
+/// Runs a study on the run-time plan of its model (the same specialised solver as generated
+/// code; see [`crate::engine`]).
 pub fn run(study: &Study) -> Result<StudyResults, RunError> {
+    let mut backend = crate::engine::Interpreted::new(&study.derivation);
+    run_with(study, &mut backend)
+}
+
+/// Runs a study on any [`Backend`] of its model (a `model!` type through
+/// [`Generated`](crate::engine::Generated), the run-time plan, or the interpreted reference):
+/// per load one factorisation per frequency, per speed one solve ([`frequency_loop`]).
+pub fn run_with<B: Backend>(study: &Study, backend: &mut B) -> Result<StudyResults, RunError> {
     let grid = LogGrid::new(study.band, study.points)?;
     let speeds: Vec<f64> = study
         .speeds_kmh
@@ -140,47 +153,62 @@ pub fn run(study: &Study) -> Result<StudyResults, RunError> {
         .map(|&v| speed_mps(v))
         .collect::<Result<_, _>>()?;
     let indices: Vec<usize> = study.outputs.iter().map(|o| o.index).collect();
+    let (nf, no, ns) = (grid.frequencies().len(), indices.len(), speeds.len());
+    let speed_sets: Vec<usize> = (0..ns).collect();
+    let mut responses = vec![Complex::new(0.0, 0.0); no];
+    let mut table: Option<(Vec<f64>, PhasorTable, usize)> = None;
     let mut loads = Vec::with_capacity(study.loads.len());
     for load in &study.loads {
-        let model_err = |e: AnalysisError| RunError::Model {
+        let model_err = |reason: String| RunError::Model {
             load: load.name.clone(),
-            reason: e.to_string(),
+            reason,
         };
-        let model = InterpretedModel::new(&study.derivation, &load.params).map_err(model_err)?;
-        let modes = model.modes().map_err(model_err)?;
+        let model =
+            InterpretedModel::new(&study.derivation, &load.params).map_err(|e| model_err(e.to_string()))?;
+        let modes = model.modes().map_err(|e| model_err(e.to_string()))?;
         let contacts = contact_offsets(&study.model, &load.params)?;
         let offsets: Vec<f64> = contacts.iter().map(|c| c.1).collect();
-        let transfers = ContactTransfers::compute(&model, &indices, grid.frequencies())?;
-        let transfer_squared = speeds
-            .iter()
-            .map(|&v| {
-                (0..indices.len())
-                    .map(|o| {
-                        transfers
-                            .filtered(o, &offsets, v)
-                            .iter()
-                            .map(|h| h.norm_sqr())
-                            .collect()
-                    })
-                    .collect()
-            })
-            .collect();
-        let front = offsets
-            .iter()
-            .enumerate()
-            .fold(
-                (0, f64::INFINITY),
-                |best, (j, &d)| if d < best.1 { (j, d) } else { best },
-            )
-            .0;
-        let r = transfers.contacts;
-        let front_only_squared = (0..indices.len())
-            .map(|o| {
-                (0..grid.frequencies().len())
-                    .map(|k| transfers.h[o][k * r + front].norm_sqr())
-                    .collect()
-            })
-            .collect();
+        // The phasors depend on the contacts only: shared by every load that leaves them.
+        if table.as_ref().is_none_or(|(o, _, _)| *o != offsets) {
+            let front = offsets
+                .iter()
+                .enumerate()
+                .fold(
+                    (0, f64::INFINITY),
+                    |best, (j, &d)| if d < best.1 { (j, d) } else { best },
+                )
+                .0;
+            let mut t = PhasorTable::delayed(grid.frequencies(), &speeds, &offsets);
+            let front_set = t.push_single(front);
+            table = Some((offsets.clone(), t, front_set));
+        }
+        let Some((_, phasors, front_set)) = table.as_ref() else {
+            unreachable!("the phasor table was just built")
+        };
+        let mut sets = speed_sets.clone();
+        sets.push(*front_set);
+        backend
+            .prepare(&all_parameters(&load.params), &indices)
+            .map_err(|e| model_err(e.to_string()))?;
+        let mut transfer_squared = vec![vec![vec![0.0; nf]; no]; ns];
+        let mut front_only_squared = vec![vec![0.0; nf]; no];
+        frequency_loop(
+            backend,
+            grid.frequencies(),
+            phasors,
+            &sets,
+            &mut responses,
+            |k, i, h| {
+                for (o, y) in h.iter().enumerate() {
+                    if k < ns {
+                        transfer_squared[k][o][i] = y.norm_sqr();
+                    } else {
+                        front_only_squared[o][i] = y.norm_sqr();
+                    }
+                }
+            },
+        )
+        .map_err(|e| model_err(e.to_string()))?;
         loads.push(LoadAnalysis {
             modes,
             contacts,
@@ -272,8 +300,8 @@ fn evaluate_mode(
                     let psd: Vec<f64> = h2.iter().zip(g).map(|(h, g)| h * g).collect();
                     let weighted: Vec<f64> = psd.iter().zip(&w2[oi]).map(|(p, w)| p * w).collect();
                     v_speed.push(OutputValue {
-                        rms: grid.integrate(&psd).max(0.0).sqrt(),
-                        weighted_rms: grid.integrate(&weighted).max(0.0).sqrt(),
+                        rms: max_nan(grid.integrate(&psd), 0.0).sqrt(),
+                        weighted_rms: max_nan(grid.integrate(&weighted), 0.0).sqrt(),
                     });
                     p_speed.push(psd);
                 }

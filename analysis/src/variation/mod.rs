@@ -7,7 +7,7 @@
 //! ([`engine::Interpreted`]); [`sweep`] runs a sampling design in parallel, streaming,
 //! resumable and shardable; [`optimize`] runs multi-start bounded Nelder–Mead
 //! ([`nelder_mead`]); [`sensitivity`] computes `∂ln J/∂ln p` exactly through the symbolic
-//! matrices and checks it by finite differences; [`report`] writes the summaries and plots.
+//! matrices and checks it by finite differences; the command line (`ridegen-cli`) writes the summaries and plots.
 //! [`sample`] holds the designs (grid, Latin hypercube, scrambled Halton, random).
 //!
 //! Which backend: a study whose model file is byte-for-byte one of the bundled models
@@ -18,31 +18,45 @@
 pub mod engine;
 pub mod nelder_mead;
 pub mod optimize;
-pub mod report;
+mod progress;
 pub mod sample;
 pub mod sensitivity;
 pub mod spec;
 pub mod sweep;
 
+pub use progress::{NoProgress, Progress};
+
 use engine::{Backend, Generated, Interpreted};
 
 use crate::study::Study;
 
-crate::model!(TractorSemitrailer, "models/tractor_semitrailer.yaml");
-crate::model!(TractorSuspendedCab, "models/tractor_suspended_cab.yaml");
-crate::model!(QuarterCar, "models/quarter_car.yaml");
+ridegen_macros::model!(
+    TractorSemitrailer,
+    "../models/tractor_semitrailer.yaml",
+    runtime = ridegen_runtime
+);
+ridegen_macros::model!(
+    TractorSuspendedCab,
+    "../models/tractor_suspended_cab.yaml",
+    runtime = ridegen_runtime
+);
+ridegen_macros::model!(
+    QuarterCar,
+    "../models/quarter_car.yaml",
+    runtime = ridegen_runtime
+);
 
 /// The bundled models' files as compiled in.
 const BUNDLED: [(&str, &str); 3] = [
     (
         "tractor_semitrailer",
-        include_str!("../../models/tractor_semitrailer.yaml"),
+        include_str!("../../../models/tractor_semitrailer.yaml"),
     ),
     (
         "tractor_suspended_cab",
-        include_str!("../../models/tractor_suspended_cab.yaml"),
+        include_str!("../../../models/tractor_suspended_cab.yaml"),
     ),
-    ("quarter_car", include_str!("../../models/quarter_car.yaml")),
+    ("quarter_car", include_str!("../../../models/quarter_car.yaml")),
 ];
 
 /// Something to run with whichever backend suits the study's model.
@@ -113,7 +127,7 @@ pub fn dispatch<W: WithBackend>(study: &Study, interpreted: bool, w: W) -> (W::O
         >::new(|p: &mut QuarterCarParams, n, v| {
             p.set(n, v).is_ok()
         })),
-        BackendKind::Interpreted => w.run(Interpreted::new(study)),
+        BackendKind::Interpreted => w.run(Interpreted::new(&study.derivation)),
     };
     (out, kind)
 }

@@ -31,7 +31,7 @@ use std::f64::consts::PI;
 
 use super::engine::{Backend, CasePlan, EvalError, Workspace, evaluate, evaluate_scaled};
 use super::spec::{Aggregate, VariationStudy};
-use crate::analysis::contact_offsets;
+use crate::response::contact_offsets;
 
 /// The derivation with every matrix entry, output coefficient and gravity term replaced by its
 /// partial derivative with respect to `s`.
@@ -165,7 +165,7 @@ pub fn exact(v: &VariationStudy, plan: &CasePlan, names: &[String]) -> Result<Ve
             let g_in = DMatrix::from_fn(n, ri, |x, j| Complex::new(kq[(x, j)], w * cq[(x, j)]));
             for &s in speeds {
                 let at = s * nf + i;
-                let u = DVector::from_column_slice(&plan.phasors[at * r..(at + 1) * r]);
+                let u = DVector::from_column_slice(plan.phasors.at(s, i));
                 let b = &g_in * &u;
                 let x = lu
                     .solve(&b)

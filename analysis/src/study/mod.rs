@@ -28,12 +28,9 @@
 //! assumptions: ["..."]               # optional: the study's own assumptions, for the report
 //! ```
 
-pub mod boundary;
-pub mod generated;
-pub mod report;
 pub mod run;
 
-pub use run::{StudyResults, run};
+pub use run::{StudyResults, run, run_with};
 
 use ridegen_model_spec::derive::{Derivation, derive};
 use ridegen_model_spec::diagnostics::{Diagnostic, Diagnostics, Severity};
@@ -47,7 +44,7 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use crate::analysis::{DEFAULT_POINTS, MAX_POINTS, MIN_POINTS};
+use crate::response::{DEFAULT_POINTS, MAX_POINTS, MIN_POINTS};
 
 /// An output of the study.
 #[derive(Debug, Clone, PartialEq)]
@@ -613,7 +610,7 @@ fn read_outputs(cx: &mut Cx, d: &Derivation, node: &Node) -> Vec<StudyOutput> {
             continue;
         };
         let map = &d.outputs[index];
-        let mut weighting = crate::analysis::default_weighting(map.kind);
+        let mut weighting = crate::response::default_weighting(map.kind);
         if !matches!(value.value, Value::Null)
             && let Some(fields) = cx.map(value, &path, Some(&["weighting"]))
             && let Some((_, w)) = get(&fields, "weighting")

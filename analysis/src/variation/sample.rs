@@ -702,6 +702,7 @@ const FAR_DENOMINATOR: [f64; 8] = [
 #[cfg(test)]
 mod tests {
     use super::*;
+    use ridegen_runtime::float::max_nan;
 
     fn all_points(sampler: &Sampler) -> Vec<Vec<f64>> {
         (0..sampler.count())
@@ -1204,7 +1205,7 @@ mod tests {
         for &p in &probabilities {
             let x = inverse_normal_cdf(p);
             let error = ((normal_cdf(x) - p) / normal_density(x)).abs() / x.abs().max(1.0);
-            worst = worst.max(error);
+            worst = max_nan(worst, error);
             assert!(
                 error < 1e-14,
                 "p = {p:e}: x = {x}, relative quantile error {error:e}"

@@ -29,7 +29,7 @@
 //! lexicographically already:
 //!
 //! ```
-//! use ridegen::variation::nelder_mead::{Options, minimize};
+//! use ridegen_analysis::variation::nelder_mead::{Options, minimize};
 //!
 //! // Minimise (x − 2)² + (y − 1)² subject to x + y ≤ 2: the optimum is (1.5, 0.5).
 //! let key = |p: &[f64]| {

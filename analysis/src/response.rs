@@ -27,14 +27,17 @@
 //! The default weighting is Wk for vertical accelerations and Wd for fore-aft accelerations
 //! (ISO 2631-1 seated comfort and health); other outputs are unweighted.
 
-use nalgebra::{Complex, DMatrix};
+use nalgebra::Complex;
+use ridegen_model_spec::derive::Derivation;
 use ridegen_model_spec::spec::{Model, ParameterSet};
+use ridegen_runtime::float::max_nan;
 use ridegen_runtime::metrics::Band;
 use ridegen_runtime::road::{RoadProfile, TemporalRoad};
 use ridegen_runtime::weighting::Weighting;
 use std::f64::consts::PI;
 use std::fmt;
 
+use crate::engine::{Backend, Interpreted, PhasorTable, all_parameters, frequency_loop};
 use crate::interpreted::InterpretedModel;
 
 /// Default number of points of the logarithmic frequency grid.
@@ -230,57 +233,48 @@ pub struct ContactTransfers {
 }
 
 impl ContactTransfers {
-    /// Solves the model at every frequency for every contact (one LU per frequency).
+    /// Solves the model at every frequency for every contact alone (one factorisation per
+    /// frequency, one solve per contact), on the interpreted reference.
     pub fn compute(
         model: &InterpretedModel,
         outputs: &[usize],
         frequencies: &[f64],
     ) -> Result<Self, ResponseError> {
-        let n = model.mass.nrows();
-        let r = model.input_stiffness.ncols();
-        for &o in outputs {
-            if o >= model.numeric.outputs.len() {
-                return Err(ResponseError::UnknownOutput(format!(
-                    "output index {o} is out of range (the model has {})",
-                    model.numeric.outputs.len()
-                )));
-            }
-        }
-        let mut h = vec![Vec::with_capacity(frequencies.len() * r); outputs.len()];
-        for &f in frequencies {
-            let w = 2.0 * PI * f;
-            let a = DMatrix::from_fn(n, n, |i, j| {
-                Complex::new(
-                    model.stiffness[(i, j)] - w * w * model.mass[(i, j)],
-                    w * model.damping[(i, j)],
-                )
-            });
-            let b = DMatrix::from_fn(n, r, |i, j| {
-                Complex::new(model.input_stiffness[(i, j)], w * model.input_damping[(i, j)])
-            });
-            let x = a
-                .lu()
-                .solve(&b)
-                .filter(|x| x.iter().all(|v| v.re.is_finite() && v.im.is_finite()))
-                .ok_or(ResponseError::Singular { frequency_hz: f })?;
-            for (slot, &o) in h.iter_mut().zip(outputs) {
-                let row = &model.numeric.outputs[o];
-                for j in 0..r {
-                    let mut s = Complex::new(row.road[j], w * row.road_rate[j]);
-                    for i in 0..n {
-                        s += Complex::new(
-                            row.displacement[i] - w * w * row.acceleration[i],
-                            w * row.velocity[i],
-                        ) * x[(i, j)];
-                    }
-                    slot.push(s);
+        let mut backend =
+            Interpreted::prepared(model, outputs).map_err(|e| ResponseError::UnknownOutput(e.to_string()))?;
+        Self::compute_with(&mut backend, outputs, model.input_stiffness.ncols(), frequencies)
+    }
+
+    /// As [`ContactTransfers::compute`], on any backend prepared with `outputs` tracked.
+    pub fn compute_with<B: Backend>(
+        backend: &mut B,
+        outputs: &[usize],
+        contacts: usize,
+        frequencies: &[f64],
+    ) -> Result<Self, ResponseError> {
+        let mut phasors = PhasorTable::empty(frequencies.len(), contacts);
+        let sets: Vec<usize> = (0..contacts).map(|j| phasors.push_single(j)).collect();
+        let mut h = vec![vec![Complex::new(0.0, 0.0); frequencies.len() * contacts]; outputs.len()];
+        let mut responses = vec![Complex::new(0.0, 0.0); outputs.len()];
+        frequency_loop(
+            backend,
+            frequencies,
+            &phasors,
+            &sets,
+            &mut responses,
+            |j, k, y| {
+                for (slot, v) in h.iter_mut().zip(y) {
+                    slot[k * contacts + j] = *v;
                 }
-            }
-        }
+            },
+        )
+        .map_err(|s| ResponseError::Singular {
+            frequency_hz: s.frequency_hz,
+        })?;
         Ok(ContactTransfers {
             outputs: outputs.to_vec(),
             frequencies: frequencies.to_vec(),
-            contacts: r,
+            contacts,
             h,
         })
     }
@@ -369,61 +363,36 @@ pub fn road_psd(road: &TemporalRoad, frequencies: &[f64]) -> Vec<f64> {
     frequencies.iter().map(|&f| road.displacement_psd(f)).collect()
 }
 
-/// Combines per-contact transfers, a road and a speed into output PSDs and r.m.s. values.
-pub fn evaluate(
-    model: &InterpretedModel,
-    transfers: &ContactTransfers,
-    requests: &[OutputRequest],
-    grid: &LogGrid,
-    contacts: &[(String, f64)],
-    road: &RoadProfile,
-    speed_mps: f64,
-) -> Result<RideResponse, ResponseError> {
-    let temporal = road
-        .at_speed(speed_mps)
-        .map_err(|e| ResponseError::Road(e.to_string()))?;
-    let gr = road_psd(&temporal, grid.frequencies());
-    let offsets: Vec<f64> = contacts.iter().map(|c| c.1).collect();
-    let mut outputs = Vec::with_capacity(requests.len());
-    for req in requests {
-        let slot = transfers
-            .outputs
-            .iter()
-            .position(|&o| o == req.index)
-            .ok_or_else(|| ResponseError::UnknownOutput(format!("output {} was not computed", req.index)))?;
-        let map = &model.derivation.outputs[req.index];
-        let h2: Vec<f64> = transfers
-            .filtered(slot, &offsets, speed_mps)
-            .iter()
-            .map(|h| h.norm_sqr())
-            .collect();
-        let psd: Vec<f64> = h2.iter().zip(&gr).map(|(h, g)| h * g).collect();
-        let w2 = grid.weighting_squared(req.weighting);
-        let weighted: Vec<f64> = psd.iter().zip(&w2).map(|(p, w)| p * w).collect();
-        outputs.push(OutputResponse {
-            name: map.name.clone(),
-            unit: map.unit,
-            weighting: req.weighting,
-            rms: grid.integrate(&psd).max(0.0).sqrt(),
-            weighted_rms: grid.integrate(&weighted).max(0.0).sqrt(),
-            transfer_squared: h2,
-            psd,
-        });
-    }
-    Ok(RideResponse {
-        speed_mps,
-        road: *road,
-        grid: grid.clone(),
-        contacts: contacts.to_vec(),
-        road_psd: gr,
-        outputs,
-    })
-}
-
-/// The whole computation for one model, road and speed: contacts from the parameters,
-/// per-contact transfers on the grid, wheelbase filtering, PSDs and r.m.s. values.
+/// The whole computation for one model, road and speed on the interpreted reference:
+/// contacts from the parameters, wheelbase-filtered transfers on the grid, PSDs and r.m.s.
+/// values.
 pub fn ride_response(
     model: &InterpretedModel,
+    params: &ParameterSet,
+    requests: &[OutputRequest],
+    road: &RoadProfile,
+    speed_mps: f64,
+    grid: &LogGrid,
+) -> Result<RideResponse, ResponseError> {
+    let indices: Vec<usize> = requests.iter().map(|r| r.index).collect();
+    let mut backend =
+        Interpreted::prepared(model, &indices).map_err(|e| ResponseError::UnknownOutput(e.to_string()))?;
+    ride_response_with(
+        &mut backend,
+        model.derivation,
+        params,
+        requests,
+        road,
+        speed_mps,
+        grid,
+    )
+}
+
+/// As [`ride_response`], on any backend of the derivation (it is prepared here at `params`):
+/// one phasor set (the speed's delays), one factorisation per frequency.
+pub fn ride_response_with<B: Backend>(
+    backend: &mut B,
+    derivation: &Derivation,
     params: &ParameterSet,
     requests: &[OutputRequest],
     road: &RoadProfile,
@@ -433,10 +402,59 @@ pub fn ride_response(
     if !(speed_mps > 0.0 && speed_mps.is_finite()) {
         return Err(ResponseError::Speed(speed_mps * 3.6));
     }
-    let contacts = contact_offsets(&model.derivation.model, params)?;
+    let contacts = contact_offsets(&derivation.model, params)?;
+    let offsets: Vec<f64> = contacts.iter().map(|c| c.1).collect();
     let indices: Vec<usize> = requests.iter().map(|r| r.index).collect();
-    let transfers = ContactTransfers::compute(model, &indices, grid.frequencies())?;
-    evaluate(model, &transfers, requests, grid, &contacts, road, speed_mps)
+    backend
+        .prepare(&all_parameters(params), &indices)
+        .map_err(|e| ResponseError::UnknownOutput(e.to_string()))?;
+    let temporal = road
+        .at_speed(speed_mps)
+        .map_err(|e| ResponseError::Road(e.to_string()))?;
+    let gr = road_psd(&temporal, grid.frequencies());
+    let nf = grid.frequencies().len();
+    let phasors = PhasorTable::delayed(grid.frequencies(), &[speed_mps], &offsets);
+    let mut h2 = vec![vec![0.0; nf]; requests.len()];
+    let mut responses = vec![Complex::new(0.0, 0.0); requests.len()];
+    frequency_loop(
+        backend,
+        grid.frequencies(),
+        &phasors,
+        &[0],
+        &mut responses,
+        |_, i, y| {
+            for (slot, v) in h2.iter_mut().zip(y) {
+                slot[i] = v.norm_sqr();
+            }
+        },
+    )
+    .map_err(|s| ResponseError::Singular {
+        frequency_hz: s.frequency_hz,
+    })?;
+    let mut outputs = Vec::with_capacity(requests.len());
+    for (req, h2) in requests.iter().zip(h2) {
+        let map = &derivation.outputs[req.index];
+        let psd: Vec<f64> = h2.iter().zip(&gr).map(|(h, g)| h * g).collect();
+        let w2 = grid.weighting_squared(req.weighting);
+        let weighted: Vec<f64> = psd.iter().zip(&w2).map(|(p, w)| p * w).collect();
+        outputs.push(OutputResponse {
+            name: map.name.clone(),
+            unit: map.unit,
+            weighting: req.weighting,
+            rms: max_nan(grid.integrate(&psd), 0.0).sqrt(),
+            weighted_rms: max_nan(grid.integrate(&weighted), 0.0).sqrt(),
+            transfer_squared: h2,
+            psd,
+        });
+    }
+    Ok(RideResponse {
+        speed_mps,
+        road: *road,
+        grid: grid.clone(),
+        contacts,
+        road_psd: gr,
+        outputs,
+    })
 }
 
 /// One-third-octave band r.m.s. values `[∫_band G df]^{1/2}` of a PSD sampled on `grid`, for
@@ -478,7 +496,7 @@ pub fn third_octave_rms(
                 }
                 ms += 0.5 * (g0 + at(b)) * (b - x0);
             }
-            (nominal_band_hz(n), ms.max(0.0).sqrt())
+            (nominal_band_hz(n), max_nan(ms, 0.0).sqrt())
         })
         .collect()
 }

@@ -11,6 +11,8 @@
 
 use rayon::prelude::*;
 
+use super::Progress;
+
 use super::engine::{Backend, CasePlan, EvalError, Evaluation, Workspace, evaluate};
 use super::nelder_mead::{Options, minimize};
 use super::sample::{Design, Sampler};
@@ -86,12 +88,12 @@ pub fn baseline_values(v: &VariationStudy) -> Vec<f64> {
     v.variables.iter().map(|x| x.baseline).collect()
 }
 
-/// Runs the optimiser (`progress`: a progress bar over the evaluation budget on a terminal).
+/// Runs the optimiser (`progress` counts the evaluation budget).
 pub fn optimize<B: Backend + Sync>(
     v: &VariationStudy,
     plan: &CasePlan,
     backend: &B,
-    progress: bool,
+    progress: &dyn Progress,
 ) -> Result<Optimum, OptimizeError> {
     if v.variables.is_empty() {
         return Err(OptimizeError("the study has no `variables` to optimise".into()));
@@ -135,10 +137,10 @@ pub fn optimize<B: Backend + Sync>(
         tolerance: s.tolerance,
         initial_step: 0.15,
     };
-    let bar = progress_bar(
-        progress,
-        (starts.len() * s.max_evaluations) as u64,
+    progress.start(
         "optimising (evaluation budget)",
+        (starts.len() * s.max_evaluations) as u64,
+        0,
     );
     let lower = vec![0.0; dims];
     let upper = vec![1.0; dims];
@@ -148,7 +150,7 @@ pub fn optimize<B: Backend + Sync>(
             || (backend.clone(), Workspace::default()),
             |(b, work), u0| {
                 let mut objective = |u: &[f64]| -> (f64, f64) {
-                    bar.inc(1);
+                    progress.advance(1);
                     evaluate_values(v, plan, b, work, &to_values(u)).map_or(FAILED, |e| e.key())
                 };
                 let out = minimize(&mut objective, u0, &lower, &upper, &options)
@@ -166,7 +168,7 @@ pub fn optimize<B: Backend + Sync>(
             },
         )
         .collect();
-    bar.finish_and_clear();
+    progress.finish();
     let starts: Vec<StartOutcome> = outcomes.into_iter().collect::<Result<_, _>>()?;
     let best = (0..starts.len())
         .min_by(|&a, &b| {
@@ -244,33 +246,18 @@ impl TimeDomainCheck {
     }
 }
 
-/// A progress bar drawn on stderr when `show` (and stderr is a terminal); hidden otherwise.
-pub fn progress_bar(show: bool, length: u64, what: &str) -> indicatif::ProgressBar {
-    let bar = if show {
-        indicatif::ProgressBar::new(length)
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
-    if let Ok(style) = indicatif::ProgressStyle::with_template(&format!(
-        "{what}: {{wide_bar}} {{pos}}/{{len}}  {{per_sec}}  ETA {{eta}}"
-    )) {
-        bar.set_style(style);
-    }
-    bar
-}
-
-/// Simulates every objective case at the baseline and at the optimum (`progress`: a progress
-/// bar on a terminal).
+/// Simulates every objective case at the baseline and at the optimum (`progress` counts the
+/// records).
 pub fn confirm_in_time_domain(
     v: &VariationStudy,
     o: &Optimum,
     duration_s: f64,
     rate_hz: f64,
     seed: u64,
-    progress: bool,
+    progress: &dyn Progress,
 ) -> Result<TimeDomainCheck, OptimizeError> {
-    use crate::analysis::OutputRequest;
     use crate::interpreted::InterpretedModel;
+    use crate::response::OutputRequest;
     use crate::simulate::{DEFAULT_LEAD_IN_S, RoadInput, SimulationSettings, road_input, simulate_on};
     use ridegen_model_spec::spec::ParameterSet;
     let study = &v.study;
@@ -319,10 +306,10 @@ pub fn confirm_in_time_domain(
     let mut groups: Vec<(usize, usize)> = v.objective.cases.iter().map(|c| (c.road, c.speed)).collect();
     groups.sort_unstable();
     groups.dedup();
-    let bar = progress_bar(
-        progress,
-        (2 * v.objective.cases.len()) as u64,
+    progress.start(
         "time-domain confirmation",
+        (2 * v.objective.cases.len()) as u64,
+        0,
     );
     let results: Vec<Result<Vec<(usize, CaseCheck)>, OptimizeError>> = groups
         .par_iter()
@@ -338,7 +325,7 @@ pub fn confirm_in_time_domain(
             {
                 let mut values = [None, Some(best.best.as_slice())].into_iter().map(|values| {
                     let p = params_at(values, c)?;
-                    let offsets: Vec<f64> = crate::analysis::contact_offsets(&study.model, &p)
+                    let offsets: Vec<f64> = crate::response::contact_offsets(&study.model, &p)
                         .map_err(|e| OptimizeError(e.to_string()))?
                         .into_iter()
                         .map(|(_, d)| d)
@@ -355,7 +342,7 @@ pub fn confirm_in_time_domain(
                         .map(|(_, r)| r)
                         .ok_or_else(|| OptimizeError("no road".into()))?;
                     let value = simulate_at(&p, road);
-                    bar.inc(1);
+                    progress.advance(1);
                     value
                 });
                 let baseline_time = values
@@ -382,7 +369,7 @@ pub fn confirm_in_time_domain(
             Ok(out)
         })
         .collect();
-    bar.finish_and_clear();
+    progress.finish();
     let mut cases: Vec<(usize, CaseCheck)> = Vec::new();
     for r in results {
         cases.extend(r?);

@@ -5,12 +5,12 @@ use serde_json::{Map, Value, json};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::engine::Evaluation;
-use super::optimize::{Optimum, TimeDomainCheck, active_constraints};
-use super::sensitivity::ParameterSensitivity;
-use super::spec::VariationStudy;
-use super::sweep::{Row, best};
-use crate::output::write_atomic;
+use ridegen_analysis::output::write_atomic;
+use ridegen_analysis::variation::engine::Evaluation;
+use ridegen_analysis::variation::optimize::{Optimum, TimeDomainCheck, active_constraints};
+use ridegen_analysis::variation::sensitivity::ParameterSensitivity;
+use ridegen_analysis::variation::spec::VariationStudy;
+use ridegen_analysis::variation::sweep::{Row, best};
 
 /// Four significant digits, for people.
 fn sig(x: f64) -> String {

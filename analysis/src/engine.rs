@@ -1,0 +1,429 @@
+//! The one evaluation engine: every frequency-domain analysis of ridegen runs through it.
+//!
+//! # The loop
+//!
+//! For a model at one parameter set (one load of a study, one variant of a sweep) and a
+//! frequency grid `f_i`, the response of output `y` to a road profile that reaches contact `j`
+//! `d_j / V` seconds after the front contact is
+//!
+//! `H_y(f_i) = (Oq + iω Ov − ω² Oa) X + (Or + iω Orv) u`,  `(K − ω²M + iωC) X = (Kq + iω Cq) u`
+//!
+//! with `ω = 2π f_i` and the contact phasors `u_j = e^{−iω d_j / V}` (the crate-wide `e^{+iωt}`
+//! convention). [`frequency_loop`] is that loop, once: per frequency it factors the dynamic
+//! stiffness once ([`Backend::factor`]), then solves it for every phasor set it is given (one
+//! per speed, and any other set such as "the front contact alone") with
+//! [`Backend::respond`], and hands the tracked outputs' transfer values to the caller. What
+//! the caller does with them — accumulate `Σ w_i |W|² |H|² G_r` for a sweep's objective, keep
+//! `|H|²` for a study's spectra — is the caller's; the solving is here.
+//!
+//! Per road only the PSD scales: `G_r = Gd(n0) · g_V(f)`, so a road never costs a solve.
+//!
+//! # Backends
+//!
+//! A [`Backend`] is the numeric model at one parameter set. Three implement it:
+//!
+//! - [`Generated`]: a compile-time model (`ridegen::model!`), fixed-size, allocation-free, with
+//!   the generated structure-specialised `L D Lᵀ`; a user's own `model!` type runs every
+//!   analysis of this crate through it.
+//! - the run-time plan (`crate::planned`), built when a model file is loaded: the same
+//!   elimination order and fill as the generated code, executed from flat schedules.
+//! - [`Interpreted`]: the symbolic matrices evaluated and solved by a dense LU: the reference
+//!   every faster path is tested against.
+
+use nalgebra::{Complex, DMatrix, DVector, SVector};
+use ridegen_model_spec::derive::Derivation;
+use ridegen_model_spec::spec::ParameterSet;
+use ridegen_runtime::model::{DynamicFactor, Model};
+use ridegen_runtime::statics;
+use std::f64::consts::PI;
+
+use crate::interpreted::InterpretedModel;
+
+/// Why an evaluation failed.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct EvalError(pub String);
+
+impl std::fmt::Display for EvalError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for EvalError {}
+
+/// The numeric model at one parameter set: what the engine needs from a compiled, a planned or
+/// an interpreted model.
+pub trait Backend: Clone + Send {
+    /// Builds the model at its default parameters with `overrides` (SI values by name)
+    /// applied, and prepares the `tracked` outputs (indices into the model's outputs).
+    fn prepare(&mut self, overrides: &[(&str, f64)], tracked: &[usize]) -> Result<(), EvalError>;
+    /// Static values of `outputs` at the prepared parameters (`K q_s = f_g`, output rows'
+    /// displacement part).
+    fn static_values(&mut self, outputs: &[usize], out: &mut [f64]) -> Result<(), EvalError>;
+    /// Factors the dynamic stiffness at `omega`; false if it is singular there.
+    fn factor(&mut self, omega: f64) -> bool;
+    /// The tracked outputs' transfer values for the contact phasors `inputs`, at the `omega`
+    /// last factored.
+    fn respond(&mut self, omega: f64, inputs: &[Complex<f64>], out: &mut [Complex<f64>]);
+}
+
+/// The dynamic stiffness is singular (or its solution not finite) at a frequency.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Singular {
+    /// The frequency, Hz.
+    pub frequency_hz: f64,
+}
+
+impl std::fmt::Display for Singular {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "the dynamic stiffness K − ω²M + iωC is singular at {} Hz",
+            self.frequency_hz
+        )
+    }
+}
+
+impl From<Singular> for EvalError {
+    fn from(s: Singular) -> Self {
+        EvalError(s.to_string())
+    }
+}
+
+/// Every parameter of `params` as an override, for [`Backend::prepare`].
+pub fn all_parameters(params: &ParameterSet) -> Vec<(&str, f64)> {
+    params
+        .names()
+        .iter()
+        .map(String::as_str)
+        .zip(params.values().iter().copied())
+        .collect()
+}
+
+/// Contact phasor sets on a frequency grid: `at(set, i)` is the input vector `u` of set `set`
+/// at frequency `i`. A set is a speed (delayed contacts) or any fixed vector (one contact
+/// alone).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PhasorTable {
+    contacts: usize,
+    points: usize,
+    /// `data[(set · points + i) · contacts + j]`.
+    data: Vec<Complex<f64>>,
+}
+
+impl PhasorTable {
+    /// No sets yet, for `points` frequencies and `contacts` contacts (add sets with
+    /// [`PhasorTable::push_single`]).
+    pub fn empty(points: usize, contacts: usize) -> Self {
+        PhasorTable {
+            contacts,
+            points,
+            data: Vec::new(),
+        }
+    }
+
+    /// One set per speed: `u_j = e^{−iω_i d_j / V}` for contacts `offsets` (m behind the front
+    /// one) at `speeds_mps`.
+    pub fn delayed(frequencies: &[f64], speeds_mps: &[f64], offsets: &[f64]) -> Self {
+        let mut t = PhasorTable {
+            contacts: offsets.len(),
+            points: frequencies.len(),
+            data: Vec::with_capacity(speeds_mps.len() * frequencies.len() * offsets.len()),
+        };
+        for &v in speeds_mps {
+            for &f in frequencies {
+                let w = 2.0 * PI * f;
+                t.data.extend(offsets.iter().map(|&d| {
+                    if d == 0.0 {
+                        Complex::new(1.0, 0.0)
+                    } else {
+                        let (s, c) = (w * d / v).sin_cos();
+                        Complex::new(c, -s)
+                    }
+                }));
+            }
+        }
+        t
+    }
+
+    /// Appends a set in which only `contact` moves (unit amplitude, no delay); returns its
+    /// index.
+    pub fn push_single(&mut self, contact: usize) -> usize {
+        let set = self.sets();
+        for _ in 0..self.points {
+            self.data
+                .extend((0..self.contacts).map(|j| Complex::new(if j == contact { 1.0 } else { 0.0 }, 0.0)));
+        }
+        set
+    }
+
+    /// Number of sets.
+    pub fn sets(&self) -> usize {
+        self.data
+            .len()
+            .checked_div(self.points * self.contacts)
+            .unwrap_or(0)
+    }
+
+    /// Contacts per set.
+    pub fn contacts(&self) -> usize {
+        self.contacts
+    }
+
+    /// The input vector of `set` at frequency `i`.
+    pub fn at(&self, set: usize, i: usize) -> &[Complex<f64>] {
+        let at = (set * self.points + i) * self.contacts;
+        &self.data[at..at + self.contacts]
+    }
+}
+
+/// The evaluation loop: for every frequency, one factorisation; for every phasor set in
+/// `sets`, one solve; `visit(k, i, h)` receives the tracked outputs' transfer values `h` of
+/// `sets[k]` at frequency `i`. `responses` is the caller's scratch, one slot per tracked
+/// output. The backend must be prepared. A solution that is not finite is [`Singular`].
+pub fn frequency_loop<B: Backend>(
+    backend: &mut B,
+    frequencies: &[f64],
+    phasors: &PhasorTable,
+    sets: &[usize],
+    responses: &mut [Complex<f64>],
+    mut visit: impl FnMut(usize, usize, &[Complex<f64>]),
+) -> Result<(), Singular> {
+    for (i, &f) in frequencies.iter().enumerate() {
+        let omega = 2.0 * PI * f;
+        if !backend.factor(omega) {
+            return Err(Singular { frequency_hz: f });
+        }
+        for (k, &s) in sets.iter().enumerate() {
+            backend.respond(omega, phasors.at(s, i), responses);
+            if !responses.iter().all(|y| y.re.is_finite() && y.im.is_finite()) {
+                return Err(Singular { frequency_hz: f });
+            }
+            visit(k, i, responses);
+        }
+    }
+    Ok(())
+}
+
+/// A compile-time generated model (`ridegen::model!`): fixed-size, allocation-free solves with
+/// the generated structure-specialised factorisation.
+pub struct Generated<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> {
+    set: fn(&mut T::Params, &str, f64) -> bool,
+    matrices: ridegen_runtime::Matrices<N, R>,
+    maps: ridegen_runtime::OutputMaps<N, R, O>,
+    gravity: SVector<f64, N>,
+    factor: DynamicFactor<N>,
+    needed: [bool; N],
+    tracked: Vec<usize>,
+}
+
+impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Clone for Generated<T, N, R, O> {
+    fn clone(&self) -> Self {
+        Generated {
+            set: self.set,
+            matrices: self.matrices,
+            maps: self.maps,
+            gravity: self.gravity,
+            factor: self.factor,
+            needed: self.needed,
+            tracked: self.tracked.clone(),
+        }
+    }
+}
+
+impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Generated<T, N, R, O> {
+    /// A backend for `T`; `set` is its parameter setter by name (`|p, n, v| p.set(n, v).is_ok()`).
+    pub fn new(set: fn(&mut T::Params, &str, f64) -> bool) -> Self {
+        let p = T::Params::default();
+        Generated {
+            set,
+            matrices: T::matrices(&p),
+            maps: T::output_maps(&p),
+            gravity: T::gravity_force(&p),
+            factor: DynamicFactor::new(),
+            needed: [true; N],
+            tracked: Vec::new(),
+        }
+    }
+}
+
+impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Backend for Generated<T, N, R, O> {
+    fn prepare(&mut self, overrides: &[(&str, f64)], tracked: &[usize]) -> Result<(), EvalError> {
+        let mut p = T::Params::default();
+        for (n, v) in overrides {
+            if !(self.set)(&mut p, n, *v) {
+                return Err(EvalError(format!("unknown parameter '{n}'")));
+            }
+        }
+        if let Some(&o) = tracked.iter().find(|&&o| o >= O) {
+            return Err(EvalError(format!(
+                "output index {o} is out of range (the model has {O})"
+            )));
+        }
+        self.matrices = T::matrices(&p);
+        self.maps = T::output_maps(&p);
+        self.gravity = T::gravity_force(&p);
+        self.tracked.clear();
+        self.tracked.extend_from_slice(tracked);
+        self.needed = [false; N];
+        for &o in tracked {
+            for i in 0..N {
+                self.needed[i] |= self.maps.displacement[(o, i)] != 0.0
+                    || self.maps.velocity[(o, i)] != 0.0
+                    || self.maps.acceleration[(o, i)] != 0.0;
+            }
+        }
+        Ok(())
+    }
+
+    fn static_values(&mut self, outputs: &[usize], out: &mut [f64]) -> Result<(), EvalError> {
+        let factor = T::factor_symmetric(&self.matrices.stiffness)
+            .ok_or_else(|| EvalError("no static equilibrium: the stiffness matrix is singular".into()))?;
+        let mut q = self.gravity;
+        T::solve_symmetric(&factor, &mut q);
+        for (o, v) in outputs.iter().zip(out.iter_mut()) {
+            *v = (0..N).map(|i| self.maps.displacement[(*o, i)] * q[i]).sum();
+        }
+        Ok(())
+    }
+
+    fn factor(&mut self, omega: f64) -> bool {
+        T::factor_dynamic(&self.matrices, omega, &mut self.factor)
+    }
+
+    fn respond(&mut self, omega: f64, inputs: &[Complex<f64>], out: &mut [Complex<f64>]) {
+        let u: [Complex<f64>; R] = core::array::from_fn(|j| inputs[j]);
+        let mut x = T::input_rhs(&self.matrices, omega, &u);
+        T::solve_factored(&self.factor, &mut x, &self.needed);
+        for (slot, &o) in out.iter_mut().zip(&self.tracked) {
+            *slot = T::output(&self.maps, o, omega, &x, &u);
+        }
+    }
+}
+
+/// The interpreted model (any model file): the symbolic matrices evaluated at each parameter
+/// set, a dense complex LU per frequency. The reference the other backends are tested against.
+#[derive(Clone)]
+pub struct Interpreted<'d> {
+    derivation: &'d Derivation,
+    model: Option<InterpretedModel<'d>>,
+    lu: Option<nalgebra::LU<Complex<f64>, nalgebra::Dyn, nalgebra::Dyn>>,
+    tracked: Vec<usize>,
+}
+
+impl<'d> Interpreted<'d> {
+    /// A backend over a derivation.
+    pub fn new(derivation: &'d Derivation) -> Self {
+        Interpreted {
+            derivation,
+            model: None,
+            lu: None,
+            tracked: Vec::new(),
+        }
+    }
+}
+
+impl<'d> Interpreted<'d> {
+    /// A backend already prepared at an evaluated model, tracking `tracked`.
+    pub fn prepared(model: &InterpretedModel<'d>, tracked: &[usize]) -> Result<Self, EvalError> {
+        let outputs = model.numeric.outputs.len();
+        if let Some(&o) = tracked.iter().find(|&&o| o >= outputs) {
+            return Err(EvalError(format!(
+                "output index {o} is out of range (the model has {outputs})"
+            )));
+        }
+        Ok(Interpreted {
+            derivation: model.derivation,
+            model: Some(model.clone()),
+            lu: None,
+            tracked: tracked.to_vec(),
+        })
+    }
+}
+
+impl Backend for Interpreted<'_> {
+    fn prepare(&mut self, overrides: &[(&str, f64)], tracked: &[usize]) -> Result<(), EvalError> {
+        let mut p = self.derivation.model.default_parameters();
+        for (n, v) in overrides {
+            p.set(n, *v).map_err(|e| EvalError(e.to_string()))?;
+        }
+        let outputs = self.derivation.outputs.len();
+        if let Some(&o) = tracked.iter().find(|&&o| o >= outputs) {
+            return Err(EvalError(format!(
+                "output index {o} is out of range (the model has {outputs})"
+            )));
+        }
+        self.model = Some(InterpretedModel::new(self.derivation, &p).map_err(|e| EvalError(e.to_string()))?);
+        self.tracked = tracked.to_vec();
+        Ok(())
+    }
+
+    fn static_values(&mut self, outputs: &[usize], out: &mut [f64]) -> Result<(), EvalError> {
+        let m = self
+            .model
+            .as_ref()
+            .ok_or_else(|| EvalError("not prepared".into()))?;
+        let f = DVector::from_column_slice(&m.numeric.gravity_force);
+        let q = statics::static_deflection(&m.stiffness, &f)
+            .map_err(|e| EvalError(format!("static equilibrium: {e}")))?;
+        for (o, v) in outputs.iter().zip(out.iter_mut()) {
+            *v = m.numeric.outputs[*o]
+                .displacement
+                .iter()
+                .zip(q.iter())
+                .map(|(a, b)| a * b)
+                .sum();
+        }
+        Ok(())
+    }
+
+    fn factor(&mut self, omega: f64) -> bool {
+        let Some(m) = &self.model else {
+            return false;
+        };
+        let n = m.mass.nrows();
+        let a = DMatrix::from_fn(n, n, |i, j| {
+            Complex::new(
+                m.stiffness[(i, j)] - omega * omega * m.mass[(i, j)],
+                omega * m.damping[(i, j)],
+            )
+        });
+        let lu = a.lu();
+        let ok = lu.is_invertible();
+        self.lu = Some(lu);
+        ok
+    }
+
+    fn respond(&mut self, omega: f64, inputs: &[Complex<f64>], out: &mut [Complex<f64>]) {
+        let (Some(m), Some(lu)) = (&self.model, &self.lu) else {
+            out.fill(Complex::new(f64::NAN, 0.0));
+            return;
+        };
+        let n = m.mass.nrows();
+        let b = DVector::from_fn(n, |i, _| {
+            inputs
+                .iter()
+                .enumerate()
+                .map(|(j, u)| Complex::new(m.input_stiffness[(i, j)], omega * m.input_damping[(i, j)]) * u)
+                .sum::<Complex<f64>>()
+        });
+        let Some(x) = lu.solve(&b) else {
+            out.fill(Complex::new(f64::NAN, 0.0));
+            return;
+        };
+        for (slot, &o) in out.iter_mut().zip(&self.tracked) {
+            let row = &m.numeric.outputs[o];
+            let mut y = Complex::new(0.0, 0.0);
+            for i in 0..n {
+                y += Complex::new(
+                    row.displacement[i] - omega * omega * row.acceleration[i],
+                    omega * row.velocity[i],
+                ) * x[i];
+            }
+            for (j, u) in inputs.iter().enumerate() {
+                y += Complex::new(row.road[j], omega * row.road_rate[j]) * u;
+            }
+            *slot = y;
+        }
+    }
+}
