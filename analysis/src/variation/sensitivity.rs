@@ -31,7 +31,6 @@ use std::f64::consts::PI;
 
 use super::engine::{Backend, CasePlan, EvalError, Workspace, evaluate, evaluate_scaled};
 use super::spec::{Aggregate, VariationStudy};
-use crate::response::contact_offsets;
 
 /// The derivation with every matrix entry, output coefficient and gravity term replaced by its
 /// partial derivative with respect to `s`.
@@ -43,6 +42,9 @@ pub fn differentiate(d: &Derivation, s: &Symbol) -> Derivation {
     };
     let v = |x: &[Expr]| -> Vec<Expr> { x.iter().map(|e| e.diff(s)).collect() };
     let mut out = d.clone();
+    for input in &mut out.inputs {
+        input.station = input.station.diff(s);
+    }
     out.mass = m(&d.mass);
     out.damping = m(&d.damping);
     out.stiffness = m(&d.stiffness);
@@ -120,24 +122,24 @@ pub fn exact(v: &VariationStudy, plan: &CasePlan, names: &[String]) -> Result<Ve
             .iter()
             .map(|dd| dd.evaluate(&p).map_err(|e| EvalError(e.to_string())))
             .collect::<Result<_, _>>()?;
-        // ∂d_j/∂p by a central difference (the stations are linear in the geometry).
-        let offsets = |q: &ParameterSet| -> Result<Vec<f64>, EvalError> {
-            Ok(contact_offsets(&study.model, q)
-                .map_err(|e| EvalError(e.to_string()))?
-                .into_iter()
-                .map(|(_, x)| x)
-                .collect())
-        };
+        // ∂d_j/∂p exactly: d_j = x_front − x_j, with the front contact the one ahead at `p`.
+        let stations: Vec<f64> = d
+            .inputs
+            .iter()
+            .map(|i| i.station.eval(&|s| p.lookup(s)))
+            .collect::<Result<_, _>>()
+            .map_err(|e| EvalError(format!("a contact station: {e}")))?;
+        let front = (0..r).fold(0, |f, j| if stations[j] > stations[f] { j } else { f });
         let mut doffsets = vec![vec![0.0; r]; np];
-        for (k, n) in names.iter().enumerate() {
-            let x = p.get(n).unwrap_or(0.0);
-            let h = 1e-6 * x.abs().max(1.0);
-            let (mut up, mut down) = (p.clone(), p.clone());
-            let _ = up.set(n, x + h);
-            let _ = down.set(n, x - h);
-            let (a, b) = (offsets(&up)?, offsets(&down)?);
+        for (k, dd) in derivatives.iter().enumerate() {
+            let dx: Vec<f64> = dd
+                .inputs
+                .iter()
+                .map(|i| i.station.eval(&|s| p.lookup(s)))
+                .collect::<Result<_, _>>()
+                .map_err(|e| EvalError(format!("a contact station's derivative: {e}")))?;
             for j in 0..r {
-                doffsets[k][j] = (a[j] - b[j]) / (2.0 * h);
+                doffsets[k][j] = dx[front] - dx[j];
             }
         }
         let (n, ri) = (nm.n, nm.r);

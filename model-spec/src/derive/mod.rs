@@ -58,6 +58,10 @@ pub struct RoadInput {
     pub name: String,
     /// Axle index in the model.
     pub axle: usize,
+    /// The contact's longitudinal station `x` (m, forward positive), exact in the parameters:
+    /// its distance behind the front contact sets the wheelbase delay, and its derivative the
+    /// delay's sensitivity to a geometry parameter.
+    pub station: Expr,
 }
 
 /// A dense matrix of exact expressions, row-major.
@@ -225,6 +229,7 @@ pub fn derive(model: &Model) -> Result<Derivation, Diagnostics> {
         .map(|(i, a)| RoadInput {
             name: a.contact.clone(),
             axle: i,
+            station: a.x.expr.clone(),
         })
         .collect();
 
