@@ -29,6 +29,7 @@ mod energy;
 mod kinematics;
 mod numeric;
 mod print;
+pub mod structure;
 
 pub use energy::{EnergyTerm, QuadraticForm};
 pub use numeric::{EvalError, NumericModel};
