@@ -19,7 +19,11 @@ pub mod model;
 pub mod modes;
 pub mod road;
 #[cfg(feature = "std")]
+pub mod sparse;
+#[cfg(feature = "std")]
 pub mod statics;
+#[cfg(feature = "std")]
+pub mod tape;
 pub mod time;
 pub mod weighting;
 
