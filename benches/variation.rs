@@ -12,9 +12,10 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use ridegen_analysis::variation::engine::{CasePlan, Generated, Workspace, evaluate};
 use ridegen_analysis::variation::spec::load_variation_str;
 use ridegen_analysis::variation::sweep::{Variants, assignments, evaluate_rows};
-use ridegen_analysis::variation::{TractorSemitrailer, TractorSemitrailerParams};
 use std::hint::black_box;
 use std::path::Path;
+
+ridegen::model!(TractorSemitrailer, "models/tractor_semitrailer.yaml");
 
 const STUDY: &str = r#"
 study: variant_bench

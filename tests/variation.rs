@@ -8,10 +8,10 @@ use ridegen_analysis::variation::optimize::optimize;
 use ridegen_analysis::variation::sensitivity;
 use ridegen_analysis::variation::spec::{VariationStudy, load_variation, load_variation_str};
 use ridegen_analysis::variation::sweep::{Variants, assignments};
-use ridegen_analysis::variation::{
-    QuarterCar, QuarterCarParams, TractorSemitrailer, TractorSemitrailerParams,
-};
 use std::path::Path;
+
+ridegen::model!(QuarterCar, "models/quarter_car.yaml");
+ridegen::model!(TractorSemitrailer, "models/tractor_semitrailer.yaml");
 
 /// A quarter car on a white-velocity road (ISO 8608 waviness 2 over a band much wider than the
 /// integration band) with no tire damping, body acceleration unweighted.

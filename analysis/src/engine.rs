@@ -34,6 +34,7 @@ use nalgebra::{Complex, DMatrix, DVector, SVector};
 use ridegen_model_spec::derive::Derivation;
 use ridegen_model_spec::spec::ParameterSet;
 use ridegen_runtime::model::{DynamicFactor, Model};
+use ridegen_runtime::road::contact_phasor;
 use ridegen_runtime::statics;
 use std::f64::consts::PI;
 
@@ -133,14 +134,7 @@ impl PhasorTable {
         for &v in speeds_mps {
             for &f in frequencies {
                 let w = 2.0 * PI * f;
-                t.data.extend(offsets.iter().map(|&d| {
-                    if d == 0.0 {
-                        Complex::new(1.0, 0.0)
-                    } else {
-                        let (s, c) = (w * d / v).sin_cos();
-                        Complex::new(c, -s)
-                    }
-                }));
+                t.data.extend(offsets.iter().map(|&d| contact_phasor(w, d, v)));
             }
         }
         t

@@ -18,6 +18,7 @@
 pub mod engine;
 pub mod interpreted;
 pub mod output;
+pub mod planned;
 pub mod response;
 pub mod simulate;
 pub mod study;

@@ -34,7 +34,6 @@ use ridegen_runtime::float::max_nan;
 use ridegen_runtime::metrics::Band;
 use ridegen_runtime::road::{RoadProfile, TemporalRoad};
 use ridegen_runtime::weighting::Weighting;
-use std::f64::consts::PI;
 use std::fmt;
 
 use crate::engine::{Backend, Interpreted, PhasorTable, all_parameters, frequency_loop};
@@ -283,16 +282,16 @@ impl ContactTransfers {
     /// selected output, for contacts `offsets_m` behind the front one at `speed_mps`.
     pub fn filtered(&self, o: usize, offsets_m: &[f64], speed_mps: f64) -> Vec<Complex<f64>> {
         let r = self.contacts;
-        self.frequencies
-            .iter()
-            .enumerate()
-            .map(|(k, &f)| {
-                let w = 2.0 * PI * f;
-                (0..r)
-                    .map(|j| {
-                        let phase = w * offsets_m.get(j).copied().unwrap_or(0.0) / speed_mps;
-                        self.h[o][k * r + j] * Complex::new(phase.cos(), -phase.sin())
-                    })
+        // A contact without an offset is taken at the front (no delay).
+        let offsets: Vec<f64> = (0..r).map(|j| offsets_m.get(j).copied().unwrap_or(0.0)).collect();
+        let phasors = PhasorTable::delayed(&self.frequencies, &[speed_mps], &offsets);
+        (0..self.frequencies.len())
+            .map(|k| {
+                phasors
+                    .at(0, k)
+                    .iter()
+                    .zip(&self.h[o][k * r..(k + 1) * r])
+                    .map(|(u, h)| h * u)
                     .sum()
             })
             .collect()

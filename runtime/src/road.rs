@@ -387,14 +387,22 @@ pub fn contact_phasors<const R: usize>(
     offsets_m: &[f64; R],
     speed_mps: f64,
 ) -> [Complex<f64>; R] {
-    let valid = speed_mps > 0.0 && speed_mps.is_finite();
-    core::array::from_fn(|j| {
-        if !valid {
-            return Complex::new(f64::NAN, f64::NAN);
-        }
-        let phase = omega * offsets_m[j] / speed_mps;
-        Complex::new(cos(phase), -sin(phase))
-    })
+    core::array::from_fn(|j| contact_phasor(omega, offsets_m[j], speed_mps))
+}
+
+/// The input phasor `e^{−iω x/V}` of one contact `offset_m` metres behind the front contact
+/// at `speed_mps` (see [`contact_phasors`]; exactly 1 at `offset_m = 0`). NaN unless the
+/// speed is positive and finite. Every phasor table of ridegen is built from this function.
+#[inline]
+pub fn contact_phasor(omega: f64, offset_m: f64, speed_mps: f64) -> Complex<f64> {
+    if !(speed_mps > 0.0 && speed_mps.is_finite()) {
+        return Complex::new(f64::NAN, f64::NAN);
+    }
+    if offset_m == 0.0 {
+        return Complex::new(1.0, 0.0);
+    }
+    let phase = omega * offset_m / speed_mps;
+    Complex::new(cos(phase), -sin(phase))
 }
 
 /// Contact phasors `e^{−iω_n τ_j}` on a uniform frequency grid `ω_n = ω_0 + n Δω`, by a

@@ -244,14 +244,28 @@ impl TapeBuilder {
                 }
             }
         }
-        let (p, c) = (self.params, self.consts.len());
-        let mut number = vec![u32::MAX; n];
-        let mut next = 0u32;
+        // Scheduling: an instruction's depth is one more than its deepest operand's;
+        // instructions of one depth are independent, so each depth is emitted grouped by
+        // kind, and the replay dispatches once per run of one kind instead of once per
+        // instruction (the operations and operands are unchanged, so are the values).
+        let mut depth = vec![0u32; n];
         for k in 0..n {
             if live[k] {
-                number[k] = next;
-                next += 1;
+                depth[k] = 1 + operands(&ops[k])
+                    .into_iter()
+                    .flatten()
+                    .filter_map(temp)
+                    .map(|t| depth[t])
+                    .max()
+                    .unwrap_or(0);
             }
+        }
+        let mut schedule: Vec<usize> = (0..n).filter(|&k| live[k]).collect();
+        schedule.sort_by_key(|&k| (depth[k], ops[k].kind as u8));
+        let (p, c) = (self.params, self.consts.len());
+        let mut number = vec![u32::MAX; n];
+        for (new, &k) in schedule.iter().enumerate() {
+            number[k] = new as u32;
         }
         let index = |r: Reg| -> u32 {
             match r.0 {
@@ -260,32 +274,24 @@ impl TapeBuilder {
                 Source::Temp(t) => (p + c) as u32 + number[t as usize],
             }
         };
-        let code = ops
-            .iter()
-            .zip(&live)
-            .filter(|(_, l)| **l)
-            .map(|(op, _)| Instr {
-                kind: op.kind,
-                a: index(op.a),
-                b: index(op.b),
-                c: index(op.c),
-            })
-            .collect();
+        let mut code: Vec<[u32; 3]> = Vec::with_capacity(schedule.len());
+        let mut runs: Vec<(Kind, u32)> = Vec::new();
+        for &k in &schedule {
+            let op = ops[k];
+            code.push([index(op.a), index(op.b), index(op.c)]);
+            match runs.last_mut() {
+                Some((kind, end)) if *kind == op.kind => *end += 1,
+                _ => runs.push((op.kind, code.len() as u32)),
+            }
+        }
         Tape {
             params: p,
             consts: self.consts,
             code,
+            runs,
             results: results.iter().map(|&r| index(r)).collect(),
         }
     }
-}
-
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Instr {
-    kind: Kind,
-    a: u32,
-    b: u32,
-    c: u32,
 }
 
 /// A packed tape: parameters in, results out. See the [module docs](self).
@@ -293,7 +299,10 @@ struct Instr {
 pub struct Tape {
     params: usize,
     consts: Vec<f64>,
-    code: Vec<Instr>,
+    /// Operand registers `[a, b, c]` per instruction, in schedule order.
+    code: Vec<[u32; 3]>,
+    /// Runs of one kind: `(kind, end)`, instructions `previous end .. end`.
+    runs: Vec<(Kind, u32)>,
     results: Vec<u32>,
 }
 
@@ -340,17 +349,29 @@ impl Tape {
         let base = self.params + self.consts.len();
         regs[..self.params].copy_from_slice(params);
         regs[self.params..base].copy_from_slice(&self.consts);
-        for (t, ins) in self.code.iter().enumerate() {
-            let (a, b) = (regs[ins.a as usize], regs[ins.b as usize]);
-            regs[base + t] = match ins.kind {
-                Kind::Add => a + b,
-                Kind::Sub => a - b,
-                Kind::Mul => a * b,
-                Kind::Div => a / b,
-                Kind::Neg => -a,
-                Kind::MulAdd => a * b + regs[ins.c as usize],
-                Kind::MulSub => regs[ins.c as usize] - a * b,
-            };
+        let mut start = 0usize;
+        for &(kind, end) in &self.runs {
+            let end = end as usize;
+            let run = self.code[start..end].iter().zip(base + start..base + end);
+            macro_rules! replay {
+                (|$a:ident, $b:ident, $c:ident| $e:expr) => {
+                    for (&[ia, ib, ic], t) in run {
+                        let ($a, $b) = (regs[ia as usize], regs[ib as usize]);
+                        let $c = || regs[ic as usize];
+                        regs[t] = $e;
+                    }
+                };
+            }
+            match kind {
+                Kind::Add => replay!(|a, b, _c| a + b),
+                Kind::Sub => replay!(|a, b, _c| a - b),
+                Kind::Mul => replay!(|a, b, _c| a * b),
+                Kind::Div => replay!(|a, b, _c| a / b),
+                Kind::Neg => replay!(|a, _b, _c| -a),
+                Kind::MulAdd => replay!(|a, b, c| a * b + c()),
+                Kind::MulSub => replay!(|a, b, c| c() - a * b),
+            }
+            start = end;
         }
         for (o, &r) in out.iter_mut().zip(&self.results) {
             *o = regs[r as usize];

@@ -4,6 +4,7 @@ use super::{Format, ModelArgs, Reported, emit, fail, prepare};
 use ridegen::runtime::road::{RoadClass, RoadProfile};
 use ridegen::runtime::weighting::Weighting;
 use ridegen_analysis::interpreted::InterpretedModel;
+use ridegen_analysis::planned::Planned;
 use ridegen_analysis::response::{self, LogGrid, OutputRequest, RideResponse};
 use ridegen_analysis::simulate::{self, Simulation, SimulationSettings};
 use ridegen_analysis::study;
@@ -104,7 +105,10 @@ pub fn response(
     let (_, derivation, params) = prepare(args)?;
     let model = InterpretedModel::new(&derivation, &params).map_err(fail)?;
     let reqs = requests(&model, &road.weighting)?;
-    let resp = response::ride_response(&model, &params, &reqs, &profile, v, &grid).map_err(fail)?;
+    // The model's run-time plan: the solver the code generator would emit for it.
+    let mut backend = Planned::from_derivation(&derivation).map_err(fail)?;
+    let resp = response::ride_response_with(&mut backend, &derivation, &params, &reqs, &profile, v, &grid)
+        .map_err(fail)?;
     if let Some(path) = plot_path {
         plot::write_figure_to(&response_figure(&derivation, &resp, road), path).map_err(fail)?;
     }

@@ -28,7 +28,8 @@ pub struct VariationArgs {
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Use the interpreted model even when the study's model is a bundled, compiled one.
+    /// Use the interpreted model (dense solves, the reference) instead of the model's run-time
+    /// plan.
     #[arg(long)]
     pub interpreted: bool,
     /// Output format of the summary printed.
@@ -235,7 +236,7 @@ pub fn sweep_command(args: &VariationArgs, resume: bool, shard: Option<&str>) ->
         resume,
         shard,
     };
-    let ((result, kind), threads) = with_threads(args.threads, || {
+    let (dispatched, threads) = with_threads(args.threads, || {
         (
             dispatch(
                 &v.study,
@@ -249,6 +250,7 @@ pub fn sweep_command(args: &VariationArgs, resume: bool, shard: Option<&str>) ->
             rayon::current_num_threads(),
         )
     })?;
+    let (result, kind) = dispatched.map_err(fail)?;
     let run = result.map_err(|e| fail(format!("{}: {e}", args.study.display())))?;
     let rate = run.evaluated as f64 / run.elapsed.as_secs_f64().max(1e-9);
     let mut text = format!(
@@ -339,8 +341,8 @@ pub fn optimize_command(
         )));
     }
     let started = std::time::Instant::now();
-    let ((result, kind), check) = with_threads(args.threads, || {
-        let (result, kind) = dispatch(&v.study, args.interpreted, OptimizeJob { v: &v, plan: &plan });
+    let dispatched = with_threads(args.threads, || {
+        let (result, kind) = dispatch(&v.study, args.interpreted, OptimizeJob { v: &v, plan: &plan })?;
         let check = match (&result, confirm_seconds > 0.0) {
             (Ok(o), true) => Some(confirm_in_time_domain(
                 &v,
@@ -352,8 +354,9 @@ pub fn optimize_command(
             )),
             _ => None,
         };
-        ((result, kind), check)
+        Ok::<_, String>(((result, kind), check))
     })?;
+    let ((result, kind), check) = dispatched.map_err(fail)?;
     let o = result.map_err(|e| fail(format!("{}: {e}", args.study.display())))?;
     let check = check.transpose().map_err(fail)?;
     let backend = kind.to_string();
@@ -407,7 +410,7 @@ pub fn sensitivity_command(args: &VariationArgs, step: f64) -> Result<(), Report
     }
     let params = sensitivity::parameters(&v);
     let names: Vec<String> = params.iter().map(|(n, _)| n.clone()).collect();
-    let (result, kind) = with_threads(args.threads, || {
+    let dispatched = with_threads(args.threads, || {
         dispatch(
             &v.study,
             args.interpreted,
@@ -419,6 +422,7 @@ pub fn sensitivity_command(args: &VariationArgs, step: f64) -> Result<(), Report
             },
         )
     })?;
+    let (result, kind) = dispatched.map_err(fail)?;
     let (fd, baseline) = result.map_err(fail)?;
     let exact = sensitivity::exact(&v, &plan, &names).map_err(fail)?;
     let mut rows: Vec<ParameterSensitivity> = params

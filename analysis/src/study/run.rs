@@ -138,7 +138,11 @@ pub fn load_params(study: &Study, load: usize) -> &ParameterSet {
 /// Runs a study on the run-time plan of its model (the same specialised solver as generated
 /// code; see [`crate::engine`]).
 pub fn run(study: &Study) -> Result<StudyResults, RunError> {
-    let mut backend = crate::engine::Interpreted::new(&study.derivation);
+    let mut backend =
+        crate::planned::Planned::from_derivation(&study.derivation).map_err(|e| RunError::Model {
+            load: "(all)".into(),
+            reason: format!("the model's solver plan cannot be built: {e}"),
+        })?;
     run_with(study, &mut backend)
 }
 

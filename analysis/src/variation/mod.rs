@@ -2,18 +2,17 @@
 //!
 //! The pipeline: [`spec`] reads the study file's variation sections (design variables,
 //! sampling, objective, constraints, optimiser); [`engine`] evaluates one variant — the
-//! objective's cases and the constraints at one parameter set — on a compiled model
-//! ([`engine::Generated`], for the models bundled with ridegen) or on any model file
-//! ([`engine::Interpreted`]); [`sweep`] runs a sampling design in parallel, streaming,
-//! resumable and shardable; [`optimize`] runs multi-start bounded Nelder–Mead
-//! ([`nelder_mead`]); [`sensitivity`] computes `∂ln J/∂ln p` exactly through the symbolic
-//! matrices and checks it by finite differences; the command line (`ridegen-cli`) writes the summaries and plots.
-//! [`sample`] holds the designs (grid, Latin hypercube, scrambled Halton, random).
+//! objective's cases and the constraints at one parameter set — on any [`Backend`];
+//! [`sweep`] runs a sampling design in parallel, streaming, resumable and shardable;
+//! [`optimize`] runs multi-start bounded Nelder–Mead ([`nelder_mead`]); [`sensitivity`]
+//! computes `∂ln J/∂ln p` exactly through the symbolic matrices and checks it by finite
+//! differences; the command line (`ridegen-cli`) writes the summaries and plots. [`sample`]
+//! holds the designs (grid, Latin hypercube, scrambled Halton, random).
 //!
-//! Which backend: a study whose model file is byte-for-byte one of the bundled models
-//! (`models/*.yaml` as compiled into ridegen) runs on that model's generated, fixed-size
-//! solvers; any other model file runs interpreted (the same equations, dense solves: slower,
-//! same results to round-off, which `tests/variation.rs` checks).
+//! Which backend: every model file runs on its run-time plan ([`crate::planned`]: the solver
+//! the code generator would emit for it, built when the study is loaded), whether it is a
+//! bundled model or a file ridegen has never seen; `--interpreted` runs the dense reference.
+//! From Rust, any `model!` type runs the same code through [`engine::Generated`].
 
 pub mod engine;
 pub mod nelder_mead;
@@ -26,38 +25,9 @@ pub mod sweep;
 
 pub use progress::{NoProgress, Progress};
 
-use engine::{Backend, Generated, Interpreted};
-
+use crate::engine::{Backend, Interpreted};
+use crate::planned::Planned;
 use crate::study::Study;
-
-ridegen_macros::model!(
-    TractorSemitrailer,
-    "../models/tractor_semitrailer.yaml",
-    runtime = ridegen_runtime
-);
-ridegen_macros::model!(
-    TractorSuspendedCab,
-    "../models/tractor_suspended_cab.yaml",
-    runtime = ridegen_runtime
-);
-ridegen_macros::model!(
-    QuarterCar,
-    "../models/quarter_car.yaml",
-    runtime = ridegen_runtime
-);
-
-/// The bundled models' files as compiled in.
-const BUNDLED: [(&str, &str); 3] = [
-    (
-        "tractor_semitrailer",
-        include_str!("../../../models/tractor_semitrailer.yaml"),
-    ),
-    (
-        "tractor_suspended_cab",
-        include_str!("../../../models/tractor_suspended_cab.yaml"),
-    ),
-    ("quarter_car", include_str!("../../../models/quarter_car.yaml")),
-];
 
 /// Something to run with whichever backend suits the study's model.
 pub trait WithBackend {
@@ -70,64 +40,37 @@ pub trait WithBackend {
 /// Which backend [`dispatch`] chose.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BackendKind {
-    /// A bundled model's generated solvers (its name).
-    Generated(&'static str),
-    /// The interpreted model.
+    /// The run-time plan of the model file: the generated code's elimination order, fill and
+    /// arithmetic, executed from schedules ([`crate::planned`]).
+    Planned,
+    /// The interpreted model (dense LU), on request.
     Interpreted,
 }
 
 impl std::fmt::Display for BackendKind {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            BackendKind::Generated(n) => write!(f, "generated ({n}, compiled into ridegen)"),
+            BackendKind::Planned => {
+                f.write_str("planned (the model's specialised solver, built at load time)")
+            }
             BackendKind::Interpreted => f.write_str("interpreted (dense solves)"),
         }
     }
 }
 
-/// The backend a study's model gets.
-pub fn backend_kind(study: &Study) -> BackendKind {
-    let text = std::fs::read_to_string(&study.model_path).unwrap_or_default();
-    BUNDLED
-        .iter()
-        .find(|(_, t)| *t == text)
-        .map_or(BackendKind::Interpreted, |(n, _)| BackendKind::Generated(n))
-}
-
-/// Runs `w` on the generated model if the study's model is a bundled one (and `interpreted` is
-/// false), else on the interpreted model.
-pub fn dispatch<W: WithBackend>(study: &Study, interpreted: bool, w: W) -> (W::Output, BackendKind) {
-    let kind = if interpreted {
-        BackendKind::Interpreted
-    } else {
-        backend_kind(study)
-    };
-    let out = match kind {
-        BackendKind::Generated("tractor_semitrailer") => w.run(Generated::<
-            TractorSemitrailer,
-            { TractorSemitrailer::DOF },
-            { TractorSemitrailer::INPUTS },
-            { TractorSemitrailer::OUTPUTS },
-        >::new(
-            |p: &mut TractorSemitrailerParams, n, v| p.set(n, v).is_ok(),
-        )),
-        BackendKind::Generated("tractor_suspended_cab") => w.run(Generated::<
-            TractorSuspendedCab,
-            { TractorSuspendedCab::DOF },
-            { TractorSuspendedCab::INPUTS },
-            { TractorSuspendedCab::OUTPUTS },
-        >::new(
-            |p: &mut TractorSuspendedCabParams, n, v| p.set(n, v).is_ok(),
-        )),
-        BackendKind::Generated(_) => w.run(Generated::<
-            QuarterCar,
-            { QuarterCar::DOF },
-            { QuarterCar::INPUTS },
-            { QuarterCar::OUTPUTS },
-        >::new(|p: &mut QuarterCarParams, n, v| {
-            p.set(n, v).is_ok()
-        })),
-        BackendKind::Interpreted => w.run(Interpreted::new(&study.derivation)),
-    };
-    (out, kind)
+/// Runs `w` on the study's model: its run-time plan, or the interpreted reference when
+/// `interpreted` (or if the plan cannot be built, which the error says).
+pub fn dispatch<W: WithBackend>(
+    study: &Study,
+    interpreted: bool,
+    w: W,
+) -> Result<(W::Output, BackendKind), String> {
+    if interpreted {
+        return Ok((
+            w.run(Interpreted::new(&study.derivation)),
+            BackendKind::Interpreted,
+        ));
+    }
+    let planned = Planned::from_derivation(&study.derivation).map_err(|e| e.to_string())?;
+    Ok((w.run(planned), BackendKind::Planned))
 }

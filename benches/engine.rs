@@ -1,0 +1,181 @@
+//! The three variation backends side by side — generated (`ridegen::model!`, compiled in),
+//! planned (`ridegen_analysis::planned`: the same plan built at load time) and interpreted (dense
+//! matrices, nalgebra LU) — on every bundled model and a generated 31-DOF chain
+//! (`bench_models::chain_yaml(10, "momentum")` with three outputs, `benches/chain_31dof.yaml`):
+//!
+//! - `point/<model>`: one frequency point — factor `K − ω²M + iωC`, solve for one set of
+//!   delayed contact phasors, three outputs (the backends' `factor` + `respond`);
+//! - `variant/<model>`: one variant of a one-case study (one road, one load, one speed, 500
+//!   grid points, Wk-weighted r.m.s.), through `variation::engine::evaluate`.
+//!
+//! `cargo bench --bench engine -- --warm-up-time 1 --measurement-time 2`
+
+use criterion::measurement::WallTime;
+use criterion::{BenchmarkGroup, Criterion, criterion_group, criterion_main};
+use nalgebra::Complex;
+use ridegen::runtime::Model;
+use ridegen_analysis::planned::Planned;
+use ridegen_analysis::variation::engine::{Backend, CasePlan, Generated, Interpreted, Workspace, evaluate};
+use ridegen_analysis::variation::spec::{VariationStudy, load_variation_str};
+use ridegen_analysis::variation::sweep::{Variants, assignments};
+use ridegen_model_spec::bench_models::chain_yaml;
+use std::hint::black_box;
+use std::path::Path;
+
+ridegen::model!(QuarterCar, "models/quarter_car.yaml");
+ridegen::model!(TractorSemitrailer, "models/tractor_semitrailer.yaml");
+ridegen::model!(TractorSuspendedCab, "models/tractor_suspended_cab.yaml");
+
+ridegen::model!(Chain, "benches/chain_31dof.yaml");
+
+const TRACKED: [usize; 3] = [0, 1, 2];
+
+fn study(model: &str, output: &str, param: &str, range: &str) -> VariationStudy {
+    let text = format!(
+        r#"
+study: engine_bench
+model: {model}
+outputs:
+  {output}: {{weighting: Wk}}
+grid: {{points: 500}}
+speeds_kmh: [60]
+roads:
+  paved: {{road: "gd0=1.61e-4,w=2"}}
+loads:
+  nominal: {{set: {{}}}}
+variables:
+  k: {{set: [{param}], range: {range}, scale: log}}
+sampling: {{method: halton, samples: 64, seed: 1}}
+objective: {{output: {output}, quantity: weighted_rms}}
+"#
+    );
+    load_variation_str(&text, Path::new("studies/engine_bench.yaml")).expect("the bench study loads")
+}
+
+fn bench_point<B: Backend>(g: &mut BenchmarkGroup<'_, WallTime>, name: &str, mut b: B, contacts: usize) {
+    b.prepare(&[], &TRACKED).expect("prepares");
+    let omega = 2.0 * std::f64::consts::PI * 2.3;
+    let u: Vec<Complex<f64>> = (0..contacts)
+        .map(|j| Complex::from_polar(1.0, -omega * 1.9 * j as f64 / 16.7))
+        .collect();
+    let mut out = [Complex::new(0.0, 0.0); 3];
+    g.bench_function(name, |bench| {
+        bench.iter(|| {
+            let w = black_box(omega);
+            assert!(b.factor(w));
+            b.respond(w, &u, &mut out);
+            out[0]
+        })
+    });
+}
+
+fn bench_variant<B: Backend>(g: &mut BenchmarkGroup<'_, WallTime>, name: &str, v: &VariationStudy, mut b: B) {
+    let plan = CasePlan::new(v).expect("plan");
+    let design = Variants::new(v).expect("design");
+    let variants: Vec<Vec<(&str, f64)>> = (0..64)
+        .map(|i| {
+            let mut values = Vec::new();
+            design.values(v, i, &mut values);
+            assignments(v, &values)
+        })
+        .collect();
+    let mut work = Workspace::default();
+    let mut i = 0;
+    g.bench_function(name, |bench| {
+        bench.iter(|| {
+            i = (i + 1) % variants.len();
+            evaluate(&plan, &v.study, &mut b, black_box(&variants[i]), &mut work)
+                .expect("evaluates")
+                .objective
+        })
+    });
+}
+
+macro_rules! model_benches {
+    ($c:expr, $label:expr, $ty:ident, $params:ident, $study:expr) => {{
+        let v: VariationStudy = $study;
+        let generated = || {
+            Generated::<$ty, { $ty::DOF }, { $ty::INPUTS }, { $ty::OUTPUTS }>::new(|p: &mut $params, n, x| {
+                p.set(n, x).is_ok()
+            })
+        };
+        let planned = Planned::from_derivation(&v.study.derivation).expect("plans");
+        let contacts = <$ty as Model<{ $ty::DOF }, { $ty::INPUTS }, { $ty::OUTPUTS }>>::INPUTS.len();
+        let mut g = $c.benchmark_group(format!("point/{}", $label));
+        bench_point(&mut g, "generated", generated(), contacts);
+        bench_point(&mut g, "planned", planned.clone(), contacts);
+        bench_point(
+            &mut g,
+            "interpreted",
+            Interpreted::new(&v.study.derivation),
+            contacts,
+        );
+        g.finish();
+        let mut g = $c.benchmark_group(format!("variant/{}", $label));
+        g.sample_size(10);
+        bench_variant(&mut g, "generated", &v, generated());
+        bench_variant(&mut g, "planned", &v, planned);
+        bench_variant(&mut g, "interpreted", &v, Interpreted::new(&v.study.derivation));
+        g.finish();
+    }};
+}
+
+fn benches(c: &mut Criterion) {
+    // The fixture is the generator's chain with three outputs appended; keep them in step.
+    let fixture = std::fs::read_to_string("benches/chain_31dof.yaml").expect("fixture");
+    assert!(
+        fixture.starts_with(&chain_yaml(10, "momentum")),
+        "benches/chain_31dof.yaml is not chain_yaml(10, \"momentum\") plus outputs"
+    );
+    model_benches!(
+        c,
+        "quarter_car",
+        QuarterCar,
+        QuarterCarParams,
+        study(
+            "../models/quarter_car.yaml",
+            "body_vertical",
+            "k_s",
+            "[10 N/mm, 30 N/mm]"
+        )
+    );
+    model_benches!(
+        c,
+        "tractor_semitrailer",
+        TractorSemitrailer,
+        TractorSemitrailerParams,
+        study(
+            "../models/tractor_semitrailer.yaml",
+            "driver_seat_vertical",
+            "k_1",
+            "[150 kN/m, 700 kN/m]"
+        )
+    );
+    model_benches!(
+        c,
+        "tractor_suspended_cab",
+        TractorSuspendedCab,
+        TractorSuspendedCabParams,
+        study(
+            "../models/tractor_suspended_cab.yaml",
+            "driver_seat_vertical",
+            "k_1",
+            "[150 kN/m, 700 kN/m]"
+        )
+    );
+    model_benches!(
+        c,
+        "chain_31dof",
+        Chain,
+        ChainParams,
+        study(
+            "../benches/chain_31dof.yaml",
+            "body_1_vertical",
+            "k_1f",
+            "[300 kN/m, 800 kN/m]"
+        )
+    );
+}
+
+criterion_group!(engine, benches);
+criterion_main!(engine);
