@@ -515,3 +515,95 @@ fn singular_statics_names_the_coordinate() {
         "{err}"
     );
 }
+
+/// With `--format json`, every error — not only a model file's diagnostics — is the documented
+/// error object on stdout: a missing file, a bad `--set`, a bad `--road`, a bad `--rate`, a
+/// study that cannot be read, a usage error.
+#[test]
+fn every_error_is_the_json_error_object_with_format_json() {
+    let cases: &[(&[&str], &str, i32)] = &[
+        (
+            &["modes", "models/no_such_model.yaml", "--format", "json"],
+            "no_such_model",
+            1,
+        ),
+        (
+            &["modes", QUARTER, "--set", "m_q=3", "--format", "json"],
+            "m_q",
+            1,
+        ),
+        (
+            &["static", QUARTER, "--set", "m_s=abc", "--format", "json"],
+            "m_s",
+            1,
+        ),
+        (
+            &[
+                "response",
+                QUARTER,
+                "--road",
+                "iso8608:Q",
+                "--speed",
+                "60",
+                "--format",
+                "json",
+            ],
+            "iso8608:Q",
+            1,
+        ),
+        (
+            &[
+                "simulate",
+                QUARTER,
+                "--road",
+                "iso8608:B",
+                "--speed",
+                "60",
+                "--duration",
+                "1",
+                "--rate",
+                "10",
+                "--seed",
+                "1",
+                "--out",
+                "target/json-error-test.csv",
+                "--format",
+                "json",
+            ],
+            "rate",
+            1,
+        ),
+        (
+            &["sweep", "studies/no_such_study.yaml", "--format", "json"],
+            "no_such_study",
+            1,
+        ),
+        (&["modes", QUARTER, "--format", "json", "--bogus"], "--bogus", 2),
+    ];
+    for (args, needle, code) in cases {
+        let out = ridegen(args);
+        assert_eq!(
+            out.status.code(),
+            Some(*code),
+            "ridegen {args:?}: {}",
+            text(&out.stderr)
+        );
+        let v: Value = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+            panic!(
+                "ridegen {args:?}: stdout is not JSON ({e}): {}",
+                text(&out.stdout)
+            )
+        });
+        assert_eq!(v["ok"], Value::Bool(false), "{args:?}");
+        let d = &v["diagnostics"][0];
+        assert_eq!(d["severity"], "error", "{args:?}");
+        for key in ["file", "line", "column", "path", "message", "hint"] {
+            assert!(d.get(key).is_some(), "{args:?}: no '{key}' in {d}");
+        }
+        let message = d["message"].as_str().unwrap_or_default();
+        assert!(
+            message.contains(needle),
+            "{args:?}: '{message}' does not name '{needle}'"
+        );
+    }
+}

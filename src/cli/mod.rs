@@ -186,8 +186,63 @@ enum Command {
 /// A failure already reported to the user.
 struct Reported(ExitCode);
 
+/// Where errors go besides stderr: with `--format json` every error is also the documented
+/// JSON error object on stdout, naming the command's input file.
+struct ErrorSink {
+    json: bool,
+    file: Option<String>,
+}
+
+static ERROR_SINK: std::sync::OnceLock<ErrorSink> = std::sync::OnceLock::new();
+
+/// The output format and input file a command was given.
+fn format_and_input(command: &Option<Command>) -> (Format, Option<&std::path::Path>) {
+    match command {
+        None => (Format::Text, None),
+        Some(Command::Check(a) | Command::Modes(a) | Command::Static(a)) => (a.format, Some(&a.model)),
+        Some(
+            Command::Matrices { args, .. } | Command::Response { args, .. } | Command::Simulate { args, .. },
+        ) => (args.format, Some(&args.model)),
+        Some(Command::Generate { model, .. }) => (Format::Text, Some(model)),
+        Some(Command::Weighting { format, .. }) => (*format, None),
+        Some(Command::Study { study, format, .. }) => (*format, Some(study)),
+        Some(
+            Command::Sweep { args, .. }
+            | Command::Optimize { args, .. }
+            | Command::Sensitivity { args, .. }
+            | Command::Merge { args, .. },
+        ) => (args.format, Some(&args.study)),
+    }
+}
+
+/// Whether the raw arguments ask for JSON (for errors found before they parse).
+fn json_requested(args: &[std::ffi::OsString]) -> bool {
+    args.windows(2).any(|w| w[0] == "--format" && w[1] == "json") || args.iter().any(|a| a == "--format=json")
+}
+
 pub fn run() -> ExitCode {
-    let cli = Cli::parse();
+    let argv: Vec<std::ffi::OsString> = std::env::args_os().collect();
+    let cli = match Cli::try_parse_from(&argv) {
+        Ok(cli) => cli,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if json_requested(&argv)
+                && !matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion)
+            {
+                let _ = e.print();
+                let text = e.to_string();
+                let message = text.lines().next().unwrap_or("").trim_start_matches("error: ");
+                let _ = emit(&format!("{}\n", render::error_json(None, message)));
+                return ExitCode::from(2);
+            }
+            e.exit()
+        }
+    };
+    let (format, input) = format_and_input(&cli.command);
+    let _ = ERROR_SINK.set(ErrorSink {
+        json: format == Format::Json,
+        file: input.map(|p| p.display().to_string()),
+    });
     let result = match &cli.command {
         None => ride::default_study(),
         Some(Command::Check(a)) => check(a),
@@ -245,12 +300,18 @@ fn emit(text: &str) -> Result<(), Reported> {
 
 fn fail(message: impl std::fmt::Display) -> Reported {
     eprintln!("error: {message}");
+    if let Some(sink) = ERROR_SINK.get().filter(|s| s.json) {
+        let _ = emit(&format!(
+            "{}\n",
+            render::error_json(sink.file.as_deref(), &message.to_string())
+        ));
+    }
     Reported(ExitCode::from(1))
 }
 
 fn report_diagnostics(d: &Diagnostics, format: Format) -> Reported {
     eprintln!("{d}");
-    if format == Format::Json {
+    if format == Format::Json || ERROR_SINK.get().is_some_and(|s| s.json) {
         // Best effort: the diagnostics are on stderr already.
         let _ = emit(&format!("{}\n", render::diagnostics_json(d)));
     }

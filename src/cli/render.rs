@@ -29,6 +29,20 @@ pub fn diagnostics_json(d: &Diagnostics) -> String {
     pretty(&json!({"ok": false, "diagnostics": items}))
 }
 
+/// The error object for an error without a location in a file (a command-line value, an I/O
+/// failure, an evaluation): `line`, `column` and `path` are null, `file` the command's input.
+pub fn error_json(file: Option<&str>, message: &str) -> String {
+    pretty(&json!({"ok": false, "diagnostics": [{
+        "severity": "error",
+        "file": file,
+        "line": null,
+        "column": null,
+        "path": null,
+        "message": message,
+        "hint": null,
+    }]}))
+}
+
 fn pretty(v: &Value) -> String {
     serde_json::to_string_pretty(v).unwrap_or_else(|_| "null".into())
 }

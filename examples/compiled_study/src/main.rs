@@ -3,13 +3,15 @@
 //! `model!` generates `Tractor` (fixed-size, allocation-free solvers) from the bundled model
 //! file at compile time; [`Generated`] plugs it into the one evaluation engine of
 //! `ridegen-analysis`, so the Table 5 study and a sweep of the `best_comfort` study run on the
-//! generated solver, not on an interpreted model.
+//! generated solver, not on an interpreted model. The sweep is timed against the same sweep on
+//! the model file's run-time plan (what `ridegen sweep` runs for any file), in one run.
 //!
 //! `cargo run --release -p compiled-study [-- VARIANTS]`
 
-use ridegen_analysis::engine::Generated;
+use ridegen_analysis::engine::{EvalError, Generated};
+use ridegen_analysis::planned::Planned;
 use ridegen_analysis::study::{load_study, run_with};
-use ridegen_analysis::variation::engine::{CasePlan, Workspace, evaluate};
+use ridegen_analysis::variation::engine::{CasePlan, Evaluation, Workspace, evaluate};
 use ridegen_analysis::variation::spec::load_variation;
 use ridegen_analysis::variation::sweep::{Variants, assignments};
 use std::error::Error;
@@ -57,25 +59,39 @@ fn main() -> Result<(), Box<dyn Error>> {
     let plan = CasePlan::new(&v)?;
     let design = Variants::new(&v)?;
     let n = variants.min(design.total());
-    let mut b = backend();
-    let mut work = Workspace::default();
     let mut values = Vec::new();
-    let mut best: Option<(usize, f64)> = None;
-    let t = Instant::now();
-    for i in 0..n {
-        design.values(&v, i, &mut values);
-        let e = evaluate(&plan, &v.study, &mut b, &assignments(&v, &values), &mut work)?;
-        if e.feasible() && best.is_none_or(|(_, o)| e.objective < o) {
-            best = Some((i, e.objective));
+    let mut sweep = |b: &mut dyn FnMut(&[(&str, f64)]) -> Result<Evaluation, EvalError>| {
+        let mut best: Option<(usize, f64)> = None;
+        let t = Instant::now();
+        for i in 0..n {
+            design.values(&v, i, &mut values);
+            let e = b(&assignments(&v, &values))?;
+            if e.feasible() && best.is_none_or(|(_, o)| e.objective < o) {
+                best = Some((i, e.objective));
+            }
         }
-    }
+        Ok::<_, EvalError>((best, t.elapsed().as_secs_f64() / n.max(1) as f64))
+    };
+    let (mut compiled, mut work) = (backend(), Workspace::default());
+    let (best, per_compiled) = sweep(&mut |a| evaluate(&plan, &v.study, &mut compiled, a, &mut work))?;
+    // The same sweep on the run-time plan of the model file (what `ridegen sweep` runs).
+    let (mut planned, mut work) = (
+        Planned::from_derivation(&v.study.derivation)?,
+        Workspace::default(),
+    );
+    let (best_planned, per_planned) = sweep(&mut |a| evaluate(&plan, &v.study, &mut planned, a, &mut work))?;
     println!(
-        "best_comfort: {n} variants on the compiled model in {:.1} ms",
-        t.elapsed().as_secs_f64() * 1e3
+        "best_comfort, {n} variants, one thread: compiled {:.1} µs/variant, run-time plan {:.1} µs/variant ({:.2}×)",
+        per_compiled * 1e6,
+        per_planned * 1e6,
+        per_planned / per_compiled
     );
     match best {
         Some((i, o)) => println!("  best feasible variant {i}: mean seat a_w {o:.4} m/s²"),
         None => println!("  no feasible variant among the first {n}"),
+    }
+    if best.map(|b| b.0) != best_planned.map(|b| b.0) {
+        return Err("the compiled and the planned sweeps chose different variants".into());
     }
     Ok(())
 }
