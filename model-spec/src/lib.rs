@@ -3,6 +3,8 @@
 //! The model half of ridegen, in pipeline order:
 //!
 //! - [`yaml`]: serde-saphyr reads the YAML into a located tree;
+//! - [`reader`]: the located-tree reader every format uses (typed getters, one wording,
+//!   every problem accumulated as a located diagnostic);
 //! - [`spec`]: the model format — schema, names, units and dimensions, every problem a located
 //!   [`Diagnostic`](diagnostics::Diagnostic);
 //! - [`symbolic`]: a small exact engine (rational coefficients, parameter symbols);
@@ -24,6 +26,7 @@
 pub mod bench_models;
 pub mod derive;
 pub mod diagnostics;
+pub mod reader;
 pub mod spec;
 pub mod suggest;
 pub mod symbolic;

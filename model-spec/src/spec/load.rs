@@ -4,12 +4,13 @@
 //! panics on any input: the YAML tree is walked defensively and every lookup is checked.
 
 use super::*;
-use crate::diagnostics::{Diagnostic, Diagnostics, Severity};
+use crate::diagnostics::Diagnostics;
+use crate::reader::{Map, Reader, is_identifier, join};
 use crate::suggest::did_you_mean;
 use crate::symbolic::{Ast, AstKind, Expr, Symbol, parse_expr};
 use crate::units::Unit;
-use crate::yaml::{self, Key, Node, Pos, Value};
-use std::collections::{BTreeMap, HashMap, HashSet};
+use crate::yaml::{Key, Node, Pos, Value};
+use std::collections::{HashMap, HashSet};
 use std::path::Path;
 
 /// Why a model could not be loaded.
@@ -50,21 +51,15 @@ pub fn load_file(path: &Path) -> Result<Model, LoadError> {
 /// Validates a model given as YAML text; `file` names it in diagnostics.
 pub fn load(source: &str, file: &str) -> Result<Model, LoadError> {
     let mut cx = Cx {
-        file: Arc::from(file),
-        source,
-        diags: Vec::new(),
+        r: Reader::new(file, source),
         poisoned: HashSet::new(),
         poisoned_springs: HashSet::new(),
     };
-    let root = match yaml::parse(source) {
-        Ok(root) => root,
-        Err(e) => {
-            cx.error(e.pos, "", format!("invalid YAML: {}", e.message), None);
-            return Err(LoadError::Invalid(cx.finish()));
-        }
+    let Some(root) = cx.parse() else {
+        return Err(LoadError::Invalid(cx.r.finish()));
     };
     let model = read_model(&mut cx, &root);
-    let diags = cx.finish();
+    let diags = cx.r.finish();
     match model {
         Some(mut m) if !diags.has_errors() => {
             m.warnings = diags.items;
@@ -74,11 +69,9 @@ pub fn load(source: &str, file: &str) -> Result<Model, LoadError> {
     }
 }
 
-/// Diagnostic collector.
+/// The model's reading context: the shared [`Reader`] plus what only models track.
 struct Cx<'a> {
-    file: Arc<str>,
-    source: &'a str,
-    diags: Vec<Diagnostic>,
+    r: Reader<'a>,
     /// Bodies, axles and points that were declared but rejected: references to them are not
     /// reported again (one mistake, one error).
     poisoned: HashSet<String>,
@@ -86,183 +79,17 @@ struct Cx<'a> {
     poisoned_springs: HashSet<String>,
 }
 
-impl Cx<'_> {
-    fn push(&mut self, severity: Severity, pos: Pos, path: &str, message: String, hint: Option<String>) {
-        self.diags.push(Diagnostic {
-            severity,
-            file: self.file.clone(),
-            pos,
-            path: path.to_string(),
-            message,
-            hint,
-        });
-    }
-    fn error(&mut self, pos: Pos, path: &str, message: String, hint: Option<String>) {
-        self.push(Severity::Error, pos, path, message, hint);
-    }
-    fn warn(&mut self, pos: Pos, path: &str, message: String, hint: Option<String>) {
-        self.push(Severity::Warning, pos, path, message, hint);
-    }
-    fn finish(&mut self) -> Diagnostics {
-        let mut d = Diagnostics {
-            items: std::mem::take(&mut self.diags),
-        };
-        d.sort();
-        d
-    }
-
-    /// Position of character `offset` (bytes) inside a scalar starting at `pos`, allowing for
-    /// an opening quote.
-    fn inner_pos(&self, pos: Pos, offset: usize) -> Pos {
-        let quoted = pos
-            .byte
-            .and_then(|b| self.source.as_bytes().get(b as usize))
-            .is_some_and(|c| *c == b'"' || *c == b'\'');
-        Pos {
-            line: pos.line,
-            column: pos.column + u64::from(quoted) + offset as u64,
-            byte: pos.byte.map(|b| b + u64::from(quoted) + offset as u64),
-        }
-    }
-
-    /// Checks that `node` is a mapping with only `allowed` keys, all `required` keys, and no
-    /// duplicates; returns its entries by key.
-    fn mapping<'n>(
-        &mut self,
-        node: &'n Node,
-        path: &str,
-        allowed: &[&str],
-        required: &[&str],
-    ) -> Option<Entries<'n>> {
-        let Value::Map(entries) = &node.value else {
-            self.error(
-                node.pos,
-                path,
-                format!("expected a mapping, found {}", node.value.kind_name()),
-                allowed
-                    .first()
-                    .map(|k| format!("write e.g. `{k}: ...` on the next lines")),
-            );
-            return None;
-        };
-        let mut out = Entries {
-            map: BTreeMap::new(),
-            pos: node.pos,
-        };
-        for (key, value) in entries {
-            let child = join(path, &key.name);
-            if !allowed.contains(&key.name.as_str()) {
-                let hint = did_you_mean(&key.name, allowed.iter().copied())
-                    .map(|s| format!("did you mean '{s}'?"))
-                    .or_else(|| Some(format!("allowed keys: {}", allowed.join(", "))));
-                self.error(key.pos, &child, format!("unknown key '{}'", key.name), hint);
-                continue;
-            }
-            if let Some((first, _)) = out.map.get(key.name.as_str()) {
-                let first_line = first.pos.line;
-                self.error(
-                    key.pos,
-                    &child,
-                    format!("duplicate key '{}' (first given on line {first_line})", key.name),
-                    Some("remove one of the two".into()),
-                );
-                continue;
-            }
-            out.map.insert(key.name.as_str(), (key, value));
-        }
-        for r in required {
-            if !out.map.contains_key(r) {
-                self.error(node.pos, path, format!("missing required key '{r}'"), None);
-            }
-        }
-        Some(out)
-    }
-
-    /// A mapping of user-chosen names (parameters, bodies, ...): checks it is a mapping, that
-    /// names are identifiers and unique.
-    fn named<'n>(&mut self, node: &'n Node, path: &str, what: &str) -> Vec<(&'n Key, &'n Node)> {
-        let Value::Map(entries) = &node.value else {
-            if node.value != Value::Null {
-                self.error(
-                    node.pos,
-                    path,
-                    format!(
-                        "expected a mapping of {what} names, found {}",
-                        node.value.kind_name()
-                    ),
-                    None,
-                );
-            }
-            return Vec::new();
-        };
-        let mut seen: HashMap<&str, u64> = HashMap::new();
-        let mut out = Vec::new();
-        for (key, value) in entries {
-            let child = join(path, &key.name);
-            if !is_identifier(&key.name) {
-                self.error(
-                    key.pos,
-                    &child,
-                    format!("'{}' is not a valid {what} name", key.name),
-                    Some("names start with a letter or '_' and contain only letters, digits and '_'".into()),
-                );
-                continue;
-            }
-            if let Some(line) = seen.get(key.name.as_str()) {
-                self.error(
-                    key.pos,
-                    &child,
-                    format!("duplicate {what} '{}' (first declared on line {line})", key.name),
-                    Some(format!("{what} names must be unique")),
-                );
-                continue;
-            }
-            seen.insert(&key.name, key.pos.line);
-            out.push((key, value));
-        }
-        out
-    }
-
-    fn string(&mut self, node: &Node, path: &str) -> Option<String> {
-        match &node.value {
-            Value::Str(s) => Some(s.clone()),
-            Value::Number(_, t) => Some(t.clone()),
-            other => {
-                self.error(
-                    node.pos,
-                    path,
-                    format!("expected text, found {}", other.kind_name()),
-                    None,
-                );
-                None
-            }
-        }
+impl<'a> std::ops::Deref for Cx<'a> {
+    type Target = Reader<'a>;
+    fn deref(&self) -> &Reader<'a> {
+        &self.r
     }
 }
 
-struct Entries<'n> {
-    map: BTreeMap<&'n str, (&'n Key, &'n Node)>,
-    pos: Pos,
-}
-
-impl<'n> Entries<'n> {
-    fn get(&self, key: &str) -> Option<&'n Node> {
-        self.map.get(key).map(|(_, v)| *v)
+impl<'a> std::ops::DerefMut for Cx<'a> {
+    fn deref_mut(&mut self) -> &mut Reader<'a> {
+        &mut self.r
     }
-}
-
-fn join(path: &str, key: &str) -> String {
-    if path.is_empty() {
-        key.to_string()
-    } else {
-        format!("{path}.{key}")
-    }
-}
-
-fn is_identifier(s: &str) -> bool {
-    let mut chars = s.chars();
-    chars.next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
-        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
 /// Standard gravity (CGPM 1901), used when the model does not declare `g`.
@@ -343,7 +170,7 @@ fn read_model(cx: &mut Cx, root: &Node) -> Option<Model> {
         cx.error(
             top.pos,
             "",
-            "the model has no bodies and no axles".into(),
+            "the model has no bodies and no axles",
             Some("declare at least one entry under `bodies:`".into()),
         );
     }
@@ -385,29 +212,21 @@ fn read_model(cx: &mut Cx, root: &Node) -> Option<Model> {
     let fore_aft = match top.get("fore_aft") {
         None => ForeAft::Momentum,
         Some(node) => {
-            let text = cx.string(node, "fore_aft").unwrap_or_default();
-            let value = match text.as_str() {
-                "momentum" => Some(ForeAft::Momentum),
-                "locked" => Some(ForeAft::Locked),
-                "free" => Some(ForeAft::Free),
-                other => {
-                    let hint = did_you_mean(other, ["momentum", "locked", "free"])
-                        .map(|s| format!("did you mean '{s}'?"))
-                        .or_else(|| Some("one of: momentum, locked, free".into()));
-                    cx.error(
-                        node.pos,
-                        "fore_aft",
-                        format!("unknown fore-aft treatment '{other}'"),
-                        hint,
-                    );
-                    None
-                }
-            };
+            let value = cx.choose(
+                node,
+                "fore_aft",
+                "fore-aft treatment",
+                &[
+                    ("momentum", ForeAft::Momentum),
+                    ("locked", ForeAft::Locked),
+                    ("free", ForeAft::Free),
+                ],
+            );
             if value.is_some() && !any_fore_aft {
                 cx.warn(
                     node.pos,
                     "fore_aft",
-                    "no body has the fore_aft motion, so this setting has no effect".into(),
+                    "no body has the fore_aft motion, so this setting has no effect",
                     Some("add fore_aft to a body's motions, or remove this line".into()),
                 );
             }
@@ -424,7 +243,7 @@ fn read_model(cx: &mut Cx, root: &Node) -> Option<Model> {
     let mut model = Model {
         name: name.unwrap_or_default(),
         description,
-        file: cx.file.clone(),
+        file: cx.file().clone(),
         fore_aft,
         parameters: params.list,
         bodies,
@@ -460,7 +279,7 @@ struct NameTable {
 }
 
 impl NameTable {
-    fn new(cx: &mut Cx, top: &Entries) -> NameTable {
+    fn new(cx: &mut Cx, top: &Map) -> NameTable {
         let mut decls: Vec<(&Key, &'static str, &'static str)> = Vec::new();
         for (section, what) in [("bodies", "body"), ("axles", "axle"), ("points", "point")] {
             if let Some(Node {
@@ -573,19 +392,7 @@ fn read_parameters(cx: &mut Cx, node: Option<&Node>) -> Params {
             .and_then(|n| cx.string(n, &join(&path, "description")));
         let assumed = match fields.get("assumed") {
             None => false,
-            Some(Node {
-                value: Value::Bool(b),
-                ..
-            }) => *b,
-            Some(n) => {
-                cx.error(
-                    n.pos,
-                    &join(&path, "assumed"),
-                    format!("expected true or false, found {}", n.value.kind_name()),
-                    None,
-                );
-                false
-            }
+            Some(n) => cx.boolean(n, &join(&path, "assumed")).unwrap_or(false),
         };
         let is_derived = fields.get("expr").is_some();
         if source.is_none() && !assumed && !is_derived {
@@ -613,7 +420,7 @@ fn read_parameters(cx: &mut Cx, node: Option<&Node>) -> Params {
                 cx.error(
                     e.pos,
                     &join(&path, "expr"),
-                    "give either `value` or `expr`, not both".into(),
+                    "give either `value` or `expr`, not both",
                     None,
                 );
             }
@@ -706,8 +513,9 @@ fn resolve_derived(cx: &mut Cx, params: &mut Params, pending: Vec<(String, Strin
             Ok(ast) => {
                 asts.insert(name, (ast, pos, path, dim, text));
             }
-            Err(e) => cx.error(
-                cx.inner_pos(pos, e.offset),
+            Err(e) => cx.error_within(
+                pos,
+                e.offset,
                 &path,
                 format!("cannot parse expression: {}", e.message),
                 None,
@@ -844,7 +652,7 @@ fn typed_expr(
     match infer(ast, params) {
         Err((_, message, _)) if message.is_empty() => return None,
         Err((span, message, hint)) => {
-            cx.error(cx.inner_pos(pos, span.0), path, message, hint);
+            cx.error_within(pos, span.0, path, message, hint);
             return None;
         }
         Ok(Dim::Of(d)) if d != expected => {
@@ -916,8 +724,9 @@ fn field(cx: &mut Cx, node: &Node, path: &str, expected: Dimension, params: &Par
     let ast = match parse_expr(&text) {
         Ok(a) => a,
         Err(e) => {
-            cx.error(
-                cx.inner_pos(node.pos, e.offset),
+            cx.error_within(
+                node.pos,
+                e.offset,
                 path,
                 format!("cannot parse expression: {}", e.message),
                 None,
@@ -936,7 +745,7 @@ fn field(cx: &mut Cx, node: &Node, path: &str, expected: Dimension, params: &Par
 
 fn required_field(
     cx: &mut Cx,
-    fields: &Entries,
+    fields: &Map,
     key: &str,
     path: &str,
     expected: Dimension,
@@ -992,24 +801,8 @@ fn read_bodies(cx: &mut Cx, node: &Node, params: &Params, names: &mut NameTable)
             }) => {
                 for (i, item) in items.iter().enumerate() {
                     let ipath = format!("{path}.motions[{i}]");
-                    let Some(t) = cx.string(item, &ipath) else {
+                    let Some((t, m)) = cx.choose(item, &ipath, "motion", &MOTIONS.map(|m| (m.0, m))) else {
                         continue;
-                    };
-                    let m = match t.as_str() {
-                        "bounce" => Motion::Bounce,
-                        "pitch" => Motion::Pitch,
-                        "fore_aft" => Motion::ForeAft,
-                        other => {
-                            let hint = did_you_mean(other, ["bounce", "pitch", "fore_aft"])
-                                .map(|s| format!("did you mean '{s}'?"));
-                            cx.error(
-                                item.pos,
-                                &ipath,
-                                format!("unknown motion '{other}'"),
-                                hint.or(Some("one of: bounce, pitch, fore_aft".into())),
-                            );
-                            continue;
-                        }
                     };
                     if motions.contains(&m) {
                         cx.error(item.pos, &ipath, format!("motion '{t}' listed twice"), None);
@@ -1021,7 +814,7 @@ fn read_bodies(cx: &mut Cx, node: &Node, params: &Params, names: &mut NameTable)
                     cx.error(
                         f.get("motions").map_or(value.pos, |n| n.pos),
                         &join(&path, "motions"),
-                        "a body needs at least one motion".into(),
+                        "a body needs at least one motion",
                         Some("e.g. [bounce, pitch]".into()),
                     );
                 }
@@ -1405,21 +1198,12 @@ fn read_joints(
             continue;
         };
         let kind = f.get("type").and_then(|n| {
-            let t = cx.string(n, &join(&path, "type"))?;
-            match t.as_str() {
-                "pin" => Some(JointKind::Pin),
-                "guide" => Some(JointKind::Guide),
-                other => {
-                    let hint = did_you_mean(other, ["pin", "guide"]).map(|s| format!("did you mean '{s}'?"));
-                    cx.error(
-                        n.pos,
-                        &join(&path, "type"),
-                        format!("unknown joint type '{other}'"),
-                        hint.or(Some("one of: pin, guide".into())),
-                    );
-                    None
-                }
-            }
+            cx.choose(
+                n,
+                &join(&path, "type"),
+                "joint type",
+                &[("pin", JointKind::Pin), ("guide", JointKind::Guide)],
+            )
         });
         let pair = f.get("bodies").and_then(|n| {
             let bpath = join(&path, "bodies");
@@ -1497,6 +1281,13 @@ fn read_joints(
     }
     out
 }
+
+/// A body's motions as written.
+const MOTIONS: [(&str, Motion); 3] = [
+    ("bounce", Motion::Bounce),
+    ("pitch", Motion::Pitch),
+    ("fore_aft", Motion::ForeAft),
+];
 
 const OUTPUT_KINDS: &[&str] = &[
     "vertical_acceleration",
@@ -1611,14 +1402,12 @@ fn read_outputs(cx: &mut Cx, node: &Node, refs: &Refs, springs: &[String]) -> Ve
                 })
             }
             other => {
-                let hint = did_you_mean(other, OUTPUT_KINDS.iter().copied())
-                    .map(|s| format!("did you mean '{s}'?"))
-                    .or_else(|| Some(format!("one of: {}", OUTPUT_KINDS.join(", "))));
-                cx.error(
+                cx.unknown(
                     kind_node.pos,
                     &join(&path, "kind"),
-                    format!("unknown output kind '{other}'"),
-                    hint,
+                    "output kind",
+                    other,
+                    OUTPUT_KINDS,
                 );
                 None
             }
