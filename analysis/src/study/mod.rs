@@ -1,9 +1,9 @@
 //! Study files: a model, cases (roads × loads × speeds), outputs, weighting, band, grid and
 //! optional reference values, run into a report.
 //!
-//! A study file is YAML, read with the same located tree as models
-//! ([`ridegen_model_spec::yaml::parse`]); every problem is reported at once as a
-//! [`Diagnostic`] with file, line, column, key path and hint. The format:
+//! A study file is YAML, read with the same located-tree reader as models
+//! ([`ridegen_model_spec::reader::Reader`], so the same mistake is worded the same way); every
+//! problem is reported at once as a [`Diagnostic`] with file, line, column, key path and hint. The format:
 //!
 //! ```yaml
 //! study: table5                      # identifier
@@ -34,15 +34,14 @@ pub use run::{StudyResults, run, run_with};
 
 use ridegen_model_spec::derive::{Derivation, derive};
 use ridegen_model_spec::diagnostics::{Diagnostic, Diagnostics, Severity};
+use ridegen_model_spec::reader::{Map, Reader, is_identifier, join, suggestion};
 use ridegen_model_spec::spec::{LoadError, Model, ParameterSet, SetError, load_file};
-use ridegen_model_spec::suggest::did_you_mean;
-use ridegen_model_spec::yaml::{self, Key, Node, Pos, Value};
+use ridegen_model_spec::yaml::{Node, Pos, Value};
 use ridegen_runtime::metrics::Band;
 use ridegen_runtime::road::RoadProfile;
 use ridegen_runtime::weighting::Weighting;
 use std::fmt;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 use crate::response::{DEFAULT_POINTS, MAX_POINTS, MIN_POINTS};
 
@@ -187,149 +186,6 @@ impl fmt::Display for StudyError {
 
 impl std::error::Error for StudyError {}
 
-/// A validation context: the file being read and every problem found so far.
-pub(crate) struct Cx {
-    pub(crate) file: Arc<str>,
-    pub(crate) diags: Vec<Diagnostic>,
-}
-
-pub(crate) fn join(path: &str, key: &str) -> String {
-    if path.is_empty() {
-        key.to_string()
-    } else {
-        format!("{path}.{key}")
-    }
-}
-
-impl Cx {
-    pub(crate) fn error(&mut self, pos: Pos, path: &str, message: impl Into<String>, hint: Option<String>) {
-        self.diags.push(Diagnostic {
-            severity: Severity::Error,
-            file: self.file.clone(),
-            pos,
-            path: path.to_string(),
-            message: message.into(),
-            hint,
-        });
-    }
-
-    /// The entries of a mapping, checking key names against `allowed` (None: any identifier)
-    /// and reporting duplicates. Returns `None` (after an error) if the node is not a mapping.
-    pub(crate) fn map<'a>(
-        &mut self,
-        node: &'a Node,
-        path: &str,
-        allowed: Option<&[&str]>,
-    ) -> Option<Vec<(&'a Key, &'a Node)>> {
-        let Value::Map(entries) = &node.value else {
-            self.error(
-                node.pos,
-                path,
-                format!("expected a mapping, found {}", node.value.kind_name()),
-                None,
-            );
-            return None;
-        };
-        let mut out: Vec<(&Key, &Node)> = Vec::new();
-        for (key, value) in entries {
-            let child = join(path, &key.name);
-            if let Some(allowed) = allowed
-                && !allowed.contains(&key.name.as_str())
-            {
-                let hint = did_you_mean(&key.name, allowed.iter().copied())
-                    .map(|s| format!("did you mean '{s}'?"))
-                    .or_else(|| Some(format!("allowed keys: {}", allowed.join(", "))));
-                self.error(key.pos, &child, format!("unknown key '{}'", key.name), hint);
-                continue;
-            }
-            if let Some((first, _)) = out.iter().find(|(k, _)| k.name == key.name) {
-                let line = first.pos.line;
-                self.error(
-                    key.pos,
-                    &child,
-                    format!("duplicate key '{}' (first given on line {line})", key.name),
-                    Some("remove one of them".into()),
-                );
-                continue;
-            }
-            out.push((key, value));
-        }
-        Some(out)
-    }
-
-    pub(crate) fn string(&mut self, node: &Node, path: &str) -> Option<String> {
-        match &node.value {
-            Value::Str(s) => Some(s.clone()),
-            Value::Number(_, text) => Some(text.clone()),
-            other => {
-                self.error(
-                    node.pos,
-                    path,
-                    format!("expected a string, found {}", other.kind_name()),
-                    None,
-                );
-                None
-            }
-        }
-    }
-
-    /// One of `options` (`(spelling, value)`; several spellings may share a value); an unknown
-    /// one is reported with a did-you-mean hint, or the list of choices.
-    pub(crate) fn choose<T: Copy>(
-        &mut self,
-        node: &Node,
-        path: &str,
-        what: &str,
-        options: &[(&str, T)],
-    ) -> Option<T> {
-        let text = self.string(node, path)?;
-        if let Some((_, v)) = options.iter().find(|(s, _)| *s == text) {
-            return Some(*v);
-        }
-        let names: Vec<&str> = options.iter().map(|(s, _)| *s).collect();
-        let hint = did_you_mean(&text, names.iter().copied())
-            .map(|s| format!("did you mean '{s}'?"))
-            .or_else(|| Some(format!("one of: {}", names.join(", "))));
-        self.error(node.pos, path, format!("unknown {what} '{text}'"), hint);
-        None
-    }
-
-    pub(crate) fn number(&mut self, node: &Node, path: &str, what: &str) -> Option<f64> {
-        match &node.value {
-            Value::Number(v, _) if v.is_finite() => Some(*v),
-            other => {
-                self.error(
-                    node.pos,
-                    path,
-                    format!("expected a number ({what}), found {}", other.kind_name()),
-                    None,
-                );
-                None
-            }
-        }
-    }
-
-    pub(crate) fn positive(&mut self, node: &Node, path: &str, what: &str) -> Option<f64> {
-        let v = self.number(node, path, what)?;
-        if v > 0.0 {
-            Some(v)
-        } else {
-            self.error(node.pos, path, format!("{what} must be positive, got {v}"), None);
-            None
-        }
-    }
-}
-
-pub(crate) fn get<'a>(entries: &[(&'a Key, &'a Node)], key: &str) -> Option<(&'a Key, &'a Node)> {
-    entries.iter().find(|(k, _)| k.name == key).copied()
-}
-
-pub(crate) fn is_identifier(s: &str) -> bool {
-    let mut chars = s.chars();
-    matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
-        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
-}
-
 const TOP_KEYS: &[&str] = &[
     "study",
     "title",
@@ -353,57 +209,160 @@ const TOP_KEYS: &[&str] = &[
 
 /// Reads and validates a study file; the model path in it is relative to the file.
 pub fn load_study(path: &Path) -> Result<Study, StudyError> {
-    let source = std::fs::read_to_string(path).map_err(|e| StudyError::Io {
-        file: path.display().to_string(),
-        message: e.to_string(),
-    })?;
+    let source = read_source(path)?;
     load_study_str(&source, path)
 }
 
 /// Validates study text as if read from `path` (which locates the model and names the file in
-/// diagnostics).
+/// diagnostics). The variation sections, if any, are not read (see
+/// [`load_variation_str`](crate::variation::spec::load_variation_str)).
 pub fn load_study_str(source: &str, path: &Path) -> Result<Study, StudyError> {
-    let mut cx = Cx {
-        file: Arc::from(path.display().to_string()),
-        diags: Vec::new(),
-    };
-    let root = match yaml::parse(source) {
-        Ok(n) => n,
-        Err(e) => {
-            cx.error(e.pos, "", e.message, Some("check the YAML syntax".into()));
-            return Err(finish(cx));
-        }
-    };
-    let Some(top) = cx.map(&root, "", Some(TOP_KEYS)) else {
-        return Err(finish(cx));
-    };
-    let required = |cx: &mut Cx, key: &str, hint: &str| {
-        if get(&top, key).is_none() {
-            cx.error(
-                root.pos,
-                key,
-                format!("missing required key '{key}'"),
-                Some(hint.into()),
-            );
-        }
-    };
-    required(&mut cx, "study", "name the study, e.g. `study: table5`");
-    required(&mut cx, "model", "the model file, relative to the study file");
-    required(
-        &mut cx,
-        "outputs",
-        "the outputs to evaluate, e.g. `driver_seat_vertical: {weighting: Wk}`",
-    );
-    required(&mut cx, "speeds_kmh", "e.g. `speeds_kmh: [40, 50, 60]`");
-    required(&mut cx, "roads", "e.g. `paved: {road: \"iso8608:C\"}`");
-    required(&mut cx, "loads", "e.g. `nominal: {set: {}}`");
+    let file = path.display().to_string();
+    let mut r = Reader::new(&file, source);
+    let study = r.parse().and_then(|root| {
+        let top = read_top(&mut r, &root)?;
+        read_base(&mut r, &top, path).into_study(path)
+    });
+    finish(r, study)
+}
 
-    let name = get(&top, "study").and_then(|(_, n)| {
-        let s = cx.string(n, "study")?;
+pub(crate) fn read_source(path: &Path) -> Result<String, StudyError> {
+    std::fs::read_to_string(path).map_err(|e| StudyError::Io {
+        file: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
+/// The reader's verdict: `value` if nothing was reported, else every problem.
+pub(crate) fn finish<T>(r: Reader, value: Option<T>) -> Result<T, StudyError> {
+    let file = r.file().clone();
+    let has_errors = r.has_errors();
+    let mut diagnostics = r.finish();
+    match value {
+        Some(v) if !has_errors => Ok(v),
+        _ => {
+            if diagnostics.items.is_empty() {
+                // Unreachable in practice (every None has reported); keep the error located.
+                diagnostics.items.push(Diagnostic {
+                    severity: Severity::Error,
+                    file,
+                    pos: Pos::default(),
+                    path: String::new(),
+                    message: "the study is incomplete".into(),
+                    hint: None,
+                });
+            }
+            Err(StudyError::Invalid(diagnostics))
+        }
+    }
+}
+
+/// The top-level mapping of a study file: known keys, and the required ones.
+pub(crate) fn read_top<'n>(r: &mut Reader, root: &'n Node) -> Option<Map<'n>> {
+    let top = r.mapping(root, "", TOP_KEYS, &[])?;
+    for (key, hint) in [
+        ("study", "name the study, e.g. `study: table5`"),
+        ("model", "the model file, relative to the study file"),
+        (
+            "outputs",
+            "the outputs to evaluate, e.g. `driver_seat_vertical: {weighting: Wk}`",
+        ),
+        ("speeds_kmh", "e.g. `speeds_kmh: [40, 50, 60]`"),
+        ("roads", "e.g. `paved: {road: \"iso8608:C\"}`"),
+        ("loads", "e.g. `nominal: {set: {}}`"),
+    ] {
+        r.require(&top, key, Some(hint));
+    }
+    Some(top)
+}
+
+/// Whether a node declares nothing: an empty mapping or an empty value.
+pub(crate) fn lists_nothing(node: &Node) -> bool {
+    match &node.value {
+        Value::Null => true,
+        Value::Map(entries) => entries.is_empty(),
+        _ => false,
+    }
+}
+
+/// The keys of a mapping node as written (none if it is not a mapping).
+fn keys_of(node: Option<&Node>) -> Vec<String> {
+    match node.map(|n| &n.value) {
+        Some(Value::Map(entries)) => entries.iter().map(|(k, _)| k.name.clone()).collect(),
+        _ => Vec::new(),
+    }
+}
+
+/// The base part of a study file as read: whatever is valid, plus the names it declares. The
+/// variation sections are read against it in the same pass, so a study with problems in both
+/// parts reports them all; a name that was declared but rejected is not reported again where
+/// it is used.
+pub(crate) struct Base {
+    pub(crate) name: Option<String>,
+    pub(crate) title: Option<String>,
+    pub(crate) description: Option<String>,
+    pub(crate) model: Option<(PathBuf, Model, Derivation)>,
+    pub(crate) outputs: Vec<StudyOutput>,
+    pub(crate) band: Band,
+    pub(crate) points: usize,
+    pub(crate) speeds_kmh: Vec<f64>,
+    pub(crate) roads: Vec<StudyRoad>,
+    pub(crate) loads: Vec<StudyLoad>,
+    pub(crate) reference: Option<Reference>,
+    pub(crate) assumptions: Vec<String>,
+    /// Names under `outputs:`, `roads:` and `loads:` as written, accepted or not.
+    pub(crate) declared_outputs: Vec<String>,
+    pub(crate) declared_roads: Vec<String>,
+    pub(crate) declared_loads: Vec<String>,
+    /// Whether every speed was accepted.
+    pub(crate) speeds_ok: bool,
+}
+
+impl Base {
+    /// The model, if it loaded and derived.
+    pub(crate) fn model(&self) -> Option<&Model> {
+        self.model.as_ref().map(|(_, m, _)| m)
+    }
+
+    /// The model's derivation, if it loaded and derived.
+    pub(crate) fn derivation(&self) -> Option<&Derivation> {
+        self.model.as_ref().map(|(_, _, d)| d)
+    }
+
+    /// The study, if its name and model are known (the caller checks that nothing else was
+    /// reported).
+    pub(crate) fn into_study(self, path: &Path) -> Option<Study> {
+        let (Some(name), Some((model_path, model, derivation))) = (self.name, self.model) else {
+            return None;
+        };
+        Some(Study {
+            name,
+            title: self.title,
+            description: self.description,
+            file: path.to_path_buf(),
+            model_path,
+            model,
+            derivation,
+            outputs: self.outputs,
+            band: self.band,
+            points: self.points,
+            speeds_kmh: self.speeds_kmh,
+            roads: self.roads,
+            loads: self.loads,
+            reference: self.reference,
+            assumptions: self.assumptions,
+        })
+    }
+}
+
+/// Reads the base part of a study (everything but the variation sections).
+pub(crate) fn read_base(r: &mut Reader, top: &Map, path: &Path) -> Base {
+    let name = top.get("study").and_then(|n| {
+        let s = r.string(n, "study")?;
         if is_identifier(&s) {
             Some(s)
         } else {
-            cx.error(
+            r.error(
                 n.pos,
                 "study",
                 format!("'{s}' is not an identifier"),
@@ -412,23 +371,23 @@ pub fn load_study_str(source: &str, path: &Path) -> Result<Study, StudyError> {
             None
         }
     });
-    let title = get(&top, "title").and_then(|(_, n)| cx.string(n, "title"));
-    let description = get(&top, "description").and_then(|(_, n)| cx.string(n, "description"));
+    let title = top.get("title").and_then(|n| r.string(n, "title"));
+    let description = top.get("description").and_then(|n| r.string(n, "description"));
 
     // The model.
-    let mut model_and_derivation: Option<(PathBuf, Model, Derivation)> = None;
-    if let Some((_, node)) = get(&top, "model")
-        && let Some(rel) = cx.string(node, "model")
+    let mut model: Option<(PathBuf, Model, Derivation)> = None;
+    if let Some(node) = top.get("model")
+        && let Some(rel) = r.string(node, "model")
     {
         let dir = path.parent().unwrap_or(Path::new(""));
         let model_path = dir.join(&rel);
         match load_file(&model_path) {
-            Ok(model) => match derive(&model) {
-                Ok(d) => model_and_derivation = Some((model_path, model, d)),
-                Err(d) => cx.diags.extend(d.items),
+            Ok(m) => match derive(&m) {
+                Ok(d) => model = Some((model_path, m, d)),
+                Err(d) => r.extend(d.items),
             },
-            Err(LoadError::Invalid(d)) => cx.diags.extend(d.items),
-            Err(LoadError::Io { message, .. }) => cx.error(
+            Err(LoadError::Invalid(d)) => r.extend(d.items),
+            Err(LoadError::Io { message, .. }) => r.error(
                 node.pos,
                 "model",
                 format!("cannot read the model '{}': {message}", model_path.display()),
@@ -437,20 +396,24 @@ pub fn load_study_str(source: &str, path: &Path) -> Result<Study, StudyError> {
         }
     }
 
-    let outputs = match (&model_and_derivation, get(&top, "outputs")) {
-        (Some((_, _, d)), Some((_, node))) => read_outputs(&mut cx, d, node),
+    let outputs = match (&model, top.get("outputs")) {
+        (Some((_, _, d)), Some(node)) => read_outputs(r, d, node),
         _ => Vec::new(),
     };
 
     let mut band = Band::ISO_2631;
-    if let Some((_, node)) = get(&top, "band")
-        && let Some(entries) = cx.map(node, "band", Some(&["lo_hz", "hi_hz"]))
+    if let Some(node) = top.get("band")
+        && let Some(fields) = r.mapping(node, "band", &["lo_hz", "hi_hz"], &[])
     {
-        let lo = get(&entries, "lo_hz").and_then(|(_, n)| cx.positive(n, "band.lo_hz", "Hz"));
-        let hi = get(&entries, "hi_hz").and_then(|(_, n)| cx.positive(n, "band.hi_hz", "Hz"));
+        let lo = fields
+            .get("lo_hz")
+            .and_then(|n| r.positive(n, "band.lo_hz", "Hz"));
+        let hi = fields
+            .get("hi_hz")
+            .and_then(|n| r.positive(n, "band.hi_hz", "Hz"));
         match Band::new(lo.unwrap_or(band.lo_hz()), hi.unwrap_or(band.hi_hz())) {
             Ok(b) => band = b,
-            Err(e) => cx.error(
+            Err(e) => r.error(
                 node.pos,
                 "band",
                 e.to_string(),
@@ -460,91 +423,59 @@ pub fn load_study_str(source: &str, path: &Path) -> Result<Study, StudyError> {
     }
 
     let mut points = DEFAULT_POINTS;
-    if let Some((_, node)) = get(&top, "grid")
-        && let Some(entries) = cx.map(node, "grid", Some(&["points"]))
-        && let Some((_, n)) = get(&entries, "points")
-        && let Some(v) = cx.number(n, "grid.points", "a count")
+    if let Some(node) = top.get("grid")
+        && let Some(fields) = r.mapping(node, "grid", &["points"], &[])
+        && let Some(n) = fields.get("points")
+        && let Some(v) = r.count(n, "grid.points", MIN_POINTS..=MAX_POINTS)
     {
-        if v.fract() == 0.0 && (MIN_POINTS as f64..=MAX_POINTS as f64).contains(&v) {
-            points = v as usize;
-        } else {
-            cx.error(
-                n.pos,
-                "grid.points",
-                format!("grid.points must be a whole number from {MIN_POINTS} to {MAX_POINTS}, got {v}"),
-                None,
-            );
-        }
+        points = v;
     }
 
     let mut speeds_kmh = Vec::new();
-    if let Some((_, node)) = get(&top, "speeds_kmh") {
-        match &node.value {
-            Value::Seq(items) if !items.is_empty() => {
+    let mut speeds_ok = true;
+    if let Some(node) = top.get("speeds_kmh") {
+        match r.list(node, "speeds_kmh", "speeds (km/h)") {
+            Some(items) => {
                 for (i, item) in items.iter().enumerate() {
-                    if let Some(v) = cx.positive(item, &format!("speeds_kmh[{i}]"), "the speed (km/h)") {
-                        speeds_kmh.push(v);
+                    match r.positive(item, &format!("speeds_kmh[{i}]"), "the speed (km/h)") {
+                        Some(v) => speeds_kmh.push(v),
+                        None => speeds_ok = false,
                     }
                 }
             }
-            other => cx.error(
-                node.pos,
-                "speeds_kmh",
-                format!(
-                    "expected a non-empty list of speeds (km/h), found {}",
-                    other.kind_name()
-                ),
-                None,
-            ),
+            None => speeds_ok = false,
         }
     }
 
-    let roads = get(&top, "roads").map_or_else(Vec::new, |(_, n)| read_roads(&mut cx, n));
-    let loads = match (&model_and_derivation, get(&top, "loads")) {
-        (Some((_, model, _)), Some((_, n))) => read_loads(&mut cx, model, n),
+    let roads = top.get("roads").map_or_else(Vec::new, |n| read_roads(r, n));
+    let loads = match (&model, top.get("loads")) {
+        (Some((_, m, _)), Some(n)) => read_loads(r, m, n),
         _ => Vec::new(),
     };
 
-    let reference = match get(&top, "reference") {
-        Some((_, node)) if !outputs.is_empty() => {
-            read_reference(&mut cx, node, &outputs, &roads, &loads, speeds_kmh.len())
+    let reference = match top.get("reference") {
+        Some(node) if !outputs.is_empty() => {
+            read_reference(r, node, &outputs, &roads, &loads, speeds_kmh.len())
         }
         _ => None,
     };
 
     let mut assumptions = Vec::new();
-    if let Some((_, node)) = get(&top, "assumptions") {
-        match &node.value {
-            Value::Seq(items) => {
-                for (i, item) in items.iter().enumerate() {
-                    if let Some(s) = cx.string(item, &format!("assumptions[{i}]")) {
-                        assumptions.push(s);
-                    }
-                }
+    if let Some(node) = top.get("assumptions")
+        && let Some(items) = r.seq(node, "assumptions", "assumptions")
+    {
+        for (i, item) in items.iter().enumerate() {
+            if let Some(s) = r.string(item, &format!("assumptions[{i}]")) {
+                assumptions.push(s);
             }
-            other => cx.error(
-                node.pos,
-                "assumptions",
-                format!("expected a list of strings, found {}", other.kind_name()),
-                None,
-            ),
         }
     }
 
-    if !cx.diags.is_empty() {
-        return Err(finish(cx));
-    }
-    let (Some(name), Some((model_path, model, derivation))) = (name, model_and_derivation) else {
-        return Err(finish(cx));
-    };
-    Ok(Study {
+    Base {
         name,
         title,
         description,
-        file: path.to_path_buf(),
-        model_path,
         model,
-        derivation,
         outputs,
         band,
         points,
@@ -553,40 +484,19 @@ pub fn load_study_str(source: &str, path: &Path) -> Result<Study, StudyError> {
         loads,
         reference,
         assumptions,
-    })
-}
-
-pub(crate) fn finish(cx: Cx) -> StudyError {
-    let mut items = cx.diags;
-    if items.is_empty() {
-        // Unreachable in practice (every None above has reported); keep the error located.
-        items.push(Diagnostic {
-            severity: Severity::Error,
-            file: cx.file,
-            pos: Pos::default(),
-            path: String::new(),
-            message: "the study is incomplete".into(),
-            hint: None,
-        });
+        declared_outputs: keys_of(top.get("outputs")),
+        declared_roads: keys_of(top.get("roads")),
+        declared_loads: keys_of(top.get("loads")),
+        speeds_ok,
     }
-    items.sort_by(|a, b| {
-        (a.severity, &*a.file, a.pos.line, a.pos.column).cmp(&(
-            b.severity,
-            &*b.file,
-            b.pos.line,
-            b.pos.column,
-        ))
-    });
-    items.dedup();
-    StudyError::Invalid(Diagnostics { items })
 }
 
-fn read_outputs(cx: &mut Cx, d: &Derivation, node: &Node) -> Vec<StudyOutput> {
-    let Some(entries) = cx.map(node, "outputs", None) else {
+fn read_outputs(r: &mut Reader, d: &Derivation, node: &Node) -> Vec<StudyOutput> {
+    let Some(entries) = r.entries(node, "outputs") else {
         return Vec::new();
     };
     if entries.is_empty() {
-        cx.error(
+        r.error(
             node.pos,
             "outputs",
             "no outputs listed",
@@ -595,13 +505,12 @@ fn read_outputs(cx: &mut Cx, d: &Derivation, node: &Node) -> Vec<StudyOutput> {
     }
     let names: Vec<&str> = d.outputs.iter().map(|o| o.name.as_str()).collect();
     let mut out = Vec::new();
-    for (key, value) in entries {
+    for (key, value) in entries.iter() {
         let path = join("outputs", &key.name);
         let Some(index) = names.iter().position(|n| *n == key.name) else {
-            let hint = did_you_mean(&key.name, names.iter().copied())
-                .map(|s| format!("did you mean '{s}'?"))
+            let hint = suggestion(&key.name, names.iter().copied())
                 .or_else(|| Some(format!("the model's outputs: {}", names.join(", "))));
-            cx.error(
+            r.error(
                 key.pos,
                 &path,
                 format!("unknown output '{}' (not in the model)", key.name),
@@ -612,9 +521,9 @@ fn read_outputs(cx: &mut Cx, d: &Derivation, node: &Node) -> Vec<StudyOutput> {
         let map = &d.outputs[index];
         let mut weighting = crate::response::default_weighting(map.kind);
         if !matches!(value.value, Value::Null)
-            && let Some(fields) = cx.map(value, &path, Some(&["weighting"]))
-            && let Some((_, w)) = get(&fields, "weighting")
-            && let Some(text) = cx.string(w, &join(&path, "weighting"))
+            && let Some(fields) = r.mapping(value, &path, &["weighting"], &[])
+            && let Some(w) = fields.get("weighting")
+            && let Some(text) = r.string(w, &join(&path, "weighting"))
         {
             if text.eq_ignore_ascii_case("none") {
                 weighting = None;
@@ -622,15 +531,7 @@ fn read_outputs(cx: &mut Cx, d: &Derivation, node: &Node) -> Vec<StudyOutput> {
                 weighting = Some(parsed);
             } else {
                 let all = ["Wk", "Wd", "Wf", "Wc", "We", "Wj", "none"];
-                let hint = did_you_mean(&text, all)
-                    .map(|s| format!("did you mean '{s}'?"))
-                    .or_else(|| Some(format!("one of: {}", all.join(", "))));
-                cx.error(
-                    w.pos,
-                    &join(&path, "weighting"),
-                    format!("unknown weighting '{text}'"),
-                    hint,
-                );
+                r.unknown(w.pos, &join(&path, "weighting"), "weighting", &text, &all);
             }
         }
         out.push(StudyOutput {
@@ -643,40 +544,29 @@ fn read_outputs(cx: &mut Cx, d: &Derivation, node: &Node) -> Vec<StudyOutput> {
     out
 }
 
-fn read_roads(cx: &mut Cx, node: &Node) -> Vec<StudyRoad> {
-    let Some(entries) = cx.map(node, "roads", None) else {
-        return Vec::new();
-    };
-    if entries.is_empty() {
-        cx.error(node.pos, "roads", "no roads listed", None);
+fn read_roads(r: &mut Reader, node: &Node) -> Vec<StudyRoad> {
+    let entries = r.named(node, "roads", "road");
+    if lists_nothing(node) {
+        r.error(node.pos, "roads", "no roads listed", None);
     }
     let mut out = Vec::new();
     for (key, value) in entries {
         let path = join("roads", &key.name);
-        if !is_identifier(&key.name) {
-            cx.error(
-                key.pos,
-                &path,
-                format!("road name '{}' is not an identifier", key.name),
-                None,
-            );
-            continue;
-        }
-        let Some(fields) = cx.map(value, &path, Some(&["road", "label", "note"])) else {
+        let Some(fields) = r.mapping(value, &path, &["road", "label", "note"], &[]) else {
             continue;
         };
-        let label = get(&fields, "label").and_then(|(_, n)| cx.string(n, &join(&path, "label")));
-        let note = get(&fields, "note").and_then(|(_, n)| cx.string(n, &join(&path, "note")));
-        let Some((_, spec_node)) = get(&fields, "road") else {
-            cx.error(
-                value.pos,
-                &join(&path, "road"),
-                "missing required key 'road'",
-                Some("e.g. road: \"iso8608:B\" or \"gd0=1e-4,w=2\"".into()),
-            );
+        let label = fields
+            .get("label")
+            .and_then(|n| r.string(n, &join(&path, "label")));
+        let note = fields.get("note").and_then(|n| r.string(n, &join(&path, "note")));
+        let Some(spec_node) = r.require(
+            &fields,
+            "road",
+            Some("e.g. road: \"iso8608:B\" or \"gd0=1e-4,w=2\""),
+        ) else {
             continue;
         };
-        let Some(spec) = cx.string(spec_node, &join(&path, "road")) else {
+        let Some(spec) = r.string(spec_node, &join(&path, "road")) else {
             continue;
         };
         match RoadProfile::parse(&spec) {
@@ -687,18 +577,16 @@ fn read_roads(cx: &mut Cx, node: &Node) -> Vec<StudyRoad> {
                 profile,
                 note,
             }),
-            Err(e) => cx.error(spec_node.pos, &join(&path, "road"), e.to_string(), None),
+            Err(e) => r.error(spec_node.pos, &join(&path, "road"), e.to_string(), None),
         }
     }
     out
 }
 
-fn read_loads(cx: &mut Cx, model: &Model, node: &Node) -> Vec<StudyLoad> {
-    let Some(entries) = cx.map(node, "loads", None) else {
-        return Vec::new();
-    };
-    if entries.is_empty() {
-        cx.error(
+fn read_loads(r: &mut Reader, model: &Model, node: &Node) -> Vec<StudyLoad> {
+    let entries = r.named(node, "loads", "load");
+    if lists_nothing(node) {
+        r.error(
             node.pos,
             "loads",
             "no loads listed",
@@ -708,29 +596,22 @@ fn read_loads(cx: &mut Cx, model: &Model, node: &Node) -> Vec<StudyLoad> {
     let mut out = Vec::new();
     for (key, value) in entries {
         let path = join("loads", &key.name);
-        if !is_identifier(&key.name) {
-            cx.error(
-                key.pos,
-                &path,
-                format!("load name '{}' is not an identifier", key.name),
-                None,
-            );
-            continue;
-        }
-        let Some(fields) = cx.map(value, &path, Some(&["set", "label", "note"])) else {
+        let Some(fields) = r.mapping(value, &path, &["set", "label", "note"], &[]) else {
             continue;
         };
-        let label = get(&fields, "label").and_then(|(_, n)| cx.string(n, &join(&path, "label")));
-        let note = get(&fields, "note").and_then(|(_, n)| cx.string(n, &join(&path, "note")));
+        let label = fields
+            .get("label")
+            .and_then(|n| r.string(n, &join(&path, "label")));
+        let note = fields.get("note").and_then(|n| r.string(n, &join(&path, "note")));
         let mut params = model.default_parameters();
         let mut overrides = Vec::new();
         let mut ok = true;
-        if let Some((_, set)) = get(&fields, "set") {
+        if let Some(set) = fields.get("set") {
             let set_path = join(&path, "set");
-            if let Some(items) = cx.map(set, &set_path, None) {
-                for (pk, pv) in items {
+            if let Some(items) = r.entries(set, &set_path) {
+                for (pk, pv) in items.iter() {
                     let p_path = join(&set_path, &pk.name);
-                    let Some(text) = cx.string(pv, &p_path) else {
+                    let Some(text) = r.string(pv, &p_path) else {
                         ok = false;
                         continue;
                     };
@@ -739,7 +620,7 @@ fn read_loads(cx: &mut Cx, model: &Model, node: &Node) -> Vec<StudyLoad> {
                         Err(e) => {
                             ok = false;
                             match &e {
-                                SetError::Unknown { name, suggestion } => cx.error(
+                                SetError::Unknown { name, suggestion } => r.error(
                                     pk.pos,
                                     &p_path,
                                     format!("unknown parameter '{name}' (not in the model)"),
@@ -750,7 +631,7 @@ fn read_loads(cx: &mut Cx, model: &Model, node: &Node) -> Vec<StudyLoad> {
                                             Some("loads override the model's base parameters".into())
                                         }),
                                 ),
-                                _ => cx.error(pv.pos, &p_path, e.to_string(), None),
+                                _ => r.error(pv.pos, &p_path, e.to_string(), None),
                             }
                         }
                     }
@@ -762,7 +643,7 @@ fn read_loads(cx: &mut Cx, model: &Model, node: &Node) -> Vec<StudyLoad> {
         if ok {
             let bad = model.non_positive_fields(&params);
             for (field, what, v) in bad {
-                cx.error(
+                r.error(
                     value.pos,
                     &path,
                     format!(
@@ -788,49 +669,33 @@ fn read_loads(cx: &mut Cx, model: &Model, node: &Node) -> Vec<StudyLoad> {
 }
 
 fn read_reference(
-    cx: &mut Cx,
+    r: &mut Reader,
     node: &Node,
     outputs: &[StudyOutput],
     roads: &[StudyRoad],
     loads: &[StudyLoad],
     speeds: usize,
 ) -> Option<Reference> {
-    let entries = cx.map(
+    let fields = r.mapping(
         node,
         "reference",
-        Some(&["source", "output", "quantity", "values"]),
+        &["source", "output", "quantity", "values"],
+        &[],
     )?;
-    let source = match get(&entries, "source") {
-        Some((_, n)) => cx.string(n, "reference.source")?,
-        None => {
-            cx.error(
-                node.pos,
-                "reference.source",
-                "missing required key 'source'",
-                Some("where the values are published, e.g. \"Table 5\"".into()),
-            );
-            return None;
-        }
-    };
-    let (out_key, out_node) = match get(&entries, "output") {
-        Some(e) => e,
-        None => {
-            cx.error(
-                node.pos,
-                "reference.output",
-                "missing required key 'output'",
-                Some("one of the study's outputs".into()),
-            );
-            return None;
-        }
-    };
-    let _ = out_key;
-    let out_name = cx.string(out_node, "reference.output")?;
+    let source = r.require(
+        &fields,
+        "source",
+        Some("where the values are published, e.g. \"Table 5\""),
+    );
+    let out_node = r.require(&fields, "output", Some("one of the study's outputs"));
+    let values_node = r.require(&fields, "values", Some("road → load → one value per speed"));
+    let source = r.string(source?, "reference.source")?;
+    let out_node = out_node?;
+    let out_name = r.string(out_node, "reference.output")?;
     let Some(output) = outputs.iter().position(|o| o.name == out_name) else {
-        let hint = did_you_mean(&out_name, outputs.iter().map(|o| o.name.as_str()))
-            .map(|s| format!("did you mean '{s}'?"))
+        let hint = suggestion(&out_name, outputs.iter().map(|o| o.name.as_str()))
             .or_else(|| Some("the reference output must be listed under `outputs:`".into()));
-        cx.error(
+        r.error(
             out_node.pos,
             "reference.output",
             format!("unknown output '{out_name}' (not among the study's outputs)"),
@@ -838,9 +703,9 @@ fn read_reference(
         );
         return None;
     };
-    let quantity = match get(&entries, "quantity") {
+    let quantity = match fields.get("quantity") {
         None => Quantity::WeightedRms,
-        Some((_, n)) => cx.choose(
+        Some(n) => r.choose(
             n,
             "reference.quantity",
             "quantity",
@@ -848,22 +713,12 @@ fn read_reference(
         )?,
     };
     let mut values = vec![vec![vec![None; speeds]; loads.len()]; roads.len()];
-    let Some((_, vnode)) = get(&entries, "values") else {
-        cx.error(
-            node.pos,
-            "reference.values",
-            "missing required key 'values'",
-            Some("road → load → one value per speed".into()),
-        );
-        return None;
-    };
-    let road_entries = cx.map(vnode, "reference.values", None)?;
-    for (rk, rv) in road_entries {
+    let road_entries = r.entries(values_node?, "reference.values")?;
+    for (rk, rv) in road_entries.iter() {
         let rpath = join("reference.values", &rk.name);
-        let Some(ri) = roads.iter().position(|r| r.name == rk.name) else {
-            let hint = did_you_mean(&rk.name, roads.iter().map(|r| r.name.as_str()))
-                .map(|s| format!("did you mean '{s}'?"));
-            cx.error(
+        let Some(ri) = roads.iter().position(|x| x.name == rk.name) else {
+            let hint = suggestion(&rk.name, roads.iter().map(|x| x.name.as_str()));
+            r.error(
                 rk.pos,
                 &rpath,
                 format!("unknown road '{}'", rk.name),
@@ -871,15 +726,14 @@ fn read_reference(
             );
             continue;
         };
-        let Some(load_entries) = cx.map(rv, &rpath, None) else {
+        let Some(load_entries) = r.entries(rv, &rpath) else {
             continue;
         };
-        for (lk, lv) in load_entries {
+        for (lk, lv) in load_entries.iter() {
             let lpath = join(&rpath, &lk.name);
             let Some(li) = loads.iter().position(|l| l.name == lk.name) else {
-                let hint = did_you_mean(&lk.name, loads.iter().map(|l| l.name.as_str()))
-                    .map(|s| format!("did you mean '{s}'?"));
-                cx.error(
+                let hint = suggestion(&lk.name, loads.iter().map(|l| l.name.as_str()));
+                r.error(
                     lk.pos,
                     &lpath,
                     format!("unknown load '{}'", lk.name),
@@ -890,17 +744,16 @@ fn read_reference(
             match &lv.value {
                 Value::Seq(items) if items.len() == speeds => {
                     for (si, item) in items.iter().enumerate() {
-                        values[ri][li][si] =
-                            cx.positive(item, &format!("{lpath}[{si}]"), "a reference value");
+                        values[ri][li][si] = r.positive(item, &format!("{lpath}[{si}]"), "a reference value");
                     }
                 }
-                Value::Seq(items) => cx.error(
+                Value::Seq(items) => r.error(
                     lv.pos,
                     &lpath,
                     format!("{} values for {speeds} speeds", items.len()),
                     Some("give one value per entry of `speeds_kmh`, in the same order".into()),
                 ),
-                other => cx.error(
+                other => r.error(
                     lv.pos,
                     &lpath,
                     format!("expected a list of values, found {}", other.kind_name()),

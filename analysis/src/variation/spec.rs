@@ -33,16 +33,19 @@
 //! Variables apply on top of the model's values and are applied before each load's overrides,
 //! so a variable may not set a parameter that a load sets.
 
+use ridegen_model_spec::derive::Derivation;
 use ridegen_model_spec::diagnostics::{Diagnostic, Severity};
-use ridegen_model_spec::spec::SetError;
-use ridegen_model_spec::suggest::did_you_mean;
-use ridegen_model_spec::units::Unit;
-use ridegen_model_spec::yaml::{self, Key, Node, Pos, Value};
+use ridegen_model_spec::reader::{Map, Reader, join, suggestion};
+use ridegen_model_spec::spec::Model;
+use ridegen_model_spec::units::{Dimension, Unit};
+use ridegen_model_spec::yaml::{Node, Pos, Value};
 use std::path::Path;
 use std::sync::Arc;
 
 use super::sample::inverse_normal_cdf;
-use crate::study::{Cx, Quantity, Study, StudyError, finish, get, is_identifier, join, load_study_str};
+use crate::study::{
+    Base, Quantity, Study, StudyError, finish, lists_nothing, read_base, read_source, read_top,
+};
 
 /// How a range is traversed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -333,49 +336,22 @@ pub const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
 
 /// Reads a study file with its variation sections.
 pub fn load_variation(path: &Path) -> Result<VariationStudy, StudyError> {
-    let source = std::fs::read_to_string(path).map_err(|e| StudyError::Io {
-        file: path.display().to_string(),
-        message: e.to_string(),
-    })?;
+    let source = read_source(path)?;
     load_variation_str(&source, path)
 }
 
-/// As [`load_variation`], from text read from `path`.
+/// As [`load_variation`], from text read from `path`. The base study and its variation
+/// sections are read from one tree by one reader, so problems in both are reported together.
 pub fn load_variation_str(source: &str, path: &Path) -> Result<VariationStudy, StudyError> {
-    let study = load_study_str(source, path)?;
-    let mut cx = Cx {
-        file: Arc::from(path.display().to_string()),
-        diags: Vec::new(),
-    };
-    // The base study parsed, so the YAML and its top-level mapping are valid.
-    let Ok(root) = yaml::parse(source) else {
-        return Err(finish(cx));
-    };
-    let Value::Map(top) = &root.value else {
-        return Err(finish(cx));
-    };
-    let top: Vec<(&Key, &Node)> = top.iter().map(|(k, v)| (k, v)).collect();
-
-    let variables = match get(&top, "variables") {
-        Some((_, node)) => read_variables(&mut cx, &study, node),
-        None => Vec::new(),
-    };
-    let sampling = get(&top, "sampling").and_then(|(_, n)| read_sampling(&mut cx, n, &variables));
-    let objective = read_objective(&mut cx, &study, get(&top, "objective").map(|(_, n)| n), root.pos);
-    let constraints = match get(&top, "constraints") {
-        Some((_, node)) => read_constraints(&mut cx, &study, node),
-        None => Vec::new(),
-    };
-    let optimizer = match get(&top, "optimizer") {
-        Some((_, node)) => read_optimizer(&mut cx, node),
-        None => OptimizerSettings::default(),
-    };
-    if !cx.diags.is_empty() {
-        return Err(finish(cx));
-    }
-    let Some(objective) = objective else {
-        return Err(finish(cx));
-    };
+    let file = path.display().to_string();
+    let mut r = Reader::new(&file, source);
+    let read = r.parse().and_then(|root| {
+        let top = read_top(&mut r, &root)?;
+        let base = read_base(&mut r, &top, path);
+        let variation = read_variation(&mut r, &base, &top);
+        Some((base.into_study(path)?, variation?))
+    });
+    let (study, (variables, sampling, objective, constraints, optimizer)) = finish(r, read)?;
     let model_bytes = std::fs::read(&study.model_path).unwrap_or_default();
     let fingerprint = fnv1a(&model_bytes, fnv1a(source.as_bytes(), FNV_OFFSET));
     Ok(VariationStudy {
@@ -389,176 +365,102 @@ pub fn load_variation_str(source: &str, path: &Path) -> Result<VariationStudy, S
     })
 }
 
-/// The parameter's SI value of `node` (a number in SI, or text `VALUE UNIT` checked against the
-/// parameter's dimension).
-fn parameter_value(cx: &mut Cx, study: &Study, parameter: &str, node: &Node, path: &str) -> Option<f64> {
-    let text = match &node.value {
-        Value::Number(v, _) if v.is_finite() => return Some(*v),
-        Value::Str(s) => s.clone(),
-        other => {
-            cx.error(
-                node.pos,
-                path,
-                format!(
-                    "expected a value (a number in SI, or `VALUE UNIT`), found {}",
-                    other.kind_name()
-                ),
-                None,
-            );
-            return None;
-        }
+/// The variation sections, as read.
+type Sections = (
+    Vec<Variable>,
+    Option<Sampling>,
+    Objective,
+    Vec<Constraint>,
+    OptimizerSettings,
+);
+
+/// Reads the variation sections against what the base part gave. Those that are checked
+/// against the model (variables, objective, constraints) are skipped when the model did not
+/// load: its own problems are reported instead.
+fn read_variation(r: &mut Reader, base: &Base, top: &Map) -> Option<Sections> {
+    let (variables, objective, constraints) = match (base.model(), base.derivation()) {
+        (Some(model), Some(derivation)) => (
+            top.get("variables")
+                .map_or_else(Vec::new, |node| read_variables(r, base, model, node)),
+            read_objective(r, base, top.get("objective"), top.pos),
+            top.get("constraints")
+                .map_or_else(Vec::new, |node| read_constraints(r, derivation, node)),
+        ),
+        _ => (Vec::new(), None, Vec::new()),
     };
-    let mut scratch = study.model.default_parameters();
-    match scratch.apply(&format!("{parameter}={text}")) {
-        Ok(()) => scratch.get(parameter),
-        Err(e) => {
-            let message = match e {
-                SetError::BadValue { .. } => format!("'{text}' is not a value (expected `VALUE [UNIT]`)"),
-                other => other.to_string(),
-            };
-            cx.error(node.pos, path, message, None);
-            None
-        }
-    }
+    let sampling = top.get("sampling").and_then(|n| read_sampling(r, n, &variables));
+    let optimizer = top
+        .get("optimizer")
+        .map_or_else(OptimizerSettings::default, |node| read_optimizer(r, node));
+    Some((variables, sampling, objective?, constraints, optimizer))
 }
 
-/// A value in a given SI unit (for constraint limits): a number, or `VALUE UNIT` of the same
-/// dimension.
-fn quantity_in(cx: &mut Cx, node: &Node, path: &str, si_unit: &str) -> Option<f64> {
-    let text = match &node.value {
-        Value::Number(v, _) if v.is_finite() => return Some(*v),
-        Value::Str(s) => s.trim().to_string(),
-        other => {
-            cx.error(
-                node.pos,
-                path,
-                format!("expected a limit, found {}", other.kind_name()),
-                None,
-            );
-            return None;
-        }
-    };
-    let split = text
-        .find(|c: char| !(c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'e' | 'E')))
-        .unwrap_or(text.len());
-    let (number, unit) = text.split_at(split);
-    let Ok(value) = number.trim().parse::<f64>() else {
-        cx.error(
-            node.pos,
-            path,
-            format!("'{text}' is not a value (expected `VALUE [UNIT]`)"),
-            None,
-        );
-        return None;
-    };
-    let unit = unit.trim();
-    if unit.is_empty() {
-        return Some(value);
-    }
-    let expected = Unit::parse(si_unit).ok()?;
-    match Unit::parse(unit) {
-        Ok(u) if u.dimension == expected.dimension => Some(value * u.to_si),
-        Ok(u) => {
-            cx.error(
-                node.pos,
-                path,
-                format!(
-                    "unit '{unit}' is {} but this limit is {}",
-                    u.dimension.describe(),
-                    expected.dimension.describe()
-                ),
-                None,
-            );
-            None
-        }
-        Err(e) => {
-            cx.error(node.pos, path, e.message, e.hint);
-            None
-        }
-    }
+/// The SI value of `node` for a model parameter: a number in SI, or text `VALUE UNIT` checked
+/// against the parameter's dimension.
+fn parameter_value(r: &mut Reader, model: &Model, parameter: &str, node: &Node, path: &str) -> Option<f64> {
+    let dimension = model
+        .parameters
+        .iter()
+        .find(|p| p.name == parameter)
+        .map_or(Dimension::NONE, |p| p.dimension);
+    r.quantity(node, path, dimension, &format!("parameter '{parameter}'"))
 }
 
-fn list<'a>(cx: &mut Cx, node: &'a Node, path: &str, what: &str) -> Option<&'a [Node]> {
-    match &node.value {
-        Value::Seq(items) if !items.is_empty() => Some(items),
-        Value::Seq(_) => {
-            cx.error(node.pos, path, format!("the list of {what} is empty"), None);
-            None
-        }
-        other => {
-            cx.error(
-                node.pos,
-                path,
-                format!("expected a list of {what}, found {}", other.kind_name()),
-                None,
-            );
-            None
-        }
-    }
+/// A constraint limit in `si_unit` (an output's unit, or `1`): a number, or `VALUE UNIT` of
+/// the same dimension.
+fn limit(r: &mut Reader, node: &Node, path: &str, si_unit: &str) -> Option<f64> {
+    let dimension = Unit::parse(si_unit).map_or(Dimension::NONE, |u| u.dimension);
+    r.quantity(node, path, dimension, "this limit")
 }
 
-fn read_variables(cx: &mut Cx, study: &Study, node: &Node) -> Vec<Variable> {
-    let Some(entries) = cx.map(node, "variables", None) else {
-        return Vec::new();
-    };
-    if entries.is_empty() {
-        cx.error(node.pos, "variables", "no variables listed", None);
+fn read_variables(r: &mut Reader, study: &Base, model: &Model, node: &Node) -> Vec<Variable> {
+    let entries = r.named(node, "variables", "variable");
+    if lists_nothing(node) {
+        r.error(node.pos, "variables", "no variables listed", None);
     }
-    let names = study.model.default_parameters().names().to_vec();
+    let names = model.default_parameters().names().to_vec();
     let mut taken: Vec<(String, String)> = Vec::new(); // (parameter, variable)
     let mut out = Vec::new();
     for (key, value) in entries {
         let path = join("variables", &key.name);
-        if !is_identifier(&key.name) {
-            cx.error(
-                key.pos,
-                &path,
-                format!("variable name '{}' is not an identifier", key.name),
-                None,
-            );
-            continue;
-        }
-        let Some(fields) = cx.map(
+        let Some(fields) = r.mapping(
             value,
             &path,
-            Some(&["set", "range", "scale", "values", "distribution", "label"]),
+            &["set", "range", "scale", "values", "distribution", "label"],
+            &[],
         ) else {
             continue;
         };
-        let label = get(&fields, "label")
-            .and_then(|(_, n)| cx.string(n, &join(&path, "label")))
+        let label = fields
+            .entry("label")
+            .and_then(|(_, n)| r.string(n, &join(&path, "label")))
             .unwrap_or_else(|| key.name.clone());
         // The parameters.
         let mut parameters = Vec::new();
-        match get(&fields, "set") {
-            None => cx.error(
-                value.pos,
-                &join(&path, "set"),
-                "missing required key 'set'",
-                Some(format!(
-                    "the model parameters this variable sets, e.g. `set: [{}]`",
-                    key.name
-                )),
-            ),
-            Some((_, set)) => {
+        let set_hint = format!(
+            "the model parameters this variable sets, e.g. `set: [{}]`",
+            key.name
+        );
+        match r.require(&fields, "set", Some(&set_hint)) {
+            None => {}
+            Some(set) => {
                 let set_path = join(&path, "set");
                 let items: Vec<&Node> = match &set.value {
                     Value::Seq(items) => items.iter().collect(),
                     _ => vec![set],
                 };
                 if items.is_empty() {
-                    cx.error(set.pos, &set_path, "the list of parameters is empty", None);
+                    r.error(set.pos, &set_path, "the list of parameters is empty", None);
                 }
                 for (i, item) in items.into_iter().enumerate() {
                     let item_path = format!("{set_path}[{i}]");
-                    let Some(p) = cx.string(item, &item_path) else {
+                    let Some(p) = r.string(item, &item_path) else {
                         continue;
                     };
                     if !names.contains(&p) {
-                        let hint = did_you_mean(&p, names.iter().map(String::as_str))
-                            .map(|s| format!("did you mean '{s}'?"))
+                        let hint = suggestion(&p, names.iter().map(String::as_str))
                             .or_else(|| Some("variables set the model's base parameters".into()));
-                        cx.error(
+                        r.error(
                             item.pos,
                             &item_path,
                             format!("unknown parameter '{p}' (not in the model)"),
@@ -567,7 +469,7 @@ fn read_variables(cx: &mut Cx, study: &Study, node: &Node) -> Vec<Variable> {
                         continue;
                     }
                     if let Some((_, other)) = taken.iter().find(|(q, _)| *q == p) {
-                        cx.error(
+                        r.error(
                             item.pos,
                             &item_path,
                             format!("parameter '{p}' is already set by variable '{other}'"),
@@ -580,7 +482,7 @@ fn read_variables(cx: &mut Cx, study: &Study, node: &Node) -> Vec<Variable> {
                         .iter()
                         .find(|l| l.overrides.iter().any(|(n, _)| *n == p))
                     {
-                        cx.error(
+                        r.error(
                             item.pos,
                             &item_path,
                             format!(
@@ -599,10 +501,9 @@ fn read_variables(cx: &mut Cx, study: &Study, node: &Node) -> Vec<Variable> {
         let Some(first) = parameters.first().cloned() else {
             continue;
         };
-        let defaults = study.model.default_parameters();
+        let defaults = model.default_parameters();
         let baseline = defaults.get(&first).unwrap_or(f64::NAN);
-        let unit = study
-            .model
+        let unit = model
             .parameters
             .iter()
             .find(|p| p.name == first)
@@ -610,16 +511,9 @@ fn read_variables(cx: &mut Cx, study: &Study, node: &Node) -> Vec<Variable> {
             .unwrap_or_default();
         // Mixed dimensions would make one value meaningless for some of the parameters.
         for p in &parameters[1..] {
-            let dim = |n: &str| {
-                study
-                    .model
-                    .parameters
-                    .iter()
-                    .find(|q| q.name == n)
-                    .map(|q| q.dimension)
-            };
+            let dim = |n: &str| model.parameters.iter().find(|q| q.name == n).map(|q| q.dimension);
             if dim(p) != dim(&first) {
-                cx.error(
+                r.error(
                     value.pos,
                     &join(&path, "set"),
                     format!("parameters '{first}' and '{p}' have different dimensions"),
@@ -629,10 +523,10 @@ fn read_variables(cx: &mut Cx, study: &Study, node: &Node) -> Vec<Variable> {
         }
         let kinds: Vec<&str> = ["range", "values", "distribution"]
             .into_iter()
-            .filter(|k| get(&fields, k).is_some())
+            .filter(|k| fields.entry(k).is_some())
             .collect();
         if kinds.len() != 1 {
-            cx.error(
+            r.error(
                 value.pos,
                 &path,
                 if kinds.is_empty() {
@@ -647,9 +541,9 @@ fn read_variables(cx: &mut Cx, study: &Study, node: &Node) -> Vec<Variable> {
             );
             continue;
         }
-        let scale = match get(&fields, "scale") {
+        let scale = match fields.entry("scale") {
             None => Scale::Linear,
-            Some((_, n)) => cx
+            Some((_, n)) => r
                 .choose(
                     n,
                     &join(&path, "scale"),
@@ -662,13 +556,13 @@ fn read_variables(cx: &mut Cx, study: &Study, node: &Node) -> Vec<Variable> {
                 )
                 .unwrap_or(Scale::Linear),
         };
-        let domain = if let Some((_, range)) = get(&fields, "range") {
+        let domain = if let Some((_, range)) = fields.entry("range") {
             let rp = join(&path, "range");
-            let Some(items) = list(cx, range, &rp, "two bounds") else {
+            let Some(items) = r.list(range, &rp, "two bounds") else {
                 continue;
             };
             if items.len() != 2 {
-                cx.error(
+                r.error(
                     range.pos,
                     &rp,
                     format!("a range has two bounds [lower, upper], got {}", items.len()),
@@ -676,13 +570,13 @@ fn read_variables(cx: &mut Cx, study: &Study, node: &Node) -> Vec<Variable> {
                 );
                 continue;
             }
-            let lo = parameter_value(cx, study, &first, &items[0], &format!("{rp}[0]"));
-            let hi = parameter_value(cx, study, &first, &items[1], &format!("{rp}[1]"));
+            let lo = parameter_value(r, model, &first, &items[0], &format!("{rp}[0]"));
+            let hi = parameter_value(r, model, &first, &items[1], &format!("{rp}[1]"));
             let (Some(lo), Some(hi)) = (lo, hi) else {
                 continue;
             };
             if lo >= hi {
-                cx.error(
+                r.error(
                     range.pos,
                     &rp,
                     if lo == hi {
@@ -695,7 +589,7 @@ fn read_variables(cx: &mut Cx, study: &Study, node: &Node) -> Vec<Variable> {
                 continue;
             }
             if scale == Scale::Log && lo <= 0.0 {
-                cx.error(
+                r.error(
                     range.pos,
                     &rp,
                     format!("a log range needs positive bounds, got {lo} {unit}"),
@@ -704,49 +598,49 @@ fn read_variables(cx: &mut Cx, study: &Study, node: &Node) -> Vec<Variable> {
                 continue;
             }
             Domain::Range { lo, hi, scale }
-        } else if let Some((_, values)) = get(&fields, "values") {
+        } else if let Some((_, values)) = fields.entry("values") {
             let vp = join(&path, "values");
-            let Some(items) = list(cx, values, &vp, "values") else {
+            let Some(items) = r.list(values, &vp, "values") else {
                 continue;
             };
             let parsed: Vec<Option<f64>> = items
                 .iter()
                 .enumerate()
-                .map(|(i, n)| parameter_value(cx, study, &first, n, &format!("{vp}[{i}]")))
+                .map(|(i, n)| parameter_value(r, model, &first, n, &format!("{vp}[{i}]")))
                 .collect();
             if parsed.iter().any(Option::is_none) {
                 continue;
             }
             Domain::Values(parsed.into_iter().flatten().collect())
         } else {
-            let Some((_, dist)) = get(&fields, "distribution") else {
+            let Some((_, dist)) = fields.entry("distribution") else {
                 continue;
             };
             let dp = join(&path, "distribution");
-            let Some(d) = cx.map(dist, &dp, Some(&["normal", "lognormal", "uniform"])) else {
+            let Some(d) = r.mapping(dist, &dp, &["normal", "lognormal", "uniform"], &[]) else {
                 continue;
             };
-            let Some((dk, dn)) = d.first().copied() else {
-                cx.error(dist.pos, &dp, "expected one of normal, lognormal, uniform", None);
+            let Some((dk, dn)) = d.iter().next() else {
+                r.error(dist.pos, &dp, "expected one of normal, lognormal, uniform", None);
                 continue;
             };
             let dpath = join(&dp, &dk.name);
             match dk.name.as_str() {
                 "uniform" => {
-                    let Some(items) = list(cx, dn, &dpath, "two bounds") else {
+                    let Some(items) = r.list(dn, &dpath, "two bounds") else {
                         continue;
                     };
                     if items.len() != 2 {
-                        cx.error(dn.pos, &dpath, "uniform takes [lower, upper]", None);
+                        r.error(dn.pos, &dpath, "uniform takes [lower, upper]", None);
                         continue;
                     }
-                    let lo = parameter_value(cx, study, &first, &items[0], &format!("{dpath}[0]"));
-                    let hi = parameter_value(cx, study, &first, &items[1], &format!("{dpath}[1]"));
+                    let lo = parameter_value(r, model, &first, &items[0], &format!("{dpath}[0]"));
+                    let hi = parameter_value(r, model, &first, &items[1], &format!("{dpath}[1]"));
                     let (Some(lo), Some(hi)) = (lo, hi) else {
                         continue;
                     };
                     if lo >= hi {
-                        cx.error(
+                        r.error(
                             dn.pos,
                             &dpath,
                             format!("lower bound {lo} is not below upper bound {hi}"),
@@ -761,49 +655,54 @@ fn read_variables(cx: &mut Cx, study: &Study, node: &Node) -> Vec<Variable> {
                     }
                 }
                 "normal" => {
-                    let Some(f) = cx.map(dn, &dpath, Some(&["mean", "sd"])) else {
+                    let Some(f) = r.mapping(dn, &dpath, &["mean", "sd"], &[]) else {
                         continue;
                     };
-                    let mean = get(&f, "mean")
-                        .and_then(|(_, n)| parameter_value(cx, study, &first, n, &join(&dpath, "mean")));
-                    let sd = get(&f, "sd")
-                        .and_then(|(_, n)| parameter_value(cx, study, &first, n, &join(&dpath, "sd")));
+                    let mean = f
+                        .entry("mean")
+                        .and_then(|(_, n)| parameter_value(r, model, &first, n, &join(&dpath, "mean")));
+                    let sd = f
+                        .entry("sd")
+                        .and_then(|(_, n)| parameter_value(r, model, &first, n, &join(&dpath, "sd")));
                     match (mean, sd) {
                         (Some(mean), Some(sd)) if sd > 0.0 => Domain::Normal { mean, sd },
                         (Some(_), Some(sd)) => {
-                            cx.error(dn.pos, &dpath, format!("sd must be positive, got {sd}"), None);
+                            r.error(dn.pos, &dpath, format!("sd must be positive, got {sd}"), None);
                             continue;
                         }
                         _ => {
-                            cx.error(dn.pos, &dpath, "normal takes {mean, sd}", None);
+                            r.error(dn.pos, &dpath, "normal takes {mean, sd}", None);
                             continue;
                         }
                     }
                 }
                 _ => {
-                    let Some(f) = cx.map(dn, &dpath, Some(&["median", "sigma"])) else {
+                    let Some(f) = r.mapping(dn, &dpath, &["median", "sigma"], &[]) else {
                         continue;
                     };
-                    let median = get(&f, "median")
-                        .and_then(|(_, n)| parameter_value(cx, study, &first, n, &join(&dpath, "median")));
-                    let sigma = get(&f, "sigma")
-                        .and_then(|(_, n)| cx.positive(n, &join(&dpath, "sigma"), "σ of ln x"));
+                    let median = f
+                        .entry("median")
+                        .and_then(|(_, n)| parameter_value(r, model, &first, n, &join(&dpath, "median")));
+                    let sigma = f
+                        .entry("sigma")
+                        .and_then(|(_, n)| r.positive(n, &join(&dpath, "sigma"), "σ of ln x"));
                     match (median, sigma) {
                         (Some(median), Some(sigma)) if median > 0.0 => Domain::LogNormal { median, sigma },
                         _ => {
-                            cx.error(dn.pos, &dpath, "lognormal takes {median > 0, sigma > 0}", None);
+                            r.error(dn.pos, &dpath, "lognormal takes {median > 0, sigma > 0}", None);
                             continue;
                         }
                     }
                 }
             }
         };
-        if get(&fields, "scale").is_some() && !matches!(domain, Domain::Range { .. }) {
-            let (k, n) = get(&fields, "scale")
+        if fields.entry("scale").is_some() && !matches!(domain, Domain::Range { .. }) {
+            let (k, n) = fields
+                .entry("scale")
                 .map(|(k, n)| (k.pos, n))
                 .unwrap_or((value.pos, value));
             let _ = n;
-            cx.error(k, &join(&path, "scale"), "'scale' applies to ranges only", None);
+            r.error(k, &join(&path, "scale"), "'scale' applies to ranges only", None);
         }
         out.push(Variable {
             name: key.name.clone(),
@@ -817,38 +716,17 @@ fn read_variables(cx: &mut Cx, study: &Study, node: &Node) -> Vec<Variable> {
     out
 }
 
-/// Whole numbers from 1 to `max`.
-fn count(cx: &mut Cx, node: &Node, path: &str, max: usize) -> Option<usize> {
-    let v = cx.number(node, path, "a count")?;
-    if v.fract() == 0.0 && v >= 1.0 && v <= max as f64 {
-        Some(v as usize)
-    } else {
-        cx.error(
-            node.pos,
-            path,
-            format!("expected a whole number from 1 to {max}, got {v}"),
-            None,
-        );
-        None
-    }
-}
-
 /// The largest sweep accepted (variants), so a typo cannot ask for years of work.
 pub const MAX_SAMPLES: usize = 100_000_000;
 
-fn read_sampling(cx: &mut Cx, node: &Node, variables: &[Variable]) -> Option<Sampling> {
-    let fields = cx.map(node, "sampling", Some(&["method", "samples", "levels", "seed"]))?;
-    let method = match get(&fields, "method") {
+fn read_sampling(r: &mut Reader, node: &Node, variables: &[Variable]) -> Option<Sampling> {
+    let fields = r.mapping(node, "sampling", &["method", "samples", "levels", "seed"], &[])?;
+    let method = match fields.entry("method") {
         None => {
-            cx.error(
-                node.pos,
-                "sampling.method",
-                "missing required key 'method'",
-                Some("grid, lhs, halton or random".into()),
-            );
+            r.require(&fields, "method", Some("grid, lhs, halton or random"));
             return None;
         }
-        Some((_, n)) => cx.choose(
+        Some((_, n)) => r.choose(
             n,
             "sampling.method",
             "sampling method",
@@ -861,12 +739,12 @@ fn read_sampling(cx: &mut Cx, node: &Node, variables: &[Variable]) -> Option<Sam
             ],
         )?,
     };
-    let seed = match get(&fields, "seed") {
+    let seed = match fields.entry("seed") {
         None => 0,
         Some((_, n)) => {
-            let v = cx.number(n, "sampling.seed", "a seed")?;
+            let v = r.number(n, "sampling.seed", "a seed")?;
             if v.fract() != 0.0 || v < 0.0 || v > 2f64.powi(53) {
-                cx.error(
+                r.error(
                     n.pos,
                     "sampling.seed",
                     format!("a seed is a whole number from 0 to 2^53, got {v}"),
@@ -877,9 +755,9 @@ fn read_sampling(cx: &mut Cx, node: &Node, variables: &[Variable]) -> Option<Sam
             v as u64
         }
     };
-    let samples = match (method, get(&fields, "samples")) {
+    let samples = match (method, fields.entry("samples")) {
         (Method::Grid, Some((k, _))) => {
-            cx.error(
+            r.error(
                 k.pos,
                 "sampling.samples",
                 "a grid's size follows from its levels",
@@ -889,21 +767,16 @@ fn read_sampling(cx: &mut Cx, node: &Node, variables: &[Variable]) -> Option<Sam
         }
         (Method::Grid, None) => 0,
         (_, None) => {
-            cx.error(
-                node.pos,
-                "sampling.samples",
-                "missing required key 'samples'",
-                Some("e.g. `samples: 512`".into()),
-            );
+            r.require(&fields, "samples", Some("e.g. `samples: 512`"));
             return None;
         }
-        (_, Some((_, n))) => count(cx, n, "sampling.samples", MAX_SAMPLES)?,
+        (_, Some((_, n))) => r.count(n, "sampling.samples", 1..=MAX_SAMPLES)?,
     };
-    let levels = match (method, get(&fields, "levels")) {
-        (Method::Grid, Some((_, n))) => count(cx, n, "sampling.levels", 10_000)?,
+    let levels = match (method, fields.entry("levels")) {
+        (Method::Grid, Some((_, n))) => r.count(n, "sampling.levels", 1..=10_000)?,
         (Method::Grid, None) => 5,
         (_, Some((k, _))) => {
-            cx.error(
+            r.error(
                 k.pos,
                 "sampling.levels",
                 "'levels' applies to grids only",
@@ -919,7 +792,7 @@ fn read_sampling(cx: &mut Cx, node: &Node, variables: &[Variable]) -> Option<Sam
             total = total.saturating_mul(v.natural_levels().unwrap_or(levels));
         }
         if total > MAX_SAMPLES {
-            cx.error(
+            r.error(
                 node.pos,
                 "sampling",
                 format!("the grid has {total} variants, more than {MAX_SAMPLES}"),
@@ -936,7 +809,7 @@ fn read_sampling(cx: &mut Cx, node: &Node, variables: &[Variable]) -> Option<Sam
     })
 }
 
-fn read_objective(cx: &mut Cx, study: &Study, node: Option<&Node>, root: Pos) -> Option<Objective> {
+fn read_objective(r: &mut Reader, study: &Base, node: Option<&Node>, root: Pos) -> Option<Objective> {
     let all_cases = || {
         let mut v = Vec::new();
         for road in 0..study.roads.len() {
@@ -956,7 +829,11 @@ fn read_objective(cx: &mut Cx, study: &Study, node: Option<&Node>, root: Pos) ->
     let Some(node) = node else {
         // Default: the first output, weighted r.m.s., mean over every case.
         if study.outputs.is_empty() {
-            cx.error(root, "objective", "missing required key 'objective'", None);
+            // The outputs' own problems are reported; without the first output there is no
+            // default objective.
+            if study.declared_outputs.is_empty() {
+                r.error(root, "", "missing required key 'objective'", None);
+            }
             return None;
         }
         return Some(Objective {
@@ -966,23 +843,25 @@ fn read_objective(cx: &mut Cx, study: &Study, node: Option<&Node>, root: Pos) ->
             cases: all_cases(),
         });
     };
-    let fields = cx.map(
+    let fields = r.mapping(
         node,
         "objective",
-        Some(&["output", "quantity", "aggregate", "cases"]),
+        &["output", "quantity", "aggregate", "cases"],
+        &[],
     )?;
     let names: Vec<&str> = study.outputs.iter().map(|o| o.name.as_str()).collect();
-    let output = match get(&fields, "output") {
+    let output = match fields.entry("output") {
         None => 0,
         Some((_, n)) => {
-            let name = cx.string(n, "objective.output")?;
+            let name = r.string(n, "objective.output")?;
             match names.iter().position(|o| *o == name) {
                 Some(i) => i,
+                // Declared under `outputs:` but rejected there: reported once.
+                None if study.declared_outputs.contains(&name) => return None,
                 None => {
-                    let hint = did_you_mean(&name, names.iter().copied())
-                        .map(|s| format!("did you mean '{s}'?"))
+                    let hint = suggestion(&name, names.iter().copied())
                         .or_else(|| Some(format!("the study's outputs: {}", names.join(", "))));
-                    cx.error(
+                    r.error(
                         n.pos,
                         "objective.output",
                         format!("unknown output '{name}' (not in the study's outputs)"),
@@ -993,18 +872,18 @@ fn read_objective(cx: &mut Cx, study: &Study, node: Option<&Node>, root: Pos) ->
             }
         }
     };
-    let quantity = match get(&fields, "quantity") {
+    let quantity = match fields.entry("quantity") {
         None => Quantity::WeightedRms,
-        Some((_, n)) => cx.choose(
+        Some((_, n)) => r.choose(
             n,
             "objective.quantity",
             "quantity",
             &[("weighted_rms", Quantity::WeightedRms), ("rms", Quantity::Rms)],
         )?,
     };
-    let aggregate = match get(&fields, "aggregate") {
+    let aggregate = match fields.entry("aggregate") {
         None => Aggregate::Mean,
-        Some((_, n)) => cx.choose(
+        Some((_, n)) => r.choose(
             n,
             "objective.aggregate",
             "aggregate",
@@ -1015,49 +894,56 @@ fn read_objective(cx: &mut Cx, study: &Study, node: Option<&Node>, root: Pos) ->
             ],
         )?,
     };
-    let cases = match get(&fields, "cases") {
+    let cases = match fields.entry("cases") {
         None => all_cases(),
         Some((_, n)) => {
-            let items = list(cx, n, "objective.cases", "cases")?;
+            let items = r.list(n, "objective.cases", "cases")?;
+            let errors_before = r.error_count();
             // weight per (road, load, speed); a later filter overrides an earlier one.
             let (nr, nl, ns) = (study.roads.len(), study.loads.len(), study.speeds_kmh.len());
             let mut weights = vec![0.0; nr * nl * ns];
             for (i, item) in items.iter().enumerate() {
                 let path = format!("objective.cases[{i}]");
-                let Some(f) = cx.map(item, &path, Some(&["road", "load", "speed_kmh", "weight"])) else {
+                let Some(f) = r.mapping(item, &path, &["road", "load", "speed_kmh", "weight"], &[]) else {
                     continue;
                 };
-                let pick = |cx: &mut Cx, key: &str, names: &[String]| -> Option<Option<usize>> {
-                    let Some((_, n)) = get(&f, key) else {
+                let pick = |r: &mut Reader,
+                            key: &str,
+                            names: &[String],
+                            declared: &[String]|
+                 -> Option<Option<usize>> {
+                    let Some((_, n)) = f.entry(key) else {
                         return Some(None);
                     };
                     let p = join(&path, key);
-                    let s = cx.string(n, &p)?;
+                    let s = r.string(n, &p)?;
                     match names.iter().position(|x| *x == s) {
                         Some(i) => Some(Some(i)),
+                        // Declared in the study but rejected there: reported once.
+                        None if declared.contains(&s) => None,
                         None => {
-                            let hint = did_you_mean(&s, names.iter().map(String::as_str))
-                                .map(|s| format!("did you mean '{s}'?"))
-                                .or_else(|| Some(format!("one of: {}", names.join(", "))));
-                            cx.error(n.pos, &p, format!("unknown {key} '{s}'"), hint);
+                            let names: Vec<&str> = names.iter().map(String::as_str).collect();
+                            r.unknown(n.pos, &p, key, &s, &names);
                             None
                         }
                     }
                 };
-                let road_names: Vec<String> = study.roads.iter().map(|r| r.name.clone()).collect();
+                let road_names: Vec<String> = study.roads.iter().map(|x| x.name.clone()).collect();
                 let load_names: Vec<String> = study.loads.iter().map(|l| l.name.clone()).collect();
-                let road = pick(cx, "road", &road_names);
-                let load = pick(cx, "load", &load_names);
-                let speed = match get(&f, "speed_kmh") {
+                let road = pick(r, "road", &road_names, &study.declared_roads);
+                let load = pick(r, "load", &load_names, &study.declared_loads);
+                let speed = match f.entry("speed_kmh") {
                     None => Some(None),
                     Some((_, n)) => {
                         let p = join(&path, "speed_kmh");
-                        let v = cx.number(n, &p, "km/h");
+                        let v = r.number(n, &p, "km/h");
                         match v.and_then(|v| study.speeds_kmh.iter().position(|s| *s == v)) {
                             Some(i) => Some(Some(i)),
                             None => {
-                                if let Some(v) = v {
-                                    cx.error(
+                                if let Some(v) = v
+                                    && study.speeds_ok
+                                {
+                                    r.error(
                                         n.pos,
                                         &p,
                                         format!("speed {v} km/h is not one of the study's speeds_kmh"),
@@ -1069,15 +955,15 @@ fn read_objective(cx: &mut Cx, study: &Study, node: Option<&Node>, root: Pos) ->
                         }
                     }
                 };
-                let weight = match get(&f, "weight") {
+                let weight = match f.entry("weight") {
                     None => Some(1.0),
                     Some((_, n)) => {
                         let p = join(&path, "weight");
-                        let w = cx.number(n, &p, "a weight");
+                        let w = r.number(n, &p, "a weight");
                         match w {
                             Some(w) if w >= 0.0 => Some(w),
                             Some(w) => {
-                                cx.error(n.pos, &p, format!("a weight must not be negative, got {w}"), None);
+                                r.error(n.pos, &p, format!("a weight must not be negative, got {w}"), None);
                                 None
                             }
                             None => None,
@@ -1087,27 +973,27 @@ fn read_objective(cx: &mut Cx, study: &Study, node: Option<&Node>, root: Pos) ->
                 let (Some(road), Some(load), Some(speed), Some(weight)) = (road, load, speed, weight) else {
                     continue;
                 };
-                for r in 0..nr {
+                for ri in 0..nr {
                     for l in 0..nl {
                         for s in 0..ns {
-                            if road.is_none_or(|x| x == r)
+                            if road.is_none_or(|x| x == ri)
                                 && load.is_none_or(|x| x == l)
                                 && speed.is_none_or(|x| x == s)
                             {
-                                weights[(r * nl + l) * ns + s] = weight;
+                                weights[(ri * nl + l) * ns + s] = weight;
                             }
                         }
                     }
                 }
             }
             let mut cases = Vec::new();
-            for r in 0..nr {
+            for ri in 0..nr {
                 for l in 0..nl {
                     for s in 0..ns {
-                        let w = weights[(r * nl + l) * ns + s];
+                        let w = weights[(ri * nl + l) * ns + s];
                         if w > 0.0 {
                             cases.push(CaseRef {
-                                road: r,
+                                road: ri,
                                 load: l,
                                 speed: s,
                                 weight: w,
@@ -1116,26 +1002,27 @@ fn read_objective(cx: &mut Cx, study: &Study, node: Option<&Node>, root: Pos) ->
                     }
                 }
             }
-            if cases.is_empty() && cx.diags.is_empty() {
-                cx.error(n.pos, "objective.cases", "no case has a positive weight", None);
+            // Not when a road, load or speed was rejected: the cases naming it were dropped.
+            let all_accepted = study.roads.len() == study.declared_roads.len()
+                && study.loads.len() == study.declared_loads.len()
+                && study.speeds_ok;
+            if cases.is_empty() && all_accepted && r.error_count() == errors_before {
+                r.error(n.pos, "objective.cases", "no case has a positive weight", None);
                 return None;
             }
             cases
         }
     };
     if quantity == Quantity::WeightedRms && study.outputs.get(output).is_some_and(|o| o.weighting.is_none()) {
-        let path = "objective.quantity";
-        cx.diags.push(Diagnostic {
-            severity: Severity::Error,
-            file: cx.file.clone(),
-            pos: node.pos,
-            path: path.into(),
-            message: format!(
+        r.error(
+            node.pos,
+            "objective.quantity",
+            format!(
                 "output '{}' has no weighting in the study, so it has no weighted r.m.s.",
                 study.outputs[output].name
             ),
-            hint: Some("use `quantity: rms`, or give the output a weighting".into()),
-        });
+            Some("use `quantity: rms`, or give the output a weighting".into()),
+        );
         return None;
     }
     Some(Objective {
@@ -1146,57 +1033,45 @@ fn read_objective(cx: &mut Cx, study: &Study, node: Option<&Node>, root: Pos) ->
     })
 }
 
-fn read_constraints(cx: &mut Cx, study: &Study, node: &Node) -> Vec<Constraint> {
-    let Some(entries) = cx.map(node, "constraints", None) else {
+fn read_constraints(r: &mut Reader, derivation: &Derivation, node: &Node) -> Vec<Constraint> {
+    let Some(entries) = r.entries(node, "constraints") else {
         return Vec::new();
     };
-    let outputs = &study.derivation.outputs;
+    let outputs = &derivation.outputs;
     let names: Vec<&str> = outputs.iter().map(|o| o.name.as_str()).collect();
     let mut out = Vec::new();
-    for (key, value) in entries {
+    for (key, value) in entries.iter() {
         let path = join("constraints", &key.name);
-        let Some(fields) = cx.map(value, &path, Some(&["measure", "outputs", "max", "min"])) else {
+        let Some(fields) = r.mapping(value, &path, &["measure", "outputs", "max", "min"], &[]) else {
             continue;
         };
-        let measure = match get(&fields, "measure") {
-            None => {
-                cx.error(
-                    value.pos,
-                    &join(&path, "measure"),
-                    "missing required key 'measure'",
-                    Some("rms, dynamic_load_coefficient or static".into()),
-                );
-                continue;
-            }
-            Some((_, n)) => {
+        let measure = r
+            .require(
+                &fields,
+                "measure",
+                Some("rms, dynamic_load_coefficient or static"),
+            )
+            .and_then(|n| {
                 let options = [
                     ("rms", Measure::Rms),
                     ("dynamic_load_coefficient", Measure::DynamicLoadCoefficient),
                     ("static", Measure::Static),
                 ];
-                match cx.choose(n, &join(&path, "measure"), "measure", &options) {
-                    Some(m) => m,
-                    None => continue,
-                }
-            }
-        };
+                r.choose(n, &join(&path, "measure"), "measure", &options)
+            });
         let op = join(&path, "outputs");
-        let Some((_, on)) = get(&fields, "outputs") else {
-            cx.error(
-                value.pos,
-                &op,
-                "missing required key 'outputs'",
-                Some("e.g. \"suspension_deflection_*\"".into()),
-            );
+        let on = r.require(&fields, "outputs", Some("e.g. \"suspension_deflection_*\""));
+        let (Some(measure), Some(on)) = (measure, on) else {
             continue;
         };
+        let errors_before = r.error_count();
         let patterns: Vec<(&Node, String)> = match &on.value {
             Value::Seq(items) => items
                 .iter()
                 .enumerate()
-                .filter_map(|(i, n)| cx.string(n, &format!("{op}[{i}]")).map(|s| (n, s)))
+                .filter_map(|(i, n)| r.string(n, &format!("{op}[{i}]")).map(|s| (n, s)))
                 .collect(),
-            _ => cx.string(on, &op).map(|s| vec![(on, s)]).unwrap_or_default(),
+            _ => r.string(on, &op).map(|s| vec![(on, s)]).unwrap_or_default(),
         };
         let mut chosen: Vec<(String, usize)> = Vec::new();
         for (n, pattern) in &patterns {
@@ -1207,10 +1082,9 @@ fn read_constraints(cx: &mut Cx, study: &Study, node: &Node) -> Vec<Constraint> 
                 None => names.iter().position(|x| x == pattern).into_iter().collect(),
             };
             if matched.is_empty() {
-                let hint = did_you_mean(pattern.trim_end_matches('*'), names.iter().copied())
-                    .map(|s| format!("did you mean '{s}'?"))
+                let hint = suggestion(pattern.trim_end_matches('*'), names.iter().copied())
                     .or_else(|| Some(format!("the model's outputs: {}", names.join(", "))));
-                cx.error(n.pos, &op, format!("no model output matches '{pattern}'"), hint);
+                r.error(n.pos, &op, format!("no model output matches '{pattern}'"), hint);
             }
             for i in matched {
                 if !chosen.iter().any(|(_, j)| *j == i) {
@@ -1219,14 +1093,14 @@ fn read_constraints(cx: &mut Cx, study: &Study, node: &Node) -> Vec<Constraint> 
             }
         }
         if chosen.is_empty() {
-            if patterns.is_empty() && cx.diags.is_empty() {
-                cx.error(on.pos, &op, "no outputs listed", None);
+            if patterns.is_empty() && r.error_count() == errors_before {
+                r.error(on.pos, &op, "no outputs listed", None);
             }
             continue;
         }
         let units: Vec<&str> = chosen.iter().map(|(_, i)| outputs[*i].unit).collect();
         if units.iter().any(|u| *u != units[0]) {
-            cx.error(
+            r.error(
                 on.pos,
                 &op,
                 format!("the outputs have different units ({})", units.join(", ")),
@@ -1243,10 +1117,14 @@ fn read_constraints(cx: &mut Cx, study: &Study, node: &Node) -> Vec<Constraint> 
         } else {
             units[0]
         };
-        let max = get(&fields, "max").and_then(|(_, n)| quantity_in(cx, n, &join(&path, "max"), limit_unit));
-        let min = get(&fields, "min").and_then(|(_, n)| quantity_in(cx, n, &join(&path, "min"), limit_unit));
-        if get(&fields, "max").is_none() && get(&fields, "min").is_none() {
-            cx.error(
+        let max = fields
+            .entry("max")
+            .and_then(|(_, n)| limit(r, n, &join(&path, "max"), limit_unit));
+        let min = fields
+            .entry("min")
+            .and_then(|(_, n)| limit(r, n, &join(&path, "min"), limit_unit));
+        if fields.entry("max").is_none() && fields.entry("min").is_none() {
+            r.error(
                 value.pos,
                 &path,
                 "a constraint needs 'max' (or, for static measures, 'min')",
@@ -1254,10 +1132,10 @@ fn read_constraints(cx: &mut Cx, study: &Study, node: &Node) -> Vec<Constraint> 
             );
             continue;
         }
-        if let Some((k, _)) = get(&fields, "min")
+        if let Some((k, _)) = fields.entry("min")
             && measure != Measure::Static
         {
-            cx.error(
+            r.error(
                 k.pos,
                 &join(&path, "min"),
                 "'min' applies to static measures only",
@@ -1268,8 +1146,8 @@ fn read_constraints(cx: &mut Cx, study: &Study, node: &Node) -> Vec<Constraint> 
         if let Some(m) = max
             && (m <= 0.0 || !m.is_finite())
         {
-            let pos = get(&fields, "max").map_or(value.pos, |(_, n)| n.pos);
-            cx.error(
+            let pos = fields.entry("max").map_or(value.pos, |(_, n)| n.pos);
+            r.error(
                 pos,
                 &join(&path, "max"),
                 format!("the limit must be positive, got {m}"),
@@ -1280,7 +1158,7 @@ fn read_constraints(cx: &mut Cx, study: &Study, node: &Node) -> Vec<Constraint> 
         if let (Some(lo), Some(hi)) = (min, max)
             && lo >= hi
         {
-            cx.error(
+            r.error(
                 value.pos,
                 &path,
                 format!("min {lo} is not below max {hi}: no value is feasible"),
@@ -1300,32 +1178,33 @@ fn read_constraints(cx: &mut Cx, study: &Study, node: &Node) -> Vec<Constraint> 
     out
 }
 
-fn read_optimizer(cx: &mut Cx, node: &Node) -> OptimizerSettings {
+fn read_optimizer(r: &mut Reader, node: &Node) -> OptimizerSettings {
     let mut s = OptimizerSettings::default();
-    let Some(fields) = cx.map(
+    let Some(fields) = r.mapping(
         node,
         "optimizer",
-        Some(&["starts", "max_evaluations", "tolerance", "seed"]),
+        &["starts", "max_evaluations", "tolerance", "seed"],
+        &[],
     ) else {
         return s;
     };
-    if let Some((_, n)) = get(&fields, "starts")
-        && let Some(v) = count(cx, n, "optimizer.starts", 10_000)
+    if let Some((_, n)) = fields.entry("starts")
+        && let Some(v) = r.count(n, "optimizer.starts", 1..=10_000)
     {
         s.starts = v;
     }
-    if let Some((_, n)) = get(&fields, "max_evaluations")
-        && let Some(v) = count(cx, n, "optimizer.max_evaluations", 10_000_000)
+    if let Some((_, n)) = fields.entry("max_evaluations")
+        && let Some(v) = r.count(n, "optimizer.max_evaluations", 1..=10_000_000)
     {
         s.max_evaluations = v;
     }
-    if let Some((_, n)) = get(&fields, "tolerance")
-        && let Some(v) = cx.positive(n, "optimizer.tolerance", "a fraction of each range")
+    if let Some((_, n)) = fields.entry("tolerance")
+        && let Some(v) = r.positive(n, "optimizer.tolerance", "a fraction of each range")
     {
         if v < 1.0 {
             s.tolerance = v;
         } else {
-            cx.error(
+            r.error(
                 n.pos,
                 "optimizer.tolerance",
                 format!("the tolerance is a fraction of each range, below 1; got {v}"),
@@ -1333,13 +1212,13 @@ fn read_optimizer(cx: &mut Cx, node: &Node) -> OptimizerSettings {
             );
         }
     }
-    if let Some((_, n)) = get(&fields, "seed")
-        && let Some(v) = cx.number(n, "optimizer.seed", "a seed")
+    if let Some((_, n)) = fields.entry("seed")
+        && let Some(v) = r.number(n, "optimizer.seed", "a seed")
     {
         if v.fract() == 0.0 && (0.0..=2f64.powi(53)).contains(&v) {
             s.seed = v as u64;
         } else {
-            cx.error(
+            r.error(
                 n.pos,
                 "optimizer.seed",
                 format!("a seed is a whole number from 0 to 2^53, got {v}"),
