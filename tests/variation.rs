@@ -368,3 +368,52 @@ sampling: {method: grid, levels: 3}
         assert!((x[2] - m_levels[m]).abs() < 1e-9, "variant {i}: {x:?}");
     }
 }
+
+/// The base study and its variation sections are read in one pass: a mistake in each is
+/// reported in the same run, each at its own place.
+#[test]
+fn errors_in_the_base_study_and_the_variation_sections_are_reported_together() {
+    let text = std::fs::read_to_string("studies/best_comfort.yaml")
+        .unwrap()
+        .replace(
+            r#"paved: {road: "gd0=1.61e-4,w=2""#,
+            r#"paved: {road: "iso8608:Z""#,
+        )
+        .replace("k_steer: {set: [k_1]", "k_steer: {set: [k_l]");
+    let Err(StudyError::Invalid(d)) = load_variation_str(&text, Path::new("studies/bad.yaml")) else {
+        panic!("expected diagnostics")
+    };
+    let got: Vec<(&str, &str, u64, u64)> = d
+        .items
+        .iter()
+        .map(|d| (d.message.as_str(), d.path.as_str(), d.pos.line, d.pos.column))
+        .collect();
+    assert_eq!(
+        got,
+        [
+            (
+                "unknown ISO 8608 class 'Z' — classes are A to H",
+                "roads.paved.road",
+                29,
+                17
+            ),
+            (
+                "unknown parameter 'k_l' (not in the model)",
+                "variables.k_steer.set[0]",
+                44,
+                19
+            ),
+        ],
+        "{d}"
+    );
+    assert!(d.to_string().ends_with("2 errors in studies/bad.yaml"), "{d}");
+    // The road that was rejected is not reported again where the objective names it.
+    let text = text.replace(
+        "aggregate: mean          # every Table 5 case, weight 1",
+        "aggregate: mean\n  cases: [{road: paved}]",
+    );
+    let Err(StudyError::Invalid(d)) = load_variation_str(&text, Path::new("studies/bad.yaml")) else {
+        panic!("expected diagnostics")
+    };
+    assert_eq!(d.items.len(), 2, "{d}");
+}
