@@ -11,7 +11,7 @@
 //! ```
 //! use ridegen_model_spec::reader::Reader;
 //!
-//! let mut r = Reader::new("s.yaml", "band: {lo_hz: -1, hi: 80}\n");
+//! let mut r = Reader::new("s.yaml", "band: {lo_hz: -1, hi_hs: 80}\n");
 //! let root = r.parse().expect("valid YAML");
 //! let top = r.mapping(&root, "", &["band"], &["band"]).expect("a mapping");
 //! if let Some(band) = top.get("band")
@@ -20,11 +20,11 @@
 //!     let lo = band.get("lo_hz").and_then(|n| r.positive(n, "band.lo_hz", "Hz"));
 //!     assert_eq!(lo, None);
 //! }
-//! let d = r.finish();
+//! let d = r.finish(); // in file order
 //! assert_eq!(d.items.len(), 2);
-//! assert_eq!(d.items[0].message, "unknown key 'hi'");
-//! assert_eq!(d.items[0].hint.as_deref(), Some("did you mean 'hi_hz'?"));
-//! assert_eq!(d.items[1].message, "Hz must be positive, got -1");
+//! assert_eq!(d.items[0].message, "Hz must be positive, got -1");
+//! assert_eq!(d.items[1].message, "unknown key 'hi_hs'");
+//! assert_eq!(d.items[1].hint.as_deref(), Some("did you mean 'hi_hz'?"));
 //! ```
 
 use crate::diagnostics::{Diagnostic, Diagnostics, Severity};
