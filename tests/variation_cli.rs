@@ -325,3 +325,84 @@ fn optimize_and_sensitivity_write_their_summaries() {
         assert!(out.join(f).exists(), "{f} missing");
     }
 }
+
+/// A sweep killed after any write — or in the middle of one — resumes to a file byte-identical
+/// to an uninterrupted run: every prefix of the clean file that a kill can leave (nothing, a
+/// part of the identification line or the header, each complete row, each row cut after its
+/// first byte or before its newline) is resumed in place and compared with the clean file.
+#[test]
+fn a_sweep_killed_after_any_write_resumes_byte_identical() {
+    use ridegen_analysis::planned::Planned;
+    use ridegen_analysis::variation::NoProgress;
+    use ridegen_analysis::variation::engine::CasePlan;
+    use ridegen_analysis::variation::spec::load_variation;
+    use ridegen_analysis::variation::sweep::{self, Shard, SweepOptions};
+    let dir = scratch("kill-every-write");
+    let path = study(&dir, 6, 40);
+    let v = load_variation(&path).expect("the study loads");
+    let plan = CasePlan::new(&v).expect("plan");
+    let backend = Planned::from_derivation(&v.study.derivation).expect("plans");
+    let run = |out: &Path, resume: bool| {
+        let options = SweepOptions {
+            out: out.to_path_buf(),
+            resume,
+            shard: Shard::WHOLE,
+        };
+        sweep::run(&v, &plan, &backend, &options, &NoProgress).expect("the sweep runs")
+    };
+    let clean_dir = dir.join("clean");
+    let clean_run = run(&clean_dir, false);
+    let clean = std::fs::read(&clean_run.csv).unwrap();
+    // Where the writes end: after the preamble (identification + header) and after each row.
+    let mut cuts: Vec<usize> = vec![0, 1];
+    for (i, b) in clean.iter().enumerate() {
+        if *b == b'\n' {
+            cuts.extend([i, i + 1, i + 2]);
+        }
+    }
+    cuts.retain(|&c| c < clean.len());
+    cuts.sort_unstable();
+    cuts.dedup();
+    let killed = dir.join("killed");
+    std::fs::create_dir_all(&killed).unwrap();
+    for &cut in &cuts {
+        std::fs::write(killed.join("sweep.csv"), &clean[..cut]).unwrap();
+        let r = run(&killed, true);
+        let resumed = std::fs::read(&r.csv).unwrap();
+        assert!(
+            resumed == clean,
+            "killed at byte {cut} of {}: the resumed file differs:\n{}",
+            clean.len(),
+            String::from_utf8_lossy(&resumed)
+        );
+    }
+    assert!(cuts.len() >= 3 * 8, "{} kill points", cuts.len());
+}
+
+/// A design variable may be called `objective` (or any other column's name): the summary reads
+/// the file by the study's header, so the columns do not shift.
+#[test]
+fn a_variable_named_objective_does_not_shift_the_columns() {
+    let dir = scratch("objective-named");
+    let p = study(&dir, 5, 30);
+    let text = read(&p).replace("  c_s: {set: [c_s]", "  objective: {set: [c_s]");
+    std::fs::write(&p, text).unwrap();
+    let out = dir.join("out");
+    let _ = ok(&[
+        "sweep",
+        p.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    let json: serde_json::Value = serde_json::from_str(&read(&out.join("sweep.json"))).unwrap();
+    let best = &json["best"];
+    let objective = best["objective"].as_f64().expect("a finite objective");
+    // The body's worst-case a_w on these roads is of the order of 1 m/s²; a shifted column
+    // would report a damping rate (hundreds to thousands) or NaN.
+    assert!(
+        objective > 0.01 && objective < 20.0,
+        "best objective {objective} in {best}"
+    );
+}

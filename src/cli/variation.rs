@@ -104,7 +104,7 @@ fn finish_sweep(
     csv: &Path,
     out: &Path,
 ) -> Result<(serde_json::Value, Vec<PathBuf>), Reported> {
-    let (_, _, rows, _) = sweep::read_csv(csv).map_err(fail)?;
+    let (_, _, rows, _) = sweep::read_csv(csv, v).map_err(fail)?;
     let total = sweep::Variants::new(v).map_err(fail)?.total();
     let summary = report::sweep_json(v, &rows, total);
     let json = out.join("sweep.json");

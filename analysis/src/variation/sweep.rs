@@ -307,9 +307,20 @@ fn resume_point(
     File::open(path)
         .and_then(|mut f| f.read_to_string(&mut text))
         .map_err(io(path))?;
+    // A run killed while writing its first two lines leaves a prefix of them (possibly
+    // nothing): write them again, whole, and start from the first variant.
+    let preamble = format!("{ident}\n{head}\n");
+    if preamble.starts_with(text.as_str()) {
+        let mut f = OpenOptions::new().write(true).open(path).map_err(io(path))?;
+        f.set_len(0).map_err(io(path))?;
+        f.seek(SeekFrom::Start(0)).map_err(io(path))?;
+        f.write_all(preamble.as_bytes()).map_err(io(path))?;
+        f.sync_all().map_err(io(path))?;
+        return Ok(range.start);
+    }
     let mut lines = text.split_inclusive('\n');
     let first = lines.next().unwrap_or("");
-    if first.trim_end() != ident {
+    if first.trim_end() != ident || !first.ends_with('\n') {
         return Err(SweepError::Mismatch(format!(
             "{} belongs to another run:\n  found:    {}\n  expected: {ident}\n(the study, the model, the design or the shard changed); move it away or use another --out",
             path.display(),
@@ -317,42 +328,31 @@ fn resume_point(
         )));
     }
     let second = lines.next().unwrap_or("");
-    let mut keep = first.len();
+    if second != format!("{head}\n") {
+        return Err(SweepError::Mismatch(format!(
+            "{}: the column header differs from this study's",
+            path.display()
+        )));
+    }
+    let mut keep = first.len() + second.len();
     let mut next = range.start;
-    if second.ends_with('\n') {
-        if second.trim_end() != head {
+    for line in lines {
+        if !line.ends_with('\n') {
+            break; // a partial row from a killed run
+        }
+        let index: Option<usize> = line.split(',').next().and_then(|s| s.parse().ok());
+        if index != Some(next) {
             return Err(SweepError::Mismatch(format!(
-                "{}: the column header differs from this study's",
-                path.display()
+                "{}: expected the row of variant {next}, found '{}'",
+                path.display(),
+                line.chars().take(40).collect::<String>()
             )));
         }
-        keep += second.len();
-        for line in lines {
-            if !line.ends_with('\n') {
-                break; // a partial row from a killed run
-            }
-            let index: Option<usize> = line.split(',').next().and_then(|s| s.parse().ok());
-            if index != Some(next) {
-                return Err(SweepError::Mismatch(format!(
-                    "{}: expected the row of variant {next}, found '{}'",
-                    path.display(),
-                    line.chars().take(40).collect::<String>()
-                )));
-            }
-            keep += line.len();
-            next += 1;
-            if next == range.end {
-                break;
-            }
+        keep += line.len();
+        next += 1;
+        if next == range.end {
+            break;
         }
-    } else {
-        // The header itself was cut: rewrite it.
-        let f = OpenOptions::new().write(true).open(path).map_err(io(path))?;
-        f.set_len(keep as u64).map_err(io(path))?;
-        let mut f = f;
-        f.seek(SeekFrom::End(0)).map_err(io(path))?;
-        writeln!(f, "{head}").map_err(io(path))?;
-        return Ok(range.start);
     }
     let f = OpenOptions::new().write(true).open(path).map_err(io(path))?;
     f.set_len(keep as u64).map_err(io(path))?;
@@ -404,8 +404,10 @@ pub fn run<B: Backend + Sync>(
         }
         resume_point(&csv, &ident, &head, &range)?
     } else {
+        // One write, so a kill leaves a prefix of it, which a resume rewrites.
         let mut f = File::create(&csv).map_err(io(&csv))?;
-        writeln!(f, "{ident}\n{head}").map_err(io(&csv))?;
+        f.write_all(format!("{ident}\n{head}\n").as_bytes())
+            .map_err(io(&csv))?;
         f.sync_all().map_err(io(&csv))?;
         range.start
     };
@@ -464,8 +466,10 @@ pub struct Row {
     pub error: Option<String>,
 }
 
-/// Reads a complete sweep CSV: identification line, header, rows.
-pub fn read_csv(path: &Path) -> Result<(String, String, Vec<Row>, String), SweepError> {
+/// Reads a complete sweep CSV of study `v`: identification line, header, rows. The header must
+/// be this study's (so the variables are the study's, whatever their names — a variable may be
+/// called `objective`); a last row without its newline is a run that was cut off.
+pub fn read_csv(path: &Path, v: &VariationStudy) -> Result<(String, String, Vec<Row>, String), SweepError> {
     let text = std::fs::read_to_string(path).map_err(io(path))?;
     let mut lines = text.lines();
     let ident = lines.next().unwrap_or("").to_string();
@@ -476,8 +480,20 @@ pub fn read_csv(path: &Path) -> Result<(String, String, Vec<Row>, String), Sweep
             path.display()
         )));
     }
+    if head != header(v) {
+        return Err(SweepError::Mismatch(format!(
+            "{}: the column header differs from this study's",
+            path.display()
+        )));
+    }
+    if !text.ends_with('\n') {
+        return Err(SweepError::Mismatch(format!(
+            "{} is incomplete: its last row was cut off (a killed run); finish it with --resume",
+            path.display()
+        )));
+    }
     let columns = head.split(',').count();
-    let nvars = head.split(',').position(|c| c == "objective").unwrap_or(1) - 1;
+    let nvars = v.variables.len();
     let mut rows = Vec::new();
     for line in lines {
         let (fields, error) = match line.find(",\"") {
@@ -546,7 +562,7 @@ pub fn merge(v: &VariationStudy, shards: &[PathBuf], out: &Path) -> Result<PathB
     let mut parts: Vec<(Shard, Vec<String>)> = Vec::new();
     let head = header(v);
     for path in shards {
-        let (ident, h, rows, text) = read_csv(path)?;
+        let (ident, h, rows, text) = read_csv(path, v)?;
         let shard_text = ident.rsplit("shard=").next().unwrap_or("");
         let shard = Shard::parse(shard_text)
             .map_err(|_| SweepError::Mismatch(format!("{}: no shard in '{ident}'", path.display())))?;
