@@ -87,7 +87,7 @@ fn expand(input: &Input) -> syn::Result<proc_macro2::TokenStream> {
         Source::File(lit) => {
             let dir = std::env::var("CARGO_MANIFEST_DIR").unwrap_or_else(|_| ".".into());
             let path = std::path::Path::new(&dir).join(lit.value());
-            let text = std::fs::read_to_string(&path).map_err(|e| {
+            let text = ridegen_model_spec::source::read_source(&path).map_err(|e| {
                 syn::Error::new(
                     lit.span(),
                     format!(

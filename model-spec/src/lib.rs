@@ -27,6 +27,7 @@ pub mod bench_models;
 pub mod derive;
 pub mod diagnostics;
 pub mod reader;
+pub mod source;
 pub mod spec;
 pub mod suggest;
 pub mod symbolic;

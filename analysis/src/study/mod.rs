@@ -227,7 +227,7 @@ pub fn load_study_str(source: &str, path: &Path) -> Result<Study, StudyError> {
 }
 
 pub(crate) fn read_source(path: &Path) -> Result<String, StudyError> {
-    std::fs::read_to_string(path).map_err(|e| StudyError::Io {
+    ridegen_model_spec::source::read_source(path).map_err(|e| StudyError::Io {
         file: path.display().to_string(),
         message: e.to_string(),
     })

@@ -352,7 +352,10 @@ pub fn load_variation_str(source: &str, path: &Path) -> Result<VariationStudy, S
         Some((base.into_study(path)?, variation?))
     });
     let (study, (variables, sampling, objective, constraints, optimizer)) = finish(r, read)?;
-    let model_bytes = std::fs::read(&study.model_path).unwrap_or_default();
+    // The model was read (and checked) when the study was loaded.
+    let model_bytes = ridegen_model_spec::source::read_source(&study.model_path)
+        .map(String::into_bytes)
+        .unwrap_or_default();
     let fingerprint = fnv1a(&model_bytes, fnv1a(source.as_bytes(), FNV_OFFSET));
     Ok(VariationStudy {
         study,

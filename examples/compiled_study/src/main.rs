@@ -23,6 +23,9 @@ ridegen::model!(Tractor, "../../models/tractor_semitrailer.yaml");
 /// The engine's backend for `Tractor`: its parameters are set by name.
 type Backend = Generated<Tractor, { Tractor::DOF }, { Tractor::INPUTS }, { Tractor::OUTPUTS }>;
 
+/// One variant's evaluation on some backend.
+type EvaluateVariant<'a> = dyn FnMut(&[(&str, f64)]) -> Result<Evaluation, EvalError> + 'a;
+
 fn backend() -> Backend {
     Generated::new(|p: &mut TractorParams, name, value| p.set(name, value).is_ok())
 }
@@ -60,7 +63,7 @@ fn main() -> Result<(), Box<dyn Error>> {
     let design = Variants::new(&v)?;
     let n = variants.min(design.total());
     let mut values = Vec::new();
-    let mut sweep = |b: &mut dyn FnMut(&[(&str, f64)]) -> Result<Evaluation, EvalError>| {
+    let mut sweep = |b: &mut EvaluateVariant| {
         let mut best: Option<(usize, f64)> = None;
         let t = Instant::now();
         for i in 0..n {

@@ -41,7 +41,7 @@ impl std::error::Error for LoadError {}
 /// Reads and validates a model file.
 pub fn load_file(path: &Path) -> Result<Model, LoadError> {
     let file = path.display().to_string();
-    let source = std::fs::read_to_string(path).map_err(|e| LoadError::Io {
+    let source = crate::source::read_source(path).map_err(|e| LoadError::Io {
         file: file.clone(),
         message: e.to_string(),
     })?;

@@ -47,6 +47,10 @@ pub const MAX_TREE_DEPTH: usize = 1000;
 /// is accepted, `1e1001` is not).
 pub const MAX_DECIMAL_EXPONENT: i64 = 1000;
 
+/// Largest magnitude of a power, including nested powers (`(x^4)^4` is a 16th power): the exact
+/// expansion of a sum grows with it, and no vehicle formula needs more.
+pub const MAX_POWER: i64 = 16;
+
 /// A syntax tree node with its location in the source.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Ast {
@@ -424,6 +428,21 @@ impl Parser<'_> {
         if depth > MAX_TREE_DEPTH {
             return Err(too_deep(caret.start));
         }
+        // A power of a power multiplies the exponents.
+        let mut total = i64::from(n);
+        let mut inner = &base.ast;
+        while let AstKind::Pow(b, m) = &inner.kind {
+            total = total.saturating_mul(i64::from(*m));
+            inner = b;
+        }
+        if total.abs() > MAX_POWER {
+            return Err(error(
+                caret.start,
+                format!(
+                    "a power of {total} is beyond the limit of ±{MAX_POWER} for model expressions (its exact expansion would grow without bound); write the quantity as a parameter"
+                ),
+            ));
+        }
         let extent = (base.extent.0, end);
         self.operands.push(Parsed {
             ast: Ast {
@@ -745,6 +764,25 @@ fn divisor_factors(divisor: &Ast) -> Result<DivisorFactors<'_>, SymError> {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn powers_are_bounded_including_nested_ones() {
+        assert!(parse_expr("((b_1 + b_2)/b_1)^16*b_1").is_ok());
+        for (text, total) in [
+            ("((b_1 + b_2)/b_1)^4096*b_1", 4096),
+            ("(x^4)^5", 20),
+            ("x^-17", -17),
+        ] {
+            let e = parse_expr(text).unwrap_err();
+            assert!(
+                e.message
+                    .contains(&format!("a power of {total} is beyond the limit")),
+                "{text}: {}",
+                e.message
+            );
+        }
+        assert!(parse_expr("(x^4)^4").is_ok());
+    }
     use super::*;
 
     fn parse(src: &str) -> Ast {
@@ -801,7 +839,7 @@ mod tests {
             ("(a + b)*(c - d)", "((a + b) * (c - d))"),
             ("  b_1\t+\nb_6 ", "(b_1 + b_6)"),
             ("a*b^2*c", "((a * b^2) * c)"),
-            ("x^-2147483648", "x^-2147483648"),
+            ("x^-16", "x^-16"),
         ];
         for (src, want) in cases {
             assert_eq!(shape(&parse(src)), want, "parsing {src:?}");
@@ -945,8 +983,9 @@ mod tests {
             .expect("defined");
         assert_eq!(e, Expr::var("b_1") + Expr::int(20));
         assert_eq!(value("x/(y - y)"), Err(SymError::DivisionByZero));
-        assert_eq!(value("x^5000"), Err(SymError::Overflow));
-        assert_eq!(value("1/x^5000"), Err(SymError::Overflow));
+        // Huge powers no longer reach the conversion: the parser bounds them (MAX_POWER).
+        assert!(parse_expr("x^5000").is_err());
+        assert!(parse_expr("1/x^5000").is_err());
         assert_eq!(value("0^-1"), Err(SymError::DivisionByZero));
         assert_eq!(value("0^0"), Ok(Expr::one()));
         // Written divisor factors become separate denominator factors.
