@@ -1,58 +1,298 @@
 //! Atomic file output: a result file is either absent, the old one, or complete.
 //!
 //! Every file ridegen writes goes to a temporary file in the destination's own directory
-//! (so the rename cannot cross file systems), is flushed and synced, and is then renamed
-//! over the destination. A reader never sees a half-written CSV, report or plot, and a
-//! failure leaves no partial file behind (the temporary is removed).
+//! (created by [`tempfile`], so the name cannot clash and the rename cannot cross file
+//! systems). The data is written and synced to disk, the temporary is renamed over the
+//! destination, and then the directory is synced (on Unix), so after a crash the destination
+//! is the old file or the complete new one. A reader never sees a half-written CSV, report or
+//! plot, and a failure leaves no partial file behind (the temporary is removed).
+//!
+//! Only a regular file (or nothing) at the destination is replaced: a directory, FIFO,
+//! device node, socket or dangling symbolic link there is refused with an error before
+//! anything is written.
 
-use std::fs;
-use std::io::Write;
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::fs::{self, File};
+use std::io::{self, BufWriter, Write};
+use std::path::Path;
+use tempfile::NamedTempFile;
 
-static COUNTER: AtomicU64 = AtomicU64::new(0);
-
-/// A temporary path next to `path`: `.tmp-<pid>-<n>-<name>` in the same directory (the name
-/// keeps its extension, which writers that pick the format from it need).
-pub fn temporary_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map_or_else(|| "output".into(), |n| n.to_string_lossy().into_owned());
-    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-    let tmp = format!(".tmp-{}-{n}-{name}", std::process::id());
-    match path.parent() {
-        Some(dir) if !dir.as_os_str().is_empty() => dir.join(tmp),
-        _ => PathBuf::from(tmp),
-    }
+/// Writes `bytes` to `path` atomically.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    write_atomic_to(path, |w| w.write_all(bytes))
 }
 
-/// Writes `bytes` to `path` atomically (temporary file in the same directory, then rename).
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let tmp = temporary_path(path);
-    let result = (|| {
-        let mut file = fs::File::create(&tmp)?;
-        file.write_all(bytes)?;
-        file.sync_all()?;
-        drop(file);
-        fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    result
+/// Runs `produce` on a buffered writer into a temporary file next to `path`, then syncs it and
+/// renames it over `path` (for output streamed in pieces, such as a CSV, which so never has to
+/// be held whole in memory). The temporary is removed if `produce` fails.
+pub fn write_atomic_to<E: From<io::Error>>(
+    path: &Path,
+    produce: impl FnOnce(&mut BufWriter<&File>) -> Result<(), E>,
+) -> Result<(), E> {
+    check_target(path)?;
+    let tmp = temporary(path)?;
+    let mut writer = BufWriter::new(tmp.as_file());
+    produce(&mut writer)?;
+    writer.flush()?;
+    drop(writer);
+    tmp.as_file().sync_all()?;
+    commit(tmp, path)?;
+    Ok(())
 }
 
-/// Runs `produce` with a temporary path next to `path` (for writers that need a file name,
-/// such as a plotting backend), then renames the temporary over `path`. The temporary is
-/// removed if `produce` fails.
-pub fn write_atomic_with<E: From<std::io::Error>>(
+/// Runs `produce` with the path of a temporary file next to `path` (for writers that need a
+/// file name, such as a plotting backend; the name ends in `path`'s file name, so a writer that
+/// picks the format from the extension sees the right one), then syncs the file and renames it
+/// over `path`. The temporary is removed if `produce` fails.
+pub fn write_atomic_with<E: From<io::Error>>(
     path: &Path,
     produce: impl FnOnce(&Path) -> Result<(), E>,
 ) -> Result<(), E> {
-    let tmp = temporary_path(path);
-    let result = produce(&tmp).and_then(|()| fs::rename(&tmp, path).map_err(E::from));
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
+    check_target(path)?;
+    let tmp = temporary(path)?;
+    produce(tmp.path())?;
+    // `produce` wrote through its own handle, which may have replaced the file: sync what is
+    // at the path now.
+    File::open(tmp.path())?.sync_all()?;
+    commit(tmp, path)?;
+    Ok(())
+}
+
+/// An empty temporary file in `path`'s directory, named `.tmp-<random>-<file name>`.
+fn temporary(path: &Path) -> io::Result<NamedTempFile> {
+    let name = path
+        .file_name()
+        .map_or_else(|| "output".into(), |n| n.to_string_lossy().into_owned());
+    let suffix = format!("-{name}");
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".tmp-").suffix(&suffix);
+    // tempfile makes its files private (0600); a result file gets the permissions any newly
+    // created file gets (0666 less the umask), as `File::create` gives.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(fs::Permissions::from_mode(0o666));
     }
-    result
+    builder.tempfile_in(directory(path))
+}
+
+/// The directory `path` is in (`.` for a bare file name).
+fn directory(path: &Path) -> &Path {
+    match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => dir,
+        _ => Path::new("."),
+    }
+}
+
+/// Renames the (synced) temporary over `path`, then syncs the directory so the rename itself
+/// is on disk.
+fn commit(tmp: NamedTempFile, path: &Path) -> io::Result<()> {
+    tmp.persist(path).map_err(|e| e.error)?;
+    sync_directory(directory(path))
+}
+
+#[cfg(unix)]
+fn sync_directory(dir: &Path) -> io::Result<()> {
+    File::open(dir)?.sync_all()
+}
+
+/// Elsewhere a directory cannot be opened as a file to be synced; the rename is as durable as
+/// the platform makes it.
+#[cfg(not(unix))]
+fn sync_directory(_dir: &Path) -> io::Result<()> {
+    Ok(())
+}
+
+/// Refuses a destination that exists and is not a regular file, or a symbolic link to one
+/// (which, like a file, is replaced by the new file; its target is left alone).
+fn check_target(path: &Path) -> io::Result<()> {
+    let link = match fs::symlink_metadata(path) {
+        Ok(m) => m,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => return Err(e),
+    };
+    let kind = if link.file_type().is_symlink() {
+        match fs::metadata(path) {
+            Ok(m) if m.is_file() => return Ok(()),
+            Ok(m) => kind_name(&m.file_type()),
+            Err(e) if e.kind() == io::ErrorKind::NotFound => "dangling symbolic link",
+            Err(e) => return Err(e),
+        }
+    } else if link.is_file() {
+        return Ok(());
+    } else {
+        kind_name(&link.file_type())
+    };
+    Err(io::Error::new(
+        io::ErrorKind::InvalidInput,
+        format!(
+            "{} exists and is a {kind}, not a regular file; ridegen replaces only regular files",
+            path.display()
+        ),
+    ))
+}
+
+/// What a file that is not a regular file is, for the error message.
+fn kind_name(t: &fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            return "FIFO";
+        }
+        if t.is_char_device() {
+            return "character device";
+        }
+        if t.is_block_device() {
+            return "block device";
+        }
+        if t.is_socket() {
+            return "socket";
+        }
+    }
+    if t.is_dir() { "directory" } else { "special file" }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A fresh directory for one test, removed when dropped.
+    fn dir() -> tempfile::TempDir {
+        tempfile::tempdir().expect("temporary directory")
+    }
+
+    /// The names in `dir`, sorted.
+    fn entries(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn writes_and_replaces_leaving_no_temporary() {
+        let d = dir();
+        let p = d.path().join("a.csv");
+        write_atomic(&p, b"one").unwrap();
+        assert_eq!(fs::read(&p).unwrap(), b"one");
+        write_atomic(&p, b"two").unwrap();
+        assert_eq!(fs::read(&p).unwrap(), b"two");
+        write_atomic_to(&p, |w| {
+            w.write_all(b"th")?;
+            w.write_all(b"ree")
+        })
+        .unwrap();
+        assert_eq!(fs::read(&p).unwrap(), b"three");
+        assert_eq!(entries(d.path()), ["a.csv"]);
+    }
+
+    #[test]
+    fn a_failed_write_keeps_the_old_file_and_removes_the_temporary() {
+        let d = dir();
+        let p = d.path().join("a.csv");
+        write_atomic(&p, b"old").unwrap();
+        let r = write_atomic_to(&p, |w| {
+            w.write_all(b"half")?;
+            Err(io::Error::other("boom"))
+        });
+        assert_eq!(r.unwrap_err().to_string(), "boom");
+        let r = write_atomic_with(&p, |tmp| {
+            fs::write(tmp, b"half")?;
+            Err(io::Error::other("boom"))
+        });
+        assert!(r.is_err());
+        assert_eq!(fs::read(&p).unwrap(), b"old");
+        assert_eq!(entries(d.path()), ["a.csv"]);
+    }
+
+    #[test]
+    fn the_producer_sees_the_extension_and_its_file_is_renamed() {
+        let d = dir();
+        let p = d.path().join("plot.png");
+        write_atomic_with(&p, |tmp: &Path| {
+            assert_eq!(tmp.parent(), Some(d.path()));
+            assert!(tmp.to_string_lossy().ends_with("-plot.png"), "{}", tmp.display());
+            // A writer that replaces the file by its own rename, as some backends do.
+            let other = d.path().join("other");
+            fs::write(&other, b"png")?;
+            fs::rename(&other, tmp)
+        })
+        .unwrap();
+        assert_eq!(fs::read(&p).unwrap(), b"png");
+        assert_eq!(entries(d.path()), ["plot.png"]);
+    }
+
+    #[test]
+    fn refuses_a_directory() {
+        let d = dir();
+        let p = d.path().join("out");
+        fs::create_dir(&p).unwrap();
+        let e = write_atomic(&p, b"x").unwrap_err();
+        assert_eq!(e.kind(), io::ErrorKind::InvalidInput);
+        assert!(
+            e.to_string().contains("is a directory, not a regular file"),
+            "{e}"
+        );
+        assert!(p.is_dir());
+        assert_eq!(entries(d.path()), ["out"]);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn refuses_a_fifo_and_a_dangling_link_but_replaces_a_link_to_a_file() {
+        let d = dir();
+        let fifo = d.path().join("fifo.csv");
+        let status = std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .expect("mkfifo");
+        assert!(status.success());
+        // Opening the FIFO to write would block; the check must come first.
+        let e = write_atomic(&fifo, b"x").unwrap_err();
+        assert!(e.to_string().contains("is a FIFO, not a regular file"), "{e}");
+        let e = write_atomic_with(&fifo, |_: &Path| Ok::<(), io::Error>(())).unwrap_err();
+        assert!(e.to_string().contains("FIFO"), "{e}");
+
+        let dangling = d.path().join("dangling.csv");
+        std::os::unix::fs::symlink(d.path().join("missing"), &dangling).unwrap();
+        let e = write_atomic(&dangling, b"x").unwrap_err();
+        assert!(e.to_string().contains("is a dangling symbolic link"), "{e}");
+
+        let to_dir = d.path().join("to_dir");
+        std::os::unix::fs::symlink(d.path(), &to_dir).unwrap();
+        let e = write_atomic(&to_dir, b"x").unwrap_err();
+        assert!(e.to_string().contains("is a directory"), "{e}");
+
+        let target = d.path().join("target.csv");
+        fs::write(&target, b"old").unwrap();
+        let link = d.path().join("link.csv");
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        write_atomic(&link, b"new").unwrap();
+        assert_eq!(fs::read(&link).unwrap(), b"new");
+        assert_eq!(
+            entries(d.path()),
+            ["dangling.csv", "fifo.csv", "link.csv", "target.csv", "to_dir"]
+        );
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_result_file_gets_the_permissions_of_a_created_file() {
+        use std::os::unix::fs::PermissionsExt;
+        let d = dir();
+        let reference = d.path().join("reference");
+        File::create(&reference).unwrap();
+        let p = d.path().join("a.csv");
+        write_atomic(&p, b"x").unwrap();
+        let mode = |p: &Path| fs::metadata(p).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode(&p), mode(&reference));
+    }
+
+    #[test]
+    fn a_bare_file_name_goes_to_the_current_directory() {
+        assert_eq!(directory(Path::new("a.csv")), Path::new("."));
+        assert_eq!(directory(Path::new("out/a.csv")), Path::new("out"));
+    }
 }
