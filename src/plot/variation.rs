@@ -9,6 +9,7 @@
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::colors::colormaps::ViridisRGB;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::{Path, PathBuf};
 
@@ -59,32 +60,13 @@ pub struct ParallelChart {
 /// unchanged in character, since 2000 semi-transparent lines already show the density.
 pub const MAX_DRAWN_ROWS: usize = 2000;
 
-/// Viridis (matplotlib's default colour map by van der Walt, Smith and Firing, 2015, released
-/// CC0), sampled at t = 0, 1/8, …, 1 from its published 256-entry table. Piecewise-linear
-/// interpolation between these nine anchors stays within a few 8-bit steps of the full table
-/// and keeps the map's perceptual uniformity and its legibility in greyscale and for
-/// colour-blind readers.
-pub const VIRIDIS: [(u8, u8, u8); 9] = [
-    (68, 1, 84),
-    (71, 44, 122),
-    (59, 81, 139),
-    (44, 113, 142),
-    (33, 144, 141),
-    (39, 173, 129),
-    (92, 200, 99),
-    (170, 220, 50),
-    (253, 231, 37),
-];
-
-/// The viridis colour at `t` in `0..=1` (clamped; NaN maps to the low end).
+/// The viridis colour at `t` in `0..=1` (clamped; NaN maps to the low end): plotters'
+/// [`ViridisRGB`] (matplotlib's default colour map by van der Walt, Smith and Firing, 2015,
+/// interpolated between eight anchors), which keeps the map's perceptual uniformity and its
+/// legibility in greyscale and for colour-blind readers.
 pub fn viridis(t: f64) -> RGBColor {
-    let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
-    let x = t * (VIRIDIS.len() - 1) as f64;
-    let i = (x.floor() as usize).min(VIRIDIS.len() - 2);
-    let f = x - i as f64;
-    let (a, b) = (VIRIDIS[i], VIRIDIS[i + 1]);
-    let mix = |p: u8, q: u8| (f64::from(p) + f * (f64::from(q) - f64::from(p))).round() as u8;
-    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+    // plotters clamps, but cannot place NaN on the map.
+    ViridisRGB::get_color(if t.is_nan() { 0.0 } else { t })
 }
 
 /// `v` in engineering notation with three significant digits: the exponent is a multiple of
@@ -1373,9 +1355,11 @@ mod tests {
     #[test]
     fn viridis_ends_and_clamps() {
         assert_eq!(viridis(0.0), RGBColor(68, 1, 84));
-        assert_eq!(viridis(1.0), RGBColor(253, 231, 37));
+        assert_eq!(viridis(1.0), RGBColor(254, 232, 37));
         assert_eq!(viridis(2.0), viridis(1.0));
+        assert_eq!(viridis(-1.0), viridis(0.0));
         assert_eq!(viridis(f64::NAN), viridis(0.0));
-        assert_eq!(viridis(0.5), RGBColor(33, 144, 141));
+        // Halfway between the fourth and fifth of the eight anchors.
+        assert_eq!(viridis(0.5), RGBColor(35, 145, 140));
     }
 }
