@@ -508,36 +508,94 @@ pub fn simulate_on(
     })
 }
 
-/// The simulation as CSV: `time_s`, each contact's elevation `r_<contact>_m`, then each
-/// output `<name>_<unit>` and, if weighted, `<name>_<W>_<unit>`. Full precision (`{:e}`
-/// shortest round-trip).
-pub fn to_csv(sim: &Simulation) -> String {
+/// Writes the simulation as CSV to `out`, a row at a time: `time_s`, each contact's elevation
+/// `r_<contact>_m`, then each output `<name>_<unit>` and, if weighted, `<name>_<W>_<unit>`.
+/// Times as Rust prints them (`{}`), values in full precision as the shortest round-trip
+/// exponent form (`{:e}`, e.g. `-1.25e-3`, `0e0`). Fields are quoted by the `csv` crate where
+/// RFC 4180 needs it (a name with a comma or quote).
+pub fn write_csv<W: std::io::Write>(sim: &Simulation, out: W) -> std::io::Result<()> {
+    use std::fmt::Write as _;
     let unit = |u: &str| u.replace("/s^2", "_s2").replace('/', "_per_").replace('^', "");
-    let mut header = vec!["time_s".to_string()];
+    let mut csv = csv::Writer::from_writer(out);
+    csv.write_field("time_s")?;
     for (name, _, _) in &sim.contacts {
-        header.push(format!("r_{name}_m"));
+        csv.write_field(format!("r_{name}_m"))?;
     }
     for o in &sim.outputs {
-        header.push(format!("{}_{}", o.name, unit(o.unit)));
+        csv.write_field(format!("{}_{}", o.name, unit(o.unit)))?;
         if let Some(w) = o.weighting {
-            header.push(format!("{}_{}_{}", o.name, w.name(), unit(o.unit)));
+            csv.write_field(format!("{}_{}_{}", o.name, w.name(), unit(o.unit)))?;
         }
     }
-    let mut s = header.join(",");
-    s.push('\n');
+    csv.write_record(None::<&[u8]>)?;
+    // One buffer for every number, so a long record allocates nothing per field.
+    let mut field = String::new();
+    let mut put = |csv: &mut csv::Writer<W>, args: std::fmt::Arguments<'_>| {
+        field.clear();
+        let _ = field.write_fmt(args);
+        csv.write_field(&field)
+    };
     for (i, t) in sim.time.iter().enumerate() {
-        let mut row = vec![format!("{t}")];
+        put(&mut csv, format_args!("{t}"))?;
         for (_, _, z) in &sim.contacts {
-            row.push(format!("{:e}", z[i]));
+            put(&mut csv, format_args!("{:e}", z[i]))?;
         }
         for o in &sim.outputs {
-            row.push(format!("{:e}", o.raw[i]));
+            put(&mut csv, format_args!("{:e}", o.raw[i]))?;
             if o.weighting.is_some() {
-                row.push(format!("{:e}", o.weighted[i]));
+                put(&mut csv, format_args!("{:e}", o.weighted[i]))?;
             }
         }
-        s.push_str(&row.join(","));
-        s.push('\n');
+        csv.write_record(None::<&[u8]>)?;
     }
-    s
+    csv.flush()?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_has_the_documented_columns_and_number_forms() {
+        let metrics = TimeMetrics {
+            rms: 0.0,
+            a_w: 0.0,
+            vdv: 0.0,
+            mtvv: None,
+            crest_factor: 0.0,
+        };
+        let sim = Simulation {
+            time: vec![0.0, 0.0025],
+            contacts: vec![("front".into(), 0.0, vec![0.0, -1.25e-3])],
+            outputs: vec![
+                OutputHistory {
+                    name: "seat".into(),
+                    unit: "m/s^2",
+                    weighting: Some(Weighting::Wk),
+                    raw: vec![1.0, 123456.789],
+                    weighted: vec![0.5, f64::NAN],
+                    metrics,
+                },
+                OutputHistory {
+                    name: "travel, front".into(),
+                    unit: "m",
+                    weighting: None,
+                    raw: vec![1e-300, -0.1],
+                    weighted: Vec::new(),
+                    metrics,
+                },
+            ],
+            harmonics: 1,
+            repeats: false,
+        };
+        let mut out = Vec::new();
+        write_csv(&sim, &mut out).unwrap();
+        assert_eq!(
+            String::from_utf8(out).unwrap(),
+            "time_s,r_front_m,seat_m_s2,seat_Wk_m_s2,\"travel, front_m\"\n\
+             0,0e0,1e0,5e-1,1e-300\n\
+             0.0025,-1.25e-3,1.23456789e5,NaN,-1e-1\n"
+        );
+    }
 }

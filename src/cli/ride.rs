@@ -242,7 +242,7 @@ pub fn simulate(
         lead_in_s: lead_in,
     };
     let sim = simulate::simulate(&model, &params, &reqs, &settings).map_err(fail)?;
-    ridegen_analysis::output::write_atomic(out, simulate::to_csv(&sim).as_bytes())
+    ridegen_analysis::output::write_atomic_to(out, |w| simulate::write_csv(&sim, w))
         .map_err(|e| fail(format!("cannot write {}: {e}", out.display())))?;
     match args.format {
         Format::Json => {

@@ -445,7 +445,7 @@ pub fn sensitivity_command(args: &VariationArgs, step: f64) -> Result<(), Report
     let json = report::sensitivity_json(&v, &rows, baseline);
     let (jp, cp) = (out.join("sensitivity.json"), out.join("sensitivity.csv"));
     report::write_json(&jp, &json).map_err(|e| fail(format!("{}: {e}", jp.display())))?;
-    ridegen_analysis::output::write_atomic(&cp, report::sensitivity_csv(&rows).as_bytes())
+    ridegen_analysis::output::write_atomic_to(&cp, |w| report::write_sensitivity_csv(&rows, w))
         .map_err(|e| fail(format!("{}: {e}", cp.display())))?;
     let mut written = vec![jp, cp];
     let o = &v.study.outputs[v.objective.output];

@@ -292,19 +292,32 @@ pub fn table_text(study: &Study, results: &StudyResults) -> String {
     s
 }
 
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
-
-/// `results.csv`: one row per mode, road, load, speed and output.
-pub fn results_csv(study: &Study, results: &StudyResults) -> String {
-    let mut s = String::from(
-        "mode,road,road_spec,gd_n0_m3,load,speed_kmh,output,unit,weighting,rms,weighted_rms,reference,reference_source,ratio\n",
-    );
+/// Writes `results.csv` to `out`: one row per mode, road, load, speed and output. Numbers as
+/// before the `csv` crate wrote them: `gd_n0_m3`, `rms` and `weighted_rms` as `{:.6e}`, the
+/// speed and reference as Rust prints them, the ratio with six decimals; text fields quoted
+/// where RFC 4180 needs it.
+pub fn write_results_csv<W: std::io::Write>(
+    study: &Study,
+    results: &StudyResults,
+    out: W,
+) -> std::io::Result<()> {
+    let mut csv = csv::Writer::from_writer(out);
+    csv.write_record([
+        "mode",
+        "road",
+        "road_spec",
+        "gd_n0_m3",
+        "load",
+        "speed_kmh",
+        "output",
+        "unit",
+        "weighting",
+        "rms",
+        "weighted_rms",
+        "reference",
+        "reference_source",
+        "ratio",
+    ])?;
     for mode in std::iter::once(&results.iso).chain(results.calibrated.as_ref()) {
         for (ri, road) in study.roads.iter().enumerate() {
             for (li, load) in study.loads.iter().enumerate() {
@@ -318,36 +331,35 @@ pub fn results_csv(study: &Study, results: &StudyResults) -> String {
                                         Quantity::WeightedRms => val.weighted_rms,
                                         Quantity::Rms => val.rms,
                                     };
-                                    (format!("{p}"), csv_field(&r.source), format!("{:.6}", m / p))
+                                    (format!("{p}"), r.source.as_str(), format!("{:.6}", m / p))
                                 }
-                                None => (String::new(), String::new(), String::new()),
+                                None => (String::new(), "", String::new()),
                             },
-                            _ => (String::new(), String::new(), String::new()),
+                            _ => (String::new(), "", String::new()),
                         };
-                        let _ = writeln!(
-                            s,
-                            "{},{},{},{:.6e},{},{},{},{},{},{:.6e},{:.6e},{},{},{}",
+                        let row: [&str; 14] = [
                             mode.name,
-                            road.name,
-                            csv_field(&road.spec),
-                            mode.roads[ri].gd_n0,
-                            load.name,
-                            v,
-                            o.name,
+                            &road.name,
+                            &road.spec,
+                            &format!("{:.6e}", mode.roads[ri].gd_n0),
+                            &load.name,
+                            &v.to_string(),
+                            &o.name,
                             o.unit,
                             weighting_name(o.weighting),
-                            val.rms,
-                            val.weighted_rms,
-                            reference,
+                            &format!("{:.6e}", val.rms),
+                            &format!("{:.6e}", val.weighted_rms),
+                            &reference,
                             source,
-                            ratio
-                        );
+                            &ratio,
+                        ];
+                        csv.write_record(row)?;
                     }
                 }
             }
         }
     }
-    s
+    csv.flush()
 }
 
 /// The plots' output index: the reference output, else the first output.
@@ -1064,7 +1076,7 @@ pub fn write_all(study: &Study, results: &StudyResults, dir: &Path) -> Result<Ve
         written.extend(paths);
     }
     let csv = dir.join("results.csv");
-    output::write_atomic(&csv, results_csv(study, results).as_bytes())
+    output::write_atomic_to(&csv, |w| write_results_csv(study, results, w))
         .map_err(|e| ReportError(format!("cannot write {}: {e}", csv.display())))?;
     written.push(csv);
     let names: Vec<String> = figures.iter().map(|(n, _)| n.clone()).collect();

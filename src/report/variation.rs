@@ -334,18 +334,48 @@ pub fn sensitivity_json(v: &VariationStudy, s: &[ParameterSensitivity], baseline
     })
 }
 
-/// The sensitivity table as CSV.
-pub fn sensitivity_csv(s: &[ParameterSensitivity]) -> String {
-    let mut out = String::from("parameter,value,exact,finite_difference\n");
+/// Writes the sensitivity table as CSV to `out`: `parameter,value,exact,finite_difference`,
+/// numbers as Rust prints them (`{}`), the name quoted where RFC 4180 needs it.
+pub fn write_sensitivity_csv<W: std::io::Write>(s: &[ParameterSensitivity], out: W) -> std::io::Result<()> {
+    let mut csv = csv::Writer::from_writer(out);
+    csv.write_record(["parameter", "value", "exact", "finite_difference"])?;
     for p in s {
-        let _ = writeln!(
-            out,
-            "{},{},{},{}",
-            p.parameter, p.value, p.exact, p.finite_difference
-        );
+        csv.write_record([
+            p.parameter.clone(),
+            p.value.to_string(),
+            p.exact.to_string(),
+            p.finite_difference.to_string(),
+        ])?;
     }
-    out
+    csv.flush()
 }
 
 /// Files written, for the CLI to list.
 pub type Written = Vec<PathBuf>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sensitivity_csv_prints_numbers_as_rust_does_and_quotes_where_needed() {
+        let row = |parameter: &str, value, exact, finite_difference| ParameterSensitivity {
+            parameter: parameter.into(),
+            value,
+            exact,
+            finite_difference,
+        };
+        let rows = [
+            row("m_s", 250.0, -0.5, -0.25),
+            row("odd,\"name", 1e-7, 0.0, f64::NAN),
+        ];
+        let mut out = Vec::new();
+        write_sensitivity_csv(&rows, &mut out).unwrap();
+        assert_eq!(
+            String::from_utf8(out).unwrap(),
+            "parameter,value,exact,finite_difference\n\
+             m_s,250,-0.5,-0.25\n\
+             \"odd,\"\"name\",0.0000001,0,NaN\n"
+        );
+    }
+}
