@@ -3,48 +3,51 @@
 use nalgebra::DMatrix;
 use ridegen::runtime::modes::Mode;
 use ridegen_analysis::interpreted::{InterpretedModel, StaticEquilibrium};
+use ridegen_cli::report::json::{self, named, pretty};
 use ridegen_model_spec::derive::{Derivation, SymMatrix};
 use ridegen_model_spec::diagnostics::{Diagnostics, Severity};
 use ridegen_model_spec::spec::Model;
 use ridegen_model_spec::symbolic::latex_name;
-use serde_json::{Map, Value, json};
 use std::fmt::Write;
 
 pub fn diagnostics_json(d: &Diagnostics) -> String {
-    let items: Vec<Value> = d
-        .items
-        .iter()
-        .map(|x| {
-            json!({
-                "severity": if x.severity == Severity::Error { "error" } else { "warning" },
-                "file": &*x.file,
-                "line": x.pos.line,
-                "column": x.pos.column,
-                "path": x.path,
-                "message": x.message,
-                "hint": x.hint,
+    pretty(&json::Failure {
+        ok: false,
+        diagnostics: d
+            .items
+            .iter()
+            .map(|x| json::Diagnostic {
+                severity: if x.severity == Severity::Error {
+                    "error"
+                } else {
+                    "warning"
+                },
+                file: &x.file,
+                line: x.pos.line,
+                column: x.pos.column,
+                path: &x.path,
+                message: &x.message,
+                hint: x.hint.as_deref(),
             })
-        })
-        .collect();
-    pretty(&json!({"ok": false, "diagnostics": items}))
+            .collect(),
+    })
 }
 
-/// The error object for an error without a location in a file (a command-line value, an I/O
-/// failure, an evaluation): `line`, `column` and `path` are null, `file` the command's input.
+/// The error object for an error without a location in a file: `line`, `column`, `path` and
+/// `hint` are null, `file` the command's input.
 pub fn error_json(file: Option<&str>, message: &str) -> String {
-    pretty(&json!({"ok": false, "diagnostics": [{
-        "severity": "error",
-        "file": file,
-        "line": null,
-        "column": null,
-        "path": null,
-        "message": message,
-        "hint": null,
-    }]}))
-}
-
-fn pretty(v: &Value) -> String {
-    serde_json::to_string_pretty(v).unwrap_or_else(|_| "null".into())
+    pretty(&json::UnlocatedFailure {
+        ok: false,
+        diagnostics: [json::Unlocated {
+            severity: "error",
+            file,
+            line: None,
+            column: None,
+            path: None,
+            message,
+            hint: None,
+        }],
+    })
 }
 
 fn names(d: &Derivation) -> (Vec<&str>, Vec<&str>) {
@@ -91,21 +94,29 @@ pub fn check_text(model: &Model, d: &Derivation) -> String {
 }
 
 pub fn check_json(model: &Model, d: &Derivation) -> String {
-    let (q, r) = names(d);
-    let warnings: Vec<String> = model.warnings.iter().map(|w| w.to_string()).collect();
-    pretty(&json!({
-        "ok": true,
-        "model": model.name,
-        "coordinates": q,
-        "eliminated": d.eliminated.iter().map(|e| e.name.as_str()).collect::<Vec<_>>(),
-        "inputs": r,
-        "outputs": d.outputs.iter().map(|o| o.name.as_str()).collect::<Vec<_>>(),
-        "parameters": model.parameters.iter().map(|p| json!({
-            "name": p.name, "value": p.value, "unit_si": p.dimension.si_unit(), "unit": p.unit,
-            "source": p.source, "assumed": p.assumed, "note": p.note,
-        })).collect::<Vec<_>>(),
-        "warnings": warnings,
-    }))
+    let (coordinates, inputs) = names(d);
+    pretty(&json::Check {
+        ok: true,
+        model: &model.name,
+        coordinates,
+        eliminated: d.eliminated.iter().map(|e| e.name.as_str()).collect(),
+        inputs,
+        outputs: d.outputs.iter().map(|o| o.name.as_str()).collect(),
+        parameters: model
+            .parameters
+            .iter()
+            .map(|p| json::Parameter {
+                name: &p.name,
+                value: p.value,
+                unit_si: p.dimension.si_unit(),
+                unit: &p.unit,
+                source: p.source.as_deref(),
+                assumed: p.assumed,
+                note: p.note.as_deref(),
+            })
+            .collect(),
+        warnings: model.warnings.iter().map(|w| w.to_string()).collect(),
+    })
 }
 
 fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
@@ -115,16 +126,16 @@ fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
 }
 
 pub fn matrices_json(m: &InterpretedModel) -> String {
-    let (q, r) = names(m.derivation);
-    pretty(&json!({
-        "coordinates": q,
-        "inputs": r,
-        "M": rows(&m.mass),
-        "C": rows(&m.damping),
-        "K": rows(&m.stiffness),
-        "Kq": rows(&m.input_stiffness),
-        "Cq": rows(&m.input_damping),
-    }))
+    let (coordinates, inputs) = names(m.derivation);
+    pretty(&json::Matrices {
+        coordinates,
+        inputs,
+        m: rows(&m.mass),
+        c: rows(&m.damping),
+        k: rows(&m.stiffness),
+        kq: rows(&m.input_stiffness),
+        cq: rows(&m.input_damping),
+    })
 }
 
 /// Numbers for people: 6 significant digits, aligned.
@@ -219,44 +230,45 @@ pub fn matrices_latex(m: &InterpretedModel) -> String {
 }
 
 pub fn symbolic_json(d: &Derivation) -> String {
-    let (q, r) = names(d);
-    let text = |m: &SymMatrix| -> Vec<Vec<String>> {
-        (0..m.rows)
-            .map(|i| (0..m.cols).map(|j| m.get(i, j).to_text()).collect())
-            .collect()
+    let (coordinates, inputs) = names(d);
+    let set = |entry: &dyn Fn(&SymMatrix, usize, usize) -> String| {
+        let rows = |m: &SymMatrix| -> Vec<Vec<String>> {
+            (0..m.rows)
+                .map(|i| (0..m.cols).map(|j| entry(m, i, j)).collect())
+                .collect()
+        };
+        json::SymbolicSet {
+            m: rows(&d.mass),
+            c: rows(&d.damping),
+            k: rows(&d.stiffness),
+            kq: rows(&d.input_stiffness),
+            cq: rows(&d.input_damping),
+        }
     };
-    let latex = |m: &SymMatrix| -> Vec<Vec<String>> {
-        (0..m.rows)
-            .map(|i| (0..m.cols).map(|j| m.get(i, j).to_latex(&latex_name)).collect())
-            .collect()
-    };
-    pretty(&json!({
-        "coordinates": q,
-        "inputs": r,
-        "M": text(&d.mass), "C": text(&d.damping), "K": text(&d.stiffness), "Kq": text(&d.input_stiffness), "Cq": text(&d.input_damping),
-        "latex": {"M": latex(&d.mass), "C": latex(&d.damping), "K": latex(&d.stiffness), "Kq": latex(&d.input_stiffness), "Cq": latex(&d.input_damping)},
-    }))
+    pretty(&json::SymbolicMatrices {
+        coordinates,
+        inputs,
+        text: set(&|m, i, j| m.get(i, j).to_text()),
+        latex: set(&|m, i, j| m.get(i, j).to_latex(&latex_name)),
+    })
 }
 
 pub fn modes_json(d: &Derivation, modes: &[Mode]) -> String {
     let (q, _) = names(d);
-    let list: Vec<Value> = modes
-        .iter()
-        .map(|m| {
-            let mut shape = Map::new();
-            for (name, v) in q.iter().zip(m.shape.iter()) {
-                shape.insert((*name).to_string(), json!(v));
-            }
-            json!({
-                "undamped_hz": m.undamped_hz,
-                "damped_hz": m.damped_hz,
-                "damping_ratio": m.damping_ratio,
-                "rigid_body": m.rigid_body,
-                "shape": shape,
+    pretty(&json::Modes {
+        model: &d.model.name,
+        modes: modes
+            .iter()
+            .map(|m| json::Mode {
+                undamped_hz: m.undamped_hz,
+                damped_hz: m.damped_hz,
+                damping_ratio: m.damping_ratio,
+                rigid_body: m.rigid_body,
+                shape: named(q.iter().copied().zip(m.shape.iter().copied())),
             })
-        })
-        .collect();
-    pretty(&json!({"model": d.model.name, "coordinates": q, "modes": list}))
+            .collect(),
+        coordinates: q,
+    })
 }
 
 pub fn modes_text(d: &Derivation, modes: &[Mode]) -> String {
@@ -318,15 +330,18 @@ pub fn modes_text(d: &Derivation, modes: &[Mode]) -> String {
 }
 
 pub fn static_json(eq: &StaticEquilibrium) -> String {
-    let mut defl = Map::new();
-    for (n, v) in &eq.deflections {
-        defl.insert(n.clone(), json!(v));
-    }
-    pretty(&json!({
-        "total_weight_n": eq.total_weight,
-        "contacts": eq.contact_loads.iter().map(|(n, l)| json!({"name": n, "load_n": l})).collect::<Vec<_>>(),
-        "deflections": defl,
-    }))
+    pretty(&json::Static {
+        total_weight_n: eq.total_weight,
+        contacts: eq
+            .contact_loads
+            .iter()
+            .map(|(name, load_n)| json::ContactLoad {
+                name,
+                load_n: *load_n,
+            })
+            .collect(),
+        deflections: named(eq.deflections.iter().map(|(n, v)| (n.as_str(), *v))),
+    })
 }
 
 pub fn static_text(d: &Derivation, eq: &StaticEquilibrium) -> String {

@@ -9,9 +9,9 @@ use ridegen_analysis::response::{self, LogGrid, OutputRequest, RideResponse};
 use ridegen_analysis::simulate::{self, Simulation, SimulationSettings};
 use ridegen_analysis::study;
 use ridegen_cli::plot::{self, Figure, Legend, Panel, Series, Stroke};
+use ridegen_cli::report::json::{self, named, pretty};
 use ridegen_model_spec::derive::Derivation;
 use ridegen_model_spec::suggest::did_you_mean;
-use serde_json::{Map, Value, json};
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
@@ -69,17 +69,17 @@ fn requests(model: &InterpretedModel, overrides: &[String]) -> Result<Vec<Output
     Ok(reqs)
 }
 
-/// The road as JSON.
-pub fn road_json(spec: &str, road: &RoadProfile) -> Value {
-    json!({
-        "spec": spec,
-        "class": RoadClass::classify(road.gd_n0).map(|c| c.letter().to_string()),
-        "gd_n0_m3": road.gd_n0,
-        "n0_cycle_per_m": road.n0,
-        "waviness": road.waviness,
-        "n_min_cycle_per_m": road.n_min,
-        "n_max_cycle_per_m": road.n_max,
-    })
+/// The road's JSON contract.
+pub fn road_json<'a>(spec: &'a str, road: &RoadProfile) -> json::Road<'a> {
+    json::Road {
+        spec,
+        class: RoadClass::classify(road.gd_n0).map(|c| c.letter().to_string()),
+        gd_n0_m3: road.gd_n0,
+        n0_cycle_per_m: road.n0,
+        waviness: road.waviness,
+        n_min_cycle_per_m: road.n_min,
+        n_max_cycle_per_m: road.n_max,
+    }
 }
 
 fn weighting_name(w: Option<Weighting>) -> &'static str {
@@ -114,19 +114,19 @@ pub fn response(
     }
     match args.format {
         Format::Json => {
-            let mut outputs = Map::new();
-            for o in &resp.outputs {
-                outputs.insert(
-                    o.name.clone(),
-                    json!({"rms": o.rms, "weighted_rms": o.weighted_rms, "weighting": weighting_name(o.weighting)}),
-                );
-            }
-            let v =
-                json!({"speed_kmh": road.speed, "road": road_json(&road.road, &profile), "outputs": outputs});
-            emit(&format!(
-                "{}\n",
-                serde_json::to_string_pretty(&v).unwrap_or_default()
-            ))?;
+            let v = json::Response {
+                speed_kmh: road.speed,
+                road: road_json(&road.road, &profile),
+                outputs: named(resp.outputs.iter().map(|o| {
+                    let rms = json::OutputRms {
+                        rms: o.rms,
+                        weighted_rms: o.weighted_rms,
+                        weighting: weighting_name(o.weighting),
+                    };
+                    (o.name.as_str(), rms)
+                })),
+            };
+            emit(&format!("{}\n", pretty(&v)))?;
         }
         _ => emit(&response_text(&derivation, &resp, road))?,
     }
@@ -246,37 +246,30 @@ pub fn simulate(
         .map_err(|e| fail(format!("cannot write {}: {e}", out.display())))?;
     match args.format {
         Format::Json => {
-            let mut outputs = Map::new();
-            for o in &sim.outputs {
-                let m = &o.metrics;
-                outputs.insert(
-                    o.name.clone(),
-                    json!({
-                        "weighting": weighting_name(o.weighting),
-                        "rms": m.rms,
-                        "a_w": m.a_w,
-                        "vdv": m.vdv,
-                        "mtvv": m.mtvv,
-                        "crest_factor": m.crest_factor,
-                    }),
-                );
-            }
-            let v = json!({
-                "speed_kmh": road.speed,
-                "road": road_json(&road.road, &profile),
-                "duration_s": duration,
-                "rate_hz": rate,
-                "seed": seed,
-                "lead_in_s": lead_in,
-                "harmonics": sim.harmonics,
-                "repeats": sim.repeats,
-                "csv": out.display().to_string(),
-                "outputs": outputs,
-            });
-            emit(&format!(
-                "{}\n",
-                serde_json::to_string_pretty(&v).unwrap_or_default()
-            ))?;
+            let v = json::Simulation {
+                speed_kmh: road.speed,
+                road: road_json(&road.road, &profile),
+                duration_s: duration,
+                rate_hz: rate,
+                seed,
+                lead_in_s: lead_in,
+                harmonics: sim.harmonics,
+                repeats: sim.repeats,
+                csv: out.display().to_string(),
+                outputs: named(sim.outputs.iter().map(|o| {
+                    let m = &o.metrics;
+                    let metrics = json::SimulatedOutput {
+                        weighting: weighting_name(o.weighting),
+                        rms: m.rms,
+                        a_w: m.a_w,
+                        vdv: m.vdv,
+                        mtvv: m.mtvv,
+                        crest_factor: m.crest_factor,
+                    };
+                    (o.name.as_str(), metrics)
+                })),
+            };
+            emit(&format!("{}\n", pretty(&v)))?;
         }
         _ => emit(&simulate_text(&derivation, &sim, road, duration, rate, seed, out))?,
     }
@@ -341,15 +334,14 @@ pub fn weighting(name: &str, format: Format) -> Result<(), Reported> {
     let points = weighting_points(w);
     match format {
         Format::Json => {
-            let pts: Vec<Value> = points
-                .iter()
-                .map(|(f, m)| json!({"f_hz": f, "magnitude": m}))
-                .collect();
-            let v = json!({"weighting": w.name(), "points": pts});
-            emit(&format!(
-                "{}\n",
-                serde_json::to_string_pretty(&v).unwrap_or_default()
-            ))?;
+            let v = json::Weighting {
+                weighting: w.name(),
+                points: points
+                    .iter()
+                    .map(|&(f_hz, magnitude)| json::WeightingPoint { f_hz, magnitude })
+                    .collect(),
+            };
+            emit(&format!("{}\n", pretty(&v)))?;
         }
         Format::Text => {
             let mut s = format!(
@@ -399,10 +391,7 @@ pub fn study(path: &Path, out: &Path, format: Format) -> Result<(), Reported> {
     match format {
         Format::Json => {
             let v = ridegen_cli::report::study::results_json(&spec, &results, &written);
-            emit(&format!(
-                "{}\n",
-                serde_json::to_string_pretty(&v).unwrap_or_default()
-            ))?;
+            emit(&format!("{}\n", pretty(&v)))?;
         }
         _ => {
             let mut s = ridegen_cli::report::study::table_text(&spec, &results);

@@ -11,6 +11,7 @@ use ridegen_cli::plot::variation::{
     ParallelAxis, ParallelChart, SensitivityChart, parallel_coordinates, response_surface, sensitivity_chart,
 };
 use ridegen_cli::progress::TerminalProgress;
+use ridegen_cli::report::json;
 use ridegen_cli::report::variation as report;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -99,11 +100,11 @@ impl WithBackend for SweepJob<'_> {
 }
 
 /// The summary and plots of a complete sweep file.
-fn finish_sweep(
-    v: &VariationStudy,
+fn finish_sweep<'a>(
+    v: &'a VariationStudy,
     csv: &Path,
     out: &Path,
-) -> Result<(serde_json::Value, Vec<PathBuf>), Reported> {
+) -> Result<(json::Sweep<'a>, Vec<PathBuf>), Reported> {
     let (_, _, rows, _) = sweep::read_csv(csv, v).map_err(fail)?;
     let total = sweep::Variants::new(v).map_err(fail)?.total();
     let summary = report::sweep_json(v, &rows, total);
@@ -188,35 +189,31 @@ fn finish_sweep(
     Ok((summary, written))
 }
 
-fn summary_text(v: &VariationStudy, summary: &serde_json::Value) -> String {
+fn summary_text(v: &VariationStudy, summary: &json::Sweep) -> String {
     let mut s = String::new();
     let o = &v.study.outputs[v.objective.output];
     let _ = writeln!(
         s,
         "{} variants evaluated ({} feasible, {} failed)",
-        summary["evaluated"], summary["feasible"], summary["failed"]
+        summary.evaluated, summary.feasible, summary.failed
     );
-    if let Some(best) = summary["best"].as_object() {
+    if let Some(best) = &summary.best {
         let _ = writeln!(
             s,
             "best: variant {} — {} {} = {:.5} {}{}",
-            best["index"],
+            best.index,
             v.objective.aggregate.name(),
             v.objective.quantity.name(),
-            best["objective"].as_f64().unwrap_or(f64::NAN),
+            best.objective,
             o.unit,
-            if best["feasible"].as_bool() == Some(true) {
-                ""
-            } else {
-                " (infeasible)"
-            }
+            if best.feasible { "" } else { " (infeasible)" }
         );
         for x in &v.variables {
             let _ = writeln!(
                 s,
                 "  {:<20} {:>14.6e} {}",
                 x.name,
-                best["values"][&x.name].as_f64().unwrap_or(f64::NAN),
+                best.values.get(x.name.as_str()).copied().unwrap_or(f64::NAN),
                 x.unit
             );
         }
@@ -265,25 +262,26 @@ pub fn sweep_command(args: &VariationArgs, resume: bool, shard: Option<&str>) ->
         rate
     );
     let mut written = vec![run.csv.clone()];
-    let mut json = serde_json::json!({"csv": run.csv.display().to_string(), "variants": run.variants, "evaluated_now": run.evaluated});
-    if shard == Shard::WHOLE {
+    let json = if shard == Shard::WHOLE {
         let (summary, w) = finish_sweep(&v, &run.csv, &out)?;
         text.push_str(&summary_text(&v, &summary));
         written = w;
-        json = summary;
+        json::pretty(&summary)
     } else {
         let _ = writeln!(
             text,
             "a shard: join the shards with `ridegen merge {} --out DIR SHARD_FILES…`",
             args.study.display()
         );
-    }
+        json::pretty(&json::Shard {
+            csv: run.csv.display().to_string(),
+            variants: run.variants,
+            evaluated_now: run.evaluated,
+        })
+    };
     let _ = writeln!(text, "written to {}: {}", out.display(), file_names(&written));
     match args.format {
-        Format::Json => emit(&format!(
-            "{}\n",
-            serde_json::to_string_pretty(&json).unwrap_or_default()
-        )),
+        Format::Json => emit(&format!("{json}\n")),
         _ => emit(&text),
     }
 }
@@ -301,10 +299,7 @@ pub fn merge_command(args: &VariationArgs, shards: &[PathBuf]) -> Result<(), Rep
     let csv = sweep::merge(&v, shards, &out).map_err(fail)?;
     let (summary, written) = finish_sweep(&v, &csv, &out)?;
     match args.format {
-        Format::Json => emit(&format!(
-            "{}\n",
-            serde_json::to_string_pretty(&summary).unwrap_or_default()
-        )),
+        Format::Json => emit(&format!("{}\n", json::pretty(&summary))),
         _ => emit(&format!(
             "merged {} shard(s)\n{}written to {}: {}\n",
             shards.len(),
@@ -369,10 +364,7 @@ pub fn optimize_command(
         .map_err(|e| fail(format!("{}: {e}", mp.display())))?;
     let evaluations: usize = o.starts.iter().map(|s| s.evaluations).sum();
     match args.format {
-        Format::Json => emit(&format!(
-            "{}\n",
-            serde_json::to_string_pretty(&json).unwrap_or_default()
-        )),
+        Format::Json => emit(&format!("{}\n", json::pretty(&json))),
         _ => emit(&format!(
             "{md}\n{evaluations} evaluations in {:.2} s; written to {}: optimize.json, optimize.md\n",
             started.elapsed().as_secs_f64(),
@@ -472,10 +464,7 @@ pub fn sensitivity_command(args: &VariationArgs, step: f64) -> Result<(), Report
         }
     }
     match args.format {
-        Format::Json => emit(&format!(
-            "{}\n",
-            serde_json::to_string_pretty(&json).unwrap_or_default()
-        )),
+        Format::Json => emit(&format!("{}\n", json::pretty(&json))),
         _ => {
             let mut s = format!(
                 "sensitivities of J = {} {} of {} over {} case(s), J = {:.5} {} at the model's values\n\
@@ -502,9 +491,7 @@ pub fn sensitivity_command(args: &VariationArgs, step: f64) -> Result<(), Report
             let _ = writeln!(
                 s,
                 "\nlargest |exact − finite difference|: {:.2e}\nwritten to {}: {}",
-                json["max_abs_difference_exact_vs_finite_difference"]
-                    .as_f64()
-                    .unwrap_or(f64::NAN),
+                json.max_abs_difference_exact_vs_finite_difference,
                 out.display(),
                 file_names(&written)
             );

@@ -1,10 +1,10 @@
 //! A study's outputs: `report.md`, `results.csv` and the plots (SVG and PNG), each written
 //! atomically; the text table the CLI prints; the JSON summary.
 
+use super::json::{self, named};
 use ridegen_runtime::metrics::comfort_reactions;
 use ridegen_runtime::road::RoadClass;
 use ridegen_runtime::weighting::Weighting;
-use serde_json::{Value, json};
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
@@ -1087,36 +1087,52 @@ pub fn write_all(study: &Study, results: &StudyResults, dir: &Path) -> Result<Ve
     Ok(written)
 }
 
-/// A JSON summary of the study.
-pub fn results_json(study: &Study, results: &StudyResults, written: &[PathBuf]) -> Value {
-    let mode_json = |m: &ModeResults| {
+/// The study's JSON summary.
+pub fn results_json<'a>(study: &'a Study, results: &'a StudyResults, written: &[PathBuf]) -> json::Study<'a> {
+    let mode_json = |m: &'a ModeResults| {
         let mut cases = Vec::new();
         for (ri, road) in study.roads.iter().enumerate() {
             for (li, load) in study.loads.iter().enumerate() {
-                for (si, v) in study.speeds_kmh.iter().enumerate() {
-                    let mut outs = serde_json::Map::new();
-                    for (oi, o) in study.outputs.iter().enumerate() {
+                for (si, &speed_kmh) in study.speeds_kmh.iter().enumerate() {
+                    let outputs = named(study.outputs.iter().enumerate().map(|(oi, o)| {
                         let val = m.values[ri][li][si][oi];
-                        outs.insert(o.name.clone(), json!({"rms": val.rms, "weighted_rms": val.weighted_rms, "weighting": weighting_name(o.weighting)}));
-                    }
-                    cases.push(json!({
-                        "road": road.name, "load": load.name, "speed_kmh": v,
-                        "reference": study.reference.as_ref().and_then(|r| r.values[ri][li][si]),
-                        "outputs": outs,
+                        let rms = json::OutputRms {
+                            rms: val.rms,
+                            weighted_rms: val.weighted_rms,
+                            weighting: weighting_name(o.weighting),
+                        };
+                        (o.name.as_str(), rms)
                     }));
+                    cases.push(json::StudyCase {
+                        road: &road.name,
+                        load: &load.name,
+                        speed_kmh,
+                        reference: study.reference.as_ref().and_then(|r| r.values[ri][li][si]),
+                        outputs,
+                    });
                 }
             }
         }
-        json!({"roads": m.roads.iter().zip(&study.roads).map(|(p, r)| json!({"road": r.name, "gd_n0_m3": p.gd_n0})).collect::<Vec<_>>(), "cases": cases})
+        json::StudyMode {
+            roads: m
+                .roads
+                .iter()
+                .zip(&study.roads)
+                .map(|(p, r)| json::StudyRoad {
+                    road: &r.name,
+                    gd_n0_m3: p.gd_n0,
+                })
+                .collect(),
+            cases,
+        }
     };
-    let mut modes = serde_json::Map::new();
-    modes.insert(results.iso.name.into(), mode_json(&results.iso));
-    if let Some(c) = &results.calibrated {
-        modes.insert(c.name.into(), mode_json(c));
+    json::Study {
+        study: &study.name,
+        modes: named(
+            std::iter::once(&results.iso)
+                .chain(results.calibrated.as_ref())
+                .map(|m| (m.name, mode_json(m))),
+        ),
+        files: written.iter().map(|p| p.display().to_string()).collect(),
     }
-    json!({
-        "study": study.name,
-        "modes": modes,
-        "files": written.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
-    })
 }

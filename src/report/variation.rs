@@ -1,7 +1,8 @@
 //! Summaries of sweeps, optimisations and sensitivities: JSON (a stable contract for scripts),
 //! Markdown for people, and the plots. Everything is written atomically.
 
-use serde_json::{Map, Value, json};
+use super::json::{self, named};
+use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -26,12 +27,13 @@ fn sig(x: f64) -> String {
     }
 }
 
-fn values_json(v: &VariationStudy, values: &[f64]) -> Value {
-    let mut m = Map::new();
-    for (x, val) in v.variables.iter().zip(values) {
-        m.insert(x.name.clone(), json!(val));
-    }
-    Value::Object(m)
+fn values_json<'a>(v: &'a VariationStudy, values: &[f64]) -> json::Named<&'a str, f64> {
+    named(
+        v.variables
+            .iter()
+            .map(|x| x.name.as_str())
+            .zip(values.iter().copied()),
+    )
 }
 
 fn case_name(v: &VariationStudy, i: usize) -> String {
@@ -44,148 +46,153 @@ fn case_name(v: &VariationStudy, i: usize) -> String {
 }
 
 /// The objective's description.
-pub fn objective_json(v: &VariationStudy) -> Value {
-    json!({
-        "output": v.study.outputs[v.objective.output].name,
-        "quantity": v.objective.quantity.name(),
-        "aggregate": v.objective.aggregate.name(),
-        "cases": v.objective.cases.len(),
-    })
+pub fn objective_json(v: &VariationStudy) -> json::Objective<'_> {
+    json::Objective {
+        output: &v.study.outputs[v.objective.output].name,
+        quantity: v.objective.quantity.name(),
+        aggregate: v.objective.aggregate.name(),
+        cases: v.objective.cases.len(),
+    }
 }
 
 /// An evaluation with its constraints.
-pub fn evaluation_json(v: &VariationStudy, e: &Evaluation) -> Value {
-    let mut constraints = Map::new();
-    for (c, &(hi, lo)) in v.constraints.iter().zip(&e.constraint_values) {
-        constraints.insert(
-            c.name.clone(),
-            json!({
-                "measure": c.measure.name(),
-                "largest": hi,
-                "smallest": lo,
-                "max": c.max,
-                "min": c.min,
-                "unit": c.unit,
-            }),
-        );
+pub fn evaluation_json<'a>(v: &'a VariationStudy, e: &Evaluation) -> json::Evaluation<'a> {
+    json::Evaluation {
+        objective: e.objective,
+        feasible: e.feasible(),
+        violation: e.violation,
+        constraints: named(
+            v.constraints
+                .iter()
+                .zip(&e.constraint_values)
+                .map(|(c, &(hi, lo))| {
+                    let value = json::ConstraintValue {
+                        measure: c.measure.name(),
+                        largest: hi,
+                        smallest: lo,
+                        max: c.max,
+                        min: c.min,
+                        unit: &c.unit,
+                    };
+                    (c.name.as_str(), value)
+                }),
+        ),
+        cases: named(
+            e.case_values
+                .iter()
+                .enumerate()
+                .map(|(i, &x)| (case_name(v, i), x)),
+        ),
     }
-    let mut cases = Map::new();
-    for (i, x) in e.case_values.iter().enumerate() {
-        cases.insert(case_name(v, i), json!(x));
-    }
-    json!({
-        "objective": e.objective,
-        "feasible": e.feasible(),
-        "violation": e.violation,
-        "constraints": constraints,
-        "cases": cases,
-    })
 }
 
 /// The variables' description.
-pub fn variables_json(v: &VariationStudy) -> Value {
-    Value::Array(
-        v.variables
-            .iter()
-            .map(|x| {
-                json!({
-                    "name": x.name,
-                    "label": x.label,
-                    "parameters": x.parameters,
-                    "unit": x.unit,
-                    "baseline": x.baseline,
-                })
-            })
-            .collect(),
-    )
+pub fn variables_json(v: &VariationStudy) -> Vec<json::Variable<'_>> {
+    v.variables
+        .iter()
+        .map(|x| json::Variable {
+            name: &x.name,
+            label: &x.label,
+            parameters: &x.parameters,
+            unit: &x.unit,
+            baseline: x.baseline,
+        })
+        .collect()
 }
 
 /// The sweep summary, computed from the rows of the CSV (so a merged run's summary equals the
 /// single run's).
-pub fn sweep_json(v: &VariationStudy, rows: &[Row], total: usize) -> Value {
-    let failed = rows.iter().filter(|r| r.error.is_some()).count();
-    let feasible = rows.iter().filter(|r| r.feasible).count();
+pub fn sweep_json<'a>(v: &'a VariationStudy, rows: &[Row], total: usize) -> json::Sweep<'a> {
     let s = v.sampling;
-    json!({
-        "study": v.study.name,
-        "fingerprint": format!("{:016x}", v.fingerprint),
-        "method": s.map(|s| s.method.name()),
-        "seed": s.map(|s| s.seed),
-        "variants": total,
-        "evaluated": rows.len(),
-        "failed": failed,
-        "feasible": feasible,
-        "variables": variables_json(v),
-        "objective": objective_json(v),
-        "best": best(rows).map(|b| json!({
-            "index": b.index,
-            "values": values_json(v, &b.values),
-            "objective": b.objective,
-            "feasible": b.feasible,
-            "violation": b.violation,
-        })),
-    })
+    json::Sweep {
+        study: &v.study.name,
+        fingerprint: format!("{:016x}", v.fingerprint),
+        method: s.map(|s| s.method.name()),
+        seed: s.map(|s| s.seed),
+        variants: total,
+        evaluated: rows.len(),
+        failed: rows.iter().filter(|r| r.error.is_some()).count(),
+        feasible: rows.iter().filter(|r| r.feasible).count(),
+        variables: variables_json(v),
+        objective: objective_json(v),
+        best: best(rows).map(|b| json::SweepBest {
+            index: b.index,
+            values: values_json(v, &b.values),
+            objective: b.objective,
+            feasible: b.feasible,
+            violation: b.violation,
+        }),
+    }
 }
 
-/// Writes JSON atomically.
-pub fn write_json(path: &Path, value: &Value) -> std::io::Result<()> {
-    let text = serde_json::to_string_pretty(value).unwrap_or_default() + "\n";
+/// Writes `value` as pretty JSON with a final newline, atomically.
+pub fn write_json<T: Serialize + ?Sized>(path: &Path, value: &T) -> std::io::Result<()> {
+    let text = json::pretty(value) + "\n";
     write_atomic(path, text.as_bytes())
 }
 
 /// The optimisation summary.
-pub fn optimize_json(
-    v: &VariationStudy,
+pub fn optimize_json<'a>(
+    v: &'a VariationStudy,
     o: &Optimum,
-    check: Option<&TimeDomainCheck>,
-    backend: &str,
-) -> Value {
+    check: Option<&'a TimeDomainCheck>,
+    backend: &'a str,
+) -> json::Optimize<'a> {
     let best = o.best();
-    json!({
-        "study": v.study.name,
-        "backend": backend,
-        "objective": objective_json(v),
-        "variables": variables_json(v),
-        "settings": {
-            "starts": v.optimizer.starts,
-            "max_evaluations": v.optimizer.max_evaluations,
-            "tolerance": v.optimizer.tolerance,
-            "seed": v.optimizer.seed,
+    let pair = |(frequency_domain, time_domain): (f64, f64)| json::Domains {
+        frequency_domain,
+        time_domain,
+    };
+    json::Optimize {
+        study: &v.study.name,
+        backend,
+        objective: objective_json(v),
+        variables: variables_json(v),
+        settings: json::OptimizerSettings {
+            starts: v.optimizer.starts,
+            max_evaluations: v.optimizer.max_evaluations,
+            tolerance: v.optimizer.tolerance,
+            seed: v.optimizer.seed,
         },
-        "baseline": {
-            "values": values_json(v, &o.baseline.0),
-            "evaluation": evaluation_json(v, &o.baseline.1),
+        baseline: json::Baseline {
+            values: values_json(v, &o.baseline.0),
+            evaluation: evaluation_json(v, &o.baseline.1),
         },
-        "best": {
-            "values": values_json(v, &best.best),
-            "evaluation": evaluation_json(v, &best.evaluation),
-            "start": o.best,
+        best: json::OptimizeBest {
+            values: values_json(v, &best.best),
+            evaluation: evaluation_json(v, &best.evaluation),
+            start: o.best,
         },
-        "improvement_percent": o.improvement_percent(),
-        "active_constraints": active_constraints(v, &best.evaluation, 0.01),
-        "starts": o.starts.iter().map(|s| json!({
-            "start": values_json(v, &s.start),
-            "best": values_json(v, &s.best),
-            "objective": s.evaluation.objective,
-            "feasible": s.evaluation.feasible(),
-            "evaluations": s.evaluations,
-            "converged": s.converged,
-        })).collect::<Vec<_>>(),
-        "time_domain": check.map(|c| json!({
-            "duration_s": c.duration_s,
-            "rate_hz": c.rate_hz,
-            "seed": c.seed,
-            "cases": c.cases.iter().map(|k| json!({
-                "case": k.case,
-                "baseline": {"frequency_domain": k.baseline_frequency, "time_domain": k.baseline_time},
-                "best": {"frequency_domain": k.best_frequency, "time_domain": k.best_time},
-            })).collect::<Vec<_>>(),
-            "improvement_percent": {
-                "frequency_domain": c.improvement_percent().0,
-                "time_domain": c.improvement_percent().1,
-            },
-        })),
-    })
+        improvement_percent: o.improvement_percent(),
+        active_constraints: active_constraints(v, &best.evaluation, 0.01),
+        starts: o
+            .starts
+            .iter()
+            .map(|s| json::Start {
+                start: values_json(v, &s.start),
+                best: values_json(v, &s.best),
+                objective: s.evaluation.objective,
+                feasible: s.evaluation.feasible(),
+                evaluations: s.evaluations,
+                converged: s.converged,
+            })
+            .collect(),
+        time_domain: check.map(|c| json::TimeDomain {
+            duration_s: c.duration_s,
+            rate_hz: c.rate_hz,
+            seed: c.seed,
+            cases: c
+                .cases
+                .iter()
+                .map(|k| json::TimeDomainCase {
+                    case: &k.case,
+                    baseline: pair((k.baseline_frequency, k.baseline_time)),
+                    best: pair((k.best_frequency, k.best_time)),
+                })
+                .collect(),
+            improvement_percent: pair(c.improvement_percent()),
+        }),
+    }
 }
 
 /// The optimisation summary for people.
@@ -313,25 +320,31 @@ pub fn optimize_markdown(
 }
 
 /// The sensitivity table, ranked by |exact|.
-pub fn sensitivity_json(v: &VariationStudy, s: &[ParameterSensitivity], baseline: f64) -> Value {
-    let max_diff = s
-        .iter()
-        .map(|p| (p.exact - p.finite_difference).abs())
-        .fold(0.0, f64::max);
-    json!({
-        "study": v.study.name,
-        "objective": objective_json(v),
-        "baseline_objective": baseline,
-        "quantity": "d ln J / d ln p",
-        "method": "exact (symbolic derivatives of M, C, K, Kq, Cq and the output rows; direct differentiation of the frequency response), checked by central differences in ln p",
-        "max_abs_difference_exact_vs_finite_difference": max_diff,
-        "parameters": s.iter().map(|p| json!({
-            "parameter": p.parameter,
-            "value": p.value,
-            "exact": p.exact,
-            "finite_difference": p.finite_difference,
-        })).collect::<Vec<_>>(),
-    })
+pub fn sensitivity_json<'a>(
+    v: &'a VariationStudy,
+    s: &'a [ParameterSensitivity],
+    baseline: f64,
+) -> json::Sensitivity<'a> {
+    json::Sensitivity {
+        study: &v.study.name,
+        objective: objective_json(v),
+        baseline_objective: baseline,
+        quantity: "d ln J / d ln p",
+        method: "exact (symbolic derivatives of M, C, K, Kq, Cq and the output rows; direct differentiation of the frequency response), checked by central differences in ln p",
+        max_abs_difference_exact_vs_finite_difference: s
+            .iter()
+            .map(|p| (p.exact - p.finite_difference).abs())
+            .fold(0.0, f64::max),
+        parameters: s
+            .iter()
+            .map(|p| json::ParameterSensitivity {
+                parameter: &p.parameter,
+                value: p.value,
+                exact: p.exact,
+                finite_difference: p.finite_difference,
+            })
+            .collect(),
+    }
 }
 
 /// Writes the sensitivity table as CSV to `out`: `parameter,value,exact,finite_difference`,
