@@ -102,6 +102,43 @@ fn sync_directory(_dir: &Path) -> io::Result<()> {
     Ok(())
 }
 
+/// Checks, before any work, that `path` may be written: it is not an existing non-regular file
+/// (FIFO, device, directory, dangling link), its folder exists, and it is none of `inputs`
+/// (the model or study the command read). Commands call this first, so a long run never ends
+/// in an error that was known at its start, and never overwrites what it read.
+pub fn check_output(path: &Path, inputs: &[&Path]) -> io::Result<()> {
+    check_target(path)?;
+    let same = |a: &Path, b: &Path| match (fs::canonicalize(a), fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if let Some(input) = inputs.iter().find(|i| same(path, i)) {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!(
+                "{} is an input of this command ({}); write the output elsewhere",
+                path.display(),
+                input.display()
+            ),
+        ));
+    }
+    let parent = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    if !parent.is_dir() {
+        return Err(io::Error::new(
+            io::ErrorKind::NotFound,
+            format!(
+                "the folder {} of {} does not exist",
+                parent.display(),
+                path.display()
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Refuses a destination that exists and is not a regular file, or a symbolic link to one
 /// (which, like a file, is replaced by the new file; its target is left alone).
 fn check_target(path: &Path) -> io::Result<()> {

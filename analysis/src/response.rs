@@ -74,6 +74,8 @@ pub enum ResponseError {
     UnknownOutput(String),
     /// The road description is invalid.
     Road(String),
+    /// A result is not a finite number.
+    NotFinite(String),
 }
 
 impl fmt::Display for ResponseError {
@@ -94,6 +96,7 @@ impl fmt::Display for ResponseError {
             ),
             ResponseError::UnknownOutput(m) => f.write_str(m),
             ResponseError::Road(m) => f.write_str(m),
+            ResponseError::NotFinite(m) => f.write_str(m),
         }
     }
 }
@@ -445,6 +448,19 @@ pub fn ride_response_with<B: Backend>(
             transfer_squared: h2,
             psd,
         });
+    }
+    if let Some(o) = outputs
+        .iter()
+        .find(|o| !(o.rms.is_finite() && o.weighted_rms.is_finite()))
+    {
+        return Err(ResponseError::NotFinite(format!(
+            "the r.m.s. of output '{}' is not a finite number ({}): the road (Gd(n0) = {:e} m³, waviness {}) at {} km/h or the parameters give a response beyond what f64 holds",
+            o.name,
+            o.rms,
+            road.gd_n0,
+            road.waviness,
+            speed_mps * 3.6
+        )));
     }
     Ok(RideResponse {
         speed_mps,

@@ -229,6 +229,7 @@ pub fn simulate(
     super::no_latex(args, "simulate")?;
     let profile = parse_road(&road.road)?;
     let v = parse_speed(road.speed)?;
+    ridegen_analysis::output::check_output(out, &[&args.model]).map_err(|e| fail(format!("--out: {e}")))?;
     let (_, derivation, params) = prepare(args)?;
     let model = InterpretedModel::new(&derivation, &params).map_err(fail)?;
     let reqs = requests(&model, &road.weighting)?;
@@ -376,6 +377,34 @@ pub fn weighting_points(w: Weighting) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// The file in a study's output folder that names the study and the files its run wrote.
+const MANIFEST: &str = ".ridegen-study";
+const MANIFEST_HEAD: &str = "ridegen study results: ";
+
+/// The files a previous run of study `name` wrote into `out` (none if `out` has no manifest);
+/// an error if `out` holds another study's results, which a run must not mix with or replace.
+fn results_manifest(out: &Path, name: &str) -> Result<Vec<PathBuf>, Reported> {
+    let path = out.join(MANIFEST);
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return Ok(Vec::new());
+    };
+    let mut lines = text.lines();
+    let owner = lines
+        .next()
+        .and_then(|l| l.strip_prefix(MANIFEST_HEAD))
+        .unwrap_or("");
+    if owner != name {
+        return Err(fail(format!(
+            "{} holds the results of study '{owner}'; this is study '{name}': use another --out (nothing was written)",
+            out.display()
+        )));
+    }
+    Ok(lines
+        .filter(|l| !l.is_empty() && !l.contains('/') && !l.contains('\\') && *l != "..")
+        .map(|l| out.join(l))
+        .collect())
+}
+
 pub fn study(path: &Path, out: &Path, format: Format) -> Result<(), Reported> {
     if format == Format::Latex {
         return Err(fail(
@@ -386,8 +415,24 @@ pub fn study(path: &Path, out: &Path, format: Format) -> Result<(), Reported> {
         study::StudyError::Invalid(d) => super::report_diagnostics(&d, format),
         other => fail(other),
     })?;
+    let previous = results_manifest(out, &spec.name)?;
     let results = study::run(&spec).map_err(fail)?;
     let written = ridegen_cli::report::study::write_all(&spec, &results, out).map_err(fail)?;
+    // Files of this study's previous run that this run did not write again are stale: remove
+    // them, so the folder holds one run; then record what this run wrote.
+    for stale in previous.iter().filter(|p| !written.contains(p)) {
+        let _ = std::fs::remove_file(stale);
+    }
+    let manifest: String = std::iter::once(format!("{MANIFEST_HEAD}{}\n", spec.name))
+        .chain(
+            written
+                .iter()
+                .filter_map(|p| p.file_name())
+                .map(|n| format!("{}\n", n.to_string_lossy())),
+        )
+        .collect();
+    ridegen_analysis::output::write_atomic(&out.join(MANIFEST), manifest.as_bytes())
+        .map_err(|e| fail(format!("{}: {e}", out.join(MANIFEST).display())))?;
     match format {
         Format::Json => {
             let v = ridegen_cli::report::study::results_json(&spec, &results, &written);

@@ -335,6 +335,16 @@ pub fn optimize_command(
             "--confirm-seconds must be 0 or positive, got {confirm_seconds}"
         )));
     }
+    // Everything the time-domain check will need is validated before the optimisation runs.
+    if confirm_seconds > 0.0 {
+        let o = &v.study.outputs[v.objective.output];
+        let request = [ridegen_analysis::response::OutputRequest {
+            index: o.index,
+            weighting: o.weighting,
+        }];
+        ridegen_analysis::simulate::check_rate(&request, confirm_rate)
+            .map_err(|e| fail(format!("--confirm-rate: {e}")))?;
+    }
     let started = std::time::Instant::now();
     let dispatched = with_threads(args.threads, || {
         let (result, kind) = dispatch(&v.study, args.interpreted, OptimizeJob { v: &v, plan: &plan })?;

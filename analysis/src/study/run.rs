@@ -318,6 +318,25 @@ fn evaluate_mode(
         values.push(v_road);
         psds.push(p_road);
     }
+    for (ri, by_load) in values.iter().enumerate() {
+        for (li, by_speed) in by_load.iter().enumerate() {
+            for (si, by_output) in by_speed.iter().enumerate() {
+                for (oi, v) in by_output.iter().enumerate() {
+                    if !(v.rms.is_finite() && v.weighted_rms.is_finite()) {
+                        return Err(RunError::Response(ResponseError::NotFinite(format!(
+                            "{name} mode: the r.m.s. of '{}' on road '{}' (Gd(n0) = {:e} m³), load '{}', {} km/h is not a finite number ({})",
+                            study.derivation.outputs[study.outputs[oi].index].name,
+                            study.roads[ri].name,
+                            roads[ri].gd_n0,
+                            study.loads[li].name,
+                            study.speeds_kmh[si],
+                            v.rms
+                        ))));
+                    }
+                }
+            }
+        }
+    }
     Ok(ModeResults {
         name,
         roads,

@@ -391,6 +391,15 @@ pub fn run<B: Backend + Sync>(
 ) -> Result<SweepRun, SweepError> {
     let design = Variants::new(v)?;
     let range = options.shard.range(design.total());
+    if range.is_empty() {
+        return Err(SweepError::Study(format!(
+            "shard {}/{} has no variants: the design has {} (use at most {} shards)",
+            options.shard.index,
+            options.shard.count,
+            design.total(),
+            design.total()
+        )));
+    }
     std::fs::create_dir_all(&options.out).map_err(io(&options.out))?;
     let csv = options.out.join(options.shard.file_name());
     let ident = identification(v, design.total(), options.shard);

@@ -1,0 +1,233 @@
+//! Hostile inputs and outputs: nothing the user wrote is replaced, nothing blocks, a result that
+//! is not a number is an error, and an error known at the start is reported before the work.
+//! Each test reproduces one failure of an earlier version.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const QUARTER: &str = "models/quarter_car.yaml";
+
+fn ridegen(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ridegen"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdin(Stdio::null())
+        .output()
+        .expect("the ridegen binary runs")
+}
+
+/// Runs and requires exit status 1; returns stderr.
+fn fails(args: &[&str]) -> String {
+    let out = ridegen(args);
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(1), "ridegen {args:?} should fail: {err}");
+    err
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ridegen-reliability-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn mkfifo(path: &Path) -> bool {
+    Command::new("mkfifo")
+        .arg(path)
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
+fn is_fifo(path: &Path) -> bool {
+    use std::os::unix::fs::FileTypeExt;
+    std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_fifo())
+}
+
+fn simulate_args<'a>(model: &'a str, out: &'a str) -> Vec<&'a str> {
+    vec![
+        "simulate",
+        model,
+        "--road",
+        "iso8608:C",
+        "--speed",
+        "60",
+        "--duration",
+        "1",
+        "--rate",
+        "500",
+        "--seed",
+        "1",
+        "--out",
+        out,
+    ]
+}
+
+/// `simulate --out` naming the model just read refuses, and the model is unchanged.
+#[test]
+fn an_output_never_overwrites_the_input() {
+    let dir = scratch("input");
+    let model = dir.join("qc.yaml");
+    let text = std::fs::read_to_string(QUARTER).unwrap();
+    std::fs::write(&model, &text).unwrap();
+    let m = model.to_str().unwrap();
+    let err = fails(&simulate_args(m, m));
+    assert!(err.contains("is an input of this command"), "{err}");
+    assert_eq!(std::fs::read_to_string(&model).unwrap(), text);
+}
+
+/// A FIFO as `--out` is refused before the simulation runs, and stays a FIFO.
+#[test]
+fn a_fifo_as_the_output_is_refused_before_the_work() {
+    let dir = scratch("fifo-out");
+    let fifo = dir.join("sim.csv");
+    if !mkfifo(&fifo) {
+        eprintln!("mkfifo is not available: skipped");
+        return;
+    }
+    let err = fails(&simulate_args(QUARTER, fifo.to_str().unwrap()));
+    assert!(err.contains("not a regular file"), "{err}");
+    assert!(is_fifo(&fifo), "the FIFO was replaced");
+}
+
+/// A FIFO or a directory as the model is refused at once (reading a FIFO would block forever).
+#[test]
+fn a_fifo_or_a_directory_as_the_model_is_refused_without_blocking() {
+    let dir = scratch("fifo-in");
+    let fifo = dir.join("model.yaml");
+    let started = Instant::now();
+    if mkfifo(&fifo) {
+        let err = fails(&["check", fifo.to_str().unwrap()]);
+        assert!(err.contains("not a regular file"), "{err}");
+    }
+    let err = fails(&["check", dir.to_str().unwrap()]);
+    assert!(err.contains("a directory"), "{err}");
+    assert!(started.elapsed() < Duration::from_secs(30));
+}
+
+/// Bytes that are not UTF-8 are located by line and column.
+#[test]
+fn invalid_utf8_is_located() {
+    let dir = scratch("utf8");
+    let model = dir.join("latin1.yaml");
+    let mut bytes = std::fs::read(QUARTER).unwrap();
+    bytes.extend_from_slice(b"\n# caf\xe9\n");
+    std::fs::write(&model, &bytes).unwrap();
+    let err = fails(&["check", model.to_str().unwrap()]);
+    assert!(
+        err.contains("not UTF-8: line") && err.contains("column 6"),
+        "{err}"
+    );
+}
+
+/// A power that would blow up the exact expansion is refused at the expression, quickly.
+#[test]
+fn a_huge_power_is_refused_with_its_location() {
+    let dir = scratch("power");
+    let model = dir.join("power.yaml");
+    let text = std::fs::read_to_string(QUARTER).unwrap();
+    // The body's mass becomes an expression with a 4096th power (dimensionally a mass).
+    assert!(text.contains("mass: m_s\n"));
+    let bad = text.replacen("mass: m_s\n", "mass: \"((m_s + m_u)/m_s)^4096*m_s\"\n", 1);
+    std::fs::write(&model, bad).unwrap();
+    let started = Instant::now();
+    let err = fails(&["check", model.to_str().unwrap()]);
+    assert!(err.contains("a power of 4096 is beyond the limit"), "{err}");
+    assert!(err.contains("power.yaml:"), "no location: {err}");
+    assert!(started.elapsed() < Duration::from_secs(30));
+}
+
+/// A road so rough that the response overflows is an error naming the road, not `inf`.
+#[test]
+fn a_response_that_is_not_finite_is_an_error() {
+    let err = fails(&["response", QUARTER, "--road", "gd0=1e308", "--speed", "60"]);
+    assert!(
+        err.contains("not a finite number") && err.contains("Gd(n0)"),
+        "{err}"
+    );
+}
+
+/// `optimize --confirm-rate` too low for the weighting fails at once, not after the
+/// optimisation.
+#[test]
+fn the_confirmation_rate_is_checked_before_the_optimisation() {
+    let dir = scratch("confirm");
+    let started = Instant::now();
+    let err = fails(&[
+        "optimize",
+        "studies/best_comfort.yaml",
+        "--confirm-rate",
+        "10",
+        "--out",
+        dir.join("out").to_str().unwrap(),
+    ]);
+    assert!(err.contains("--confirm-rate"), "{err}");
+    assert!(!dir.join("out").join("optimize.json").exists());
+    assert!(
+        started.elapsed() < Duration::from_secs(20),
+        "it ran the optimisation first"
+    );
+}
+
+/// A shard with no variants is an error, not a silent empty run.
+#[test]
+fn an_empty_shard_is_an_error() {
+    let dir = scratch("shard");
+    let err = fails(&[
+        "sweep",
+        "studies/best_comfort.yaml",
+        "--shard",
+        "1/100000",
+        "--out",
+        dir.join("out").to_str().unwrap(),
+    ]);
+    assert!(err.contains("has no variants"), "{err}");
+}
+
+/// A study's output folder holds one study's results: another study is refused, and a second
+/// run of the same study removes the files the first wrote that it does not write again.
+#[test]
+fn study_results_are_not_mixed_or_left_stale() {
+    let dir = scratch("study-out");
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join(QUARTER);
+    let study = |name: &str| {
+        let p = dir.join(format!("{name}.yaml"));
+        std::fs::write(
+            &p,
+            format!(
+                "study: {name}\nmodel: {}\noutputs:\n  body_vertical: {{weighting: Wk}}\ngrid: {{points: 50}}\nspeeds_kmh: [50]\nroads:\n  r: {{road: \"iso8608:B\"}}\nloads:\n  nominal: {{set: {{}}}}\n",
+                model.display()
+            ),
+        )
+        .unwrap();
+        p
+    };
+    let (a, b) = (study("first"), study("second"));
+    let out = dir.join("results");
+    let o = out.to_str().unwrap();
+    let run = ridegen(&["study", a.to_str().unwrap(), "--out", o]);
+    assert_eq!(
+        run.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let stale = out.join("left_by_an_earlier_run.svg");
+    // Record a file as the first study's, as an earlier version of it might have written.
+    let manifest = out.join(".ridegen-study");
+    let mut m = std::fs::read_to_string(&manifest).expect("the run records what it wrote");
+    m.push_str("left_by_an_earlier_run.svg\n");
+    std::fs::write(&manifest, m).unwrap();
+    std::fs::write(&stale, "old").unwrap();
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let err = fails(&["study", b.to_str().unwrap(), "--out", o]);
+    assert!(err.contains("holds the results of study 'first'"), "{err}");
+    assert_eq!(std::fs::read_to_string(out.join("report.md")).unwrap(), report);
+    let again = ridegen(&["study", a.to_str().unwrap(), "--out", o]);
+    assert_eq!(again.status.code(), Some(0));
+    assert!(
+        !stale.exists(),
+        "the stale file of the earlier run is still there"
+    );
+    assert!(out.join("report.md").exists());
+}
