@@ -50,26 +50,45 @@ fn libm_sqrt(x: f64) -> f64 {
 }
 
 /// The 2N poles λ of `det(λ²M + λC + K) = 0`, unordered; `N2` must equal `2N` (else `None`).
+/// They are the eigenvalues of the balanced modal state matrix of [`crate::balance`] (the same
+/// matrix the dynamic-size [`modes`](crate::modes) analysis uses), built from the undamped modes.
 pub fn poles<const N: usize, const R: usize, const N2: usize>(
     m: &Matrices<N, R>,
 ) -> Option<[Complex<f64>; N2]>
 where
+    Const<N>: DimSub<U1>,
     Const<N2>: DimSub<U1>,
-    DefaultAllocator: Allocator<Const<N2>, DimDiff<Const<N2>, U1>> + Allocator<DimDiff<Const<N2>, U1>>,
+    DefaultAllocator: Allocator<DimDiff<Const<N>, U1>>
+        + Allocator<Const<N2>, DimDiff<Const<N2>, U1>>
+        + Allocator<DimDiff<Const<N2>, U1>>,
 {
     if N2 != 2 * N {
         return None;
     }
-    let mass_inv = m.mass.cholesky()?.inverse();
-    let mk = mass_inv * m.stiffness;
-    let mc = mass_inv * m.damping;
+    let (omega, phi) = undamped(&m.mass, &m.stiffness)?;
+    let khat = phi.transpose() * m.stiffness * phi;
+    let chat = phi.transpose() * m.damping * phi;
+    let omega_sq: [f64; N] = core::array::from_fn(|i| khat[(i, i)].signum() * omega[i] * omega[i]);
+    let max_abs = omega_sq
+        .iter()
+        .fold(0.0_f64, |a, w| if w.abs() > a { w.abs() } else { a });
+    let scale: [f64; N] = core::array::from_fn(|i| {
+        crate::balance::state_scale(
+            omega_sq[i],
+            crate::balance::is_rigid(omega_sq[i], max_abs),
+            max_abs,
+        )
+    });
     let mut a = SMatrix::<f64, N2, N2>::from_array_storage(ArrayStorage([[0.0; N2]; N2]));
-    for i in 0..N {
-        a[(i, N + i)] = 1.0;
-        for j in 0..N {
-            a[(N + i, j)] = -mk[(i, j)];
-            a[(N + i, N + j)] = -mc[(i, j)];
-        }
+    crate::balance::balanced_state(
+        N,
+        |i, j| 0.5 * (khat[(i, j)] + khat[(j, i)]),
+        |i, j| 0.5 * (chat[(i, j)] + chat[(j, i)]),
+        |i| scale[i],
+        |r, c, v| a[(r, c)] = v,
+    );
+    if !a.iter().all(|v| v.is_finite()) {
+        return None;
     }
     let ev = a.complex_eigenvalues();
     Some(core::array::from_fn(|i| ev[i]))

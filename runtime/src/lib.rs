@@ -8,6 +8,7 @@
 //! Conventions: SI units throughout; M, C, K symmetric N×N with M positive definite; the
 //! equations are `M q̈ + C q̇ + K q = Kq r + Cq ṙ`.
 
+pub mod balance;
 pub mod fixed_modes;
 pub mod float;
 pub mod frequency;

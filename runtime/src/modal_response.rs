@@ -75,8 +75,11 @@ impl<const N: usize, const N2: usize, const R: usize, const K: usize> PoleResidu
         outputs: [usize; K],
     ) -> Option<Self>
     where
+        Const<N>: DimSub<U1>,
         Const<N2>: DimSub<U1>,
-        DefaultAllocator: Allocator<Const<N2>, DimDiff<Const<N2>, U1>> + Allocator<DimDiff<Const<N2>, U1>>,
+        DefaultAllocator: Allocator<DimDiff<Const<N>, U1>>
+            + Allocator<Const<N2>, DimDiff<Const<N2>, U1>>
+            + Allocator<DimDiff<Const<N2>, U1>>,
     {
         if N2 != 2 * N || outputs.iter().any(|&o| o >= O) {
             return None;

@@ -155,8 +155,7 @@ use nalgebra::{Cholesky, Complex, DMatrix, DVector, Schur, SymmetricEigen};
 /// Largest accepted asymmetry `|A_ij − A_ji|`, relative to the largest entry magnitude of `A`.
 pub const SYMMETRY_TOLERANCE: f64 = 1e-9;
 
-/// An undamped eigenvalue with `|ω²| ≤ RIGID_BODY_TOLERANCE · max|ω²|` is a rigid-body mode.
-pub const RIGID_BODY_TOLERANCE: f64 = 1e-9;
+pub use crate::balance::RIGID_BODY_TOLERANCE;
 
 /// Multiple of `N ε` below which a Cholesky pivot of the Jacobi-scaled mass matrix counts as 0.
 const MASS_PIVOT_FACTOR: f64 = 16.0;
@@ -559,8 +558,11 @@ fn reduce(m: &DMatrix<f64>, k: &DMatrix<f64>) -> Result<Reduction, ModesError> {
 
 /// Rounds eigenvalues within [`RIGID_BODY_TOLERANCE`] of zero to zero and flags them rigid.
 fn classify(omega_sq: &DVector<f64>) -> (DVector<f64>, Vec<bool>) {
-    let limit = RIGID_BODY_TOLERANCE * omega_sq.amax();
-    let rigid: Vec<bool> = omega_sq.iter().map(|w| w.abs() <= limit).collect();
+    let max_abs = omega_sq.amax();
+    let rigid: Vec<bool> = omega_sq
+        .iter()
+        .map(|&w| crate::balance::is_rigid(w, max_abs))
+        .collect();
     let rounded = DVector::from_fn(omega_sq.len(), |i, _| if rigid[i] { 0.0 } else { omega_sq[i] });
     (rounded, rigid)
 }
@@ -593,14 +595,9 @@ impl ModalSystem {
         let phi = &reduction.phi;
         let khat = symmetric_part(&(phi.transpose() * k * phi));
         let chat = symmetric_part(&(phi.transpose() * c * phi));
-        let reference = reduction.omega_sq.amax().sqrt();
-        let reference = if reference > 0.0 { reference } else { 1.0 };
+        let max_abs = reduction.omega_sq.amax();
         let scale = DVector::from_fn(rigid.len(), |i, _| {
-            if rigid[i] {
-                reference
-            } else {
-                reduction.omega_sq[i].abs().sqrt()
-            }
+            crate::balance::state_scale(reduction.omega_sq[i], rigid[i], max_abs)
         });
         Self { khat, chat, scale }
     }
@@ -609,13 +606,13 @@ impl ModalSystem {
     fn poles(&self) -> Result<Vec<Complex<f64>>, ModesError> {
         let n = self.khat.nrows();
         let mut a = DMatrix::zeros(2 * n, 2 * n);
-        for i in 0..n {
-            a[(i, n + i)] = self.scale[i];
-            for j in 0..n {
-                a[(n + i, j)] = -self.khat[(i, j)] / self.scale[j];
-                a[(n + i, n + j)] = -self.chat[(i, j)];
-            }
-        }
+        crate::balance::balanced_state(
+            n,
+            |i, j| self.khat[(i, j)],
+            |i, j| self.chat[(i, j)],
+            |i| self.scale[i],
+            |r, c, v| a[(r, c)] = v,
+        );
         if !a.iter().all(|v| v.is_finite()) {
             return Err(ModesError::EigenFailed(
                 "the numbers overflowed while forming the state matrix".to_string(),
