@@ -26,6 +26,7 @@ use nalgebra::{DMatrix, DVector};
 use ridegen_model_spec::spec::ParameterSet;
 use ridegen_runtime::metrics;
 use ridegen_runtime::road::{Realisation, RoadProfile};
+use ridegen_runtime::time::Scheme;
 use ridegen_runtime::weighting::{DigitalWeighting, Weighting};
 use std::f64::consts::PI;
 use std::fmt;
@@ -102,8 +103,9 @@ impl fmt::Display for SimulateError {
 
 impl std::error::Error for SimulateError {}
 
-/// Newmark average acceleration (β = 1/4, γ = 1/2) on dynamic-size matrices: the same scheme
-/// as [`ridegen_runtime::time::Newmark`], for models whose size is known only at run time.
+/// Newmark average acceleration (β = 1/4, γ = 1/2) on dynamic-size matrices: the scheme of
+/// [`ridegen_runtime::time::Scheme`] (shared with the fixed-size
+/// [`ridegen_runtime::time::Newmark`]), for models whose size is known only at run time.
 #[derive(Debug, Clone)]
 pub struct DynamicNewmark {
     mass: DMatrix<f64>,
@@ -113,7 +115,7 @@ pub struct DynamicNewmark {
     input_damping: DMatrix<f64>,
     effective: nalgebra::Cholesky<f64, nalgebra::Dyn>,
     mass_factor: nalgebra::Cholesky<f64, nalgebra::Dyn>,
-    h: f64,
+    scheme: Scheme,
     /// Displacements q.
     pub q: DVector<f64>,
     /// Velocities q̇.
@@ -122,18 +124,13 @@ pub struct DynamicNewmark {
     pub a: DVector<f64>,
 }
 
-const BETA: f64 = 0.25;
-const GAMMA: f64 = 0.5;
-
 impl DynamicNewmark {
     /// At rest, step `h` (s). `None` if `h` is not positive and finite or M or the effective
     /// stiffness `K + γ/(βh) C + 1/(βh²) M` is not positive definite.
     pub fn new(model: &InterpretedModel, h: f64) -> Option<Self> {
-        if !(h > 0.0 && h.is_finite()) {
-            return None;
-        }
-        let k_eff =
-            &model.stiffness + &model.damping * (GAMMA / (BETA * h)) + &model.mass * (1.0 / (BETA * h * h));
+        let scheme = Scheme::new(h)?;
+        let (wc, wm) = scheme.effective_weights();
+        let k_eff = &model.stiffness + &model.damping * wc + &model.mass * wm;
         let n = model.mass.nrows();
         Some(DynamicNewmark {
             effective: k_eff.cholesky()?,
@@ -143,7 +140,7 @@ impl DynamicNewmark {
             stiffness: model.stiffness.clone(),
             input_stiffness: model.input_stiffness.clone(),
             input_damping: model.input_damping.clone(),
-            h,
+            scheme,
             q: DVector::zeros(n),
             v: DVector::zeros(n),
             a: DVector::zeros(n),
@@ -164,20 +161,17 @@ impl DynamicNewmark {
 
     /// One step to the road input `r`, `ṙ` at the new time.
     pub fn advance(&mut self, r: &DVector<f64>, rd: &DVector<f64>) {
-        let h = self.h;
-        let (a0, a1) = (1.0 / (BETA * h * h), 1.0 / (BETA * h));
-        let a2 = 1.0 / (2.0 * BETA) - 1.0;
-        let (c0, c1) = (GAMMA / (BETA * h), GAMMA / BETA - 1.0);
-        let c2 = h * (GAMMA / (2.0 * BETA) - 1.0);
+        let ([a0, a1, a2], [c0, c1, c2]) = (self.scheme.mass, self.scheme.damping);
         let rhs = self.input_force(r, rd)
             + &self.mass * (&self.q * a0 + &self.v * a1 + &self.a * a2)
             + &self.damping * (&self.q * c0 + &self.v * c1 + &self.a * c2);
         let q_new = self.effective.solve(&rhs);
-        let a_new = (&q_new - &self.q) * a0 - &self.v * a1 - &self.a * a2;
-        let v_new = &self.v + (&self.a * (1.0 - GAMMA) + &a_new * GAMMA) * h;
+        for i in 0..q_new.len() {
+            let (a_new, v_new) = self.scheme.correct(q_new[i], self.q[i], self.v[i], self.a[i]);
+            self.a[i] = a_new;
+            self.v[i] = v_new;
+        }
         self.q = q_new;
-        self.v = v_new;
-        self.a = a_new;
     }
 }
 

@@ -25,7 +25,7 @@ pub struct Newmark<T, const N: usize, const R: usize, const O: usize> {
     matrices: Matrices<N, R>,
     effective: SymmetricFactor<N>,
     mass: SymmetricFactor<N>,
-    step: f64,
+    scheme: Scheme,
     /// Displacements q.
     pub q: SVector<f64, N>,
     /// Velocities q̇.
@@ -35,22 +35,72 @@ pub struct Newmark<T, const N: usize, const R: usize, const O: usize> {
     model: PhantomData<T>,
 }
 
-const BETA: f64 = 0.25;
-const GAMMA: f64 = 0.5;
+/// Newmark's β (average acceleration).
+pub const BETA: f64 = 0.25;
+/// Newmark's γ (average acceleration).
+pub const GAMMA: f64 = 0.5;
+
+/// The average-acceleration scheme at step `h`: its coefficients and its corrector, shared by
+/// every integrator (the fixed-size [`Newmark`] and the dynamic-size one of the analysis
+/// crate), so the scheme is written once.
+///
+/// Predictor: the effective force is `f(t+h) + M (a0 q + a1 q̇ + a2 q̈) + C (c0 q + c1 q̇ + c2 q̈)`
+/// and the effective stiffness `K + c0 C + a0 M`; corrector:
+/// `q̈⁺ = a0 (q⁺ − q) − a1 q̇ − a2 q̈`, `q̇⁺ = q̇ + h ((1 − γ) q̈ + γ q̈⁺)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scheme {
+    /// The step, s.
+    pub h: f64,
+    /// Mass coefficients `[a0, a1, a2]` of `q, q̇, q̈` in the effective force.
+    pub mass: [f64; 3],
+    /// Damping coefficients `[c0, c1, c2]` of `q, q̇, q̈` in the effective force.
+    pub damping: [f64; 3],
+}
+
+impl Scheme {
+    /// The scheme at step `h`; `None` unless `h` is positive and finite.
+    pub fn new(h: f64) -> Option<Scheme> {
+        if !(h > 0.0 && h.is_finite()) {
+            return None;
+        }
+        Some(Scheme {
+            h,
+            mass: [1.0 / (BETA * h * h), 1.0 / (BETA * h), 1.0 / (2.0 * BETA) - 1.0],
+            damping: [
+                GAMMA / (BETA * h),
+                GAMMA / BETA - 1.0,
+                h * (GAMMA / (2.0 * BETA) - 1.0),
+            ],
+        })
+    }
+
+    /// The weights `(of C, of M)` of the effective stiffness `K + c0 C + a0 M`.
+    pub fn effective_weights(&self) -> (f64, f64) {
+        (self.damping[0], self.mass[0])
+    }
+
+    /// The corrector, component by component: the new acceleration and velocity from the new
+    /// displacement `q_new` and the old state `(q, v, a)`.
+    #[inline]
+    pub fn correct(&self, q_new: f64, q: f64, v: f64, a: f64) -> (f64, f64) {
+        let [a0, a1, a2] = self.mass;
+        let a_new = (q_new - q) * a0 - v * a1 - a * a2;
+        (a_new, v + (a * (1.0 - GAMMA) + a_new * GAMMA) * self.h)
+    }
+}
 
 impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Newmark<T, N, R, O> {
     /// Sets up the integrator at rest (`q = q̇ = q̈ = 0`) with step `h` (s). `None` if the step
     /// is not positive and finite or M or the effective stiffness is not positive definite.
     pub fn new(m: &Matrices<N, R>, h: f64) -> Option<Self> {
-        if !(h > 0.0 && h.is_finite()) {
-            return None;
-        }
-        let k_eff = m.stiffness + m.damping * (GAMMA / (BETA * h)) + m.mass * (1.0 / (BETA * h * h));
+        let scheme = Scheme::new(h)?;
+        let (wc, wm) = scheme.effective_weights();
+        let k_eff = m.stiffness + m.damping * wc + m.mass * wm;
         Some(Newmark {
             matrices: *m,
             effective: T::factor_symmetric(&k_eff)?,
             mass: T::factor_symmetric(&m.mass)?,
-            step: h,
+            scheme,
             q: SVector::zeros(),
             v: SVector::zeros(),
             a: SVector::zeros(),
@@ -60,7 +110,7 @@ impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Newmark<
 
     /// The step, s.
     pub fn step_size(&self) -> f64 {
-        self.step
+        self.scheme.h
     }
 
     /// Sets the state and makes the acceleration consistent with the equations of motion at
@@ -77,15 +127,10 @@ impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Newmark<
 
     /// Advances one step to the road input `r`, `ṙ` at the new time.
     pub fn advance(&mut self, r: &[f64; R], rd: &[f64; R]) {
-        let h = self.step;
-        let (a0, a1) = (1.0 / (BETA * h * h), 1.0 / (BETA * h));
-        let a2 = 1.0 / (2.0 * BETA) - 1.0;
-        let (c0, c1) = (GAMMA / (BETA * h), GAMMA / BETA - 1.0);
-        let c2 = h * (GAMMA / (2.0 * BETA) - 1.0);
         let mut rhs = T::effective_force(
             &self.matrices,
-            &[a0, a1, a2],
-            &[c0, c1, c2],
+            &self.scheme.mass,
+            &self.scheme.damping,
             &self.q,
             &self.v,
             &self.a,
@@ -93,12 +138,12 @@ impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Newmark<
             rd,
         );
         T::solve_symmetric(&self.effective, &mut rhs);
-        let q_new = rhs;
-        let a_new = (q_new - self.q) * a0 - self.v * a1 - self.a * a2;
-        let v_new = self.v + (self.a * (1.0 - GAMMA) + a_new * GAMMA) * h;
-        self.q = q_new;
-        self.v = v_new;
-        self.a = a_new;
+        for i in 0..N {
+            let (a_new, v_new) = self.scheme.correct(rhs[i], self.q[i], self.v[i], self.a[i]);
+            self.a[i] = a_new;
+            self.v[i] = v_new;
+        }
+        self.q = rhs;
     }
 
     /// Output `index` at the current state for road input `r`, `ṙ`.
