@@ -521,6 +521,8 @@ fn singular_statics_names_the_coordinate() {
 /// study that cannot be read, a usage error.
 #[test]
 fn every_error_is_the_json_error_object_with_format_json() {
+    let out_csv = std::env::temp_dir().join(format!("ridegen-json-error-{}.csv", std::process::id()));
+    let out_csv = out_csv.to_str().expect("a UTF-8 temporary path");
     let cases: &[(&[&str], &str, i32)] = &[
         (
             &["modes", "models/no_such_model.yaml", "--format", "json"],
@@ -566,7 +568,7 @@ fn every_error_is_the_json_error_object_with_format_json() {
                 "--seed",
                 "1",
                 "--out",
-                "target/json-error-test.csv",
+                out_csv,
                 "--format",
                 "json",
             ],
