@@ -231,3 +231,40 @@ fn study_results_are_not_mixed_or_left_stale() {
     );
     assert!(out.join("report.md").exists());
 }
+
+/// A band written with exponents parses (`1e-9-1e-8` has three minus signs).
+#[test]
+fn a_band_with_exponents_parses() {
+    use ridegen_analysis::response::parse_band;
+    let b = parse_band("1e-9-1e-8").expect("parses");
+    assert_eq!((b.lo_hz(), b.hi_hz()), (1e-9, 1e-8));
+    let b = parse_band("0.5-8E1").expect("parses");
+    assert_eq!((b.lo_hz(), b.hi_hz()), (0.5, 80.0));
+    for bad in ["80-0.5", "x-3", "5", "1e-9"] {
+        assert!(parse_band(bad).is_err(), "{bad}");
+    }
+}
+
+/// A value that overflows is reported as typed, not as the converted `inf`.
+#[test]
+fn an_overflowing_set_value_is_reported_as_typed() {
+    let err = fails(&["static", QUARTER, "--set", "m_s=1e309"]);
+    assert!(err.contains("'1e309'") && !err.contains("'inf'"), "{err}");
+    let err = fails(&["static", QUARTER, "--set", "k_s=1e306 kN/m"]);
+    assert!(err.contains("1e306 kN/m"), "{err}");
+}
+
+/// A finite-difference step so small that every difference is round-off is refused.
+#[test]
+fn a_vanishing_sensitivity_step_is_refused() {
+    let dir = scratch("step");
+    let err = fails(&[
+        "sensitivity",
+        "studies/best_comfort.yaml",
+        "--step",
+        "1e-300",
+        "--out",
+        dir.join("out").to_str().unwrap(),
+    ]);
+    assert!(err.contains("--step") && err.contains("1e-8"), "{err}");
+}

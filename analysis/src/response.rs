@@ -124,7 +124,15 @@ pub fn parse_band(text: &str) -> Result<Band, ResponseError> {
             "cannot read the band '{text}': expected LO-HI in Hz, e.g. 0.5-80"
         ))
     };
-    let (lo, hi) = text.trim().split_once('-').ok_or_else(bad)?;
+    // The separator is a '-' that does not belong to a number's exponent (`1e-9-1e-8`).
+    let t = text.trim();
+    let at = t
+        .char_indices()
+        .skip(1)
+        .find(|&(i, c)| c == '-' && !matches!(t.as_bytes()[i - 1], b'e' | b'E'))
+        .map(|(i, _)| i)
+        .ok_or_else(bad)?;
+    let (lo, hi) = (&t[..at], &t[at + 1..]);
     let lo: f64 = lo.trim().parse().map_err(|_| bad())?;
     let hi: f64 = hi.trim().parse().map_err(|_| bad())?;
     band(lo, hi)

@@ -405,9 +405,10 @@ impl WithBackend for FiniteDifferenceJob<'_> {
 /// `ridegen sensitivity`.
 pub fn sensitivity_command(args: &VariationArgs, step: f64) -> Result<(), Reported> {
     let (v, plan, out) = load(args)?;
-    if !(step > 0.0 && step < 0.1) {
+    // Below about 1e-8 the central difference is lost in f64 round-off (every difference is 0).
+    if !(1e-8..0.1).contains(&step) {
         return Err(fail(format!(
-            "--step is a relative step in ln p between 0 and 0.1, got {step}"
+            "--step is a relative step in ln p from 1e-8 (round-off) to 0.1, got {step}"
         )));
     }
     let params = sensitivity::parameters(&v);

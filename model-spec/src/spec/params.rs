@@ -191,7 +191,15 @@ impl ParameterSet {
             }
             u.to_si
         };
-        self.set(name, value * factor)
+        let si = value * factor;
+        if !(value.is_finite() && si.is_finite()) {
+            // Name what was typed, not the overflowed SI value.
+            return Err(SetError::BadValue {
+                name: name.into(),
+                text: rhs.into(),
+            });
+        }
+        self.set(name, si)
     }
 
     fn unknown(&self, name: &str) -> SetError {
