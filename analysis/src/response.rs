@@ -384,11 +384,9 @@ pub fn ride_response(
     speed_mps: f64,
     grid: &LogGrid,
 ) -> Result<RideResponse, ResponseError> {
-    let indices: Vec<usize> = requests.iter().map(|r| r.index).collect();
-    let mut backend =
-        Interpreted::prepared(model, &indices).map_err(|e| ResponseError::UnknownOutput(e.to_string()))?;
+    // `ride_response_with` prepares the backend at `params` itself.
     ride_response_with(
-        &mut backend,
+        &mut Interpreted::new(model.derivation),
         model.derivation,
         params,
         requests,
