@@ -566,28 +566,6 @@ impl PlannedModel {
     }
 }
 
-/// `(re + iω·im) · z` for a term whose coefficient's parts are read from `values`, in the
-/// generated code's form: a real coefficient scales z (2 products), an imaginary one is
-/// `i c z`, a complex one a full product.
-#[inline(always)]
-fn term_times(t: &Term, values: &[f64], omega: f64, w2: f64, z: C64) -> C64 {
-    let (hq, ha, hv) = (t.q != NONE, t.a != NONE, t.v != NONE);
-    let re = match (hq, ha) {
-        (true, true) => values[t.q as usize] - w2 * values[t.a as usize],
-        (true, false) => values[t.q as usize],
-        (false, true) => -w2 * values[t.a as usize],
-        (false, false) => 0.0,
-    };
-    match (hq || ha, hv) {
-        (true, false) => z * re,
-        (false, true) => {
-            let c = omega * values[t.v as usize];
-            C64::new(-z.im * c, z.re * c)
-        }
-        _ => C64::new(re, omega * values[t.v as usize]) * z,
-    }
-}
-
 /// The planned model as a [`Backend`]: shared lowering, per-worker buffers. See the
 /// [module docs](self).
 #[derive(Debug, Clone)]
@@ -603,7 +581,15 @@ pub struct Planned {
     needed: Vec<bool>,
     tracked: Vec<usize>,
     q: Vec<f64>,
-    x: Vec<C64>,
+    /// `[x | u]`: the solution, then the inputs of the last [`Backend::respond`].
+    z: Vec<C64>,
+    /// Per term (right-hand side first, then every output's): the values of its q, a and v
+    /// parts at the prepared parameters (0 where absent).
+    qav: Vec<[f64; 3]>,
+    /// Per term: `q − ω² a + iω v` at the ω last factored.
+    coef: Vec<C64>,
+    /// Per output term: where in `z` its multiplicand is.
+    out_z: Vec<u32>,
     prepared: bool,
 }
 
@@ -622,7 +608,20 @@ impl Planned {
             needed: vec![false; model.n],
             tracked: Vec::with_capacity(model.o),
             q: vec![0.0; model.n],
-            x: vec![C64::new(0.0, 0.0); model.n],
+            z: vec![C64::new(0.0, 0.0); model.n + model.r],
+            qav: vec![[0.0; 3]; model.rhs.len() + model.outputs.len()],
+            coef: vec![C64::new(0.0, 0.0); model.rhs.len() + model.outputs.len()],
+            out_z: model
+                .outputs
+                .iter()
+                .map(|t| {
+                    if t.from == 0 {
+                        t.at
+                    } else {
+                        (model.n as u32) + t.at
+                    }
+                })
+                .collect(),
             prepared: false,
             model,
         }
@@ -641,7 +640,7 @@ impl Planned {
     /// The solution x of the last [`Backend::respond`] (only the coordinates the tracked
     /// outputs read are finished).
     pub fn solution(&self) -> &[C64] {
-        &self.x
+        &self.z[..self.model.n]
     }
 }
 
@@ -683,6 +682,10 @@ impl Backend for Planned {
             }
         }
         model.ldl.gate(&self.needed, &mut self.gate);
+        let part = |at: u32| if at == NONE { 0.0 } else { self.values[at as usize] };
+        for (qav, t) in self.qav.iter_mut().zip(model.rhs.iter().chain(&model.outputs)) {
+            *qav = [part(t.q), part(t.a), part(t.v)];
+        }
         self.prepared = true;
         Ok(())
     }
@@ -715,6 +718,11 @@ impl Backend for Planned {
         if !self.prepared {
             return false;
         }
+        // Every term's coefficient once per ω, shared by all the phasor sets solved at it.
+        let w2 = omega * omega;
+        for (c, &[q, a, v]) in self.coef.iter_mut().zip(&self.qav) {
+            *c = C64::new(q - w2 * a, omega * v);
+        }
         let s = self.model.layout.slots;
         let (m, rest) = self.values.split_at(s);
         let (c, rest) = rest.split_at(s);
@@ -723,26 +731,23 @@ impl Backend for Planned {
             .factor_dynamic(m, c, &rest[..s], omega, &mut self.factor)
     }
 
-    fn respond(&mut self, omega: f64, inputs: &[Complex<f64>], out: &mut [Complex<f64>]) {
+    fn respond(&mut self, _omega: f64, inputs: &[Complex<f64>], out: &mut [Complex<f64>]) {
         let model = &*self.model;
-        let w2 = omega * omega;
-        let values = &self.values;
-        self.x.fill(C64::new(0.0, 0.0));
-        for t in &model.rhs {
-            self.x[t.at as usize] += term_times(t, values, omega, w2, inputs[t.from as usize]);
+        let (x, u) = self.z.split_at_mut(model.n);
+        x.fill(C64::new(0.0, 0.0));
+        u.copy_from_slice(inputs);
+        let (rhs_coef, out_coef) = self.coef.split_at(model.rhs.len());
+        for (t, c) in model.rhs.iter().zip(rhs_coef) {
+            x[t.at as usize] += c * u[t.from as usize];
         }
-        model.ldl.solve_dynamic(&self.factor, &self.gate, &mut self.x);
+        model.ldl.solve_dynamic(&self.factor, &self.gate, x);
+        let z = &self.z;
         for (slot, &o) in out.iter_mut().zip(&self.tracked) {
-            let mut y = C64::new(0.0, 0.0);
-            for t in &model.outputs[model.out_ptr[o]..model.out_ptr[o + 1]] {
-                let z = if t.from == 0 {
-                    self.x[t.at as usize]
-                } else {
-                    inputs[t.at as usize]
-                };
-                y += term_times(t, values, omega, w2, z);
-            }
-            *slot = y;
+            let terms = model.out_ptr[o]..model.out_ptr[o + 1];
+            *slot = out_coef[terms.clone()]
+                .iter()
+                .zip(&self.out_z[terms])
+                .fold(C64::new(0.0, 0.0), |y, (c, &at)| y + c * z[at as usize]);
         }
     }
 }

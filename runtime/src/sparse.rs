@@ -76,6 +76,20 @@ pub struct SparseLdl {
     updates: Vec<[u32; 3]>,
     /// Original `(i, j)`, either triangle → slot, `u32::MAX` where structurally zero.
     lookup: Vec<u32>,
+    /// Per column k, everything its elimination and substitution read, in one place (the
+    /// hot loops touch one array per column instead of four).
+    cols: Vec<Column>,
+}
+
+/// Column k's schedule: its diagonal slot, the end of its L slots, its updates' range and its
+/// original coordinate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Column {
+    diag: u32,
+    end: u32,
+    upd: u32,
+    upd_end: u32,
+    coordinate: u32,
 }
 
 /// Which columns the backward substitution runs: see [`SparseLdl::gate`].
@@ -207,7 +221,17 @@ impl SparseLdl {
             lookup[i * n + j] = s;
             lookup[j * n + i] = s;
         }
+        let cols = (0..n)
+            .map(|k| Column {
+                diag: diag[k],
+                end: diag[k + 1],
+                upd: upd[k],
+                upd_end: upd[k + 1],
+                coordinate: order[k] as u32,
+            })
+            .collect();
         Ok(SparseLdl {
+            cols,
             n,
             order: order.iter().map(|&v| v as u32).collect(),
             pos: pos.iter().map(|&k| k as u32).collect(),
@@ -283,9 +307,9 @@ impl SparseLdl {
         for (a, ((&m, &c), &k)) in f.a.iter_mut().zip(m.iter().zip(c).zip(k)) {
             *a = C64::new(k - w2 * m, omega * c);
         }
-        let (a, l) = (&mut f.a, &mut f.l);
-        for col in 0..self.n {
-            let d = self.diag[col] as usize;
+        let (a, l) = (&mut f.a[..ns], &mut f.l[..ns]);
+        for (c, inv_d) in self.cols.iter().zip(f.inv_d.iter_mut()) {
+            let d = c.diag as usize;
             let akk = a[d];
             let s = akk.re * akk.re + akk.im * akk.im;
             if s == 0.0 || !s.is_finite() {
@@ -293,12 +317,11 @@ impl SparseLdl {
             }
             let s = 1.0 / s;
             let inv = C64::new(akk.re * s, -akk.im * s);
-            f.inv_d[col] = inv;
-            let end = self.diag[col + 1] as usize;
-            for (l, a) in l[d + 1..end].iter_mut().zip(&a[d + 1..end]) {
-                *l = a * inv;
+            *inv_d = inv;
+            for i in d + 1..c.end as usize {
+                l[i] = a[i] * inv;
             }
-            for &[t, li, si] in &self.updates[self.upd[col] as usize..self.upd[col + 1] as usize] {
+            for &[t, li, si] in &self.updates[c.upd as usize..c.upd_end as usize] {
                 let v = l[li as usize] * a[si as usize];
                 a[t as usize] -= v;
             }
@@ -387,19 +410,19 @@ impl SparseLdl {
         T: Copy + core::ops::Mul<Output = T> + core::ops::SubAssign + core::ops::MulAssign,
     {
         assert_eq!(b.len(), self.n, "right-hand side");
-        for col in 0..self.n {
-            let yk = b[self.order[col] as usize];
-            let (d, end) = (self.diag[col] as usize + 1, self.diag[col + 1] as usize);
+        for c in &self.cols {
+            let yk = b[c.coordinate as usize];
+            let (d, end) = (c.diag as usize + 1, c.end as usize);
             for (&r, &l) in self.row[d..end].iter().zip(&l[d..end]) {
                 b[r as usize] -= l * yk;
             }
         }
         for &col in &gate.columns {
-            let col = col as usize;
-            let o = self.order[col] as usize;
+            let c = self.cols[col as usize];
+            let o = c.coordinate as usize;
             let mut yk = b[o];
-            yk *= inv_d[col];
-            let (d, end) = (self.diag[col] as usize + 1, self.diag[col + 1] as usize);
+            yk *= inv_d[col as usize];
+            let (d, end) = (c.diag as usize + 1, c.end as usize);
             for (&r, &l) in self.row[d..end].iter().zip(&l[d..end]) {
                 yk -= l * b[r as usize];
             }

@@ -15,15 +15,15 @@
 //! identifies the run — the study, a fingerprint of the study and model files, the design, the
 //! shard — then the column header, then one row per variant in index order:
 //! `index, <variables…>, objective, feasible, violation, <constraint>_max [<constraint>_min]…,
-//! <road>/<load>/<speed>… (the objective's quantity per case), error`. Floats are written in
-//! Rust's shortest round-trip form, so a resumed or merged file is byte-identical to an
-//! uninterrupted one. Rows are appended a batch at a time and flushed; after a kill, the
+//! <road>/<load>/<speed>… (the objective's quantity per case), error`. Lines are written and
+//! read by the `csv` crate (fields quoted where needed; an error message's newlines become
+//! spaces, so every row is one line). Floats are written in Rust's shortest round-trip form,
+//! so a resumed or merged file is byte-identical to an uninterrupted one. Rows are appended a batch at a time and flushed; after a kill, the
 //! last line may be partial: `--resume` checks the identification line, drops a partial last
 //! row and continues with the next index. The summary (`sweep.json`) is written atomically
 //! at the end, from the rows in the file.
 
 use rayon::prelude::*;
-use std::fmt::Write as _;
 use std::fs::{File, OpenOptions};
 use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
@@ -203,72 +203,88 @@ pub fn identification(v: &VariationStudy, design_total: usize, shard: Shard) -> 
     )
 }
 
-/// The column header.
-pub fn header(v: &VariationStudy) -> String {
-    let mut h = String::from("index");
-    for x in &v.variables {
-        let _ = write!(h, ",{}", x.name);
-    }
-    h.push_str(",objective,feasible,violation");
+/// One CSV line (with its newline) through the `csv` crate: fields quoted where they need it.
+/// A field never spans lines (newlines in error messages become spaces), so a row is one line
+/// and a resume can cut the file at a line boundary.
+fn csv_line<S: AsRef<str>>(fields: &[S]) -> String {
+    let mut w = csv::WriterBuilder::new()
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new());
+    let one_line = fields.iter().map(|f| f.as_ref().replace(['\r', '\n'], " "));
+    // Writing to a Vec cannot fail; the fields are valid UTF-8, so the bytes are too.
+    let _ = w.write_record(one_line);
+    let bytes = w.into_inner().unwrap_or_default();
+    String::from_utf8(bytes).unwrap_or_default()
+}
+
+/// The column names.
+fn columns(v: &VariationStudy) -> Vec<String> {
+    let mut h = vec!["index".to_string()];
+    h.extend(v.variables.iter().map(|x| x.name.clone()));
+    h.extend(["objective", "feasible", "violation"].map(String::from));
     for c in &v.constraints {
-        let _ = write!(h, ",{}_max", c.name);
+        h.push(format!("{}_max", c.name));
         if c.min.is_some() {
-            let _ = write!(h, ",{}_min", c.name);
+            h.push(format!("{}_min", c.name));
         }
     }
     let st = &v.study;
     for c in &v.objective.cases {
-        let _ = write!(
-            h,
-            ",{}/{}/{}",
+        h.push(format!(
+            "{}/{}/{}",
             st.roads[c.road].name, st.loads[c.load].name, st.speeds_kmh[c.speed]
-        );
+        ));
     }
-    h.push_str(",error");
+    h.push("error".into());
     h
 }
 
-/// One row.
+/// The column header line (without its newline).
+pub fn header(v: &VariationStudy) -> String {
+    let mut h = csv_line(&columns(v));
+    h.pop();
+    h
+}
+
+/// One row (without its newline). Floats in Rust's shortest round-trip form; a failed
+/// evaluation leaves the numeric columns empty and gives its message in `error`.
 pub fn row(
     v: &VariationStudy,
     index: usize,
     values: &[f64],
     result: &Result<Evaluation, EvalError>,
 ) -> String {
-    let mut r = index.to_string();
-    for x in values {
-        let _ = write!(r, ",{x}");
-    }
+    let mut r = vec![index.to_string()];
+    r.extend(values.iter().map(f64::to_string));
     match result {
         Ok(e) => {
-            let _ = write!(r, ",{},{},{}", e.objective, e.feasible(), e.violation);
+            r.push(e.objective.to_string());
+            r.push(e.feasible().to_string());
+            r.push(e.violation.to_string());
             for (c, (hi, lo)) in v.constraints.iter().zip(&e.constraint_values) {
-                let _ = write!(r, ",{hi}");
+                r.push(hi.to_string());
                 if c.min.is_some() {
-                    let _ = write!(r, ",{lo}");
+                    r.push(lo.to_string());
                 }
             }
-            for x in &e.case_values {
-                let _ = write!(r, ",{x}");
-            }
-            r.push(',');
+            r.extend(e.case_values.iter().map(f64::to_string));
+            r.push(String::new());
         }
         Err(err) => {
-            r.push_str(",,false,");
+            r.extend(["", "false", ""].map(String::from));
             for c in &v.constraints {
-                r.push(',');
+                r.push(String::new());
                 if c.min.is_some() {
-                    r.push(',');
+                    r.push(String::new());
                 }
             }
-            for _ in &v.objective.cases {
-                r.push(',');
-            }
-            // CSV-quote the message.
-            let _ = write!(r, ",\"{}\"", err.0.replace('"', "\"\""));
+            r.extend(v.objective.cases.iter().map(|_| String::new()));
+            r.push(err.0.clone());
         }
     }
-    r
+    let mut line = csv_line(&r);
+    line.pop();
+    line
 }
 
 /// Options of a sweep run.
@@ -501,52 +517,41 @@ pub fn read_csv(path: &Path, v: &VariationStudy) -> Result<(String, String, Vec<
             path.display()
         )));
     }
-    let columns = head.split(',').count();
+    let columns = columns(v).len();
     let nvars = v.variables.len();
+    let body = text.splitn(3, '\n').nth(2).unwrap_or("");
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .from_reader(body.as_bytes());
     let mut rows = Vec::new();
-    for line in lines {
-        let (fields, error) = match line.find(",\"") {
-            Some(q) => (
-                &line[..q],
-                Some(line[q + 2..].trim_end_matches('"').replace("\"\"", "\"")),
-            ),
-            None => (line.strip_suffix(',').unwrap_or(line), None),
-        };
-        let f: Vec<&str> = fields.split(',').collect();
-        let bad = || {
+    for record in reader.records() {
+        let bad = |what: &str| {
             SweepError::Mismatch(format!(
-                "{}: malformed row '{}'",
+                "{}: malformed row{} ({what})",
                 path.display(),
-                line.chars().take(60).collect::<String>()
+                rows.last()
+                    .map_or(String::new(), |r: &Row| format!(" after variant {}", r.index))
             ))
         };
-        if f.len() + 1 != columns && error.is_none() {
-            return Err(bad());
+        let f = record.map_err(|e| bad(&e.to_string()))?;
+        if f.len() != columns {
+            return Err(bad(&format!("{} fields, the header has {columns}", f.len())));
         }
-        let num = |s: &str| {
-            if s.is_empty() {
-                f64::NAN
-            } else {
-                s.parse().unwrap_or(f64::NAN)
-            }
+        let num = |i: usize| match &f[i] {
+            "" => f64::NAN,
+            s => s.parse().unwrap_or(f64::NAN),
         };
-        let index = f[0].parse().map_err(|_| bad())?;
+        let index = f[0].parse().map_err(|_| bad(&format!("index '{}'", &f[0])))?;
+        let error = &f[columns - 1];
         rows.push(Row {
             index,
-            values: f
-                .get(1..1 + nvars)
-                .ok_or_else(bad)?
-                .iter()
-                .map(|s| num(s))
-                .collect(),
-            objective: f.get(1 + nvars).map_or(f64::NAN, |s| num(s)),
-            feasible: f.get(2 + nvars) == Some(&"true"),
-            violation: f.get(3 + nvars).map_or(f64::NAN, |s| num(s)),
-            rest: f
-                .get(4 + nvars..)
-                .map(|r| r.iter().map(|s| num(s)).collect())
-                .unwrap_or_default(),
-            error,
+            values: (1..1 + nvars).map(num).collect(),
+            objective: num(1 + nvars),
+            feasible: &f[2 + nvars] == "true",
+            violation: num(3 + nvars),
+            rest: (4 + nvars..columns - 1).map(num).collect(),
+            error: (!error.is_empty()).then(|| error.to_string()),
         });
     }
     Ok((ident, head, rows, text))
@@ -639,4 +644,74 @@ pub fn merge(v: &VariationStudy, shards: &[PathBuf], out: &Path) -> Result<PathB
     let path = out.join(Shard::WHOLE.file_name());
     crate::output::write_atomic(&path, text.as_bytes()).map_err(io(&path))?;
     Ok(path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::variation::spec::load_variation_str;
+
+    fn study() -> VariationStudy {
+        let text = r#"
+study: csv_round_trip
+model: ../models/quarter_car.yaml
+outputs:
+  body_vertical: {weighting: Wk}
+grid: {points: 20}
+speeds_kmh: [60]
+roads:
+  paved: {road: "gd0=1.61e-4,w=2"}
+loads:
+  nominal: {set: {}}
+variables:
+  objective: {set: [k_s], range: [10 N/mm, 30 N/mm]}
+sampling: {method: grid, levels: 2}
+objective: {output: body_vertical, quantity: weighted_rms}
+"#;
+        load_variation_str(text, Path::new("../studies/csv_round_trip.yaml")).expect("the study loads")
+    }
+
+    /// Rows written by `row` read back by `read_csv` field for field, through the csv
+    /// crate's quoting: an error message with a comma, a quote and a newline, a variable named
+    /// like a fixed column, floats at the limits of their shortest form.
+    #[test]
+    fn rows_round_trip_through_the_csv_file() {
+        let v = study();
+        let dir = tempfile::tempdir().expect("a temporary folder");
+        let path = dir.path().join("sweep.csv");
+        let ok = Evaluation {
+            objective: 0.123_456_789_012_345_67,
+            violation: 0.0,
+            constraint_values: vec![],
+            case_values: vec![0.123_456_789_012_345_67],
+        };
+        let message = "cannot evaluate k_s, \"the stiffness\":\nnot finite";
+        let rows = [
+            row(&v, 0, &[1.0e-300], &Ok(ok.clone())),
+            row(&v, 1, &[2.5e300], &Err(EvalError(message.into()))),
+        ];
+        assert!(rows.iter().all(|r| !r.contains('\n')), "{rows:?}");
+        let text = format!(
+            "{}\n{}\n{}\n{}\n",
+            identification(&v, 2, Shard::WHOLE),
+            header(&v),
+            rows[0],
+            rows[1]
+        );
+        std::fs::write(&path, text).expect("written");
+        let (_, head, read, _) = read_csv(&path, &v).expect("read back");
+        assert!(head.starts_with("index,objective,objective,"), "{head}");
+        assert_eq!(read.len(), 2);
+        assert_eq!(read[0].index, 0);
+        assert_eq!(read[0].values, vec![1.0e-300]);
+        assert_eq!(read[0].objective, ok.objective);
+        assert!(read[0].feasible && read[0].error.is_none());
+        assert_eq!(read[0].rest, ok.case_values);
+        assert_eq!(read[1].values, vec![2.5e300]);
+        assert!(read[1].objective.is_nan() && !read[1].feasible);
+        assert_eq!(
+            read[1].error.as_deref(),
+            Some(message.replace('\n', " ").as_str())
+        );
+    }
 }
