@@ -183,6 +183,22 @@ pub fn frequency_loop<B: Backend>(
     responses: &mut [Complex<f64>],
     mut visit: impl FnMut(usize, usize, &[Complex<f64>]),
 ) -> Result<(), Singular> {
+    frequency_loop_with(backend, frequencies, phasors, sets, responses, |_, k, i, h| {
+        visit(k, i, h)
+    })
+}
+
+/// [`frequency_loop`] whose visitor also gets the backend, factored at frequency `i` and just
+/// solved for `sets[k]`: what a derivative needs (the full solution, more solves with the
+/// same factor — [`Interpreted::solution`], [`Interpreted::solve_factored`]).
+pub fn frequency_loop_with<B: Backend>(
+    backend: &mut B,
+    frequencies: &[f64],
+    phasors: &PhasorTable,
+    sets: &[usize],
+    responses: &mut [Complex<f64>],
+    mut visit: impl FnMut(&mut B, usize, usize, &[Complex<f64>]),
+) -> Result<(), Singular> {
     for (i, &f) in frequencies.iter().enumerate() {
         let omega = 2.0 * PI * f;
         if !backend.factor(omega) {
@@ -193,7 +209,7 @@ pub fn frequency_loop<B: Backend>(
             if !responses.iter().all(|y| y.re.is_finite() && y.im.is_finite()) {
                 return Err(Singular { frequency_hz: f });
             }
-            visit(k, i, responses);
+            visit(backend, k, i, responses);
         }
     }
     Ok(())
@@ -303,6 +319,8 @@ pub struct Interpreted<'d> {
     model: Option<InterpretedModel<'d>>,
     lu: Option<nalgebra::LU<Complex<f64>, nalgebra::Dyn, nalgebra::Dyn>>,
     tracked: Vec<usize>,
+    /// The full solution of the last [`Backend::respond`].
+    x: DVector<Complex<f64>>,
 }
 
 impl<'d> Interpreted<'d> {
@@ -313,6 +331,7 @@ impl<'d> Interpreted<'d> {
             model: None,
             lu: None,
             tracked: Vec::new(),
+            x: DVector::zeros(0),
         }
     }
 }
@@ -331,7 +350,26 @@ impl<'d> Interpreted<'d> {
             model: Some(model.clone()),
             lu: None,
             tracked: tracked.to_vec(),
+            x: DVector::zeros(0),
         })
+    }
+}
+
+impl<'d> Interpreted<'d> {
+    /// The evaluated model of the last [`Backend::prepare`].
+    pub fn model(&self) -> Option<&InterpretedModel<'d>> {
+        self.model.as_ref()
+    }
+
+    /// Every coordinate of the last [`Backend::respond`]'s solution `X`.
+    pub fn solution(&self) -> &DVector<Complex<f64>> {
+        &self.x
+    }
+
+    /// Solves `A(ω) x = b` with the factor of the last [`Backend::factor`]; `None` if there is
+    /// none or it is singular.
+    pub fn solve_factored(&self, b: &DVector<Complex<f64>>) -> Option<DVector<Complex<f64>>> {
+        self.lu.as_ref()?.solve(b)
     }
 }
 
@@ -405,6 +443,8 @@ impl Backend for Interpreted<'_> {
             out.fill(Complex::new(f64::NAN, 0.0));
             return;
         };
+        self.x = x;
+        let x = &self.x;
         for (slot, &o) in out.iter_mut().zip(&self.tracked) {
             let row = &m.numeric.outputs[o];
             let mut y = Complex::new(0.0, 0.0);

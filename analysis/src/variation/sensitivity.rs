@@ -11,8 +11,7 @@
 //! `∂X = A⁻¹ (∂b − ∂A X)`, `∂y = ∂c X + c ∂X + ∂d u + (c A⁻¹ (Kq + iωCq) + d) ∂u`,
 //!
 //! where `∂u_j = −iω (∂d_j/∂p) / V · u_j` when `p` moves contact `j` (an axle station; the
-//! stations are linear in the geometry, so `∂d_j/∂p` is taken by a central difference, exact
-//! to round-off). Then `∂σ²/∂p = Σ_i w_i |W|² g_V 2 Re(ȳ ∂y)` and, per case,
+//! derivation holds the stations as exact expressions, so `∂d_j/∂p` is exact too). Then `∂σ²/∂p = Σ_i w_i |W|² g_V 2 Re(ȳ ∂y)` and, per case,
 //! `∂a/∂p = Gd ∂σ²/∂p / (2a)`. For the mean objective `J = Σ w_c a_c / Σ w_c`, scaling `p` by
 //! the same factor in every case gives `S_p = Σ w_c p_c ∂a_c/∂p / Σ w_c a_c` (`p_c` the value
 //! in use at case `c`'s load); for the worst case, the baseline's worst case's `S_p`.
@@ -31,6 +30,7 @@ use std::f64::consts::PI;
 
 use super::engine::{Backend, CasePlan, EvalError, Workspace, evaluate, evaluate_scaled};
 use super::spec::{Aggregate, VariationStudy};
+use crate::engine::{Interpreted, Singular, all_parameters, frequency_loop_with};
 
 /// The derivation with every matrix entry, output coefficient and gravity term replaced by its
 /// partial derivative with respect to `s`.
@@ -94,7 +94,18 @@ pub fn parameters(v: &VariationStudy) -> Vec<(String, f64)> {
         .collect()
 }
 
-/// Exact sensitivities of the objective to each of `names`, at the baseline.
+/// Per parameter, its derivative model's terms at one frequency: `∂A`, `∂(Kq + iωCq)` and the
+/// objective row's `∂c`, `∂d`.
+struct DerivativeAt {
+    da: DMatrix<Complex<f64>>,
+    dg: DMatrix<Complex<f64>>,
+    dc: DVector<Complex<f64>>,
+    dd: DVector<Complex<f64>>,
+}
+
+/// Exact sensitivities of the objective to each of `names`, at the baseline: the engine's loop
+/// ([`frequency_loop_with`]) on the interpreted model, whose factor at each frequency also
+/// solves every parameter's `∂X`.
 pub fn exact(v: &VariationStudy, plan: &CasePlan, names: &[String]) -> Result<Vec<f64>, EvalError> {
     let study = &v.study;
     let d = &study.derivation;
@@ -109,6 +120,8 @@ pub fn exact(v: &VariationStudy, plan: &CasePlan, names: &[String]) -> Result<Ve
     let mut sigma2 = vec![0.0; nl * ns];
     let mut dsigma2 = vec![0.0; nl * ns * np];
     let mut in_use = vec![0.0; nl * np];
+    let mut backend = Interpreted::new(d);
+    let mut responses = [Complex::new(0.0, 0.0)];
     for (load, speeds) in &plan.load_speeds {
         let mut p: ParameterSet = study.model.default_parameters();
         for (n, x) in &plan.loads[*load] {
@@ -117,7 +130,7 @@ pub fn exact(v: &VariationStudy, plan: &CasePlan, names: &[String]) -> Result<Ve
         for (k, n) in names.iter().enumerate() {
             in_use[load * np + k] = p.get(n).unwrap_or(f64::NAN);
         }
-        let nm: NumericModel = d.evaluate(&p).map_err(|e| EvalError(e.to_string()))?;
+        backend.prepare(&all_parameters(&p), &[objective])?;
         let dn: Vec<NumericModel> = derivatives
             .iter()
             .map(|dd| dd.evaluate(&p).map_err(|e| EvalError(e.to_string())))
@@ -142,67 +155,88 @@ pub fn exact(v: &VariationStudy, plan: &CasePlan, names: &[String]) -> Result<Ve
                 doffsets[k][j] = dx[front] - dx[j];
             }
         }
+        let nm = &backend
+            .model()
+            .ok_or_else(|| EvalError("not prepared".into()))?
+            .numeric;
         let (n, ri) = (nm.n, nm.r);
-        let (mm, cc, kk) = (
-            dense(n, n, &nm.mass),
-            dense(n, n, &nm.damping),
-            dense(n, n, &nm.stiffness),
-        );
+        let row = nm.outputs[objective].clone();
         let (kq, cq) = (dense(n, ri, &nm.input_stiffness), dense(n, ri, &nm.input_damping));
-        let row = &nm.outputs[objective];
-        for i in 0..nf {
-            let f = plan.frequencies[i];
-            let w = 2.0 * PI * f;
-            let a = DMatrix::from_fn(n, n, |x, y| {
-                Complex::new(kk[(x, y)] - w * w * mm[(x, y)], w * cc[(x, y)])
-            });
-            let lu = a.lu();
-            let c = DVector::from_fn(n, |x, _| {
-                Complex::new(
-                    row.displacement[x] - w * w * row.acceleration[x],
-                    w * row.velocity[x],
-                )
-            });
-            let dcoef = DVector::from_fn(ri, |j, _| Complex::new(row.road[j], w * row.road_rate[j]));
-            let g_in = DMatrix::from_fn(n, ri, |x, j| Complex::new(kq[(x, j)], w * cq[(x, j)]));
-            for &s in speeds {
-                let at = s * nf + i;
-                let u = DVector::from_column_slice(plan.phasors.at(s, i));
-                let b = &g_in * &u;
-                let x = lu
-                    .solve(&b)
-                    .ok_or_else(|| EvalError(format!("singular at {f} Hz")))?;
-                let y = c.dot(&x) + dcoef.dot(&u);
-                let g = plan.weights[i] * plan.shape[at] * plan.objective_weighting[i];
+        // The frequency the per-parameter terms below were built at.
+        let mut at_frequency: Option<(usize, Vec<DerivativeAt>)> = None;
+        let mut failed = None;
+        frequency_loop_with(
+            &mut backend,
+            &plan.frequencies,
+            &plan.phasors,
+            speeds,
+            &mut responses,
+            |b, k, i, h| {
+                let s = speeds[k];
+                let w = 2.0 * PI * plan.frequencies[i];
+                if at_frequency.as_ref().is_none_or(|(f, _)| *f != i) {
+                    let terms = dn
+                        .iter()
+                        .map(|dm| {
+                            let drow = &dm.outputs[objective];
+                            DerivativeAt {
+                                da: DMatrix::from_fn(n, n, |p_, q| {
+                                    Complex::new(
+                                        dm.stiffness[p_ * n + q] - w * w * dm.mass[p_ * n + q],
+                                        w * dm.damping[p_ * n + q],
+                                    )
+                                }),
+                                dg: DMatrix::from_fn(n, ri, |p_, j| {
+                                    Complex::new(
+                                        dm.input_stiffness[p_ * ri + j],
+                                        w * dm.input_damping[p_ * ri + j],
+                                    )
+                                }),
+                                dc: DVector::from_fn(n, |p_, _| {
+                                    Complex::new(
+                                        drow.displacement[p_] - w * w * drow.acceleration[p_],
+                                        w * drow.velocity[p_],
+                                    )
+                                }),
+                                dd: DVector::from_fn(ri, |j, _| {
+                                    Complex::new(drow.road[j], w * drow.road_rate[j])
+                                }),
+                            }
+                        })
+                        .collect();
+                    at_frequency = Some((i, terms));
+                }
+                let Some((_, terms)) = &at_frequency else {
+                    return;
+                };
+                let y = h[0];
+                let g = plan.weights[i] * plan.shape[s * nf + i] * plan.objective_weighting[i];
                 sigma2[load * ns + s] += y.norm_sqr() * g;
-                for (k, dm) in dn.iter().enumerate() {
-                    let da = DMatrix::from_fn(n, n, |p_, q| {
-                        Complex::new(
-                            dm.stiffness[p_ * n + q] - w * w * dm.mass[p_ * n + q],
-                            w * dm.damping[p_ * n + q],
-                        )
-                    });
-                    let dg = DMatrix::from_fn(n, ri, |p_, j| {
-                        Complex::new(dm.input_stiffness[p_ * ri + j], w * dm.input_damping[p_ * ri + j])
-                    });
-                    let v_ = plan.speeds_mps[s];
+                let u = DVector::from_column_slice(plan.phasors.at(s, i));
+                let x = b.solution().clone();
+                let c = DVector::from_fn(n, |p_, _| {
+                    Complex::new(
+                        row.displacement[p_] - w * w * row.acceleration[p_],
+                        w * row.velocity[p_],
+                    )
+                });
+                let dcoef = DVector::from_fn(ri, |j, _| Complex::new(row.road[j], w * row.road_rate[j]));
+                let g_in = DMatrix::from_fn(n, ri, |p_, j| Complex::new(kq[(p_, j)], w * cq[(p_, j)]));
+                let v_ = plan.speeds_mps[s];
+                for (k, t) in terms.iter().enumerate() {
                     let du = DVector::from_fn(ri, |j, _| Complex::new(0.0, -w * doffsets[k][j] / v_) * u[j]);
-                    let db = &dg * &u + &g_in * &du;
-                    let dx = lu
-                        .solve(&(db - &da * &x))
-                        .ok_or_else(|| EvalError(format!("singular at {f} Hz")))?;
-                    let drow = &dm.outputs[objective];
-                    let dc = DVector::from_fn(n, |p_, _| {
-                        Complex::new(
-                            drow.displacement[p_] - w * w * drow.acceleration[p_],
-                            w * drow.velocity[p_],
-                        )
-                    });
-                    let dd = DVector::from_fn(ri, |j, _| Complex::new(drow.road[j], w * drow.road_rate[j]));
-                    let dy = dc.dot(&x) + c.dot(&dx) + dd.dot(&u) + dcoef.dot(&du);
+                    let db = &t.dg * &u + &g_in * &du;
+                    let Some(dx) = b.solve_factored(&(db - &t.da * &x)) else {
+                        failed.get_or_insert(plan.frequencies[i]);
+                        return;
+                    };
+                    let dy = t.dc.dot(&x) + c.dot(&dx) + t.dd.dot(&u) + dcoef.dot(&du);
                     dsigma2[(load * ns + s) * np + k] += 2.0 * (y.conj() * dy).re * g;
                 }
-            }
+            },
+        )?;
+        if let Some(f) = failed {
+            return Err(Singular { frequency_hz: f }.into());
         }
     }
     // Cases.
