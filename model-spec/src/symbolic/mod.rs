@@ -115,6 +115,10 @@ pub enum SymError {
     /// A numeric evaluation produced an infinite or NaN value; the text says
     /// where.
     NonFinite(String),
+    /// A model expression would expand to more terms than
+    /// [`parse::MAX_TERMS`]: the count, and whether it is the bound of a power
+    /// refused before expanding it.
+    TooLarge(u128, bool),
 }
 
 impl fmt::Display for SymError {
@@ -126,6 +130,12 @@ impl fmt::Display for SymError {
                 write!(f, "exponent too large (the limit for powers is {MAX_POWI})")
             }
             SymError::NonFinite(what) => write!(f, "result is not finite: {what}"),
+            SymError::TooLarge(terms, bound) => write!(
+                f,
+                "its exact expansion {} {terms} terms, beyond the limit of {} for one model expression (the derivation multiplies such expressions together); write the quantity as a parameter or simplify it",
+                if *bound { "would have up to" } else { "has" },
+                parse::MAX_TERMS
+            ),
         }
     }
 }

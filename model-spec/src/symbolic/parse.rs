@@ -51,6 +51,50 @@ pub const MAX_DECIMAL_EXPONENT: i64 = 1000;
 /// expansion of a sum grows with it, and no vehicle formula needs more.
 pub const MAX_POWER: i64 = 16;
 
+/// Largest number of terms of one model expression, expanded exactly (numerator and
+/// denominator factors together). Vehicle geometry and parameter formulas are short sums; the
+/// derivation multiplies them (squares in the energies, products in the constraint
+/// elimination), so an expression of many terms makes the derivation's work grow with a power
+/// of its size.
+pub const MAX_TERMS: usize = 128;
+
+/// The number of terms of `e` expanded, numerator and denominator factors.
+fn size(e: &Expr) -> usize {
+    e.numerator().len()
+        + e.denominator_factors()
+            .iter()
+            .map(|(p, _)| p.len())
+            .sum::<usize>()
+}
+
+/// `e`, or [`SymError::TooLarge`] if it has more than [`MAX_TERMS`] terms.
+fn bounded(e: Expr) -> Result<Expr, SymError> {
+    match size(&e) {
+        n if n > MAX_TERMS => Err(SymError::TooLarge(n as u128, false)),
+        _ => Ok(e),
+    }
+}
+
+/// Refuses `e^k` before expanding it when its numerator's expansion could have more than
+/// [`MAX_TERMS`] terms: a sum of `t` terms to the `k`-th has at most `C(t + k − 1, k)`, and
+/// that many when the terms are independent.
+fn power_fits(e: &Expr, k: u32) -> Result<(), SymError> {
+    let t = e.numerator().len() as u128;
+    let mut c: u128 = 1;
+    for i in 1..=u128::from(k) {
+        c = c.saturating_mul(t + i - 1) / i;
+        if c > MAX_TERMS as u128 {
+            // The exact bound, for the message, saturating.
+            let mut full: u128 = 1;
+            for j in 1..=u128::from(k) {
+                full = full.saturating_mul(t + j - 1) / j;
+            }
+            return Err(SymError::TooLarge(full, true));
+        }
+    }
+    Ok(())
+}
+
 /// A syntax tree node with its location in the source.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Ast {
@@ -679,7 +723,10 @@ impl Ast {
                     let right = values.pop().expect("operand value is on the stack");
                     let value = match kind {
                         AstKind::Neg(_) => right.neg(),
-                        AstKind::Pow(_, n) => right.powi(*n)?,
+                        AstKind::Pow(_, n) => {
+                            power_fits(&right, n.unsigned_abs())?;
+                            right.powi(*n)?
+                        }
                         _ => {
                             let left = values.pop().expect("operand value is on the stack");
                             match kind {
@@ -689,7 +736,7 @@ impl Ast {
                             }
                         }
                     };
-                    values.push(value);
+                    values.push(bounded(value)?);
                 }
                 Step::Divide { powers, negate } => {
                     // As for `Apply`: the dividend and one value per factor
@@ -709,13 +756,16 @@ impl Ast {
                             std::cmp::Ordering::Less if f.is_zero() => {
                                 return Err(SymError::DivisionByZero);
                             }
-                            std::cmp::Ordering::Less => value.mul(&f.pow_u32(k)),
+                            std::cmp::Ordering::Less => {
+                                power_fits(f, k)?;
+                                value.mul(&f.pow_u32(k))
+                            }
                             // `f^0 = 1`; `f` was still evaluated, so errors
                             // inside it are reported.
                             std::cmp::Ordering::Equal => value,
                         };
                     }
-                    values.push(if negate { value.neg() } else { value });
+                    values.push(bounded(if negate { value.neg() } else { value })?);
                 }
             }
         }
@@ -764,6 +814,27 @@ fn divisor_factors(divisor: &Ast) -> Result<DivisorFactors<'_>, SymError> {
 
 #[cfg(test)]
 mod tests {
+
+    /// The expanded size is bounded before the expansion: a ten-term sum to the 16th power
+    /// (C(25, 9) = 2 042 975 terms) is refused without being computed, a product that grows
+    /// past the limit after it is formed, and expressions within it are exact as before.
+    #[test]
+    fn the_expanded_size_is_bounded() {
+        let expand = |text: &str| parse_expr(text).unwrap().to_expr(&mut |n| Expr::var(n));
+        let ten = "(b_1+b_2+b_3+b_4+b_5+b_6+b_7+b_8+a_1+a_2)";
+        let e = expand(&format!("({ten}/b_1)^16*b_1")).unwrap_err();
+        // `true`: the bound of the power, so it was refused before the expansion.
+        assert_eq!(e, SymError::TooLarge(2_042_975, true));
+        assert!(e.to_string().contains("limit of 128"), "{e}");
+        // 12 × 12 distinct products: formed, then refused.
+        let twelve = |v: &str| (1..=12).map(|i| format!("{v}_{i}")).collect::<Vec<_>>().join("+");
+        let e = expand(&format!("({})*({})", twelve("x"), twelve("y"))).unwrap_err();
+        assert_eq!(e, SymError::TooLarge(144, false));
+        // Within the limit: (a + b)^16 has its 17 binomial terms.
+        assert_eq!(expand("(a+b)^16").unwrap().numerator().len(), 17);
+        // A product whose cancellation keeps it small is fine whatever its operands' sizes.
+        assert!(expand(&format!("({})*0", twelve("x"))).is_ok());
+    }
 
     #[test]
     fn powers_are_bounded_including_nested_ones() {
