@@ -19,9 +19,9 @@
 //!   [`elimination_plan`], the one the
 //!   generated solver unrolls, from index schedules;
 //! - the right-hand side `(Kq + iωCq) u` and the outputs
-//!   `y = (Oq − ω²Oa + iωOv) x + (Or + iωOrv) u` are term lists over the structural non-zeros,
-//!   each term in the generated code's form (a real coefficient scales with two products, an
-//!   imaginary one with `i c z`).
+//!   `y = (Oq − ω²Oa + iωOv) x + (Or + iωOrv) u` are term lists over the structural non-zeros;
+//!   per ω each term's coefficient `q − ω²a + iωv` is formed once and shared by every phasor
+//!   set solved at that ω.
 //!
 //! [`Planned`] is the [`Backend`] over it: `prepare` evaluates the tape (and the gate of the
 //! back-substitution: only the coordinates the tracked outputs read are finished), `factor`
@@ -583,13 +583,13 @@ pub struct Planned {
     q: Vec<f64>,
     /// `[x | u]`: the solution, then the inputs of the last [`Backend::respond`].
     z: Vec<C64>,
-    /// Per term (right-hand side first, then every output's): the values of its q, a and v
-    /// parts at the prepared parameters (0 where absent).
+    /// Per term (the right-hand side's, then the tracked outputs'): the values of its q, a and
+    /// v parts at the prepared parameters (0 where absent).
     qav: Vec<[f64; 3]>,
     /// Per term: `q − ω² a + iω v` at the ω last factored.
     coef: Vec<C64>,
-    /// Per output term: where in `z` its multiplicand is.
-    out_z: Vec<u32>,
+    /// Per tracked output term: where in `z` its multiplicand is, and its output's slot.
+    out_terms: Vec<[u32; 2]>,
     prepared: bool,
 }
 
@@ -609,19 +609,9 @@ impl Planned {
             tracked: Vec::with_capacity(model.o),
             q: vec![0.0; model.n],
             z: vec![C64::new(0.0, 0.0); model.n + model.r],
-            qav: vec![[0.0; 3]; model.rhs.len() + model.outputs.len()],
-            coef: vec![C64::new(0.0, 0.0); model.rhs.len() + model.outputs.len()],
-            out_z: model
-                .outputs
-                .iter()
-                .map(|t| {
-                    if t.from == 0 {
-                        t.at
-                    } else {
-                        (model.n as u32) + t.at
-                    }
-                })
-                .collect(),
+            qav: Vec::with_capacity(model.rhs.len() + model.outputs.len()),
+            coef: Vec::with_capacity(model.rhs.len() + model.outputs.len()),
+            out_terms: Vec::with_capacity(model.outputs.len()),
             prepared: false,
             model,
         }
@@ -683,9 +673,19 @@ impl Backend for Planned {
         }
         model.ldl.gate(&self.needed, &mut self.gate);
         let part = |at: u32| if at == NONE { 0.0 } else { self.values[at as usize] };
-        for (qav, t) in self.qav.iter_mut().zip(model.rhs.iter().chain(&model.outputs)) {
-            *qav = [part(t.q), part(t.a), part(t.v)];
+        self.qav.clear();
+        self.out_terms.clear();
+        self.qav
+            .extend(model.rhs.iter().map(|t| [part(t.q), part(t.a), part(t.v)]));
+        for (slot, &o) in tracked.iter().enumerate() {
+            for t in &model.outputs[model.out_ptr[o]..model.out_ptr[o + 1]] {
+                self.qav.push([part(t.q), part(t.a), part(t.v)]);
+                let z = if t.from == 0 { t.at } else { model.n as u32 + t.at };
+                self.out_terms.push([z, slot as u32]);
+            }
         }
+        self.coef.clear();
+        self.coef.resize(self.qav.len(), C64::new(0.0, 0.0));
         self.prepared = true;
         Ok(())
     }
@@ -741,13 +741,9 @@ impl Backend for Planned {
             x[t.at as usize] += c * u[t.from as usize];
         }
         model.ldl.solve_dynamic(&self.factor, &self.gate, x);
-        let z = &self.z;
-        for (slot, &o) in out.iter_mut().zip(&self.tracked) {
-            let terms = model.out_ptr[o]..model.out_ptr[o + 1];
-            *slot = out_coef[terms.clone()]
-                .iter()
-                .zip(&self.out_z[terms])
-                .fold(C64::new(0.0, 0.0), |y, (c, &at)| y + c * z[at as usize]);
+        out.fill(C64::new(0.0, 0.0));
+        for (&[at, slot], c) in self.out_terms.iter().zip(out_coef) {
+            out[slot as usize] += c * self.z[at as usize];
         }
     }
 }

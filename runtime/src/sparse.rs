@@ -79,6 +79,10 @@ pub struct SparseLdl {
     /// Per column k, everything its elimination and substitution read, in one place (the
     /// hot loops touch one array per column instead of four).
     cols: Vec<Column>,
+    /// The forward pass flattened: per strictly lower slot in slot order, `(row coordinate,
+    /// slot, column coordinate)` for `y_i −= l_ik y_k` (column k's `y_k` is final when its
+    /// slots are reached, since the earlier columns' slots come first).
+    forward: Vec<[u32; 3]>,
 }
 
 /// Column k's schedule: its diagonal slot, the end of its L slots, its updates' range and its
@@ -97,6 +101,9 @@ struct Column {
 pub struct Gate {
     /// Columns in descending order.
     columns: Vec<u32>,
+    /// The backward pass flattened: per gated column, descending, its `(coordinate, L slot,
+    /// source coordinate)` updates `w_k −= l_ik w_i`.
+    back: Vec<[u32; 3]>,
     /// Scratch: need per column.
     need: Vec<bool>,
 }
@@ -221,7 +228,7 @@ impl SparseLdl {
             lookup[i * n + j] = s;
             lookup[j * n + i] = s;
         }
-        let cols = (0..n)
+        let cols: Vec<Column> = (0..n)
             .map(|k| Column {
                 diag: diag[k],
                 end: diag[k + 1],
@@ -230,7 +237,14 @@ impl SparseLdl {
                 coordinate: order[k] as u32,
             })
             .collect();
+        let mut forward = Vec::with_capacity(row.len() - n);
+        for c in &cols {
+            for s in c.diag + 1..c.end {
+                forward.push([row[s as usize], s, c.coordinate]);
+            }
+        }
         Ok(SparseLdl {
+            forward,
             cols,
             n,
             order: order.iter().map(|&v| v as u32).collect(),
@@ -384,6 +398,18 @@ impl SparseLdl {
         gate.columns.clear();
         gate.columns
             .extend((0..self.n as u32).rev().filter(|&k| need[k as usize]));
+        self.flatten_back(gate);
+    }
+
+    /// Fills `gate.back` from `gate.columns`.
+    fn flatten_back(&self, gate: &mut Gate) {
+        gate.back.clear();
+        for &col in &gate.columns {
+            let c = self.cols[col as usize];
+            for s in c.diag + 1..c.end {
+                gate.back.push([c.coordinate, s, self.row[s as usize]]);
+            }
+        }
     }
 
     /// Solves `A x = b` in place with the factor `f` (original indices); only the coordinates
@@ -399,10 +425,13 @@ impl SparseLdl {
 
     /// The gate that finishes every coordinate.
     pub fn full_gate(&self) -> Gate {
-        Gate {
+        let mut gate = Gate {
             columns: (0..self.n as u32).rev().collect(),
+            back: Vec::with_capacity(self.forward.len()),
             need: vec![true; self.n],
-        }
+        };
+        self.flatten_back(&mut gate);
+        gate
     }
 
     fn solve<T>(&self, l: &[T], inv_d: &[T], gate: &Gate, b: &mut [T])
@@ -410,23 +439,19 @@ impl SparseLdl {
         T: Copy + core::ops::Mul<Output = T> + core::ops::SubAssign + core::ops::MulAssign,
     {
         assert_eq!(b.len(), self.n, "right-hand side");
-        for c in &self.cols {
-            let yk = b[c.coordinate as usize];
-            let (d, end) = (c.diag as usize + 1, c.end as usize);
-            for (&r, &l) in self.row[d..end].iter().zip(&l[d..end]) {
-                b[r as usize] -= l * yk;
-            }
+        // Forward `L y = P b`, then `D z = y` and backward `Lᵀ w = z` on the gated columns:
+        // per coordinate the generated solver's operations in its order (`w_k = z_k·d_k⁻¹`, then
+        // `w_k −= l_ik w_i` for the rows of column k), as flat lists without per-column set-up.
+        for &[t, s, src] in &self.forward {
+            let y = b[src as usize];
+            b[t as usize] -= l[s as usize] * y;
         }
         for &col in &gate.columns {
-            let c = self.cols[col as usize];
-            let o = c.coordinate as usize;
-            let mut yk = b[o];
-            yk *= inv_d[col as usize];
-            let (d, end) = (c.diag as usize + 1, c.end as usize);
-            for (&r, &l) in self.row[d..end].iter().zip(&l[d..end]) {
-                yk -= l * b[r as usize];
-            }
-            b[o] = yk;
+            b[self.cols[col as usize].coordinate as usize] *= inv_d[col as usize];
+        }
+        for &[t, s, src] in &gate.back {
+            let w = b[src as usize];
+            b[t as usize] -= l[s as usize] * w;
         }
     }
 }
