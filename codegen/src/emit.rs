@@ -31,6 +31,20 @@ pub(crate) fn param(s: &Symbol) -> TokenStream {
 /// An f64 literal for an exact rational (correctly rounded by rustc's constant folding when
 /// the denominator is not 1).
 pub(crate) fn rational_literal(r: &Rational) -> TokenStream {
+    let finite = |i: &num_bigint::BigInt| i.to_f64().is_some_and(f64::is_finite);
+    if !(finite(r.numer()) && finite(r.denom())) {
+        // A numerator or denominator beyond f64 (proc-macro2 panics on an infinite literal):
+        // the quotient, correctly rounded, or ±∞ if even that is beyond f64.
+        let v = r.to_f64().unwrap_or(f64::NAN);
+        return if v.is_finite() {
+            let l = Literal::f64_unsuffixed(v.abs());
+            if v < 0.0 { quote!((-#l)) } else { quote!(#l) }
+        } else if r.numer().is_negative() {
+            quote!(::core::f64::NEG_INFINITY)
+        } else {
+            quote!(::core::f64::INFINITY)
+        };
+    }
     let lit = |i: &num_bigint::BigInt| -> TokenStream {
         let f = i.to_f64().unwrap_or(f64::NAN);
         let l = Literal::f64_unsuffixed(f.abs());

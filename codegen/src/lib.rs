@@ -16,6 +16,7 @@ mod solver;
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 use ridegen_model_spec::derive::{Derivation, SymMatrix};
+use ridegen_model_spec::spec::names;
 
 pub use solver::{EliminationPlan, elimination_plan};
 
@@ -49,19 +50,16 @@ impl std::fmt::Display for CodegenError {
 
 impl std::error::Error for CodegenError {}
 
-const RESERVED: &[&str] = &["self", "Self", "super", "crate", "_"];
-
+/// A parameter's field name: the rule is model-spec's (`spec::names`), which loading applies
+/// too, so a model `check` accepts always generates.
 fn ident(name: &str) -> Result<Ident, CodegenError> {
-    if RESERVED.contains(&name) {
-        return Err(CodegenError(format!(
-            "'{name}' cannot be a Rust field name; rename the parameter"
-        )));
+    if let Some(problem) = names::parameter_name_problem(name) {
+        return Err(CodegenError(format!("{}; {}", problem.message, problem.hint)));
     }
-    // Parameter names are identifiers (checked when loading); keywords become raw identifiers.
-    Ok(if syn::parse_str::<Ident>(name).is_ok() {
-        Ident::new(name, Span::call_site())
-    } else {
+    Ok(if names::needs_raw_identifier(name) {
         Ident::new_raw(name, Span::call_site())
+    } else {
+        Ident::new(name, Span::call_site())
     })
 }
 
@@ -73,8 +71,12 @@ fn strs(names: impl Iterator<Item = String>) -> TokenStream {
 /// Generates the model type `type_name`, its `<type_name>Params` and the `Model` impl.
 pub fn generate(d: &Derivation, type_name: &str, options: &Options) -> Result<TokenStream, CodegenError> {
     let rt = &options.runtime_path;
-    let ty = syn::parse_str::<Ident>(type_name)
-        .map_err(|_| CodegenError(format!("'{type_name}' is not a valid type name")))?;
+    if let Some(why) = names::type_name_problem(type_name) {
+        return Err(CodegenError(format!(
+            "'{type_name}' cannot name the generated type: it {why}"
+        )));
+    }
+    let ty = Ident::new(type_name, Span::call_site());
     let params_ty = format_ident!("{}Params", ty);
     let n = d.coordinates.len();
     let r = d.inputs.len();
@@ -103,6 +105,12 @@ pub fn generate(d: &Derivation, type_name: &str, options: &Options) -> Result<To
             if let Some(n) = &p.note {
                 doc.push_str(&format!(": {n}"));
             }
+        }
+        if !p.value.is_finite() {
+            return Err(CodegenError(format!(
+                "parameter '{}' has the value {}, which is not a finite number",
+                p.name, p.value
+            )));
         }
         let value = Literal::f64_suffixed(p.value);
         fields.push(quote!(#[doc = #doc] pub #id: f64));
@@ -435,15 +443,8 @@ pub fn generate_pretty(d: &Derivation, type_name: &str, options: &Options) -> Re
     Ok(prettyplease::unparse(&file))
 }
 
-/// A Rust type name for a model name: `tractor_semitrailer` → `TractorSemitrailer`.
+/// A Rust type name for a model name: `tractor_semitrailer` → `TractorSemitrailer` (the rule
+/// loading checks model names with).
 pub fn type_name_for(model: &str) -> String {
-    model
-        .split('_')
-        .filter(|s| !s.is_empty())
-        .map(|s| {
-            let mut c = s.chars();
-            c.next()
-                .map_or(String::new(), |f| f.to_ascii_uppercase().to_string() + c.as_str())
-        })
-        .collect()
+    names::type_name_for(model)
 }

@@ -106,9 +106,7 @@ pub fn join(path: &str, key: &str) -> String {
 
 /// Whether `s` is an identifier: a letter or `_`, then letters, digits and `_`.
 pub fn is_identifier(s: &str) -> bool {
-    let mut chars = s.chars();
-    chars.next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
-        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+    crate::spec::names::is_identifier(s)
 }
 
 /// `did you mean 'x'?` for the closest candidate, if one is close.
@@ -384,7 +382,16 @@ impl<'s> Reader<'s> {
     /// A finite number; `what` says what it is, e.g. `Hz` or `a weight`.
     pub fn number(&mut self, node: &Node, path: &str, what: &str) -> Option<f64> {
         match &node.value {
-            Value::Number(v, _) if v.is_finite() => Some(*v),
+            Value::Number(v, text) if let Some(problem) = crate::units::unusable_number(*v, 1.0) => {
+                self.error(
+                    node.pos,
+                    path,
+                    format!("{text} ({what}) {problem}"),
+                    Some("no computation can use it; write 0 or a value of a sensible magnitude".into()),
+                );
+                None
+            }
+            Value::Number(v, _) => Some(*v),
             other => {
                 self.error(
                     node.pos,
@@ -501,7 +508,7 @@ impl<'s> Reader<'s> {
     /// `parameter 'k_1'`.
     pub fn quantity(&mut self, node: &Node, path: &str, dimension: Dimension, what: &str) -> Option<f64> {
         let text = match &node.value {
-            Value::Number(v, _) if v.is_finite() => return Some(*v),
+            Value::Number(..) => return self.number(node, path, what),
             Value::Str(s) => s.trim().to_string(),
             other => {
                 self.error(
@@ -534,10 +541,30 @@ impl<'s> Reader<'s> {
         };
         let unit = unit.trim();
         if unit.is_empty() {
+            if let Some(problem) = crate::units::unusable_number(value, 1.0) {
+                self.error(
+                    node.pos,
+                    path,
+                    format!("'{text}' ({what}) {problem}"),
+                    Some("no computation can use it; write a value of a sensible magnitude".into()),
+                );
+                return None;
+            }
             return Some(value);
         }
         match Unit::parse(unit) {
-            Ok(u) if u.dimension == dimension => Some(value * u.to_si),
+            Ok(u) if u.dimension == dimension => match crate::units::unusable_number(value, u.to_si) {
+                None => Some(value * u.to_si),
+                Some(problem) => {
+                    self.error(
+                        node.pos,
+                        path,
+                        format!("'{text}' ({what}) {problem}"),
+                        Some("no computation can use it; check the value and its unit".into()),
+                    );
+                    None
+                }
+            },
             Ok(u) => {
                 self.error(
                     node.pos,

@@ -181,6 +181,29 @@ const ALIASES: &[(&str, &str)] = &[
     ("km/h", "km/h"),
 ];
 
+/// Why a number cannot be computed with, if it cannot: `value · to_si` (the SI value) must be
+/// finite, and neither underflow to 0 nor fall among the subnormal numbers (magnitude below
+/// `f64::MIN_POSITIVE` ≈ 2.2e-308), where ratios and logarithms of it overflow. Every number
+/// read from a model or study file, or given with `--set`, passes this rule.
+pub fn unusable_number(value: f64, to_si: f64) -> Option<String> {
+    let si = value * to_si;
+    if !value.is_finite() {
+        Some("is not a finite number".into())
+    } else if !si.is_finite() {
+        Some(format!(
+            "overflows to {si} in SI units, beyond the largest finite number (1.8e308)"
+        ))
+    } else if value != 0.0 && si == 0.0 {
+        Some("underflows to 0 in SI units".into())
+    } else if si != 0.0 && si.abs() < f64::MIN_POSITIVE {
+        Some(format!(
+            "is {si:e} in SI units, below the smallest normal number (2.2e-308): ratios and logarithms of it overflow"
+        ))
+    } else {
+        None
+    }
+}
+
 impl Unit {
     /// Parses a unit string such as `N/mm`, `kN*s/m`, `kg*m^2` or `t`.
     pub fn parse(text: &str) -> Result<Unit, UnitError> {

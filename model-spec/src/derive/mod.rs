@@ -32,7 +32,7 @@ mod print;
 pub mod structure;
 
 pub use energy::{EnergyTerm, QuadraticForm};
-pub use numeric::{EvalError, NumericModel};
+pub use numeric::{Contribution, DEGENERATE_PIVOT, Degeneracy, EvalError, NumericModel, short};
 
 use crate::diagnostics::{Diagnostic, Diagnostics, Severity};
 use crate::spec::{CoordinateId, ForeAft, Model, Motion, OutputKind};
@@ -413,7 +413,7 @@ pub fn derive(model: &Model) -> Result<Derivation, Diagnostics> {
         potential,
         dissipation,
     };
-    numeric::check_mechanisms(&derivation, &mut diags);
+    numeric::check_numeric(&derivation, &mut diags);
     if diags.iter().any(|d| d.severity == Severity::Error) {
         return Err(finish(diags));
     }

@@ -127,52 +127,165 @@ impl Derivation {
     }
 }
 
-/// A coordinate with no stiffness to ground is a mechanism, unless it is a declared free
-/// coordinate. Checked at the default parameters by a pivoted Cholesky-like sweep (LDLᵀ in
-/// declared order) of K restricted to the non-free coordinates: a pivot that vanishes
-/// (≤ 1e-9 of the largest diagonal entry) means that coordinate, together with the earlier
-/// ones, can move without deforming any spring.
-pub(super) fn check_mechanisms(d: &Derivation, diags: &mut Vec<Diagnostic>) {
-    let params = d.model.default_parameters();
-    let Ok(k) = d.stiffness.eval(&params) else {
-        return;
-    };
-    let n = d.coordinates.len();
-    let idx: Vec<usize> = (0..n).filter(|&i| !d.coordinates[i].free).collect();
-    let m = idx.len();
-    let mut a: Vec<f64> = Vec::with_capacity(m * m);
-    for &i in &idx {
-        for &j in &idx {
-            a.push(k[i * n + j]);
+/// Relative pivot at or below which a coordinate is degenerate: after eliminating the earlier
+/// coordinates, at most this fraction of its own diagonal entry is left.
+pub const DEGENERATE_PIVOT: f64 = 1e-9;
+
+/// A value as people write it: `2e5`, `1e300`, `0.35`.
+pub fn short(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-3..1e5).contains(&v.abs()) {
+        let t = format!("{v:.3e}");
+        // 2.000e5 → 2e5
+        match t.split_once('e') {
+            Some((m, e)) => {
+                let m = m.trim_end_matches('0').trim_end_matches('.');
+                format!("{m}e{e}")
+            }
+            None => t,
+        }
+    } else {
+        let t = format!("{v:.4}");
+        if t.contains('.') {
+            t.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            t
         }
     }
-    let scale = (0..m).map(|i| a[i * m + i].abs()).fold(0.0_f64, f64::max);
+}
+
+/// One element's share of a matrix: a spring, tire, damper, mass or inertia term.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Contribution {
+    /// `stiffness`, `damping` or `mass`.
+    pub kind: &'static str,
+    /// Its coefficient's value (SI).
+    pub value: f64,
+    /// Its weight in the checked matrix: `value · s^k · max d²` (`s = 2πf`, `k` 0, 1, 2).
+    pub weight: f64,
+    /// The coefficient as written (an expression in the parameters).
+    pub text: String,
+    /// The parameters in it.
+    pub parameters: Vec<String>,
+}
+
+/// What makes the model's matrices numerically unusable at a parameter set.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Degeneracy {
+    /// The coordinate can move without deforming any spring or tire, whatever their values
+    /// (it stays degenerate with every element coefficient set to 1).
+    Mechanism {
+        /// Index into [`Derivation::coordinates`].
+        coordinate: usize,
+    },
+    /// The coordinate is connected, but the element values are so far apart that its share
+    /// of the matrix is lost to round-off (with every coefficient 1 it is not degenerate).
+    IllConditioned {
+        /// Index into [`Derivation::coordinates`].
+        coordinate: usize,
+        /// `None`: the stiffness K; `Some(f)`: `K + sC + s²M` at `s = 2πf`.
+        frequency_hz: Option<f64>,
+        /// The fraction of the coordinate's diagonal entry left after eliminating the earlier
+        /// ones (`1/retained` estimates the condition number; 0: nothing left).
+        retained: f64,
+        /// The largest contribution on the coordinate.
+        largest: Contribution,
+        /// The smallest contribution on the coordinate.
+        smallest: Contribution,
+    },
+}
+
+impl Degeneracy {
+    /// The coordinate concerned.
+    pub fn coordinate(&self) -> usize {
+        match self {
+            Degeneracy::Mechanism { coordinate } | Degeneracy::IllConditioned { coordinate, .. } => {
+                *coordinate
+            }
+        }
+    }
+
+    /// The parameters to look at (of the largest contribution, then the smallest).
+    pub fn parameters(&self) -> Vec<String> {
+        match self {
+            Degeneracy::Mechanism { .. } => Vec::new(),
+            Degeneracy::IllConditioned {
+                largest, smallest, ..
+            } => {
+                let mut out = largest.parameters.clone();
+                for p in &smallest.parameters {
+                    if !out.contains(p) {
+                        out.push(p.clone());
+                    }
+                }
+                out
+            }
+        }
+    }
+
+    /// A sentence for people; `origin(name)` may say where a parameter's value came from
+    /// (` (--set k_s=1e300)`).
+    pub fn describe(&self, d: &Derivation, origin: &dyn Fn(&str) -> String) -> String {
+        let name = &d.coordinates[self.coordinate()].name;
+        match self {
+            Degeneracy::Mechanism { .. } => format!(
+                "coordinate '{name}' has no stiffness to ground: it can move without deforming any spring or tire (a mechanism)"
+            ),
+            Degeneracy::IllConditioned {
+                frequency_hz,
+                retained,
+                largest,
+                smallest,
+                ..
+            } => {
+                let matrix = match frequency_hz {
+                    None => "the stiffness matrix K".to_string(),
+                    Some(f) => format!("the dynamic stiffness K + sC + s²M at {} Hz", short(*f)),
+                };
+                let kept = if *retained > 0.0 {
+                    format!(
+                        "only {} of its diagonal entry survives elimination (condition ≳ {})",
+                        short(*retained),
+                        short(1.0 / retained)
+                    )
+                } else {
+                    "none of its diagonal entry survives elimination (condition beyond 1e16)".to_string()
+                };
+                let part = |c: &Contribution| {
+                    let params: Vec<String> =
+                        c.parameters.iter().map(|p| format!("{p}{}", origin(p))).collect();
+                    let of = if params.is_empty() || (params.len() == 1 && params[0].starts_with(&c.text)) {
+                        params.join(", ")
+                    } else {
+                        format!("{} in {}", c.text, params.join(", "))
+                    };
+                    format!("{} {} = {}", c.kind, of, short(c.value))
+                };
+                format!(
+                    "{matrix} is ill-conditioned at coordinate '{name}' (not a mechanism): {kept}; its terms range from {} to {}, a ratio of {}",
+                    part(smallest),
+                    part(largest),
+                    short(largest.weight / smallest.weight)
+                )
+            }
+        }
+    }
+}
+
+/// An `L D Lᵀ` sweep in declared order of the symmetric `m × m` matrix `a`; the indices whose
+/// pivot is at most [`DEGENERATE_PIVOT`] of their own diagonal entry, with that fraction. A
+/// degenerate coordinate is removed and the sweep continues.
+fn degenerate_pivots(mut a: Vec<f64>, m: usize) -> Vec<(usize, f64)> {
+    let diag: Vec<f64> = (0..m).map(|i| a[i * m + i]).collect();
+    let mut out = Vec::new();
     for p in 0..m {
         let pivot = a[p * m + p];
-        if pivot <= 1e-9 * scale || scale == 0.0 {
-            let c = &d.coordinates[idx[p]];
-            let (pos, path) = match c.id {
-                crate::spec::CoordinateId::Body(b, _) => {
-                    let body = &d.model.bodies[b];
-                    (body.pos, format!("bodies.{}", body.name))
-                }
-                crate::spec::CoordinateId::Axle(a) => {
-                    let axle = &d.model.axles[a];
-                    (axle.pos, format!("axles.{}", axle.name))
-                }
-            };
-            diags.push(Diagnostic {
-                severity: Severity::Error,
-                file: d.model.file.clone(),
-                pos,
-                path,
-                message: format!(
-                    "coordinate '{}' has no stiffness to ground: it can move without deforming any spring or tire (a mechanism)",
-                    c.name
-                ),
-                hint: Some("connect it with a spring (or tire) to the ground through the structure, or remove the motion".into()),
-            });
-            // Continue the sweep without this coordinate.
+        let retained = if diag[p] > 0.0 {
+            (pivot / diag[p]).max(0.0)
+        } else {
+            0.0
+        };
+        if !(retained > DEGENERATE_PIVOT) {
+            out.push((p, retained));
             for j in 0..m {
                 a[p * m + j] = 0.0;
                 a[j * m + p] = 0.0;
@@ -188,5 +301,353 @@ pub(super) fn check_mechanisms(d: &Derivation, diags: &mut Vec<Diagnostic>) {
                 }
             }
         }
+    }
+    out
+}
+
+struct Term {
+    kind: &'static str,
+    value: f64,
+    text: String,
+    parameters: Vec<String>,
+    /// (coordinate, coefficient) for the coordinates only.
+    direction: Vec<(usize, f64)>,
+}
+
+impl Derivation {
+    fn terms(&self, p: &ParameterSet, with_dynamics: bool) -> Result<Vec<(Term, i32)>, EvalError> {
+        let n = self.coordinates.len();
+        let mut forms: Vec<(&super::QuadraticForm, &'static str, i32)> =
+            vec![(&self.potential, "stiffness", 0)];
+        if with_dynamics {
+            forms.push((&self.dissipation, "damping", 1));
+            forms.push((&self.kinetic, "mass", 2));
+        }
+        let mut out = Vec::new();
+        for (form, kind, power) in forms {
+            for t in &form.terms {
+                let value = eval_all(std::slice::from_ref(&t.coefficient), p, kind)?[0];
+                let mut direction = Vec::new();
+                for (i, e) in t.direction.iter().filter(|(i, _)| *i < n) {
+                    direction.push((*i, eval_all(std::slice::from_ref(e), p, kind)?[0]));
+                }
+                out.push((
+                    Term {
+                        kind,
+                        value,
+                        text: t.coefficient.to_string(),
+                        parameters: t
+                            .coefficient
+                            .symbols()
+                            .iter()
+                            .map(|s| s.name().to_string())
+                            .collect(),
+                        direction,
+                    },
+                    power,
+                ));
+            }
+        }
+        Ok(out)
+    }
+
+    /// Mechanisms and ill-conditioning at a parameter set: the stiffness K over the coordinates
+    /// that are not free, and for each frequency `f` in `frequencies_hz` the dynamic stiffness
+    /// `K + sC + s²M` at the real `s = 2πf` (symmetric positive definite for a sound model,
+    /// so its pivots measure conditioning as the analyses meet it). A degenerate pivot is a
+    /// mechanism if it stays degenerate with every element coefficient 1 (the geometry alone
+    /// allows the motion), otherwise ill-conditioning, with the largest and smallest terms on
+    /// the coordinate.
+    pub fn degeneracies(
+        &self,
+        p: &ParameterSet,
+        frequencies_hz: &[f64],
+    ) -> Result<Vec<Degeneracy>, EvalError> {
+        let n = self.coordinates.len();
+        let mut out: Vec<Degeneracy> = Vec::new();
+        let statics = self.terms(p, false)?;
+        let dynamics = if frequencies_hz.is_empty() {
+            Vec::new()
+        } else {
+            self.terms(p, true)?
+        };
+        let cases = std::iter::once(None).chain(frequencies_hz.iter().map(|&f| Some(f)));
+        for f in cases {
+            let (terms, idx): (&[(Term, i32)], Vec<usize>) = match f {
+                None => (&statics, (0..n).filter(|&i| !self.coordinates[i].free).collect()),
+                Some(_) => (&dynamics, (0..n).collect()),
+            };
+            let s = f.map_or(0.0, |f| 2.0 * std::f64::consts::PI * f);
+            let m = idx.len();
+            let pos: Vec<Option<usize>> = (0..n).map(|i| idx.iter().position(|&k| k == i)).collect();
+            let mut a = vec![0.0; m * m];
+            let mut unit = vec![0.0; m * m];
+            for (t, k) in terms {
+                let w = t.value * s.powi(*k);
+                for (i, di) in &t.direction {
+                    for (j, dj) in &t.direction {
+                        if let (Some(i), Some(j)) = (pos[*i], pos[*j]) {
+                            a[i * m + j] += w * di * dj;
+                            unit[i * m + j] += di * dj;
+                        }
+                    }
+                }
+            }
+            if a.iter().any(|v| !v.is_finite()) {
+                return Err(EvalError {
+                    what: "the dynamic stiffness".into(),
+                    reason: "result is not finite".into(),
+                });
+            }
+            let structural: Vec<usize> = degenerate_pivots(unit, m).into_iter().map(|(q, _)| q).collect();
+            for (q, retained) in degenerate_pivots(a, m) {
+                let coordinate = idx[q];
+                if out.iter().any(|d| d.coordinate() == coordinate) {
+                    continue;
+                }
+                if structural.contains(&q) {
+                    if f.is_none() {
+                        out.push(Degeneracy::Mechanism { coordinate });
+                    }
+                    continue;
+                }
+                let on: Vec<Contribution> = terms
+                    .iter()
+                    .filter_map(|(t, k)| {
+                        let d = t.direction.iter().find(|(i, _)| *i == coordinate)?.1;
+                        let weight = (t.value * s.powi(*k) * d * d).abs();
+                        (weight > 0.0).then(|| Contribution {
+                            kind: t.kind,
+                            value: t.value,
+                            weight,
+                            text: t.text.clone(),
+                            parameters: t.parameters.clone(),
+                        })
+                    })
+                    .collect();
+                let pick = |better: fn(f64, f64) -> bool| {
+                    on.iter()
+                        .fold(None::<&Contribution>, |acc, c| match acc {
+                            Some(b) if !better(c.weight, b.weight) => Some(b),
+                            _ => Some(c),
+                        })
+                        .cloned()
+                };
+                if let (Some(largest), Some(smallest)) = (pick(|a, b| a > b), pick(|a, b| a < b)) {
+                    out.push(Degeneracy::IllConditioned {
+                        coordinate,
+                        frequency_hz: f,
+                        retained,
+                        largest,
+                        smallest,
+                    });
+                }
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// Evaluates everything an analysis will at the file's parameter values — M, C, K, Kq, Cq,
+/// the output maps, gravity, the contacts and their stations — and reports each quantity that
+/// is not a finite number, with the parameters in the failing entry (located at the most
+/// extreme of them). Then the mechanism and conditioning check of K
+/// ([`Derivation::degeneracies`]) runs on the evaluated model; it is never skipped silently:
+/// if K cannot be evaluated, that is the error reported.
+pub(super) fn check_numeric(d: &Derivation, diags: &mut Vec<Diagnostic>) {
+    let params = d.model.default_parameters();
+    let coord = |i: usize| d.coordinates[i].name.as_str();
+    let input = |j: usize| d.inputs[j].name.as_str();
+    let mut quantities: Vec<(String, Vec<(String, &crate::symbolic::Expr)>)> = Vec::new();
+    fn matrix<'a>(
+        name: &str,
+        m: &'a SymMatrix,
+        row: &dyn Fn(usize) -> String,
+        col: &dyn Fn(usize) -> String,
+    ) -> (String, Vec<(String, &'a crate::symbolic::Expr)>) {
+        let entries = (0..m.rows)
+            .flat_map(|i| (0..m.cols).map(move |j| (i, j)))
+            .map(|(i, j)| {
+                (
+                    format!("{name}[{}, {}] ({}, {})", i + 1, j + 1, row(i), col(j)),
+                    m.get(i, j),
+                )
+            })
+            .collect();
+        (name.to_string(), entries)
+    }
+    let by_coord = |j: usize| format!("'{}'", coord(j));
+    let by_input = |j: usize| format!("'{}'", input(j));
+    quantities.push(matrix("M", &d.mass, &by_coord, &by_coord));
+    quantities.push(matrix("C", &d.damping, &by_coord, &by_coord));
+    quantities.push(matrix("K", &d.stiffness, &by_coord, &by_coord));
+    quantities.push(matrix("Kq", &d.input_stiffness, &by_coord, &by_input));
+    quantities.push(matrix("Cq", &d.input_damping, &by_coord, &by_input));
+    quantities.push((
+        "gravity".into(),
+        d.gravity_force
+            .iter()
+            .enumerate()
+            .map(|(i, e)| (format!("the gravity force on '{}'", coord(i)), e))
+            .chain(std::iter::once(("the total weight".to_string(), &d.total_weight)))
+            .collect(),
+    ));
+    for o in &d.outputs {
+        let mut entries = Vec::new();
+        for (what, row, names) in [
+            (
+                "displacement",
+                &o.displacement,
+                &by_coord as &dyn Fn(usize) -> String,
+            ),
+            ("velocity", &o.velocity, &by_coord),
+            ("acceleration", &o.acceleration, &by_coord),
+            ("road", &o.road, &by_input),
+            ("road rate", &o.road_rate, &by_input),
+        ] {
+            for (j, e) in row.iter().enumerate() {
+                entries.push((
+                    format!("output '{}' ({what} coefficient of {})", o.name, names(j)),
+                    e,
+                ));
+            }
+        }
+        quantities.push((o.name.clone(), entries));
+    }
+    for (c, r) in d.contacts.iter().zip(&d.inputs) {
+        let mut entries = vec![
+            (
+                format!("the tire stiffness of contact '{}'", c.name),
+                &c.tire_stiffness,
+            ),
+            (format!("the station of contact '{}'", r.name), &r.station),
+        ];
+        for (j, e) in c.axle_displacement.iter().enumerate() {
+            entries.push((
+                format!("the axle displacement of contact '{}' ('{}')", c.name, coord(j)),
+                e,
+            ));
+        }
+        quantities.push((c.name.clone(), entries));
+    }
+    let mut failed = false;
+    for (_, entries) in &quantities {
+        let Some((what, expr, reason)) = entries.iter().find_map(|(what, e)| {
+            e.eval(&|s| params.lookup(s)).err().map(|err| {
+                // The symbolic engine names the whole (long) polynomial; the value is enough.
+                let text = err.to_string();
+                let reason = match text.rsplit_once("` is ") {
+                    Some((_, v)) if text.starts_with("result is not finite") => {
+                        format!("it evaluates to {v}")
+                    }
+                    _ => text,
+                };
+                (what, *e, reason)
+            })
+        }) else {
+            continue;
+        };
+        failed = true;
+        diags.push(parameter_diagnostic(
+            d,
+            &params,
+            &expr.symbols().iter().map(|s| s.name().to_string()).collect::<Vec<_>>(),
+            format!("{what} is not a finite number at the file's parameter values ({reason})"),
+            "no analysis can use this model: a value this large or small overflows in the equations of motion; check the value and unit of the parameters named",
+        ));
+    }
+    if failed {
+        return;
+    }
+    match d.degeneracies(&params, &[]) {
+        Err(e) => diags.push(parameter_diagnostic(
+            d,
+            &params,
+            &[],
+            e.to_string(),
+            "check the parameter values",
+        )),
+        Ok(found) => {
+            for g in found {
+                match &g {
+                    Degeneracy::Mechanism { coordinate } => {
+                        let c = &d.coordinates[*coordinate];
+                        let (pos, path) = match c.id {
+                            crate::spec::CoordinateId::Body(b, _) => {
+                                let body = &d.model.bodies[b];
+                                (body.pos, format!("bodies.{}", body.name))
+                            }
+                            crate::spec::CoordinateId::Axle(a) => {
+                                let axle = &d.model.axles[a];
+                                (axle.pos, format!("axles.{}", axle.name))
+                            }
+                        };
+                        diags.push(Diagnostic {
+                            severity: Severity::Error,
+                            file: d.model.file.clone(),
+                            pos,
+                            path,
+                            message: g.describe(d, &|_| String::new()),
+                            hint: Some("connect it with a spring (or tire) to the ground through the structure, or remove the motion".into()),
+                        });
+                    }
+                    Degeneracy::IllConditioned { .. } => diags.push(parameter_diagnostic(
+                        d,
+                        &params,
+                        &g.parameters(),
+                        g.describe(d, &|_| String::new()),
+                        "the values are too far apart for double precision; check the values and units of the parameters named",
+                    )),
+                }
+            }
+        }
+    }
+}
+
+/// A diagnostic about the values of `names`, located at the most extreme of them (the one
+/// farthest from 1 in orders of magnitude) and listing each with its value and line.
+fn parameter_diagnostic(
+    d: &Derivation,
+    params: &ParameterSet,
+    names: &[String],
+    message: String,
+    hint: &str,
+) -> Diagnostic {
+    let found: Vec<&crate::spec::Parameter> = names
+        .iter()
+        .filter_map(|n| d.model.parameters.iter().find(|p| &p.name == n))
+        .collect();
+    let extreme = found.iter().filter(|p| p.pos.is_some()).max_by(|a, b| {
+        let mag = |p: &crate::spec::Parameter| params.get(&p.name).map_or(0.0, |v| v.abs().log10().abs());
+        mag(a).total_cmp(&mag(b))
+    });
+    let listed: Vec<String> = found
+        .iter()
+        .map(|p| {
+            let v = params.get(&p.name).unwrap_or(p.value);
+            match p.pos {
+                Some(pos) => format!(
+                    "{} = {} {} (line {})",
+                    p.name,
+                    short(v),
+                    p.dimension.si_unit(),
+                    pos.line
+                ),
+                None => format!("{} = {} {}", p.name, short(v), p.dimension.si_unit()),
+            }
+        })
+        .collect();
+    let message = if listed.is_empty() {
+        message
+    } else {
+        format!("{message}; parameters involved: {}", listed.join(", "))
+    };
+    Diagnostic {
+        severity: Severity::Error,
+        file: d.model.file.clone(),
+        pos: extreme.and_then(|p| p.pos).unwrap_or_default(),
+        path: extreme.map_or_else(String::new, |p| format!("parameters.{}", p.name)),
+        message,
+        hint: Some(hint.into()),
     }
 }

@@ -126,14 +126,9 @@ fn read_model(cx: &mut Cx, root: &Node) -> Option<Model> {
     let top = cx.mapping(root, "", TOP_KEYS, &["model", "parameters"])?;
     let name = top.get("model").and_then(|n| cx.string(n, "model"));
     if let (Some(n), Some(node)) = (&name, top.get("model"))
-        && !is_identifier(n)
+        && let Some(problem) = super::names::model_name_problem(n)
     {
-        cx.error(
-            node.pos,
-            "model",
-            format!("model name '{n}' is not an identifier"),
-            Some("use letters, digits and '_', e.g. tractor_semitrailer".into()),
-        );
+        cx.error(node.pos, "model", problem.message, Some(problem.hint));
     }
     let description = top.get("description").and_then(|n| cx.string(n, "description"));
     let params = read_parameters(cx, top.get("parameters"));
@@ -350,6 +345,13 @@ fn read_parameters(cx: &mut Cx, node: Option<&Node>) -> Params {
     let mut pending: Vec<(String, String, Pos, String, Dimension)> = Vec::new();
     for (key, value) in entries {
         let path = join("parameters", &key.name);
+        if let Some(problem) = super::names::parameter_name_problem(&key.name) {
+            // Every parameter becomes a field of the generated parameter struct.
+            cx.error(key.pos, &path, problem.message, Some(problem.hint));
+            params.order.push(key.name.clone());
+            params.poisoned.insert(key.name.clone());
+            continue;
+        }
         // Poisoned until it is accepted, so that a rejected declaration is reported once and
         // its uses are not reported as unknown.
         params.order.push(key.name.clone());
@@ -436,7 +438,20 @@ fn read_parameters(cx: &mut Cx, node: Option<&Node>) -> Params {
                     Value::Str(s) => s.trim().parse::<f64>().ok(),
                     _ => None,
                 };
+                let problem = number.and_then(|f| crate::units::unusable_number(f, unit.to_si));
                 match number {
+                    Some(f) if f.is_finite() && problem.is_some() => cx.error(
+                        v.pos,
+                        &join(&path, "value"),
+                        format!(
+                            "{} {} {} ({})",
+                            short_number(f),
+                            unit_text.as_deref().unwrap_or(""),
+                            problem.unwrap_or_default(),
+                            unit.dimension.si_unit()
+                        ),
+                        Some("check the value and its unit; no analysis can use it".into()),
+                    ),
                     Some(f) if f.is_finite() => {
                         params.poisoned.remove(&key.name);
                         params.dims.insert(key.name.clone(), unit.dimension);
@@ -502,6 +517,15 @@ fn read_parameters(cx: &mut Cx, node: Option<&Node>) -> Params {
     }
     resolve_derived(cx, &mut params, pending);
     params
+}
+
+/// A number as a person writes it: `1e306`, not 307 digits.
+fn short_number(f: f64) -> String {
+    if f != 0.0 && !(1e-4..1e6).contains(&f.abs()) {
+        format!("{f:e}")
+    } else {
+        format!("{f}")
+    }
 }
 
 /// Derived parameters: parse, check dimensions, order them topologically and report cycles.

@@ -19,6 +19,7 @@
 //! - Road inputs `r` are vertical displacements of the tire contact points, positive up.
 
 mod load;
+pub mod names;
 mod params;
 
 pub use load::{LoadError, load, load_file};

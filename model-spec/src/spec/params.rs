@@ -55,6 +55,15 @@ pub enum SetError {
         /// Its definition.
         definition: String,
     },
+    /// The value cannot be computed with (its SI value overflows, underflows or is subnormal).
+    Unusable {
+        /// Parameter.
+        name: String,
+        /// The text given.
+        text: String,
+        /// Why.
+        problem: String,
+    },
     /// The unit is not understood.
     BadUnit {
         /// Parameter.
@@ -90,6 +99,9 @@ impl fmt::Display for SetError {
                 expected.describe(),
                 expected.si_unit()
             ),
+            SetError::Unusable { name, text, problem } => {
+                write!(f, "value '{text}' for parameter '{name}' {problem}")
+            }
             SetError::BadUnit { name, message } => write!(f, "parameter '{name}': {message}"),
             SetError::Derived { name, definition } => write!(
                 f,
@@ -192,6 +204,15 @@ impl ParameterSet {
             u.to_si
         };
         let si = value * factor;
+        if value.is_finite()
+            && let Some(problem) = crate::units::unusable_number(value, factor)
+        {
+            return Err(SetError::Unusable {
+                name: name.into(),
+                text: rhs.into(),
+                problem,
+            });
+        }
         if !(value.is_finite() && si.is_finite()) {
             // Name what was typed, not the overflowed SI value.
             return Err(SetError::BadValue {
