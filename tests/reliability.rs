@@ -268,3 +268,317 @@ fn a_vanishing_sensitivity_step_is_refused() {
     ]);
     assert!(err.contains("--step") && err.contains("1e-8"), "{err}");
 }
+
+/// The quarter car with `old` replaced by `new` (once; `old` must occur), written to a scratch
+/// folder; returns its path.
+fn mutated(dir: &Path, file: &str, model: &str, edits: &[(&str, &str)]) -> String {
+    let mut text = std::fs::read_to_string(model).unwrap();
+    for (old, new) in edits {
+        assert!(text.contains(old), "{old} is not in {model}");
+        text = text.replacen(old, new, 1);
+    }
+    let path = dir.join(file);
+    std::fs::write(&path, text).unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+/// A value that overflows when converted to SI is a located `check` error, and `generate` (the
+/// `model!` path) reports it instead of panicking in proc-macro2.
+#[test]
+fn a_value_overflowing_in_si_is_located_by_check_and_generate() {
+    let dir = scratch("si-overflow");
+    let m = mutated(
+        &dir,
+        "kt.yaml",
+        QUARTER,
+        &[("k_t: {value: 160, unit: kN/m", "k_t: {value: 1e306, unit: kN/m")],
+    );
+    let line = std::fs::read_to_string(&m)
+        .unwrap()
+        .lines()
+        .position(|l| l.contains("k_t: {value: 1e306"))
+        .unwrap()
+        + 1;
+    for command in ["check", "generate", "modes"] {
+        let err = fails(&[command, &m]);
+        assert!(
+            err.contains(&format!("kt.yaml:{line}:")) && err.contains("parameters.k_t.value"),
+            "{command}: {err}"
+        );
+        assert!(err.contains("1e306 kN/m overflows"), "{command}: {err}");
+        assert!(!err.contains("panicked"), "{command}: {err}");
+    }
+}
+
+/// `check` evaluates what the analyses will: a length of 1e200 m makes a matrix entry
+/// infinite, reported at the parameter, with the parameters of the entry.
+#[test]
+fn check_evaluates_the_matrices_and_names_the_parameters() {
+    let dir = scratch("evaluate");
+    let m = mutated(
+        &dir,
+        "long.yaml",
+        "models/tractor_semitrailer.yaml",
+        &[("a_1: {value: 0.446, unit: m", "a_1: {value: 1e200, unit: m")],
+    );
+    let line = std::fs::read_to_string(&m)
+        .unwrap()
+        .lines()
+        .position(|l| l.contains("a_1: {value: 1e200"))
+        .unwrap()
+        + 1;
+    for command in ["check", "generate", "modes"] {
+        let err = fails(&[command, &m]);
+        assert!(
+            err.contains("is not a finite number at the file's parameter values")
+                && err.contains(&format!("long.yaml:{line}:"))
+                && err.contains("parameters.a_1")
+                && err.contains("a_1 = 1e200 m"),
+            "{command}: {err}"
+        );
+    }
+    // With --format json the same diagnostic is the JSON error document.
+    let out = ridegen(&["check", &m, "--format", "json"]);
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON on stdout");
+    assert_eq!(out.status.code(), Some(1));
+    assert!(json.to_string().contains("parameters.a_1"), "{json}");
+}
+
+/// A stiffness ratio of 1e9 is ill-conditioning, not a mechanism, and names both parameters.
+#[test]
+fn a_huge_stiffness_ratio_is_ill_conditioning_not_a_mechanism() {
+    let dir = scratch("ratio");
+    let m = mutated(
+        &dir,
+        "ratio.yaml",
+        QUARTER,
+        &[("k_s: {value: 16,", "k_s: {value: 1.6e11,")],
+    );
+    let err = fails(&["check", &m]);
+    assert!(
+        err.contains("ill-conditioned")
+            && !err.contains("(a mechanism)")
+            && err.contains("k_s")
+            && err.contains("k_t"),
+        "{err}"
+    );
+    assert!(err.contains("ratio of 1e9"), "{err}");
+}
+
+/// Names that become Rust identifiers follow one rule: what `check` accepts, `generate`
+/// emits; what it refuses is located.
+#[test]
+fn names_rust_cannot_use_are_refused_by_check_with_a_location() {
+    let dir = scratch("names");
+    let cases: Vec<(&str, Vec<(&str, &str)>, &str)> = vec![
+        ("self", vec![("model: quarter_car", "model: self")], "model"),
+        ("under", vec![("model: quarter_car", "model: _")], "model"),
+        ("digit", vec![("model: quarter_car", "model: _1")], "model"),
+        (
+            "pself",
+            vec![("  c_t: {", "  self: {"), ("damping: c_t}", "damping: self}")],
+            "parameters.self",
+        ),
+        (
+            "pSelf",
+            vec![("  c_t: {", "  Self: {"), ("damping: c_t}", "damping: Self}")],
+            "parameters.Self",
+        ),
+        (
+            "pcrate",
+            vec![("  c_t: {", "  crate: {"), ("damping: c_t}", "damping: crate}")],
+            "parameters.crate",
+        ),
+        (
+            "p_",
+            vec![("  c_t: {", "  _: {"), ("damping: c_t}", "damping: _}")],
+            "parameters._",
+        ),
+    ];
+    for (file, edits, path) in cases {
+        let m = mutated(&dir, &format!("{file}.yaml"), QUARTER, &edits);
+        for command in ["check", "generate"] {
+            let err = fails(&[command, &m]);
+            assert!(
+                err.contains(&format!("{file}.yaml:"))
+                    && err.contains(&format!("at: {path}"))
+                    && err.contains("hint:"),
+                "{command} {file}: {err}"
+            );
+        }
+    }
+    // Other keywords are raw identifiers: check and generate both accept them.
+    for kw in ["type", "gen", "async"] {
+        let m = mutated(
+            &dir,
+            &format!("{kw}.yaml"),
+            QUARTER,
+            &[
+                ("  c_t: {", &format!("  {kw}: {{")),
+                ("damping: c_t}", &format!("damping: {kw}}}")),
+            ],
+        );
+        let out = ridegen(&["check", &m]);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let out = ridegen(&["generate", &m]);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(String::from_utf8_lossy(&out.stdout).contains(&format!("pub r#{kw}: f64")));
+    }
+}
+
+/// A study file from `studies/` with edits, its model path made absolute; returns its path.
+fn mutated_study(dir: &Path, file: &str, study: &str, edits: &[(&str, &str)]) -> String {
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/tractor_semitrailer.yaml");
+    let mut all = vec![(
+        "model: ../models/tractor_semitrailer.yaml",
+        format!("model: {}", model.display()),
+    )];
+    all.extend(edits.iter().map(|(a, b)| (*a, b.to_string())));
+    let pairs: Vec<(&str, &str)> = all.iter().map(|(a, b)| (*a, b.as_str())).collect();
+    mutated(dir, file, study, &pairs)
+}
+
+/// `--set` values that make the matrices ill-conditioned say so, name the flag, and do not
+/// blame a mechanism, a singular matrix or a matrix that is not positive definite.
+#[test]
+fn extreme_set_values_are_reported_as_ill_conditioning_with_the_flag() {
+    let dir = scratch("ill-conditioned");
+    let sim = dir.join("sim.csv").to_str().unwrap().to_string();
+    for set in ["k_s=1e300", "c_s=1e300", "k_t=1e-300"] {
+        for command in [
+            vec!["response", QUARTER, "--road", "iso8608:C", "--speed", "60"],
+            vec!["modes", QUARTER],
+            vec!["static", QUARTER],
+            vec![
+                "simulate",
+                QUARTER,
+                "--road",
+                "iso8608:C",
+                "--speed",
+                "60",
+                "--duration",
+                "1",
+                "--rate",
+                "500",
+                "--out",
+                sim.as_str(),
+            ],
+        ] {
+            let mut args = command.clone();
+            args.extend(["--set", set]);
+            let err = fails(&args);
+            assert!(
+                err.contains("ill-conditioned") && err.contains(&format!("--set {set}")),
+                "{args:?}: {err}"
+            );
+            for wrong in ["(a mechanism)", "is singular", "not positive definite"] {
+                assert!(!err.contains(wrong), "{args:?}: {err}");
+            }
+        }
+    }
+    // The JSON error contract holds for the new error.
+    let out = ridegen(&["modes", QUARTER, "--set", "k_s=1e300", "--format", "json"]);
+    assert_eq!(out.status.code(), Some(1));
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("a JSON error on stdout");
+    assert!(json.to_string().contains("ill-conditioned"), "{json}");
+    // Ordinary overrides still run.
+    let out = ridegen(&["modes", QUARTER, "--set", "k_s=30 N/mm", "--set", "c_s=3000"]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// A speed at which the road's spatial band lies outside the analysis band is an error naming
+/// `--speed` (no silent zeros), and in a study, located at the speed.
+#[test]
+fn a_speed_whose_road_band_misses_the_analysis_band_is_an_error() {
+    let err = fails(&["response", QUARTER, "--road", "iso8608:C", "--speed", "1e9"]);
+    assert!(
+        err.contains("--speed") && err.contains("outside the analysis band 0.5–80 Hz"),
+        "{err}"
+    );
+    let out = ridegen(&["response", QUARTER, "--road", "iso8608:C", "--speed", "60"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains(" 60 km/h"), "{text}");
+    let dir = scratch("study-speed");
+    let s = mutated_study(
+        &dir,
+        "fast.yaml",
+        "studies/table5.yaml",
+        &[("speeds_kmh: [", "speeds_kmh: [1e9, ")],
+    );
+    let err = fails(&["study", &s, "--out", dir.join("out").to_str().unwrap()]);
+    assert!(
+        err.contains("fast.yaml:")
+            && err.contains("speeds_kmh[0]")
+            && err.contains("outside the analysis band"),
+        "{err}"
+    );
+}
+
+/// Numbers a study cannot compute with — a subnormal reference value, a subnormal log-range
+/// bound, a limit that is subnormal in SI — are located errors, not inf results.
+#[test]
+fn study_numbers_that_cannot_be_computed_with_are_located() {
+    let dir = scratch("study-numbers");
+    let out = dir.join("out");
+    let o = out.to_str().unwrap();
+    let s = mutated_study(
+        &dir,
+        "ref.yaml",
+        "studies/table5.yaml",
+        &[("low: [1.269,", "low: [4e-324,")],
+    );
+    let err = fails(&["study", &s, "--out", o]);
+    assert!(
+        err.contains("ref.yaml:") && err.contains("reference.values.paved.low[0]"),
+        "{err}"
+    );
+    assert!(err.contains("smallest normal number"), "{err}");
+    let s = mutated_study(
+        &dir,
+        "log.yaml",
+        "studies/best_comfort.yaml",
+        &[("range: [150 kN/m, 700 kN/m]", "range: [4e-324, 700 kN/m]")],
+    );
+    let err = fails(&["sweep", &s, "--out", o]);
+    assert!(
+        err.contains("log.yaml:") && err.contains("variables.k_steer.range[0]"),
+        "{err}"
+    );
+    let s = mutated_study(
+        &dir,
+        "wide.yaml",
+        "studies/best_comfort.yaml",
+        &[("range: [150 kN/m, 700 kN/m]", "range: [1e-300, 1e300]")],
+    );
+    let err = fails(&["sweep", &s, "--out", o]);
+    assert!(
+        err.contains("wide.yaml:") && err.contains("beyond what f64 holds"),
+        "{err}"
+    );
+    let s = mutated_study(
+        &dir,
+        "max.yaml",
+        "studies/best_comfort.yaml",
+        &[("max: 20 mm", "max: 2.2e-308 mm")],
+    );
+    let err = fails(&["sweep", &s, "--out", o]);
+    assert!(
+        err.contains("max.yaml:") && err.contains("constraints.suspension_travel.max"),
+        "{err}"
+    );
+}

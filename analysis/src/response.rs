@@ -112,6 +112,36 @@ pub fn speed_mps(kmh: f64) -> Result<f64, ResponseError> {
     }
 }
 
+/// A speed in m/s as km/h for messages, rounded to 12 significant digits so that the round
+/// trip `60 / 3.6 * 3.6` prints `60`, not `60.00000000000001`.
+pub fn kmh_text(speed_mps: f64) -> String {
+    let kmh = speed_mps * 3.6;
+    format!("{kmh:.11e}")
+        .parse::<f64>()
+        .map_or_else(|_| kmh.to_string(), |v| v.to_string())
+}
+
+/// The temporal band `[n_min v, n_max v]` (Hz) a road's spatial band covers at a speed, and
+/// an error if it does not overlap the analysis band: then no road input reaches the band and
+/// every response would be a silent zero.
+pub fn road_band_at_speed(road: &RoadProfile, speed_mps: f64, band: Band) -> Result<(f64, f64), String> {
+    let (lo, hi) = (road.n_min * speed_mps, road.n_max * speed_mps);
+    if lo < band.hi_hz() && hi > band.lo_hz() {
+        Ok((lo, hi))
+    } else {
+        Err(format!(
+            "at {} km/h the road's spatial band {}–{} cycle/m is {:.3e}–{:.3e} Hz, entirely outside the analysis band {}–{} Hz: no road input reaches it and every response would be 0",
+            kmh_text(speed_mps),
+            road.n_min,
+            road.n_max,
+            lo,
+            hi,
+            band.lo_hz(),
+            band.hi_hz()
+        ))
+    }
+}
+
 /// A frequency band checked for use (positive, finite, `lo < hi`).
 pub fn band(lo_hz: f64, hi_hz: f64) -> Result<Band, ResponseError> {
     Band::new(lo_hz, hi_hz).map_err(|e| ResponseError::Band(e.to_string()))
@@ -410,6 +440,7 @@ pub fn ride_response_with<B: Backend>(
     if !(speed_mps > 0.0 && speed_mps.is_finite()) {
         return Err(ResponseError::Speed(speed_mps * 3.6));
     }
+    road_band_at_speed(road, speed_mps, grid.band()).map_err(ResponseError::Road)?;
     let contacts = contact_offsets(&derivation.model, params)?;
     let offsets: Vec<f64> = contacts.iter().map(|c| c.1).collect();
     let indices: Vec<usize> = requests.iter().map(|r| r.index).collect();
@@ -465,7 +496,7 @@ pub fn ride_response_with<B: Backend>(
             o.rms,
             road.gd_n0,
             road.waviness,
-            speed_mps * 3.6
+            kmh_text(speed_mps)
         )));
     }
     Ok(RideResponse {

@@ -350,7 +350,55 @@ fn prepare(args: &ModelArgs) -> Result<(Model, Derivation, ParameterSet), Report
             .collect();
         return Err(fail(format!("with the --set values: {}", lines.join("; "))));
     }
+    if !args.set.is_empty() {
+        conditioning(&derivation, &params, &args.set)?;
+    }
     Ok((model, derivation, params))
+}
+
+/// The frequencies (Hz) at which the dynamic stiffness `K + sC + s²M` is checked for
+/// conditioning: the ends of the ISO 2631-1 band.
+const CONDITIONING_HZ: [f64; 2] = [0.5, 80.0];
+
+/// With `--set` values, the matrices must still be usable: a value that makes the stiffness or
+/// dynamic stiffness ill-conditioned (or a mechanism) is an error naming the `--set` flags of
+/// the parameters involved, before any analysis reports a singular matrix.
+fn conditioning(derivation: &Derivation, params: &ParameterSet, set: &[String]) -> Result<(), Reported> {
+    let origin = |p: &str| {
+        set.iter()
+            .find(|s| s.split_once('=').is_some_and(|(n, _)| n.trim() == p))
+            .map_or_else(String::new, |s| format!(" (--set {s})"))
+    };
+    let found = match derivation.degeneracies(params, &CONDITIONING_HZ) {
+        Ok(found) => found,
+        Err(e) => return Err(fail(format!("with the --set values: {e}"))),
+    };
+    if found.is_empty() {
+        return Ok(());
+    }
+    let lines: Vec<String> = found.iter().map(|g| g.describe(derivation, &origin)).collect();
+    let flags: Vec<String> = found
+        .iter()
+        .flat_map(|g| g.parameters())
+        .filter_map(|p| {
+            let o = origin(&p);
+            (!o.is_empty()).then(|| o.trim().trim_matches(['(', ')']).to_string())
+        })
+        .fold(Vec::new(), |mut acc, f| {
+            if !acc.contains(&f) {
+                acc.push(f);
+            }
+            acc
+        });
+    let cause = if flags.is_empty() {
+        "with the --set values".to_string()
+    } else {
+        format!("with {}", flags.join(", "))
+    };
+    Err(fail(format!(
+        "{cause}: {} (the values are too far apart for double precision; no analysis would be meaningful)",
+        lines.join("; ")
+    )))
 }
 
 fn check(args: &ModelArgs) -> Result<(), Reported> {

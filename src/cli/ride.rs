@@ -102,6 +102,8 @@ pub fn response(
         None => ridegen::runtime::metrics::Band::ISO_2631,
     };
     let grid = LogGrid::new(band, points).map_err(|e| fail(format!("--points: {e}")))?;
+    response::road_band_at_speed(&profile, v, band)
+        .map_err(|e| fail(format!("--speed {}: {e}", road.speed)))?;
     let (_, derivation, params) = prepare(args)?;
     let model = InterpretedModel::new(&derivation, &params).map_err(fail)?;
     let reqs = requests(&model, &road.weighting)?;

@@ -432,13 +432,17 @@ pub(crate) fn read_base(r: &mut Reader, top: &Map, path: &Path) -> Base {
     }
 
     let mut speeds_kmh = Vec::new();
+    let mut speed_pos = Vec::new();
     let mut speeds_ok = true;
     if let Some(node) = top.get("speeds_kmh") {
         match r.list(node, "speeds_kmh", "speeds (km/h)") {
             Some(items) => {
                 for (i, item) in items.iter().enumerate() {
                     match r.positive(item, &format!("speeds_kmh[{i}]"), "the speed (km/h)") {
-                        Some(v) => speeds_kmh.push(v),
+                        Some(v) => {
+                            speeds_kmh.push(v);
+                            speed_pos.push(item.pos);
+                        }
                         None => speeds_ok = false,
                     }
                 }
@@ -448,6 +452,20 @@ pub(crate) fn read_base(r: &mut Reader, top: &Map, path: &Path) -> Base {
     }
 
     let roads = top.get("roads").map_or_else(Vec::new, |n| read_roads(r, n));
+    // A speed at which a road's spatial band maps entirely outside the analysis band would
+    // give silent zeros.
+    for (i, (&v, &pos)) in speeds_kmh.iter().zip(&speed_pos).enumerate() {
+        for road in &roads {
+            if let Err(e) = crate::response::road_band_at_speed(&road.profile, v / 3.6, band) {
+                r.error(
+                    pos,
+                    &format!("speeds_kmh[{i}]"),
+                    format!("road '{}': {e}", road.name),
+                    Some("choose a speed (or band, or the road's n_min/n_max) at which the road excites the band".into()),
+                );
+            }
+        }
+    }
     let loads = match (&model, top.get("loads")) {
         (Some((_, m, _)), Some(n)) => read_loads(r, m, n),
         _ => Vec::new(),

@@ -600,6 +600,20 @@ fn read_variables(r: &mut Reader, study: &Base, model: &Model, node: &Node) -> V
                 );
                 continue;
             }
+            // The design computes `lo + u (hi − lo)` or `lo (hi/lo)^u`: the span must be finite.
+            let span = if scale == Scale::Log { hi / lo } else { hi - lo };
+            if !span.is_finite() {
+                r.error(
+                    range.pos,
+                    &rp,
+                    format!(
+                        "the range [{lo:e}, {hi:e}] {unit} spans beyond what f64 holds (its {} is {span})",
+                        if scale == Scale::Log { "ratio" } else { "width" }
+                    ),
+                    Some("narrow the range".into()),
+                );
+                continue;
+            }
             Domain::Range { lo, hi, scale }
         } else if let Some((_, values)) = fields.entry("values") {
             let vp = join(&path, "values");
