@@ -370,7 +370,8 @@ fn a_huge_stiffness_ratio_is_ill_conditioning_not_a_mechanism() {
 #[test]
 fn names_rust_cannot_use_are_refused_by_check_with_a_location() {
     let dir = scratch("names");
-    let cases: Vec<(&str, Vec<(&str, &str)>, &str)> = vec![
+    type Case<'a> = (&'a str, Vec<(&'a str, &'a str)>, &'a str);
+    let cases: Vec<Case> = vec![
         ("self", vec![("model: quarter_car", "model: self")], "model"),
         ("under", vec![("model: quarter_car", "model: _")], "model"),
         ("digit", vec![("model: quarter_car", "model: _1")], "model"),

@@ -284,7 +284,7 @@ fn degenerate_pivots(mut a: Vec<f64>, m: usize) -> Vec<(usize, f64)> {
         } else {
             0.0
         };
-        if !(retained > DEGENERATE_PIVOT) {
+        if retained.is_nan() || retained <= DEGENERATE_PIVOT {
             out.push((p, retained));
             for j in 0..m {
                 a[p * m + j] = 0.0;
