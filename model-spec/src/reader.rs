@@ -134,7 +134,7 @@ impl<'s> Reader<'s> {
         match yaml::parse(self.source) {
             Ok(root) => Some(root),
             Err(e) => {
-                self.error(e.pos, "", format!("invalid YAML: {}", e.message), None);
+                self.error(e.pos, "", format!("invalid YAML: {}", e.message), e.hint);
                 None
             }
         }
@@ -352,15 +352,32 @@ impl<'s> Reader<'s> {
             Value::Str(s) => Some(s.clone()),
             Value::Number(_, text) => Some(text.clone()),
             other => {
+                // `no`, `off`, `yes`, `on` are booleans to the parser (YAML 1.1); as text they
+                // must be quoted.
+                let hint = matches!(other, Value::Bool(_)).then(|| {
+                    let written = self.written_at(node.pos).unwrap_or("true");
+                    format!("YAML reads `{written}` as a boolean; quote it to mean the text: \"{written}\"")
+                });
                 self.error(
                     node.pos,
                     path,
                     format!("expected text, found {}", other.kind_name()),
-                    None,
+                    hint,
                 );
                 None
             }
         }
+    }
+
+    /// The plain scalar written at `pos` (up to a space, comma, bracket or comment), if the
+    /// position is known.
+    fn written_at(&self, pos: Pos) -> Option<&'s str> {
+        let start = usize::try_from(pos.byte?).ok()?;
+        let rest = self.source.get(start..)?;
+        let end = rest
+            .find(|c: char| c.is_whitespace() || matches!(c, ',' | ']' | '}' | '#'))
+            .unwrap_or(rest.len());
+        Some(&rest[..end]).filter(|w| !w.is_empty())
     }
 
     /// `true` or `false`.
@@ -601,6 +618,23 @@ mod tests {
         assert_eq!(d.len(), 1, "{d:?}");
         let d = &d[0];
         (&d.message, &d.path, (d.pos.line, d.pos.column), d.hint.as_deref())
+    }
+
+    #[test]
+    fn a_yaml_1_1_boolean_where_text_is_expected_is_hinted_to_be_quoted() {
+        let d = read("note: no\nother: off # c\n", |r, root| {
+            let Value::Map(m) = &root.value else { panic!() };
+            for (k, v) in m {
+                r.string(v, &k.name);
+            }
+        });
+        assert_eq!(d.len(), 2, "{d:?}");
+        assert_eq!(d[0].message, "expected text, found a boolean");
+        assert_eq!((d[0].pos.line, d[0].pos.column), (1, 7));
+        let hint = d[0].hint.as_deref().unwrap_or("");
+        assert!(hint.contains("`no`") && hint.contains("\"no\""), "{hint}");
+        let hint = d[1].hint.as_deref().unwrap_or("");
+        assert!(hint.contains("\"off\""), "{hint}");
     }
 
     #[test]

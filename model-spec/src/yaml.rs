@@ -92,6 +92,8 @@ pub struct SyntaxError {
     pub message: String,
     /// Where, when known.
     pub pos: Pos,
+    /// What to do about it, when there is more to say than the message.
+    pub hint: Option<String>,
 }
 
 /// Parses a YAML document into a located tree. Never panics.
@@ -102,14 +104,65 @@ pub fn parse(source: &str) -> Result<Node, SyntaxError> {
         Ok(spanned) => Ok(spanned_to_node(spanned)),
         Err(err) => {
             let pos = err.location().map(|l| Pos::from_saphyr(&l)).unwrap_or_default();
+            if let Some((message, hint)) = user_message(&err) {
+                return Err(SyntaxError {
+                    message,
+                    pos,
+                    hint: Some(hint),
+                });
+            }
             // The parser's Display may repeat the location; keep its first line only.
             let text = err.to_string();
             let first = text.lines().next().unwrap_or("malformed YAML");
             Err(SyntaxError {
                 message: strip_location_prefix(first).to_string(),
                 pos,
+                hint: None,
             })
         }
+    }
+}
+
+/// The parser's errors whose own text is written for programmers (it names library functions
+/// or prints a debug structure), reworded for the user of a model or study file.
+fn user_message(err: &serde_saphyr::Error) -> Option<(String, String)> {
+    use serde_saphyr::budget::BudgetBreach as B;
+    // Unwrap the parser's wrappers (a source snippet, an alias location) to the cause.
+    let mut err = err;
+    while let serde_saphyr::Error::WithSnippet { error, .. } | serde_saphyr::Error::AliasError { error, .. } =
+        err
+    {
+        err = error;
+    }
+    match err {
+        serde_saphyr::Error::MultipleDocuments { .. } => Some((
+            "the file holds more than one YAML document (a second `---` starts another)".into(),
+            "a model or study file is a single document: remove the `---` that starts the \
+             second document and everything after it, or put each document in a file of its own"
+                .into(),
+        )),
+        serde_saphyr::Error::Budget { breach, .. } => {
+            let what = match breach {
+                B::Nodes { nodes } => format!("more than {} values", nodes.saturating_sub(1)),
+                B::Depth { depth } => format!("nesting deeper than {} levels", depth.saturating_sub(1)),
+                B::Events { events } => format!("more than {} parser events", events.saturating_sub(1)),
+                B::Aliases { aliases } => format!("more than {} aliases (`*name`)", aliases.saturating_sub(1)),
+                B::Anchors { anchors } => format!("more than {} anchors (`&name`)", anchors.saturating_sub(1)),
+                B::Documents { documents } => format!("{documents} documents"),
+                B::ScalarBytes { total_scalar_bytes } => {
+                    format!("{total_scalar_bytes} bytes of text in its values")
+                }
+                B::MergeKeys { merge_keys } => format!("{merge_keys} merge keys (`<<`)"),
+                _ => "more structure than the reader accepts".into(),
+            };
+            Some((
+                format!("the file exceeds the YAML reader's limits: {what}"),
+                "model and study files are small; check that this is the intended file, and \
+                 remove repeated or generated content (aliases that expand, runaway nesting)"
+                    .into(),
+            ))
+        }
+        _ => None,
     }
 }
 
@@ -262,6 +315,24 @@ impl<'de> Deserialize<'de> for KeyText {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_second_document_and_the_parser_limits_are_worded_for_the_user() {
+        let e = parse("a: 1\n---\nb: 2\n").unwrap_err();
+        assert!(e.message.contains("more than one YAML document"), "{}", e.message);
+        assert!(!e.message.contains("from_str"), "{}", e.message);
+        assert!(e.hint.as_deref().is_some_and(|h| h.contains("---")), "{:?}", e.hint);
+        // The second document's `---` or its first line.
+        assert!((2..=3).contains(&e.pos.line), "{:?}", e.pos);
+
+        let many: String = (0..260_000).map(|i| format!("- {i}\n")).collect();
+        let e = parse(&many).unwrap_err();
+        assert!(e.message.contains("exceeds the YAML reader's limits"), "{}", e.message);
+        assert!(e.message.contains("values"), "{}", e.message);
+        assert!(!e.message.contains("budget") && !e.message.contains('{'), "{}", e.message);
+        assert!(e.pos.line > 0, "{:?}", e.pos);
+        assert!(e.hint.is_some());
+    }
 
     #[test]
     fn locations_and_duplicates_survive() {
