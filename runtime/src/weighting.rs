@@ -517,6 +517,8 @@ pub enum RateError {
         rate_hz: f64,
         /// The frequency that must lie below Nyquist, Hz.
         needed_hz: f64,
+        /// The lowest rate this weighting accepts, Hz ([`DigitalWeighting::minimum_rate_hz`]).
+        minimum_hz: f64,
     },
     /// The digital magnitude leaves [`DIGITAL_TOLERANCE`] at some band.
     OutOfTolerance {
@@ -530,6 +532,18 @@ pub enum RateError {
         deviation_db: f64,
         /// The limit that was exceeded, dB (signed).
         limit_db: f64,
+        /// The lowest rate this weighting accepts, Hz ([`DigitalWeighting::minimum_rate_hz`]).
+        minimum_hz: f64,
+    },
+    /// The rate is so high that the filter's coefficients lose their precision (the poles
+    /// crowd at `z = 1`) and the digital magnitude leaves the tolerance.
+    TooHigh {
+        /// The weighting.
+        weighting: Weighting,
+        /// The rate given, Hz.
+        rate_hz: f64,
+        /// The highest rate this weighting accepts (about), Hz.
+        maximum_hz: f64,
     },
 }
 
@@ -543,12 +557,12 @@ impl fmt::Display for RateError {
                 weighting,
                 rate_hz,
                 needed_hz,
+                minimum_hz,
             } => write!(
                 f,
                 "sampling rate {rate_hz} Hz is too low for {weighting}: its Nyquist frequency \
-                 {} Hz must exceed {needed_hz} Hz (use more than {} Hz)",
+                 {} Hz must exceed {needed_hz} Hz (use at least {minimum_hz} Hz)",
                 rate_hz / 2.0,
-                2.0 * needed_hz
             ),
             RateError::OutOfTolerance {
                 weighting,
@@ -556,12 +570,23 @@ impl fmt::Display for RateError {
                 frequency_hz,
                 deviation_db,
                 limit_db,
+                minimum_hz,
             } => write!(
                 f,
                 "sampling rate {rate_hz} Hz is too low for {weighting}: the digital filter \
                  deviates from the ISO 2631-1 weighting by {deviation_db:+.2} dB at \
                  {frequency_hz:.3} Hz, beyond the {limit_db:+.1} dB allowed (half the \
-                 ISO 8041-1 tolerance)"
+                 ISO 8041-1 tolerance; use at least {minimum_hz} Hz)"
+            ),
+            RateError::TooHigh {
+                weighting,
+                rate_hz,
+                maximum_hz,
+            } => write!(
+                f,
+                "sampling rate {rate_hz} Hz is too high for {weighting}: the digital filter's \
+                 coefficients lose precision (its poles crowd at z = 1) and its response \
+                 leaves the ISO 2631-1 weighting (use at most {maximum_hz:.3e} Hz)"
             ),
         }
     }
@@ -613,9 +638,94 @@ pub struct DigitalWeighting {
 }
 
 impl DigitalWeighting {
-    /// Designs the filter for `sample_rate_hz`, or refuses the rate (see [`RateError`]).
+    /// Designs the filter for `sample_rate_hz`, or refuses the rate (see [`RateError`]); a
+    /// refusal names the lowest rate that is accepted, or, for an absurdly high rate, the
+    /// highest.
     pub fn new(weighting: Weighting, sample_rate_hz: f64) -> Result<Self, RateError> {
         let fs = sample_rate_hz;
+        let e = match Self::design(weighting, fs) {
+            Ok(filter) => return Ok(filter),
+            Err(e @ RateError::Invalid { .. }) => return Err(e),
+            Err(e) => e,
+        };
+        let minimum = Self::minimum_rate_hz(weighting);
+        if fs > minimum {
+            return Err(RateError::TooHigh {
+                weighting,
+                rate_hz: fs,
+                maximum_hz: Self::maximum_rate_below(weighting, minimum, fs),
+            });
+        }
+        Err(match e {
+            RateError::BelowNyquist {
+                weighting,
+                rate_hz,
+                needed_hz,
+                ..
+            } => RateError::BelowNyquist {
+                weighting,
+                rate_hz,
+                needed_hz,
+                minimum_hz: minimum,
+            },
+            RateError::OutOfTolerance {
+                weighting,
+                rate_hz,
+                frequency_hz,
+                deviation_db,
+                limit_db,
+                ..
+            } => RateError::OutOfTolerance {
+                weighting,
+                rate_hz,
+                frequency_hz,
+                deviation_db,
+                limit_db,
+                minimum_hz: minimum,
+            },
+            other => other,
+        })
+    }
+
+    /// The lowest whole-hertz sampling rate at which `weighting` is accepted: a bisection on
+    /// the same check [`new`](Self::new) makes (the check passes from there up).
+    pub fn minimum_rate_hz(weighting: Weighting) -> f64 {
+        let ok = |fs: f64| Self::design(weighting, fs).is_ok();
+        // Below twice the top band nothing passes.
+        let mut lo = 2.0 * CHECK_TOP_NOMINAL_HZ;
+        let mut hi = 2.0 * lo;
+        while !ok(hi) && hi < 1e7 {
+            lo = hi;
+            hi *= 2.0;
+        }
+        while hi - lo > 0.5 {
+            let mid = 0.5 * (lo + hi);
+            if ok(mid) { hi = mid } else { lo = mid }
+        }
+        // The whole hertz at or above `hi` that passes.
+        let mut whole = (hi as u64) as f64;
+        while !ok(whole) && whole < 1e7 {
+            whole += 1.0;
+        }
+        whole
+    }
+
+    /// The highest rate (to about 0.1 %) below `fail` at which `weighting` passes, given that
+    /// `pass` passes: a bisection in log space.
+    fn maximum_rate_below(weighting: Weighting, pass: f64, fail: f64) -> f64 {
+        let (mut lo, mut hi) = (pass, fail);
+        for _ in 0..200 {
+            if hi / lo < 1.001 {
+                break;
+            }
+            let mid = sqrt(lo * hi);
+            if Self::design(weighting, mid).is_ok() { lo = mid } else { hi = mid }
+        }
+        lo
+    }
+
+    /// The design and the check of [`new`](Self::new), with no search for a better rate.
+    fn design(weighting: Weighting, fs: f64) -> Result<Self, RateError> {
         if !(fs > 0.0 && fs.is_finite()) {
             return Err(RateError::Invalid { rate_hz: fs });
         }
@@ -623,6 +733,7 @@ impl DigitalWeighting {
             weighting,
             rate_hz: fs,
             needed_hz,
+            minimum_hz: f64::NAN,
         };
         if fs / 2.0 <= CHECK_TOP_NOMINAL_HZ {
             return Err(nyquist_needed(CHECK_TOP_NOMINAL_HZ));
@@ -678,6 +789,7 @@ impl DigitalWeighting {
                 frequency_hz,
                 deviation_db,
                 limit_db,
+                minimum_hz: f64::NAN,
             });
         }
         Ok(filter)

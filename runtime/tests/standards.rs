@@ -1281,3 +1281,42 @@ fn time_and_frequency_domain_weighted_rms_agree() {
         assert!((time / freq - 1.0).abs() < 0.01, "{w}: {time} vs {freq}");
     }
 }
+
+/// The hint of a refused rate is the true minimum: every whole rate from twice the top band to
+/// one below it is refused, it and a span above it are accepted, and an absurdly high rate is
+/// called too high (with a maximum that is itself accepted), never "too low by -inf dB".
+#[test]
+fn a_refused_rate_names_the_true_minimum_and_a_huge_rate_is_too_high() {
+    for w in Weighting::ALL {
+        let min = DigitalWeighting::minimum_rate_hz(w);
+        assert!(min > 160.0 && min < 1000.0, "{w}: {min}");
+        assert!(DigitalWeighting::new(w, min).is_ok(), "{w}: {min}");
+        for fs in [min + 1.0, min * 1.5, 1000.0, 1e4, 1e5] {
+            assert!(DigitalWeighting::new(w, fs).is_ok(), "{w}: {fs}");
+        }
+        let mut fs = 161.0;
+        while fs < min {
+            let e = DigitalWeighting::new(w, fs).unwrap_err();
+            let text = e.to_string();
+            assert!(
+                text.contains("too low") && text.contains(&format!("use at least {min} Hz")),
+                "{w} at {fs}: {text}"
+            );
+            fs += 1.0;
+        }
+    }
+    // Wk: about 390 Hz (the old hint said "more than 160 Hz" at 150 Hz).
+    let min = DigitalWeighting::minimum_rate_hz(Weighting::Wk);
+    assert!((380.0..=400.0).contains(&min), "{min}");
+    let text = DigitalWeighting::new(Weighting::Wk, 150.0).unwrap_err().to_string();
+    assert!(text.contains(&format!("use at least {min} Hz")), "{text}");
+
+    let e = DigitalWeighting::new(Weighting::Wk, 1e9).unwrap_err();
+    let RateError::TooHigh { maximum_hz, .. } = e else {
+        panic!("{e:?}")
+    };
+    assert!(maximum_hz > 1e5 && maximum_hz < 1e9, "{maximum_hz}");
+    assert!(DigitalWeighting::new(Weighting::Wk, maximum_hz).is_ok());
+    let text = e.to_string();
+    assert!(text.contains("too high") && !text.contains("inf"), "{text}");
+}
