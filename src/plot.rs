@@ -145,7 +145,71 @@ fn usable(p: &(f64, f64)) -> bool {
     p.0 > 0.0 && p.1 > 0.0 && p.0.is_finite() && p.1.is_finite()
 }
 
+/// The smallest and largest values a log axis spans: far enough inside the f64 range that the
+/// rounding out to decades, a decade of legend headroom and the nudge below stay finite and
+/// normal (plotters' log-axis tick loop never ends on an infinite bound, and a zero or
+/// subnormal one has no decade).
+pub const LOG_AXIS_LIMITS: (f64, f64) = (1e-300, 1e300);
+
+/// The most decades a log axis spans: the ratio of its bounds must stay finite (plotters
+/// counts the decades as `ln(hi/lo)`; at `1e300/1e-300` that is infinite and its tick loop
+/// never ends).
+pub const MAX_AXIS_DECADES: f64 = 300.0;
+
+/// A drawable log-axis range from any `(lo, hi)`: both finite and positive inside
+/// [`LOG_AXIS_LIMITS`], `lo < hi` (a degenerate range becomes a decade around its value), at
+/// most [`MAX_AXIS_DECADES`]
+/// decades. A bound that is not usable (NaN, infinite, not positive) is replaced from the
+/// other one, or both by `0.1..10`.
+pub fn log_axis_range(lo: f64, hi: f64) -> (f64, f64) {
+    let (min, max) = LOG_AXIS_LIMITS;
+    let ok = |v: f64| v.is_finite() && v > 0.0;
+    let (lo, hi) = match (ok(lo), ok(hi)) {
+        (true, true) => (lo.min(hi), lo.max(hi)),
+        (true, false) => (lo, lo * 100.0),
+        (false, true) => (hi / 100.0, hi),
+        (false, false) => return (0.1, 10.0),
+    };
+    let mut lo = lo.clamp(min, max / 10.0);
+    let mut hi = hi.clamp(min * 10.0, max);
+    if hi <= lo * (1.0 + 1e-6) {
+        // Degenerate (or nearly): a decade around the value, inside the limits.
+        let mid = (lo * hi).sqrt().clamp(min * 10.0, max / 10.0);
+        (lo, hi) = (mid / 10f64.sqrt(), mid * 10f64.sqrt());
+    }
+    if hi.log10() - lo.log10() > MAX_AXIS_DECADES {
+        // 10^-300 relative to a large `hi` may underflow: work in exponents.
+        lo = 10f64.powf(hi.log10() - MAX_AXIS_DECADES).max(min);
+    }
+    (lo, hi)
+}
+
+/// A drawable linear-axis range from any `(lo, hi)`: finite bounds whose difference is finite
+/// (at most ±1e307 each) and wide enough to be split into ticks (a relative width of 1e-9 at
+/// least). plotters' linear tick search never ends on an infinite width.
+pub fn linear_axis_range(lo: f64, hi: f64) -> (f64, f64) {
+    const LIMIT: f64 = 1e307;
+    let fix = |v: f64| if v.is_nan() { 0.0 } else { v.clamp(-LIMIT, LIMIT) };
+    let (lo, hi) = (fix(lo).min(fix(hi)), fix(lo).max(fix(hi)));
+    let scale = lo.abs().max(hi.abs());
+    if hi - lo > scale * 1e-9 && hi - lo > f64::MIN_POSITIVE {
+        return (lo, hi);
+    }
+    let mid = 0.5 * lo + 0.5 * hi;
+    let half = if mid.abs() > 1e-300 {
+        (mid.abs() * 1e-6).max(1e-300)
+    } else {
+        1.0
+    };
+    ((mid - half).max(-LIMIT), (mid + half).min(LIMIT))
+}
+
 fn decade_range(panel: &Panel) -> (f64, f64) {
+    let (ylo, yhi) = decade_range_raw(panel);
+    log_axis_range(ylo, yhi)
+}
+
+fn decade_range_raw(panel: &Panel) -> (f64, f64) {
     if let Some(r) = panel.y_range {
         return r;
     }
@@ -153,11 +217,18 @@ fn decade_range(panel: &Panel) -> (f64, f64) {
         .series
         .iter()
         .flat_map(|s| s.points.iter())
-        .filter(|p| usable(p) && p.0 >= panel.x_range.0 && p.0 <= panel.x_range.1)
+        .filter(|p| {
+            usable(p)
+                && p.0 >= panel.x_range.0.min(panel.x_range.1)
+                && p.0 <= panel.x_range.1.max(panel.x_range.0)
+        })
         .fold((f64::INFINITY, 0.0_f64), |(lo, hi), p| (lo.min(p.1), hi.max(p.1)));
     if !(lo.is_finite() && hi > 0.0) {
         return (0.1, 10.0);
     }
+    // Inside the limits before rounding out (10^ceil(log10(1e308)) and the headroom overflow).
+    let (min, max) = LOG_AXIS_LIMITS;
+    let (lo, hi) = (lo.clamp(min, max / 100.0), hi.clamp(min, max / 100.0));
     let mut hi = 10f64.powf(hi.log10().ceil());
     if matches!(panel.legend, Legend::UpperLeft | Legend::UpperRight) {
         hi *= 10.0; // a decade of headroom for the legend
@@ -172,7 +243,8 @@ pub const MAX_DECADES: i32 = 5;
 
 fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel) -> Result<(), PlotError> {
     let (ylo, yhi) = decade_range(panel);
-    let x_decades = (panel.x_range.1 / panel.x_range.0).log10();
+    let (xlo, xhi) = log_axis_range(panel.x_range.0, panel.x_range.1);
+    let x_decades = (xhi / xlo).log10();
     let y_decades = (yhi / ylo).log10();
     // Nudge the range outwards so that a bound on a power of ten is seen as one (plotters
     // places log ticks from the first power of ten at or above the lower bound).
@@ -183,7 +255,7 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel) 
         .x_label_area_size(48)
         .y_label_area_size(78)
         .build_cartesian_2d(
-            (panel.x_range.0 * (1.0 - 1e-9)..panel.x_range.1 * (1.0 + 1e-9)).log_scale(),
+            (xlo * (1.0 - 1e-9)..xhi * (1.0 + 1e-9)).log_scale(),
             (ylo..yhi).log_scale(),
         )
         .map_err(err)?;
@@ -336,5 +408,118 @@ pub fn write_figure_to(fig: &Figure, path: &Path) -> Result<(), PlotError> {
             "the plot file '{}' must end in .svg or .png",
             path.display()
         ))),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::{Duration, Instant};
+
+    const EXTREMES: [f64; 14] = [
+        1e308,
+        -1e308,
+        f64::MAX,
+        4e-324,
+        2.2e-308,
+        f64::MIN_POSITIVE,
+        0.0,
+        -0.0,
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        1.0,
+        1e-300,
+        1e300,
+    ];
+
+    #[test]
+    fn log_axis_ranges_are_finite_positive_and_bounded_for_any_bounds() {
+        for lo in EXTREMES {
+            for hi in EXTREMES {
+                let (a, b) = log_axis_range(lo, hi);
+                // Written so that NaN fails.
+                assert!(
+                    a >= LOG_AXIS_LIMITS.0 && b <= LOG_AXIS_LIMITS.1,
+                    "{lo} {hi}: {a} {b}"
+                );
+                assert!(b > a * (1.0 + 1e-7), "{lo} {hi}: {a} {b}");
+                assert!(
+                    b.log10() - a.log10() <= MAX_AXIS_DECADES + 1e-6,
+                    "{lo} {hi}: {a} {b}"
+                );
+                assert!((b * 10.0 * (1.0 + 1e-9)).is_finite());
+                assert!(
+                    (b * (1.0 + 1e-9) / (a * (1.0 - 1e-9))).is_finite(),
+                    "{lo} {hi}: {a} {b}"
+                );
+            }
+        }
+        assert_eq!(log_axis_range(1.0, 100.0), (1.0, 100.0));
+    }
+
+    #[test]
+    fn linear_axis_ranges_have_a_finite_width_for_any_bounds() {
+        for lo in EXTREMES {
+            for hi in EXTREMES {
+                let (a, b) = linear_axis_range(lo, hi);
+                let w = b - a;
+                assert!(w.is_finite() && w > 0.0, "{lo} {hi}: {a} {b}");
+                assert!(w > a.abs().max(b.abs()) * 1e-12, "{lo} {hi}: {a} {b}");
+            }
+        }
+        assert_eq!(linear_axis_range(-2.0, 3.0), (-2.0, 3.0));
+    }
+
+    fn panel(points: Vec<(f64, f64)>, x_range: (f64, f64), y_range: Option<(f64, f64)>) -> Panel {
+        Panel {
+            title: "t".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            x_range,
+            y_range,
+            series: vec![Series {
+                label: "s".into(),
+                points,
+                color: PALETTE[0],
+                stroke: Stroke::Solid,
+                width: 1,
+            }],
+            legend: Legend::UpperRight,
+        }
+    }
+
+    /// Draws near the f64 limits end, quickly: the earlier version looped in the log-axis tick
+    /// generation (an infinite bound after the rounding out to decades), allocating GiB.
+    #[test]
+    fn panels_near_the_f64_limits_are_drawn_quickly() {
+        let cases = [
+            panel(vec![(1.0, 1e308), (10.0, 1.7e308)], (0.5, 80.0), None),
+            panel(vec![(1.0, 1e-300), (10.0, 4e-324)], (0.5, 80.0), None),
+            panel(vec![(1.0, 1e308), (10.0, 1e-300)], (0.5, 80.0), None),
+            panel(vec![(1.0, 1.0)], (4e-324, 1e308), None),
+            panel(vec![(1.0, 1.0)], (0.5, 80.0), Some((1e-300, f64::INFINITY))),
+            panel(vec![(1.0, 1.0)], (0.5, 80.0), Some((0.0, 1e308))),
+            panel(vec![(1.0, 1.0)], (80.0, 0.5), Some((5.0, 5.0))),
+            panel(vec![(1.0, 1.0)], (f64::NAN, f64::NAN), Some((f64::NAN, 1.0))),
+        ];
+        register_font().unwrap();
+        for p in cases {
+            let fig = Figure {
+                title: "f".into(),
+                panels: vec![p.clone()],
+                panel_width: 300,
+                height: 200,
+            };
+            let t = Instant::now();
+            let mut svg = String::new();
+            draw(
+                SVGBackend::with_string(&mut svg, (300, 200)).into_drawing_area(),
+                &fig,
+            )
+            .unwrap();
+            assert!(t.elapsed() < Duration::from_secs(5), "{p:?}: {:?}", t.elapsed());
+            assert!(svg.len() < 5_000_000, "{p:?}: {} bytes", svg.len());
+        }
     }
 }

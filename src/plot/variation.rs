@@ -359,6 +359,7 @@ impl Render for Bars<'_> {
             )
         };
         let rows = n.max(1) as f64;
+        let (x0, x1) = crate::plot::linear_axis_range(x0, x1);
         let mut cc = ChartBuilder::on(&body)
             .margin(16)
             .margin_right(28)
@@ -975,6 +976,8 @@ impl Render for Surface<'_> {
                 Grid::cell(&g.ys, g.ys[g.ys.len() - 1]).1,
             );
         }
+        let (x0, x1) = crate::plot::linear_axis_range(x0, x1);
+        let (y0, y1) = crate::plot::linear_axis_range(y0, y1);
         let area = root.margin(HEADER, 0, 0, 0);
         let plot_area = area.margin(0, 0, 0, 230);
         let mut cc = ChartBuilder::on(&plot_area)
