@@ -7,6 +7,14 @@
 //! is the old file or the complete new one. A reader never sees a half-written CSV, report or
 //! plot, and a failure leaves no partial file behind (the temporary is removed).
 //!
+//! Temporaries are named `.ridegen-tmp-<pid>-<random>-<file name>`. A run that is killed
+//! leaves its temporary behind; the next write into the same folder removes such leftovers
+//! ([`remove_stale_temporaries`]): a temporary whose process is gone (on Linux, no
+//! `/proc/<pid>`) and that has not been touched for [`STALE_AFTER_DEAD`], or any of ridegen's
+//! temporaries untouched for [`STALE_AFTER`] (also the `.tmp-<random>-<name>` ones of earlier
+//! versions). A live run's temporary is never removed: its process exists, and a file that is
+//! being written is fresh.
+//!
 //! Only a regular file (or nothing) at the destination is replaced: a directory, FIFO,
 //! device node, socket or dangling symbolic link there is refused with an error before
 //! anything is written.
@@ -14,7 +22,20 @@
 use std::fs::{self, File};
 use std::io::{self, BufWriter, Write};
 use std::path::Path;
+use std::time::{Duration, SystemTime};
 use tempfile::NamedTempFile;
+
+/// The start of every temporary's name.
+pub const TEMPORARY_PREFIX: &str = ".ridegen-tmp-";
+
+/// A temporary of a process that is gone is removed once untouched this long (so that a run
+/// in another PID namespace sharing the folder, whose process this one cannot see, is still
+/// writing fresh data, and its file is kept).
+pub const STALE_AFTER_DEAD: Duration = Duration::from_secs(10 * 60);
+
+/// Any temporary of ridegen untouched this long is removed (where process ids cannot be
+/// checked, and for the unnamed temporaries of earlier versions).
+pub const STALE_AFTER: Duration = Duration::from_secs(24 * 60 * 60);
 
 /// Writes `bytes` to `path` atomically.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
@@ -57,14 +78,18 @@ pub fn write_atomic_with<E: From<io::Error>>(
     Ok(())
 }
 
-/// An empty temporary file in `path`'s directory, named `.tmp-<random>-<file name>`.
+/// An empty temporary file in `path`'s directory, named
+/// `.ridegen-tmp-<pid>-<random>-<file name>`; stale temporaries of killed runs in that folder
+/// are removed first.
 fn temporary(path: &Path) -> io::Result<NamedTempFile> {
     let name = path
         .file_name()
         .map_or_else(|| "output".into(), |n| n.to_string_lossy().into_owned());
+    remove_stale_temporaries(directory(path), SystemTime::now());
     let suffix = format!("-{name}");
+    let prefix = format!("{TEMPORARY_PREFIX}{}-", std::process::id());
     let mut builder = tempfile::Builder::new();
-    builder.prefix(".tmp-").suffix(&suffix);
+    builder.prefix(&prefix).suffix(&suffix);
     // tempfile makes its files private (0600); a result file gets the permissions any newly
     // created file gets (0666 less the umask), as `File::create` gives.
     #[cfg(unix)]
@@ -73,6 +98,72 @@ fn temporary(path: &Path) -> io::Result<NamedTempFile> {
         builder.permissions(fs::Permissions::from_mode(0o666));
     }
     builder.tempfile_in(directory(path))
+}
+
+/// Why a temporary's file in a folder may be removed, if it may.
+fn stale(name: &str, age: Duration) -> bool {
+    if let Some(rest) = name.strip_prefix(TEMPORARY_PREFIX) {
+        let pid = rest.split('-').next().and_then(|p| p.parse::<u32>().ok());
+        let Some(pid) = pid else { return false };
+        if pid == std::process::id() {
+            return false; // this process's own (another thread may be writing it)
+        }
+        if age >= STALE_AFTER {
+            return true;
+        }
+        return process_gone(pid) == Some(true) && age >= STALE_AFTER_DEAD;
+    }
+    // Earlier versions: `.tmp-` + six random characters + `-<file name>` (tempfile's names).
+    if let Some(rest) = name.strip_prefix(".tmp-") {
+        let random = rest.get(..6).unwrap_or("");
+        let shaped = random.len() == 6
+            && random.chars().all(|c| c.is_ascii_alphanumeric())
+            && rest[6..].starts_with('-')
+            && rest.len() > 7;
+        return shaped && age >= STALE_AFTER;
+    }
+    false
+}
+
+/// Whether process `pid` no longer exists; `None` where that cannot be told (no `/proc`).
+fn process_gone(pid: u32) -> Option<bool> {
+    if !Path::new("/proc/self").exists() {
+        return None;
+    }
+    Some(!Path::new(&format!("/proc/{pid}")).exists())
+}
+
+/// Removes the stale temporaries of killed runs from `dir` (see the module documentation);
+/// returns how many were removed. Problems (an unreadable folder, a file removed meanwhile)
+/// are ignored: cleaning up is a courtesy, never a reason for a write to fail.
+pub fn remove_stale_temporaries(dir: &Path, now: SystemTime) -> usize {
+    let Ok(entries) = fs::read_dir(dir) else {
+        return 0;
+    };
+    let mut removed = 0;
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(name) = name.to_str() else { continue };
+        if !(name.starts_with(TEMPORARY_PREFIX) || name.starts_with(".tmp-")) {
+            continue;
+        }
+        // Only regular files (never follow a link or descend into a folder).
+        let Ok(meta) = fs::symlink_metadata(entry.path()) else {
+            continue;
+        };
+        if !meta.is_file() {
+            continue;
+        }
+        let age = meta
+            .modified()
+            .ok()
+            .and_then(|m| now.duration_since(m).ok())
+            .unwrap_or(Duration::ZERO);
+        if stale(name, age) && fs::remove_file(entry.path()).is_ok() {
+            removed += 1;
+        }
+    }
+    removed
 }
 
 /// The directory `path` is in (`.` for a bare file name).
@@ -325,6 +416,67 @@ mod tests {
         write_atomic(&p, b"x").unwrap();
         let mode = |p: &Path| fs::metadata(p).unwrap().permissions().mode() & 0o777;
         assert_eq!(mode(&p), mode(&reference));
+    }
+
+    /// A temporary named as process `pid` would name it, last touched `age` ago.
+    fn leftover(dir: &Path, name: &str, age: Duration) {
+        let p = dir.join(name);
+        fs::write(&p, b"half").unwrap();
+        let f = File::options().write(true).open(&p).unwrap();
+        f.set_modified(SystemTime::now() - age).unwrap();
+    }
+
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn a_later_write_removes_the_stale_temporaries_of_killed_runs_only() {
+        let d = dir();
+        // A process that is gone: a child that has exited and been reaped.
+        let mut child = std::process::Command::new("true").spawn().unwrap();
+        let dead = child.id();
+        child.wait().unwrap();
+        // A live one.
+        let mut live = std::process::Command::new("sleep").arg("30").spawn().unwrap();
+        let old = STALE_AFTER_DEAD + Duration::from_secs(60);
+        let name = |pid: u32, rest: &str| format!("{TEMPORARY_PREFIX}{pid}-{rest}");
+        leftover(d.path(), &name(dead, "aB3dE9-a.csv"), old); // killed: removed
+        leftover(d.path(), &name(dead, "fresh1-a.csv"), Duration::ZERO); // just written: kept
+        leftover(d.path(), &name(live.id(), "live01-a.csv"), old); // live run: kept
+        leftover(d.path(), &name(std::process::id(), "mine01-b.csv"), old); // ours: kept
+        leftover(d.path(), &name(dead, "older1-c.csv"), STALE_AFTER * 2); // ancient: removed
+        leftover(d.path(), ".tmp-Xy12Zq-sweep.csv", STALE_AFTER * 2); // earlier version: removed
+        leftover(d.path(), ".tmp-Xy12Zq-new.csv", Duration::from_secs(5)); // may be live: kept
+        leftover(d.path(), ".tmp-notes", STALE_AFTER * 2); // not ours: kept
+        leftover(d.path(), ".ridegen-tmp-x-y", STALE_AFTER * 2); // not ours: kept
+        fs::create_dir(d.path().join(name(dead, "folder-a.csv"))).unwrap(); // not a file: kept
+
+        write_atomic(&d.path().join("a.csv"), b"new").unwrap();
+        live.kill().unwrap();
+        live.wait().unwrap();
+        let mut expected = vec![
+            ".ridegen-tmp-x-y".to_string(),
+            ".tmp-Xy12Zq-new.csv".into(),
+            ".tmp-notes".into(),
+            name(dead, "folder-a.csv"),
+            name(dead, "fresh1-a.csv"),
+            name(live.id(), "live01-a.csv"),
+            name(std::process::id(), "mine01-b.csv"),
+            "a.csv".into(),
+        ];
+        expected.sort();
+        assert_eq!(entries(d.path()), expected);
+    }
+
+    #[test]
+    fn temporaries_are_named_recognisably_with_the_process_id() {
+        let d = dir();
+        let p = d.path().join("a.csv");
+        write_atomic_with(&p, |tmp: &Path| {
+            let name = tmp.file_name().unwrap().to_string_lossy().into_owned();
+            let own = format!("{TEMPORARY_PREFIX}{}-", std::process::id());
+            assert!(name.starts_with(&own) && name.ends_with("-a.csv"), "{name}");
+            fs::write(tmp, b"x")
+        })
+        .unwrap();
     }
 
     #[test]
