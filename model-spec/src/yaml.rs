@@ -146,8 +146,12 @@ fn user_message(err: &serde_saphyr::Error) -> Option<(String, String)> {
                 B::Nodes { nodes } => format!("more than {} values", nodes.saturating_sub(1)),
                 B::Depth { depth } => format!("nesting deeper than {} levels", depth.saturating_sub(1)),
                 B::Events { events } => format!("more than {} parser events", events.saturating_sub(1)),
-                B::Aliases { aliases } => format!("more than {} aliases (`*name`)", aliases.saturating_sub(1)),
-                B::Anchors { anchors } => format!("more than {} anchors (`&name`)", anchors.saturating_sub(1)),
+                B::Aliases { aliases } => {
+                    format!("more than {} aliases (`*name`)", aliases.saturating_sub(1))
+                }
+                B::Anchors { anchors } => {
+                    format!("more than {} anchors (`&name`)", anchors.saturating_sub(1))
+                }
                 B::Documents { documents } => format!("{documents} documents"),
                 B::ScalarBytes { total_scalar_bytes } => {
                     format!("{total_scalar_bytes} bytes of text in its values")
@@ -321,15 +325,27 @@ mod tests {
         let e = parse("a: 1\n---\nb: 2\n").unwrap_err();
         assert!(e.message.contains("more than one YAML document"), "{}", e.message);
         assert!(!e.message.contains("from_str"), "{}", e.message);
-        assert!(e.hint.as_deref().is_some_and(|h| h.contains("---")), "{:?}", e.hint);
+        assert!(
+            e.hint.as_deref().is_some_and(|h| h.contains("---")),
+            "{:?}",
+            e.hint
+        );
         // The second document's `---` or its first line.
         assert!((2..=3).contains(&e.pos.line), "{:?}", e.pos);
 
         let many: String = (0..260_000).map(|i| format!("- {i}\n")).collect();
         let e = parse(&many).unwrap_err();
-        assert!(e.message.contains("exceeds the YAML reader's limits"), "{}", e.message);
+        assert!(
+            e.message.contains("exceeds the YAML reader's limits"),
+            "{}",
+            e.message
+        );
         assert!(e.message.contains("values"), "{}", e.message);
-        assert!(!e.message.contains("budget") && !e.message.contains('{'), "{}", e.message);
+        assert!(
+            !e.message.contains("budget") && !e.message.contains('{'),
+            "{}",
+            e.message
+        );
         assert!(e.pos.line > 0, "{:?}", e.pos);
         assert!(e.hint.is_some());
     }

@@ -719,7 +719,11 @@ impl DigitalWeighting {
                 break;
             }
             let mid = sqrt(lo * hi);
-            if Self::design(weighting, mid).is_ok() { lo = mid } else { hi = mid }
+            if Self::design(weighting, mid).is_ok() {
+                lo = mid
+            } else {
+                hi = mid
+            }
         }
         lo
     }

@@ -1308,7 +1308,9 @@ fn a_refused_rate_names_the_true_minimum_and_a_huge_rate_is_too_high() {
     // Wk: about 390 Hz (the old hint said "more than 160 Hz" at 150 Hz).
     let min = DigitalWeighting::minimum_rate_hz(Weighting::Wk);
     assert!((380.0..=400.0).contains(&min), "{min}");
-    let text = DigitalWeighting::new(Weighting::Wk, 150.0).unwrap_err().to_string();
+    let text = DigitalWeighting::new(Weighting::Wk, 150.0)
+        .unwrap_err()
+        .to_string();
     assert!(text.contains(&format!("use at least {min} Hz")), "{text}");
 
     let e = DigitalWeighting::new(Weighting::Wk, 1e9).unwrap_err();
