@@ -40,8 +40,19 @@ pub const DEFAULT_LEAD_IN_S: f64 = 10.0;
 /// The most harmonics a realisation is given (cost is harmonics × samples × contacts).
 pub const MAX_HARMONICS: usize = 20_000;
 
-/// The most values (samples × series) a simulation holds in memory (1.6 GB of f64).
+/// The most values (samples × series) a simulation holds in memory (1.6 GB of f64), counted
+/// over everything it holds at once ([`held_values`]): the road input (elevation and slope of
+/// every contact over lead-in and record), the time axis, the contacts' record, and every
+/// output's raw and weighted history. The CSV is streamed a row at a time from these, so it
+/// adds nothing.
 pub const MAX_VALUES: f64 = 2e8;
+
+/// The values a simulation of `outputs` outputs at `contacts` road contacts holds at once, for
+/// `lead` lead-in and `record` record samples (see [`MAX_VALUES`]).
+pub fn held_values(contacts: usize, outputs: usize, lead: f64, record: f64) -> f64 {
+    let (c, o) = (contacts as f64, outputs as f64);
+    2.0 * c * (lead + record) + record * (1.0 + c + 2.0 * o)
+}
 
 /// The most harmonic-sample-contact products the road synthesis may take (about a minute).
 pub const MAX_SYNTHESIS_WORK: f64 = 1e11;
@@ -70,6 +81,13 @@ pub enum SimulateError {
     Road(String),
     /// The effective stiffness is not positive definite.
     Integrator,
+    /// An output's history or metrics are not finite: the inputs make the response overflow.
+    NotFinite {
+        /// The output.
+        output: String,
+        /// What is not finite, e.g. `inf at t = 0.25 s` or `its r.m.s. overflows`.
+        detail: String,
+    },
     /// A metric failed.
     Metric {
         /// The output.
@@ -88,11 +106,18 @@ impl fmt::Display for SimulateError {
             SimulateError::Rate(m) => f.write_str(m),
             SimulateError::TooLong { samples } => write!(
                 f,
-                "the record would have {samples:.0} samples; use a shorter --duration or a lower --rate"
+                "the simulation would have {samples:.0} samples (lead-in and record), more than \
+                 its memory cap of {MAX_VALUES:.0e} values (1.6 GB) holds; use a shorter \
+                 --duration or a lower --rate"
             ),
             SimulateError::Road(m) => f.write_str(m),
             SimulateError::Integrator => f.write_str(
                 "Newmark set-up failed: the mass or effective stiffness matrix is not positive definite",
+            ),
+            SimulateError::NotFinite { output, detail } => write!(
+                f,
+                "the simulated '{output}' is not finite ({detail}): the parameters, road or \
+                 speed make the response overflow"
             ),
             SimulateError::Metric { output, reason } => {
                 write!(f, "cannot evaluate the metrics of '{output}': {reason}")
@@ -381,8 +406,17 @@ pub fn simulate(
 ) -> Result<Simulation, SimulateError> {
     // The order of the checks is the order users read the errors in: inputs, then the rate.
     positive("the speed (m/s)", settings.speed_mps)?;
-    positive("the duration (s)", settings.duration_s)?;
+    let duration = positive("the duration (s)", settings.duration_s)?;
     check_rate(requests, settings.rate_hz)?;
+    // Memory, before any work: everything the run will hold.
+    let rate = settings.rate_hz;
+    let lead = (settings.lead_in_s.max(0.0) * rate).round();
+    let record = (duration * rate).round().max(1.0);
+    if held_values(model.input_stiffness.ncols(), requests.len(), lead, record) > MAX_VALUES {
+        return Err(SimulateError::TooLong {
+            samples: lead + record,
+        });
+    }
     let road = road_input(model, params, settings)?;
     simulate_on(model, requests, &road)
 }
@@ -406,7 +440,7 @@ pub fn simulate_on(
     }
     let (lead, record) = (road.lead, road.record);
     let total = lead + record;
-    if (total * 2 * requests.len()) as f64 > MAX_VALUES {
+    if held_values(r_count, requests.len(), lead as f64, record as f64) > MAX_VALUES {
         return Err(SimulateError::TooLong {
             samples: total as f64,
         });
@@ -462,6 +496,14 @@ pub fn simulate_on(
             output: map.name.clone(),
             reason: e.to_string(),
         };
+        for history in [&raw[k], &weighted[k]] {
+            if let Some(i) = history.iter().position(|y| !y.is_finite()) {
+                return Err(SimulateError::NotFinite {
+                    output: map.name.clone(),
+                    detail: format!("{} at t = {} s", history[i], i as f64 / rate),
+                });
+            }
+        }
         let series = if req.weighting.is_some() {
             &weighted[k]
         } else {
@@ -479,6 +521,19 @@ pub fn simulate_on(
                 0.0
             },
         };
+        let finite = [m.rms, m.a_w, m.vdv, m.crest_factor, m.mtvv.unwrap_or(0.0)]
+            .iter()
+            .all(|v| v.is_finite());
+        if !finite {
+            let peak = series.iter().fold(0.0_f64, |p, y| p.max(y.abs()));
+            return Err(SimulateError::NotFinite {
+                output: map.name.clone(),
+                detail: format!(
+                    "its metrics overflow: the history reaches {peak:.3e} {}",
+                    map.unit
+                ),
+            });
+        }
         outputs.push(OutputHistory {
             name: map.name.clone(),
             unit: map.unit,

@@ -81,10 +81,10 @@ enum Command {
         #[command(flatten)]
         road: ride::RoadArgs,
         /// Integration band LO-HI in Hz (default 0.5-80, ISO 2631-1).
-        #[arg(long, value_name = "LO-HI")]
+        #[arg(long, value_name = "LO-HI", allow_hyphen_values = true)]
         band: Option<String>,
         /// Points of the logarithmic frequency grid.
-        #[arg(long, default_value_t = ridegen_analysis::response::DEFAULT_POINTS)]
+        #[arg(long, default_value_t = ridegen_analysis::response::DEFAULT_POINTS, allow_hyphen_values = true)]
         points: usize,
         /// Also plot the acceleration PSDs to FILE (.svg or .png).
         #[arg(long, value_name = "FILE")]
@@ -98,16 +98,16 @@ enum Command {
         #[command(flatten)]
         road: ride::RoadArgs,
         /// Record length, s.
-        #[arg(long, allow_negative_numbers = true)]
+        #[arg(long, allow_hyphen_values = true)]
         duration: f64,
         /// Sampling and time-step rate, Hz (must suit the digital weighting filters).
-        #[arg(long, allow_negative_numbers = true)]
+        #[arg(long, allow_hyphen_values = true)]
         rate: f64,
         /// Seed of the road realisation.
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, default_value_t = 1, allow_hyphen_values = true)]
         seed: u64,
         /// Lead-in simulated and discarded before the record, s.
-        #[arg(long = "lead-in", default_value_t = ridegen_analysis::simulate::DEFAULT_LEAD_IN_S, allow_negative_numbers = true)]
+        #[arg(long = "lead-in", default_value_t = ridegen_analysis::simulate::DEFAULT_LEAD_IN_S, allow_hyphen_values = true)]
         lead_in: f64,
         /// The CSV file for the time histories (written atomically).
         #[arg(long)]
@@ -142,7 +142,7 @@ enum Command {
         #[arg(long)]
         resume: bool,
         /// Run part K of N (1-based) of the design, for batch schedulers; join with `merge`.
-        #[arg(long, value_name = "K/N")]
+        #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
         shard: Option<String>,
     },
     /// Minimises the study's objective over its range variables subject to its constraints
@@ -151,17 +151,13 @@ enum Command {
         #[command(flatten)]
         args: variation::VariationArgs,
         /// Length of each time-domain confirmation record, s (0: skip the confirmation).
-        #[arg(
-            long = "confirm-seconds",
-            default_value_t = 60.0,
-            allow_negative_numbers = true
-        )]
+        #[arg(long = "confirm-seconds", default_value_t = 60.0, allow_hyphen_values = true)]
         confirm_seconds: f64,
         /// Sampling rate of the confirmation, Hz.
-        #[arg(long = "confirm-rate", default_value_t = 1000.0)]
+        #[arg(long = "confirm-rate", default_value_t = 1000.0, allow_hyphen_values = true)]
         confirm_rate: f64,
         /// Seed of the confirmation's road realisations.
-        #[arg(long = "confirm-seed", default_value_t = 1)]
+        #[arg(long = "confirm-seed", default_value_t = 1, allow_hyphen_values = true)]
         confirm_seed: u64,
     },
     /// Normalised sensitivities ∂ln J/∂ln p of the objective to every model parameter (exact,
@@ -170,7 +166,7 @@ enum Command {
         #[command(flatten)]
         args: variation::VariationArgs,
         /// Step in ln p of the finite-difference check.
-        #[arg(long, default_value_t = 1e-3)]
+        #[arg(long, default_value_t = 1e-3, allow_hyphen_values = true)]
         step: f64,
     },
     /// Joins the shard files of a sweep (`sweep --shard K/N`) into one sweep.csv and summary.

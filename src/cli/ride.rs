@@ -23,7 +23,7 @@ pub struct RoadArgs {
     #[arg(long)]
     pub road: String,
     /// Speed, km/h.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub speed: f64,
     /// Weighting of an output, `OUTPUT=Wk|Wd|Wf|Wc|We|Wj|none` (default: Wk for vertical,
     /// Wd for fore-aft accelerations, none otherwise). Repeatable.
@@ -232,7 +232,18 @@ pub fn simulate(
     let profile = parse_road(&road.road)?;
     let v = parse_speed(road.speed)?;
     ridegen_analysis::output::check_output(out, &[&args.model]).map_err(|e| fail(format!("--out: {e}")))?;
-    let (_, derivation, params) = prepare(args)?;
+    // The flags first, by name (the library's words do not know them).
+    if !(duration > 0.0 && duration.is_finite()) {
+        return Err(fail(format!(
+            "--duration: must be a positive finite number of seconds, got {duration}"
+        )));
+    }
+    if !(lead_in >= 0.0 && lead_in.is_finite()) {
+        return Err(fail(format!(
+            "--lead-in: must be a non-negative finite number of seconds, got {lead_in}"
+        )));
+    }
+    let (spec, derivation, params) = prepare(args)?;
     let model = InterpretedModel::new(&derivation, &params).map_err(fail)?;
     let reqs = requests(&model, &road.weighting)?;
     simulate::check_rate(&reqs, rate).map_err(|e| fail(format!("--rate: {e}")))?;
@@ -244,7 +255,47 @@ pub fn simulate(
         seed,
         lead_in_s: lead_in,
     };
-    let sim = simulate::simulate(&model, &params, &reqs, &settings).map_err(fail)?;
+    let sim = simulate::simulate(&model, &params, &reqs, &settings).map_err(|e| match e {
+        // Name the inputs: what the user set, and the parameters of extreme magnitude, with
+        // where they are declared (the likeliest causes of an overflow).
+        simulate::SimulateError::NotFinite { .. } => {
+            let mut causes = Vec::new();
+            if !args.set.is_empty() {
+                causes.push(format!("set on the command line: {}", args.set.join(", ")));
+            }
+            let extreme: Vec<String> = spec
+                .parameters
+                .iter()
+                .filter(|p| {
+                    !args
+                        .set
+                        .iter()
+                        .any(|s| s.split('=').next() == Some(p.name.as_str()))
+                })
+                .filter(|p| {
+                    let a = p.value.abs();
+                    a > 1e100 || (a > 0.0 && a < 1e-100)
+                })
+                .map(|p| match p.pos {
+                    Some(pos) => format!(
+                        "{}:{}:{}: {} = {:e} (SI)",
+                        args.model.display(),
+                        pos.line,
+                        pos.column,
+                        p.name,
+                        p.value
+                    ),
+                    None => format!("{} = {:e} (SI)", p.name, p.value),
+                })
+                .collect();
+            if !extreme.is_empty() {
+                causes.push(format!("parameters of extreme magnitude: {}", extreme.join("; ")));
+            }
+            causes.push(format!("road {}, --speed {}", road.road, road.speed));
+            fail(format!("{e} ({})", causes.join("; ")))
+        }
+        e => fail(e),
+    })?;
     ridegen_analysis::output::write_atomic_to(out, |w| simulate::write_csv(&sim, w))
         .map_err(|e| fail(format!("cannot write {}: {e}", out.display())))?;
     match args.format {

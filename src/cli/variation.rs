@@ -27,7 +27,7 @@ pub struct VariationArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Worker threads (default: all cores). Results do not depend on it.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub threads: Option<usize>,
     /// Use the interpreted model (dense solves, the reference) instead of the model's run-time
     /// plan.
