@@ -582,4 +582,139 @@ fn study_numbers_that_cannot_be_computed_with_are_located() {
         err.contains("max.yaml:") && err.contains("constraints.suspension_travel.max"),
         "{err}"
     );
+/// `simulate --rate 1e6` for 33 s is refused at once by the memory cap on everything the run
+/// holds (the road input, the histories); it used to peak at 4.5 GB.
+#[test]
+fn a_simulation_beyond_the_memory_cap_is_refused_up_front() {
+    let dir = scratch("memory");
+    let out = dir.join("s.csv");
+    let mut args = simulate_args(QUARTER, out.to_str().unwrap());
+    let at = |a: &[&str], k: &str| a.iter().position(|x| *x == k).unwrap() + 1;
+    let (d, r) = (at(&args, "--duration"), at(&args, "--rate"));
+    args[d] = "33";
+    args[r] = "1e6";
+    let started = Instant::now();
+    let err = fails(&args);
+    assert!(err.contains("memory cap"), "{err}");
+    assert!(
+        started.elapsed() < Duration::from_secs(10),
+        "{:?}",
+        started.elapsed()
+    );
+    assert!(!out.exists());
+}
+
+/// A rate that is refused names the lowest rate that works (Wk: about 390 Hz; the old hint
+/// said "more than 160 Hz", and 161–380 Hz failed too), and an absurd rate is too high.
+#[test]
+fn a_refused_rate_names_a_rate_that_works() {
+    let dir = scratch("rate");
+    let out = dir.join("s.csv");
+    let mut args = simulate_args(QUARTER, out.to_str().unwrap());
+    let r = args.iter().position(|x| *x == "--rate").unwrap() + 1;
+    args[r] = "150";
+    let err = fails(&args);
+    let hint = err
+        .split("use at least ")
+        .nth(1)
+        .unwrap_or_else(|| panic!("{err}"));
+    let min: f64 = hint.split(' ').next().unwrap().parse().unwrap();
+    assert!((380.0..=400.0).contains(&min), "{err}");
+    args[r] = &*Box::leak(format!("{min}").into_boxed_str());
+    let ok = ridegen(&args);
+    assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
+    args[r] = "1e9";
+    let err = fails(&args);
+    assert!(err.contains("--rate") && err.contains("too high"), "{err}");
+    assert!(!err.contains("inf dB"), "{err}");
+}
+
+/// A parameter that makes the time response overflow is an error naming it, not `inf` in the
+/// tire force with exit 0.
+#[test]
+fn a_simulation_that_is_not_finite_is_an_error_naming_the_input() {
+    let dir = scratch("sim-inf");
+    let out = dir.join("s.csv");
+    let mut args = vec!["--set", "k_t=1e300"];
+    args.splice(0..0, simulate_args(QUARTER, out.to_str().unwrap()));
+    let err = fails(&args);
+    assert!(err.contains("not finite") && err.contains("k_t=1e300"), "{err}");
+    assert!(!out.exists());
+}
+
+/// A second YAML document and the parser's limits are user-facing, located messages (they
+/// named a library function, or printed `budget breached: Nodes { nodes: 250001 }`).
+#[test]
+fn yaml_documents_and_limits_are_worded_for_the_user() {
+    let dir = scratch("yaml-limits");
+    let text = std::fs::read_to_string(QUARTER).unwrap();
+    let two = dir.join("two.yaml");
+    std::fs::write(&two, format!("{text}---\n{text}")).unwrap();
+    let err = fails(&["check", two.to_str().unwrap()]);
+    // At the second `---` or in the second document, before its first key (its comments
+    // may come between).
+    let dashes = text.lines().count() + 1;
+    let first_key = dashes + text.lines().position(|l| l.starts_with("model:")).unwrap() + 1;
+    let line: usize = err
+        .split("two.yaml:")
+        .nth(1)
+        .and_then(|r| r.split(':').next())
+        .and_then(|l| l.parse().ok())
+        .unwrap_or_else(|| panic!("no location: {err}"));
+    assert!(
+        (dashes..=first_key).contains(&line),
+        "{line} not in {dashes}..={first_key}: {err}"
+    );
+    assert!(
+        err.contains("more than one YAML document") && err.contains("hint"),
+        "{err}"
+    );
+    assert!(!err.contains("from_str"), "{err}");
+
+    let big = dir.join("big.yaml");
+    let many: String = (0..260_000).map(|i| format!("- {i}\n")).collect();
+    std::fs::write(&big, many).unwrap();
+    let err = fails(&["check", big.to_str().unwrap()]);
+    assert!(
+        err.contains("big.yaml:") && err.contains("exceeds the YAML reader's limits"),
+        "{err}"
+    );
+    assert!(
+        !err.contains("budget breached") && !err.contains("Nodes {"),
+        "{err}"
+    );
+}
+
+/// A plot of spectra near the f64 limits is drawn (or refused) quickly: the log-axis ticks
+/// used to loop without end.
+#[test]
+fn plots_near_the_f64_limits_end() {
+    let dir = scratch("plot-limits");
+    for gd0 in ["1e-300", "1e-200", "1e200"] {
+        let plot = dir.join(format!("p{gd0}.svg"));
+        let road = format!("gd0={gd0}");
+        let started = Instant::now();
+        let out = ridegen(&[
+            "response",
+            QUARTER,
+            "--road",
+            &road,
+            "--speed",
+            "60",
+            "--points",
+            "40",
+            "--plot",
+            plot.to_str().unwrap(),
+        ]);
+        assert!(
+            started.elapsed() < Duration::from_secs(30),
+            "{gd0}: {:?}",
+            started.elapsed()
+        );
+        let code = out.status.code();
+        assert!(code == Some(0) || code == Some(1), "{gd0}: {out:?}");
+        if code == Some(0) {
+            assert!(plot.exists(), "{gd0}");
+        }
+    }
 }
