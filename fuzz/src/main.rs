@@ -215,9 +215,7 @@ fn command_for(rng: &mut Rng, seed: &Seed, file: &Path, work: &Path) -> (Vec<Str
         args[i + 1] = (*rng.pick(FLAG_VALUES)).to_string();
         flag = Some(args[i].clone());
     }
-    if json && args[0] != "sweep" {
-        args.extend(["--format".into(), "json".into()]);
-    } else if json {
+    if json {
         args.extend(["--format".into(), "json".into()]);
     }
     (args, flag, json)
@@ -281,12 +279,11 @@ fn outputs(work: &Path) -> String {
             } else if p
                 .extension()
                 .is_some_and(|x| x == "csv" || x == "json" || x == "md")
+                && let Ok(t) = fs::read(&p)
             {
-                if let Ok(t) = fs::read(&p) {
-                    // A study's CSV prints an infeasible or unavailable value as empty; NaN
-                    // or inf in a result file is still a number that is not one.
-                    text.push_str(&String::from_utf8_lossy(&t[..t.len().min(4 << 20)]));
-                }
+                // A study's CSV prints an infeasible or unavailable value as empty; NaN or inf
+                // in a result file is still a number that is not one.
+                text.push_str(&String::from_utf8_lossy(&t[..t.len().min(4 << 20)]));
             }
         }
     }
