@@ -566,7 +566,8 @@ pub struct Run {
 /// `GVW inf t` in the input comes out as written): the word before the token and the token
 /// must not appear together in the input.
 pub fn has_non_finite_not_from(text: &str, input: &str) -> bool {
-    let separator = |c: char| c.is_whitespace() || ",|:=()[]{}\"'`;".contains(c);
+    // Markdown emphasis and markup around a label (`**GVW inf t**`, `<text>`) separate too.
+    let separator = |c: char| c.is_whitespace() || ",|:=()[]{}\"'`;*#<>".contains(c);
     text.lines().filter(|l| has_non_finite(l)).any(|line| {
         let tokens: Vec<&str> = line.split(separator).filter(|t| !t.is_empty()).collect();
         tokens.iter().enumerate().any(|(i, t)| {
@@ -724,6 +725,17 @@ mod tests {
             t,
         );
         assert!(String::from_utf8_lossy(&m).contains("m: 1e308 kg"));
+    }
+
+    /// A label holding `inf` is not a result wherever the report puts it; a number is.
+    #[test]
+    fn labels_copied_from_the_input_are_not_non_finite_results() {
+        let input = "medium: {label: \"GVW inf t\"}";
+        for text in ["| GVW inf t | 1 |", "**GVW inf t**", "<text>GVW inf t</text>"] {
+            assert!(!has_non_finite_not_from(text, input), "{text}");
+        }
+        assert!(has_non_finite_not_from("a_w = inf m/s^2", input));
+        assert!(has_non_finite_not_from("| low | NaN |", input));
     }
 
     #[test]

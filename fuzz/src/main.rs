@@ -291,7 +291,7 @@ fn outputs(work: &Path) -> String {
 }
 
 fn main() {
-    let o = options();
+    let mut o = options();
     let seeds = seeds(&o.root);
     if seeds.is_empty() {
         usage(&format!("no models or studies under {}", o.root.display()));
@@ -301,6 +301,10 @@ fn main() {
             "no ridegen binary at {} (build it, or pass --bin)",
             o.bin.display()
         ));
+    }
+    // Cases run in their own folder: a relative --bin must not change meaning there.
+    if let Ok(absolute) = fs::canonicalize(&o.bin) {
+        o.bin = absolute;
     }
     let _ = fs::create_dir_all(&o.out);
     let work = std::env::temp_dir().join(format!("ridegen-fuzz-{}", std::process::id()));
