@@ -582,6 +582,8 @@ fn study_numbers_that_cannot_be_computed_with_are_located() {
         err.contains("max.yaml:") && err.contains("constraints.suspension_travel.max"),
         "{err}"
     );
+}
+
 /// `simulate --rate 1e6` for 33 s is refused at once by the memory cap on everything the run
 /// holds (the road input, the histories); it used to peak at 4.5 GB.
 #[test]
