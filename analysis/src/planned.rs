@@ -584,8 +584,8 @@ pub struct Planned {
     /// `[x | u]`: the solution, then the inputs of the last [`Backend::respond`].
     z: Vec<C64>,
     /// Per term (the right-hand side's, then the tracked outputs'): the values of its q, a and
-    /// v parts at the prepared parameters (0 where absent).
-    qav: Vec<[f64; 3]>,
+    /// v parts at the prepared parameters (0 where absent), as three arrays.
+    qav: [Vec<f64>; 3],
     /// Per term: `q − ω² a + iω v` at the ω last factored.
     coef: Vec<C64>,
     /// Per tracked output term: where in `z` its multiplicand is, and its output's slot.
@@ -609,7 +609,7 @@ impl Planned {
             tracked: Vec::with_capacity(model.o),
             q: vec![0.0; model.n],
             z: vec![C64::new(0.0, 0.0); model.n + model.r],
-            qav: Vec::with_capacity(model.rhs.len() + model.outputs.len()),
+            qav: std::array::from_fn(|_| Vec::with_capacity(model.rhs.len() + model.outputs.len())),
             coef: Vec::with_capacity(model.rhs.len() + model.outputs.len()),
             out_terms: Vec::with_capacity(model.outputs.len()),
             prepared: false,
@@ -673,19 +673,24 @@ impl Backend for Planned {
         }
         model.ldl.gate(&self.needed, &mut self.gate);
         let part = |at: u32| if at == NONE { 0.0 } else { self.values[at as usize] };
-        self.qav.clear();
+        self.qav.iter_mut().for_each(Vec::clear);
         self.out_terms.clear();
-        self.qav
-            .extend(model.rhs.iter().map(|t| [part(t.q), part(t.a), part(t.v)]));
+        let tracked_terms = tracked
+            .iter()
+            .flat_map(|&o| &model.outputs[model.out_ptr[o]..model.out_ptr[o + 1]]);
+        for t in model.rhs.iter().chain(tracked_terms) {
+            for (values, at) in self.qav.iter_mut().zip([t.q, t.a, t.v]) {
+                values.push(part(at));
+            }
+        }
         for (slot, &o) in tracked.iter().enumerate() {
             for t in &model.outputs[model.out_ptr[o]..model.out_ptr[o + 1]] {
-                self.qav.push([part(t.q), part(t.a), part(t.v)]);
                 let z = if t.from == 0 { t.at } else { model.n as u32 + t.at };
                 self.out_terms.push([z, slot as u32]);
             }
         }
         self.coef.clear();
-        self.coef.resize(self.qav.len(), C64::new(0.0, 0.0));
+        self.coef.resize(self.qav[0].len(), C64::new(0.0, 0.0));
         self.prepared = true;
         Ok(())
     }
@@ -720,8 +725,11 @@ impl Backend for Planned {
         }
         // Every term's coefficient once per ω, shared by all the phasor sets solved at it.
         let w2 = omega * omega;
-        for (c, &[q, a, v]) in self.coef.iter_mut().zip(&self.qav) {
-            *c = C64::new(q - w2 * a, omega * v);
+        let nt = self.coef.len();
+        let [q, a, v] = &self.qav;
+        let (q, a, v, coef) = (&q[..nt], &a[..nt], &v[..nt], &mut self.coef[..nt]);
+        for i in 0..nt {
+            coef[i] = C64::new(q[i] - w2 * a[i], omega * v[i]);
         }
         let s = self.model.layout.slots;
         let (m, rest) = self.values.split_at(s);

@@ -313,13 +313,15 @@ impl SparseLdl {
     ///
     /// # Panics
     /// If a slice is not [`SparseLdl::slots`] long or `f` is another pattern's.
+    #[inline]
     pub fn factor_dynamic(&self, m: &[f64], c: &[f64], k: &[f64], omega: f64, f: &mut ComplexFactor) -> bool {
         let ns = self.slots();
         assert!(m.len() == ns && c.len() == ns && k.len() == ns, "slot arrays");
         assert!(f.a.len() == ns && f.inv_d.len() == self.n, "factor size");
         let w2 = omega * omega;
-        for (a, ((&m, &c), &k)) in f.a.iter_mut().zip(m.iter().zip(c).zip(k)) {
-            *a = C64::new(k - w2 * m, omega * c);
+        let (m, c, k, a) = (&m[..ns], &c[..ns], &k[..ns], &mut f.a[..ns]);
+        for s in 0..ns {
+            a[s] = C64::new(k[s] - w2 * m[s], omega * c[s]);
         }
         let (a, l) = (&mut f.a[..ns], &mut f.l[..ns]);
         for (c, inv_d) in self.cols.iter().zip(f.inv_d.iter_mut()) {
@@ -414,6 +416,7 @@ impl SparseLdl {
 
     /// Solves `A x = b` in place with the factor `f` (original indices); only the coordinates
     /// in `gate` are finished (pass [`SparseLdl::full_gate`] for all). Allocates nothing.
+    #[inline]
     pub fn solve_dynamic(&self, f: &ComplexFactor, gate: &Gate, b: &mut [C64]) {
         self.solve(&f.l, &f.inv_d, gate, b);
     }
@@ -434,6 +437,7 @@ impl SparseLdl {
         gate
     }
 
+    #[inline]
     fn solve<T>(&self, l: &[T], inv_d: &[T], gate: &Gate, b: &mut [T])
     where
         T: Copy + core::ops::Mul<Output = T> + core::ops::SubAssign + core::ops::MulAssign,
