@@ -720,3 +720,57 @@ fn plots_near_the_f64_limits_end() {
         }
     }
 }
+
+/// A study load's `set:` values are checked as `check` checks the file's: a load whose masses
+/// overflow the mass matrix is a located error at that load (it was "load 'low': cannot
+/// evaluate M" with no file, line or parameter), naming the parameter and its value.
+#[test]
+fn a_load_whose_values_overflow_the_matrices_is_located_at_the_load() {
+    let dir = scratch("load-overflow");
+    let s = mutated_study(
+        &dir,
+        "load.yaml",
+        "studies/table5.yaml",
+        &[("m_s: 7790 kg", "m_s: 1e300 kg")],
+    );
+    let out = dir.join("out");
+    let err = fails(&["study", &s, "--out", out.to_str().unwrap()]);
+    assert!(err.contains("load.yaml:"), "{err}");
+    assert!(err.contains("loads.low.set"), "{err}");
+    assert!(
+        err.contains("not a finite number") && err.contains("m_s = 1e300"),
+        "{err}"
+    );
+}
+
+/// `sweep` and `merge` of a study without `sampling:` say so at the study file's top level,
+/// located, with a hint (the message named the file but no line).
+#[test]
+fn a_sweep_without_sampling_is_a_located_error() {
+    let dir = scratch("no-sampling");
+    let text = std::fs::read_to_string("studies/best_comfort.yaml").unwrap();
+    let line = text
+        .lines()
+        .find(|l| l.starts_with("sampling:"))
+        .expect("the fixture has a sampling line");
+    let s = mutated_study(
+        &dir,
+        "nosampling.yaml",
+        "studies/best_comfort.yaml",
+        &[(line, "")],
+    );
+    let out = dir.join("out");
+    let shard = dir.join("sweep.shard-1-of-2.csv");
+    let shard = shard.to_str().unwrap();
+    for command in [vec!["sweep", &s], vec!["merge", &s, shard]] {
+        let mut args = command.clone();
+        args.extend(["--out", out.to_str().unwrap()]);
+        let err = fails(&args);
+        let command = command[0];
+        assert!(err.contains("nosampling.yaml:1:1"), "{command}: {err}");
+        assert!(
+            err.contains("no `sampling` section") && err.contains("hint"),
+            "{err}"
+        );
+    }
+}

@@ -54,6 +54,33 @@ fn load(args: &VariationArgs) -> Result<(VariationStudy, CasePlan, PathBuf), Rep
     Ok((v, plan, out))
 }
 
+/// `sweep` and `merge` need the study's `sampling:` section: its absence is a located error at
+/// the top of the study file, like every other problem of the file.
+fn require_sampling(v: &VariationStudy, args: &VariationArgs, command: &str) -> Result<(), Reported> {
+    use ridegen_model_spec::diagnostics::{Diagnostic, Diagnostics, Severity};
+    if v.sampling.is_some() {
+        return Ok(());
+    }
+    let d = Diagnostics {
+        items: vec![Diagnostic {
+            severity: Severity::Error,
+            file: args.study.display().to_string().into(),
+            pos: ridegen_model_spec::yaml::Pos {
+                line: 1,
+                column: 1,
+                byte: Some(0),
+            },
+            path: "sampling".into(),
+            message: format!("the study has no `sampling` section; `{command}` needs one"),
+            hint: Some(
+                "add one at the top level, e.g. `sampling: {method: halton, samples: 256, seed: 1}` (docs/variation.md)"
+                    .into(),
+            ),
+        }],
+    };
+    Err(report_diagnostics(&d, args.format))
+}
+
 /// Runs `f` on a pool of `threads` workers (or rayon's global pool).
 fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> Result<T, Reported> {
     match threads {
@@ -224,6 +251,7 @@ fn summary_text(v: &VariationStudy, summary: &json::Sweep) -> String {
 /// `ridegen sweep`.
 pub fn sweep_command(args: &VariationArgs, resume: bool, shard: Option<&str>) -> Result<(), Reported> {
     let (v, plan, out) = load(args)?;
+    require_sampling(&v, args, "sweep")?;
     let shard = match shard {
         None => Shard::WHOLE,
         Some(s) => Shard::parse(s).map_err(fail)?,
@@ -289,6 +317,7 @@ pub fn sweep_command(args: &VariationArgs, resume: bool, shard: Option<&str>) ->
 /// `ridegen merge`.
 pub fn merge_command(args: &VariationArgs, shards: &[PathBuf]) -> Result<(), Reported> {
     let (v, _, out) = load(args)?;
+    require_sampling(&v, args, "merge")?;
     let target = out.join(Shard::WHOLE.file_name());
     if target.exists() {
         return Err(fail(format!(

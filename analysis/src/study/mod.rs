@@ -467,7 +467,7 @@ pub(crate) fn read_base(r: &mut Reader, top: &Map, path: &Path) -> Base {
         }
     }
     let loads = match (&model, top.get("loads")) {
-        (Some((_, m, _)), Some(n)) => read_loads(r, m, n),
+        (Some((_, m, d)), Some(n)) => read_loads(r, m, d, n),
         _ => Vec::new(),
     };
 
@@ -601,7 +601,7 @@ fn read_roads(r: &mut Reader, node: &Node) -> Vec<StudyRoad> {
     out
 }
 
-fn read_loads(r: &mut Reader, model: &Model, node: &Node) -> Vec<StudyLoad> {
+fn read_loads(r: &mut Reader, model: &Model, d: &Derivation, node: &Node) -> Vec<StudyLoad> {
     let entries = r.named(node, "loads", "load");
     if lists_nothing(node) {
         r.error(
@@ -669,6 +669,20 @@ fn read_loads(r: &mut Reader, model: &Model, node: &Node) -> Vec<StudyLoad> {
                         field.text, field.path
                     ),
                     None,
+                );
+                ok = false;
+            }
+        }
+        // What `check` makes sure of at the file's values, at this load's: finite matrices, no
+        // mechanism, no ill-conditioning (a load is an analysis's parameter set).
+        if ok && !overrides.is_empty() {
+            let set = fields.get("set").unwrap_or(value);
+            for diag in d.check_values(&params, &format!("load '{}''s values", key.name)) {
+                r.error(
+                    set.pos,
+                    &join(&path, "set"),
+                    format!("with this load: {}", diag.message),
+                    diag.hint,
                 );
                 ok = false;
             }

@@ -455,7 +455,27 @@ impl Derivation {
 /// ([`Derivation::degeneracies`]) runs on the evaluated model; it is never skipped silently:
 /// if K cannot be evaluated, that is the error reported.
 pub(super) fn check_numeric(d: &Derivation, diags: &mut Vec<Diagnostic>) {
-    let params = d.model.default_parameters();
+    check_values(
+        d,
+        d.model.default_parameters(),
+        "the file's parameter values",
+        diags,
+    );
+}
+
+impl Derivation {
+    /// The checks `check` makes at the file's values ([`check_numeric`]), at `params`: every
+    /// quantity an analysis evaluates is a finite number, and K has no mechanism or
+    /// ill-conditioning. A study runs it for each load's parameter set; `values` names the set
+    /// in the messages ("load 'low''s values").
+    pub fn check_values(&self, params: &ParameterSet, values: &str) -> Vec<Diagnostic> {
+        let mut diags = Vec::new();
+        check_values(self, params.clone(), values, &mut diags);
+        diags
+    }
+}
+
+fn check_values(d: &Derivation, params: ParameterSet, values: &str, diags: &mut Vec<Diagnostic>) {
     let coord = |i: usize| d.coordinates[i].name.as_str();
     let input = |j: usize| d.inputs[j].name.as_str();
     let mut quantities: Vec<(String, Vec<(String, &crate::symbolic::Expr)>)> = Vec::new();
@@ -552,7 +572,7 @@ pub(super) fn check_numeric(d: &Derivation, diags: &mut Vec<Diagnostic>) {
             d,
             &params,
             &expr.symbols().iter().map(|s| s.name().to_string()).collect::<Vec<_>>(),
-            format!("{what} is not a finite number at the file's parameter values ({reason})"),
+            format!("{what} is not a finite number at {values} ({reason})"),
             "no analysis can use this model: a value this large or small overflows in the equations of motion; check the value and unit of the parameters named",
         ));
     }
