@@ -774,3 +774,24 @@ fn a_sweep_without_sampling_is_a_located_error() {
         );
     }
 }
+
+/// `simulate --speed 1e9` printed metrics of hundreds of metres of suspension travel with exit
+/// 0: at that speed the road's band lies far above the Nyquist frequency and the sampled input
+/// aliases. It is an error naming `--speed` and `--rate`; an ordinary speed still runs.
+#[test]
+fn a_simulation_whose_road_aliases_is_an_error_naming_speed_and_rate() {
+    let dir = scratch("aliased");
+    let out = dir.join("s.csv");
+    let mut args = simulate_args(QUARTER, out.to_str().unwrap());
+    let speed = args.iter().position(|x| *x == "--speed").unwrap() + 1;
+    args[speed] = "1e9";
+    let err = fails(&args);
+    assert!(
+        err.contains("--speed") && err.contains("--rate") && err.contains("Nyquist"),
+        "{err}"
+    );
+    assert!(!out.exists(), "nothing is written");
+    args[speed] = "60";
+    let o = ridegen(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}

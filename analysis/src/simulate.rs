@@ -79,6 +79,16 @@ pub enum SimulateError {
     },
     /// The road or a contact station is invalid.
     Road(String),
+    /// At this speed the road's band reaches above the sampling's Nyquist frequency: the
+    /// sampled input aliases and the stepping cannot resolve it.
+    Aliased {
+        /// The speed, m/s.
+        speed_mps: f64,
+        /// The road's highest temporal frequency `n_max · V`, Hz.
+        road_hz: f64,
+        /// The sampling rate, Hz.
+        rate_hz: f64,
+    },
     /// The effective stiffness is not positive definite.
     Integrator,
     /// An output's history or metrics are not finite: the inputs make the response overflow.
@@ -111,6 +121,20 @@ impl fmt::Display for SimulateError {
                  --duration or a lower --rate"
             ),
             SimulateError::Road(m) => f.write_str(m),
+            SimulateError::Aliased {
+                speed_mps,
+                road_hz,
+                rate_hz,
+            } => write!(
+                f,
+                "--speed: at {} km/h the road's spatial band reaches {road_hz:.4e} Hz, above the \
+                 Nyquist frequency {:.4e} Hz of --rate {rate_hz} Hz: the sampled road input would \
+                 alias and the response would be meaningless; lower --speed, or raise --rate above \
+                 {:.4e} Hz (or lower the road's n_max)",
+                crate::response::kmh_text(*speed_mps),
+                rate_hz / 2.0,
+                2.0 * road_hz
+            ),
             SimulateError::Integrator => f.write_str(
                 "Newmark set-up failed: the mass or effective stiffness matrix is not positive definite",
             ),
@@ -352,6 +376,16 @@ pub fn road_input(
         .road
         .validate()
         .map_err(|e| SimulateError::Road(e.to_string()))?;
+    // The sampled input must resolve the road's band at this speed (the realisation is exact
+    // at the samples, but above the Nyquist frequency it aliases).
+    let road_hz = settings.road.n_max * v;
+    if road_hz > rate / 2.0 {
+        return Err(SimulateError::Aliased {
+            speed_mps: v,
+            road_hz,
+            rate_hz: rate,
+        });
+    }
     let lead = (settings.lead_in_s * rate).round();
     let record = (duration * rate).round().max(1.0);
     // Memory: the contacts' elevations and slopes; the outputs are checked in `simulate_on`.

@@ -464,7 +464,7 @@ pub(super) fn check_numeric(d: &Derivation, diags: &mut Vec<Diagnostic>) {
 }
 
 impl Derivation {
-    /// The checks `check` makes at the file's values ([`check_numeric`]), at `params`: every
+    /// The checks `check` makes at the file's values, at `params`: every
     /// quantity an analysis evaluates is a finite number, and K has no mechanism or
     /// ill-conditioning. A study runs it for each load's parameter set; `values` names the set
     /// in the messages ("load 'low''s values").
