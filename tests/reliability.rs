@@ -795,3 +795,25 @@ fn a_simulation_whose_road_aliases_is_an_error_naming_speed_and_rate() {
     let o = ridegen(&args);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
+
+/// A damping rate in the file that swamps every stiffness passes the static checks but makes
+/// every frequency analysis singular: `check` checks the dynamic stiffness at the ends of the
+/// ISO 2631-1 band and locates it at the parameter (a fuzzed model gave "singular at 1 Hz" from
+/// `response` with no location).
+#[test]
+fn a_damping_that_swamps_the_dynamic_stiffness_fails_check_at_the_parameter() {
+    let dir = scratch("swamping-damping");
+    let m = mutated(
+        &dir,
+        "damped.yaml",
+        QUARTER,
+        &[("c_s: {value: 1000,", "c_s: {value: 1e300,")],
+    );
+    let err = fails(&["check", &m]);
+    assert!(
+        err.contains("damped.yaml:") && err.contains("parameters.c_s"),
+        "{err}"
+    );
+    assert!(err.contains("ill-conditioned") && err.contains("0.5 Hz"), "{err}");
+    assert!(!err.contains("singular"), "{err}");
+}

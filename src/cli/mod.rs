@@ -352,9 +352,7 @@ fn prepare(args: &ModelArgs) -> Result<(Model, Derivation, ParameterSet), Report
     Ok((model, derivation, params))
 }
 
-/// The frequencies (Hz) at which the dynamic stiffness `K + sC + s²M` is checked for
-/// conditioning: the ends of the ISO 2631-1 band.
-const CONDITIONING_HZ: [f64; 2] = [0.5, 80.0];
+use ridegen_model_spec::derive::CONDITIONING_HZ;
 
 /// With `--set` values, the matrices must still be usable: a value that makes the stiffness or
 /// dynamic stiffness ill-conditioned (or a mechanism) is an error naming the `--set` flags of

@@ -32,7 +32,9 @@ mod print;
 pub mod structure;
 
 pub use energy::{EnergyTerm, QuadraticForm};
-pub use numeric::{Contribution, DEGENERATE_PIVOT, Degeneracy, EvalError, NumericModel, short};
+pub use numeric::{
+    CONDITIONING_HZ, Contribution, DEGENERATE_PIVOT, Degeneracy, EvalError, NumericModel, short,
+};
 
 use crate::diagnostics::{Diagnostic, Diagnostics, Severity};
 use crate::spec::{CoordinateId, ForeAft, Model, Motion, OutputKind};

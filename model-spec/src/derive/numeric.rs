@@ -448,6 +448,11 @@ impl Derivation {
     }
 }
 
+/// The frequencies (Hz) at which `check` (and the CLI after `--set`) checks the dynamic
+/// stiffness `K + sC + s²M` for conditioning: the ends of the ISO 2631-1 band, so a damping
+/// rate that swamps the stiffness is found before an analysis meets a singular matrix.
+pub const CONDITIONING_HZ: [f64; 2] = [0.5, 80.0];
+
 /// Evaluates everything an analysis will at the file's parameter values — M, C, K, Kq, Cq,
 /// the output maps, gravity, the contacts and their stations — and reports each quantity that
 /// is not a finite number, with the parameters in the failing entry (located at the most
@@ -579,7 +584,7 @@ fn check_values(d: &Derivation, params: ParameterSet, values: &str, diags: &mut 
     if failed {
         return;
     }
-    match d.degeneracies(&params, &[]) {
+    match d.degeneracies(&params, &CONDITIONING_HZ) {
         Err(e) => diags.push(parameter_diagnostic(
             d,
             &params,
