@@ -406,3 +406,34 @@ fn a_variable_named_objective_does_not_shift_the_columns() {
         "best objective {objective} in {best}"
     );
 }
+
+/// The optimum is written before its time-domain confirmation, so a confirmation that fails
+/// after the search (here: the record aliases a road band that reaches 222 Hz at 90 km/h with
+/// the 400 Hz confirmation rate) loses nothing: the error says so and the files exist.
+#[test]
+fn an_optimum_survives_a_failed_confirmation() {
+    let dir = scratch("optimize-unconfirmed");
+    let s = study(&dir, 10, 60);
+    let text = read(&s)
+        .replace("values: [30 kg, 35 kg, 45 kg]", "range: [30 kg, 45 kg]")
+        .replace("max: 12 mm", "max: 20 mm")
+        .replace("road: \"iso8608:B\"", "road: \"gd0=6.4e-5,w=2,nmax=8.9\"")
+        .replace("road: \"iso8608:C\"", "road: \"gd0=2.56e-4,w=2,nmax=8.9\"");
+    std::fs::write(&s, text).unwrap();
+    let out = dir.join("o");
+    let e = fails(&[
+        "optimize",
+        s.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--confirm-seconds",
+        "2",
+        "--confirm-rate",
+        "400",
+    ]);
+    assert!(e.contains("confirmation failed") && e.contains("Nyquist"), "{e}");
+    let v: Value = serde_json::from_str(&read(&out.join("optimize.json"))).unwrap();
+    assert_eq!(v["best"]["evaluation"]["feasible"], true, "{v}");
+    assert!(v["time_domain"].is_null(), "unconfirmed: {v}");
+    assert!(out.join("optimize.md").exists());
+}

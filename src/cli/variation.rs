@@ -392,7 +392,12 @@ pub fn optimize_command(
     })?;
     let ((result, kind), check) = dispatched.map_err(fail)?;
     let o = result.map_err(|e| fail(format!("{}: {e}", args.study.display())))?;
-    let check = check.transpose().map_err(fail)?;
+    // The optimum is written even when its time-domain confirmation fails: the search's result
+    // is not lost to a failure after it.
+    let (check, confirmation_error) = match check.transpose() {
+        Ok(c) => (c, None),
+        Err(e) => (None, Some(e)),
+    };
     let backend = kind.to_string();
     std::fs::create_dir_all(&out).map_err(|e| fail(format!("{}: {e}", out.display())))?;
     let json = report::optimize_json(&v, &o, check.as_ref(), &backend);
@@ -401,6 +406,13 @@ pub fn optimize_command(
     report::write_json(&jp, &json).map_err(|e| fail(format!("{}: {e}", jp.display())))?;
     ridegen_analysis::output::write_atomic(&mp, md.as_bytes())
         .map_err(|e| fail(format!("{}: {e}", mp.display())))?;
+    if let Some(e) = confirmation_error {
+        return Err(fail(format!(
+            "the time-domain confirmation failed: {e} (the optimum is written, unconfirmed, to {} and {})",
+            jp.display(),
+            mp.display()
+        )));
+    }
     let evaluations: usize = o.starts.iter().map(|s| s.evaluations).sum();
     match args.format {
         Format::Json => emit(&format!("{}\n", json::pretty(&json))),
