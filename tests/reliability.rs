@@ -817,3 +817,30 @@ fn a_damping_that_swamps_the_dynamic_stiffness_fails_check_at_the_parameter() {
     assert!(err.contains("ill-conditioned") && err.contains("0.5 Hz"), "{err}");
     assert!(!err.contains("singular"), "{err}");
 }
+
+/// An analysis band's upper edge is bounded where ω²M could overflow: a fuzzed study with
+/// `hi_hz: 1e300` ended as "singular at 1e300 Hz" without a location; `--band` too.
+#[test]
+fn a_band_beyond_the_analysis_limit_is_a_located_error() {
+    let dir = scratch("band-limit");
+    let s = mutated_study(
+        &dir,
+        "band.yaml",
+        "studies/table5.yaml",
+        &[("hi_hz: 80", "hi_hz: 1e300")],
+    );
+    let err = fails(&["study", &s, "--out", dir.join("out").to_str().unwrap()]);
+    assert!(err.contains("band.yaml:") && err.contains("= at: band"), "{err}");
+    assert!(err.contains("1e300 Hz is above 1e5 Hz"), "{err}");
+    let err = fails(&[
+        "response",
+        QUARTER,
+        "--road",
+        "iso8608:C",
+        "--speed",
+        "60",
+        "--band",
+        "0.5-1e300",
+    ]);
+    assert!(err.contains("--band") && err.contains("above 1e5 Hz"), "{err}");
+}

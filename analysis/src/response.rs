@@ -142,9 +142,21 @@ pub fn road_band_at_speed(road: &RoadProfile, speed_mps: f64, band: Band) -> Res
     }
 }
 
-/// A frequency band checked for use (positive, finite, `lo < hi`).
+/// The highest upper edge of an analysis band, Hz: a thousand times ISO 2631-1's 80 Hz, yet
+/// far from where `ω²` and `ω²M` overflow (a study band to 1e300 Hz ended as "singular at
+/// 1e300 Hz").
+pub const MAX_BAND_HZ: f64 = 1.0e5;
+
+/// An analysis band checked for use (positive, finite, `lo < hi ≤` [`MAX_BAND_HZ`]).
 pub fn band(lo_hz: f64, hi_hz: f64) -> Result<Band, ResponseError> {
-    Band::new(lo_hz, hi_hz).map_err(|e| ResponseError::Band(e.to_string()))
+    let b = Band::new(lo_hz, hi_hz).map_err(|e| ResponseError::Band(e.to_string()))?;
+    if hi_hz > MAX_BAND_HZ {
+        return Err(ResponseError::Band(format!(
+            "the band's upper edge {hi_hz:e} Hz is above {MAX_BAND_HZ:e} Hz: ride and vibration \
+             analyses end far below, and beyond it ω²M leaves what f64 holds for real vehicles"
+        )));
+    }
+    Ok(b)
 }
 
 /// Parses `LO-HI` (Hz), e.g. `0.5-80`.

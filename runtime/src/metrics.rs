@@ -288,12 +288,10 @@ impl fmt::Display for BandError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "empty or invalid frequency band {}–{} Hz: the edges must be positive, the lower \
-             below the upper, and the upper at most {} Hz (ride and vibration analyses end far \
-             below; beyond it ω²M leaves what f64 holds for any real vehicle)",
+            "empty or invalid frequency band {}–{} Hz: the edges must be positive and finite \
+             with the lower below the upper",
             Edge(self.lo_hz),
-            Edge(self.hi_hz),
-            Band::MAX_HZ
+            Edge(self.hi_hz)
         )
     }
 }
@@ -308,13 +306,9 @@ impl Band {
         hi_hz: 80.0,
     };
 
-    /// The highest upper edge a band may have, Hz: a thousand times ISO 2631-1's 80 Hz and
-    /// beyond ISO 8041-1's instruments, yet far from where `ω²` and `ω² M` overflow.
-    pub const MAX_HZ: f64 = 1.0e5;
-
-    /// `lo_hz`–`hi_hz`, both positive, `lo < hi ≤` [`Band::MAX_HZ`].
+    /// `lo_hz`–`hi_hz`, both positive and finite, `lo < hi`.
     pub fn new(lo_hz: f64, hi_hz: f64) -> Result<Self, BandError> {
-        if lo_hz > 0.0 && hi_hz <= Band::MAX_HZ && lo_hz < hi_hz {
+        if lo_hz > 0.0 && hi_hz.is_finite() && lo_hz < hi_hz {
             Ok(Band { lo_hz, hi_hz })
         } else {
             Err(BandError { lo_hz, hi_hz })
@@ -588,25 +582,15 @@ pub fn health_caution_zone(duration_s: f64) -> Result<CautionZone, MetricError> 
 mod tests {
     use super::*;
 
-    /// A band's upper edge is bounded where ω² M could overflow (a fuzzed study's `hi_hz:
-    /// 1e300` ended as "singular at 1e300 Hz"); the message writes the edges as people do.
+    /// Invalid bands are refused; the message writes the edges as people do (`1e300`, not
+    /// three hundred digits).
     #[test]
-    fn band_edges_are_bounded() {
-        assert!(Band::new(0.5, Band::MAX_HZ).is_ok());
-        for (lo, hi) in [
-            (0.5, 1e300),
-            (0.5, f64::INFINITY),
-            (0.5, f64::NAN),
-            (0.0, 80.0),
-            (80.0, 0.5),
-        ] {
+    fn invalid_bands_are_refused_with_readable_edges() {
+        for (lo, hi) in [(0.5, f64::INFINITY), (0.5, f64::NAN), (0.0, 80.0), (80.0, 0.5)] {
             assert!(Band::new(lo, hi).is_err(), "{lo}–{hi}");
         }
-        let text = std::string::ToString::to_string(&Band::new(0.5, 1e300).unwrap_err());
-        assert!(
-            text.contains("0.5–1e300 Hz") && text.contains("100000 Hz"),
-            "{text}"
-        );
+        let text = std::string::ToString::to_string(&Band::new(1e300, 0.5).unwrap_err());
+        assert!(text.contains("1e300–0.5 Hz"), "{text}");
     }
 
     #[test]

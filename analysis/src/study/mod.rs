@@ -411,7 +411,7 @@ pub(crate) fn read_base(r: &mut Reader, top: &Map, path: &Path) -> Base {
         let hi = fields
             .get("hi_hz")
             .and_then(|n| r.positive(n, "band.hi_hz", "Hz"));
-        match Band::new(lo.unwrap_or(band.lo_hz()), hi.unwrap_or(band.hi_hz())) {
+        match crate::response::band(lo.unwrap_or(band.lo_hz()), hi.unwrap_or(band.hi_hz())) {
             Ok(b) => band = b,
             Err(e) => r.error(
                 node.pos,
