@@ -103,6 +103,20 @@ struct DerivativeAt {
     dd: DVector<Complex<f64>>,
 }
 
+/// What the derivative solves at one frequency share across its speeds.
+struct AtFrequency {
+    /// The frequency's index in the grid.
+    index: usize,
+    /// The objective row on X: `Oq − ω²Oa + iωOv`.
+    c: DVector<Complex<f64>>,
+    /// The objective row on u: `Or + iωOrv`.
+    dcoef: DVector<Complex<f64>>,
+    /// `Kq + iωCq`.
+    g_in: DMatrix<Complex<f64>>,
+    /// Per parameter.
+    terms: Vec<DerivativeAt>,
+}
+
 /// Exact sensitivities of the objective to each of `names`, at the baseline: the engine's loop
 /// ([`frequency_loop_with`]) on the interpreted model, whose factor at each frequency also
 /// solves every parameter's `∂X`.
@@ -162,8 +176,9 @@ pub fn exact(v: &VariationStudy, plan: &CasePlan, names: &[String]) -> Result<Ve
         let (n, ri) = (nm.n, nm.r);
         let row = nm.outputs[objective].clone();
         let (kq, cq) = (dense(n, ri, &nm.input_stiffness), dense(n, ri, &nm.input_damping));
-        // The frequency the per-parameter terms below were built at.
-        let mut at_frequency: Option<(usize, Vec<DerivativeAt>)> = None;
+        // The frequency-only terms (the objective row `c`, `d`, the input matrix and every
+        // parameter's derivatives), built once per frequency for all its speeds.
+        let mut at_frequency: Option<AtFrequency> = None;
         let mut failed = None;
         frequency_loop_with(
             &mut backend,
@@ -174,7 +189,7 @@ pub fn exact(v: &VariationStudy, plan: &CasePlan, names: &[String]) -> Result<Ve
             |b, k, i, h| {
                 let s = speeds[k];
                 let w = 2.0 * PI * plan.frequencies[i];
-                if at_frequency.as_ref().is_none_or(|(f, _)| *f != i) {
+                if at_frequency.as_ref().is_none_or(|a| a.index != i) {
                     let terms = dn
                         .iter()
                         .map(|dm| {
@@ -204,33 +219,43 @@ pub fn exact(v: &VariationStudy, plan: &CasePlan, names: &[String]) -> Result<Ve
                             }
                         })
                         .collect();
-                    at_frequency = Some((i, terms));
+                    at_frequency = Some(AtFrequency {
+                        index: i,
+                        c: DVector::from_fn(n, |p_, _| {
+                            Complex::new(
+                                row.displacement[p_] - w * w * row.acceleration[p_],
+                                w * row.velocity[p_],
+                            )
+                        }),
+                        dcoef: DVector::from_fn(ri, |j, _| Complex::new(row.road[j], w * row.road_rate[j])),
+                        g_in: DMatrix::from_fn(n, ri, |p_, j| Complex::new(kq[(p_, j)], w * cq[(p_, j)])),
+                        terms,
+                    });
                 }
-                let Some((_, terms)) = &at_frequency else {
+                let Some(AtFrequency {
+                    c,
+                    dcoef,
+                    g_in,
+                    terms,
+                    ..
+                }) = &at_frequency
+                else {
                     return;
                 };
                 let y = h[0];
                 let g = plan.weights[i] * plan.shape[s * nf + i] * plan.objective_weighting[i];
                 sigma2[load * ns + s] += y.norm_sqr() * g;
                 let u = DVector::from_column_slice(plan.phasors.at(s, i));
-                let x = b.solution().clone();
-                let c = DVector::from_fn(n, |p_, _| {
-                    Complex::new(
-                        row.displacement[p_] - w * w * row.acceleration[p_],
-                        w * row.velocity[p_],
-                    )
-                });
-                let dcoef = DVector::from_fn(ri, |j, _| Complex::new(row.road[j], w * row.road_rate[j]));
-                let g_in = DMatrix::from_fn(n, ri, |p_, j| Complex::new(kq[(p_, j)], w * cq[(p_, j)]));
+                let x = b.solution();
                 let v_ = plan.speeds_mps[s];
                 for (k, t) in terms.iter().enumerate() {
                     let du = DVector::from_fn(ri, |j, _| Complex::new(0.0, -w * doffsets[k][j] / v_) * u[j]);
-                    let db = &t.dg * &u + &g_in * &du;
-                    let Some(dx) = b.solve_factored(&(db - &t.da * &x)) else {
+                    let db = &t.dg * &u + g_in * &du;
+                    let Some(dx) = b.solve_factored(&(db - &t.da * x)) else {
                         failed.get_or_insert(plan.frequencies[i]);
                         return;
                     };
-                    let dy = t.dc.dot(&x) + c.dot(&dx) + t.dd.dot(&u) + dcoef.dot(&du);
+                    let dy = t.dc.dot(x) + c.dot(&dx) + t.dd.dot(&u) + dcoef.dot(&du);
                     dsigma2[(load * ns + s) * np + k] += 2.0 * (y.conj() * dy).re * g;
                 }
             },
