@@ -66,7 +66,32 @@ pub trait Backend: Clone + Send {
     /// The tracked outputs' transfer values for the contact phasors `inputs`, at the `omega`
     /// last factored.
     fn respond(&mut self, omega: f64, inputs: &[Complex<f64>], out: &mut [Complex<f64>]);
+    /// How many frequencies [`Backend::factor_lanes`] and [`Backend::respond_lanes`] evaluate
+    /// in one call (1 ..= [`MAX_LANES`]); 1, the default, means the backend is scalar and
+    /// [`frequency_loop`] uses [`Backend::factor`] and [`Backend::respond`] only.
+    fn lanes(&self) -> usize {
+        1
+    }
+    /// Factors the dynamic stiffness at every `omegas[l]` (one to [`Backend::lanes`] of them)
+    /// at once; false if it is singular at any of them. Implemented by backends with more than
+    /// one lane.
+    fn factor_lanes(&mut self, omegas: &[f64]) -> bool {
+        omegas.len() == 1 && self.factor(omegas[0])
+    }
+    /// The tracked outputs' transfer values at each frequency of the last
+    /// [`Backend::factor_lanes`], for the contact phasors `inputs` (lane-major: `omegas.len()`
+    /// vectors of one value per contact), lane-major (`omegas.len()` blocks of one value per
+    /// tracked output), in the backend's own buffer. Implemented by backends with more than
+    /// one lane (the default answers nothing, which the loop treats as a failed solve).
+    fn respond_lanes(&mut self, omegas: &[f64], inputs: &[Complex<f64>]) -> &[Complex<f64>] {
+        let _ = (omegas, inputs);
+        &[]
+    }
 }
+
+/// The most frequencies a [`Backend`] evaluates in one call ([`Backend::lanes`]): 4, the
+/// `f64` lanes of a 256-bit vector register (AVX2).
+pub const MAX_LANES: usize = 4;
 
 /// The dynamic stiffness is singular (or its solution not finite) at a frequency.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -169,12 +194,23 @@ impl PhasorTable {
         let at = (set * self.points + i) * self.contacts;
         &self.data[at..at + self.contacts]
     }
+
+    /// The input vectors of `set` at the `count` frequencies from `i`, one after the other.
+    pub fn block(&self, set: usize, i: usize, count: usize) -> &[Complex<f64>] {
+        let at = (set * self.points + i) * self.contacts;
+        &self.data[at..at + count * self.contacts]
+    }
 }
 
 /// The evaluation loop: for every frequency, one factorisation; for every phasor set in
 /// `sets`, one solve; `visit(k, i, h)` receives the tracked outputs' transfer values `h` of
 /// `sets[k]` at frequency `i`. `responses` is the caller's scratch, one slot per tracked
 /// output. The backend must be prepared. A solution that is not finite is [`Singular`].
+///
+/// A backend with several lanes ([`Backend::lanes`]) is factored and solved for that many
+/// consecutive frequencies at once; the visits then come a block of frequencies at a time
+/// (per block: per set, per frequency), so a visitor must not assume the scalar order beyond
+/// "every `(k, i)` exactly once".
 pub fn frequency_loop<B: Backend>(
     backend: &mut B,
     frequencies: &[f64],
@@ -183,14 +219,53 @@ pub fn frequency_loop<B: Backend>(
     responses: &mut [Complex<f64>],
     mut visit: impl FnMut(usize, usize, &[Complex<f64>]),
 ) -> Result<(), Singular> {
-    frequency_loop_with(backend, frequencies, phasors, sets, responses, |_, k, i, h| {
-        visit(k, i, h)
-    })
+    let lanes = backend.lanes().clamp(1, MAX_LANES);
+    if lanes == 1 {
+        return frequency_loop_with(backend, frequencies, phasors, sets, responses, |_, k, i, h| {
+            visit(k, i, h)
+        });
+    }
+    let t = responses.len();
+    let mut omegas = [0.0; MAX_LANES];
+    for start in (0..frequencies.len()).step_by(lanes) {
+        let block = &frequencies[start..(start + lanes).min(frequencies.len())];
+        let omegas = &mut omegas[..block.len()];
+        for (w, &f) in omegas.iter_mut().zip(block) {
+            *w = 2.0 * PI * f;
+        }
+        if !backend.factor_lanes(omegas) {
+            // Which one: the scalar factorisation names the frequency.
+            let at = block
+                .iter()
+                .find(|&&f| !backend.factor(2.0 * PI * f))
+                .unwrap_or(&block[0]);
+            return Err(Singular { frequency_hz: *at });
+        }
+        for (k, &s) in sets.iter().enumerate() {
+            let h = backend.respond_lanes(omegas, phasors.block(s, start, block.len()));
+            if h.len() < block.len() * t {
+                return Err(Singular {
+                    frequency_hz: block[0],
+                });
+            }
+            for (l, h) in h.chunks_exact(t.max(1)).take(block.len()).enumerate() {
+                let h = &h[..t];
+                if !h.iter().all(|y| y.re.is_finite() && y.im.is_finite()) {
+                    return Err(Singular {
+                        frequency_hz: block[l],
+                    });
+                }
+                visit(k, start + l, h);
+            }
+        }
+    }
+    Ok(())
 }
 
 /// [`frequency_loop`] whose visitor also gets the backend, factored at frequency `i` and just
 /// solved for `sets[k]`: what a derivative needs (the full solution, more solves with the
-/// same factor — [`Interpreted::solution`], [`Interpreted::solve_factored`]).
+/// same factor — [`Interpreted::solution`], [`Interpreted::solve_factored`]). It is always
+/// scalar (one frequency at a time), whatever [`Backend::lanes`] says.
 pub fn frequency_loop_with<B: Backend>(
     backend: &mut B,
     frequencies: &[f64],
@@ -459,5 +534,101 @@ impl Backend for Interpreted<'_> {
             }
             *slot = y;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ridegen_model_spec::derive::derive;
+    use ridegen_model_spec::spec::load_file;
+
+    /// A backend of `lanes` lanes made of one scalar backend per lane: what the block loop
+    /// must reduce to.
+    #[derive(Clone)]
+    struct Laned<B: Backend> {
+        lanes: Vec<B>,
+        out: Vec<Complex<f64>>,
+        tracked: usize,
+    }
+
+    impl<B: Backend> Backend for Laned<B> {
+        fn prepare(&mut self, overrides: &[(&str, f64)], tracked: &[usize]) -> Result<(), EvalError> {
+            self.tracked = tracked.len();
+            self.lanes
+                .iter_mut()
+                .try_for_each(|b| b.prepare(overrides, tracked))
+        }
+        fn static_values(&mut self, outputs: &[usize], out: &mut [f64]) -> Result<(), EvalError> {
+            self.lanes[0].static_values(outputs, out)
+        }
+        fn factor(&mut self, omega: f64) -> bool {
+            self.lanes[0].factor(omega)
+        }
+        fn respond(&mut self, omega: f64, inputs: &[Complex<f64>], out: &mut [Complex<f64>]) {
+            self.lanes[0].respond(omega, inputs, out)
+        }
+        fn lanes(&self) -> usize {
+            self.lanes.len()
+        }
+        fn factor_lanes(&mut self, omegas: &[f64]) -> bool {
+            omegas.iter().zip(&mut self.lanes).all(|(&w, b)| b.factor(w))
+        }
+        fn respond_lanes(&mut self, omegas: &[f64], inputs: &[Complex<f64>]) -> &[Complex<f64>] {
+            let (t, r) = (self.tracked, inputs.len() / omegas.len());
+            self.out.resize(omegas.len() * t, Complex::new(0.0, 0.0));
+            for (l, (&w, b)) in omegas.iter().zip(&mut self.lanes).enumerate() {
+                b.respond(w, &inputs[l * r..(l + 1) * r], &mut self.out[l * t..(l + 1) * t]);
+            }
+            &self.out
+        }
+    }
+
+    #[test]
+    fn the_block_loop_visits_every_frequency_and_set_once_with_the_scalar_values() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../models/tractor_semitrailer.yaml");
+        let d = derive(&load_file(std::path::Path::new(path)).expect("loads")).expect("derives");
+        let tracked = [0, 2, 5];
+        let mut scalar = Interpreted::new(&d);
+        scalar.prepare(&[], &tracked).expect("prepares");
+        // 11 frequencies: two full blocks of 4 and a partial one of 3.
+        let frequencies: Vec<f64> = (0..11).map(|i| 0.7 + 1.9 * i as f64).collect();
+        let offsets: Vec<f64> = (0..d.inputs.len()).map(|j| 1.3 * j as f64).collect();
+        let phasors = PhasorTable::delayed(&frequencies, &[11.0, 17.0], &offsets);
+        let sets = [1, 0];
+        let mut responses = vec![Complex::new(0.0, 0.0); tracked.len()];
+        let mut expected = vec![None; sets.len() * frequencies.len()];
+        frequency_loop(
+            &mut scalar,
+            &frequencies,
+            &phasors,
+            &sets,
+            &mut responses,
+            |k, i, h| {
+                expected[k * frequencies.len() + i] = Some(h.to_vec());
+            },
+        )
+        .expect("solves");
+        let mut laned = Laned {
+            lanes: vec![Interpreted::new(&d); MAX_LANES],
+            out: Vec::new(),
+            tracked: 0,
+        };
+        laned.prepare(&[], &tracked).expect("prepares");
+        let mut seen = vec![0; expected.len()];
+        frequency_loop(
+            &mut laned,
+            &frequencies,
+            &phasors,
+            &sets,
+            &mut responses,
+            |k, i, h| {
+                let at = k * frequencies.len() + i;
+                seen[at] += 1;
+                assert_eq!(Some(h), expected[at].as_deref(), "set {k}, frequency {i}");
+            },
+        )
+        .expect("solves");
+        assert!(seen.iter().all(|&n| n == 1), "visits: {seen:?}");
     }
 }
