@@ -12,6 +12,7 @@ pub mod balance;
 pub mod fixed_modes;
 pub mod float;
 pub mod frequency;
+pub mod lanes;
 pub mod linalg;
 pub mod metrics;
 pub mod modal_response;

@@ -1,0 +1,289 @@
+//! Four frequency points at once: `f64` and complex numbers in structure-of-arrays form.
+//!
+//! A frequency sweep solves the same sparse complex system at many frequencies; the operations
+//! are identical from point to point, only the numbers differ. [`F64x4`] holds one real number
+//! per lane and [`C64x4`] one complex number per lane as two [`F64x4`] (all real parts, then
+//! all imaginary parts), so that each arithmetic operation below is one loop over four lanes,
+//! which the compiler turns into one 256-bit vector instruction (AVX2) where the calling
+//! function is compiled for it, and into scalar code elsewhere. The arithmetic of each lane is
+//! exactly the scalar arithmetic of [`nalgebra::Complex`] (`(a+ib)(c+id) = (ac−bd) + i(ad+bc)`,
+//! no fused multiply-add), so a lane equals the scalar path to rounding of the same
+//! operations.
+//!
+//! # Dispatch
+//!
+//! Code is compiled for the target's baseline (x86-64: SSE2) unless a function asks for more
+//! with `#[target_feature(enable = "avx2")]`. [`avx2`] says whether the running CPU has it
+//! (detected once at run time with `std`; without `std`, whether the build already enables
+//! it), so a caller can keep one generic kernel, instantiate it inside a `target_feature`
+//! function and choose at run time, with the plain build as the fallback and the reference. No
+//! `-C target-cpu=native` is needed.
+
+use core::ops::{Add, AddAssign, Mul, MulAssign, Neg, Sub, SubAssign};
+use nalgebra::Complex;
+
+/// Lanes per vector.
+pub const LANES: usize = 4;
+
+/// Four `f64`, one per lane.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[repr(C, align(32))]
+pub struct F64x4(pub [f64; LANES]);
+
+/// Four complex numbers, one per lane, as their real and imaginary parts.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[repr(C, align(32))]
+pub struct C64x4 {
+    /// Real parts.
+    pub re: F64x4,
+    /// Imaginary parts.
+    pub im: F64x4,
+}
+
+macro_rules! lanewise {
+    ($a:expr, $b:expr, $op:tt) => {
+        F64x4([$a.0[0] $op $b.0[0], $a.0[1] $op $b.0[1], $a.0[2] $op $b.0[2], $a.0[3] $op $b.0[3]])
+    };
+}
+
+impl F64x4 {
+    /// Every lane `x`.
+    #[inline(always)]
+    pub const fn splat(x: f64) -> Self {
+        F64x4([x; LANES])
+    }
+
+    /// Every lane zero.
+    pub const ZERO: F64x4 = F64x4([0.0; LANES]);
+
+    /// `1/x` per lane.
+    #[inline(always)]
+    pub fn recip(self) -> Self {
+        lanewise!(F64x4::splat(1.0), self, /)
+    }
+
+    /// Whether every lane is finite and not zero.
+    #[inline(always)]
+    pub fn all_finite_nonzero(self) -> bool {
+        self.0.iter().all(|x| *x != 0.0 && x.is_finite())
+    }
+}
+
+impl Add for F64x4 {
+    type Output = F64x4;
+    #[inline(always)]
+    fn add(self, b: F64x4) -> F64x4 {
+        lanewise!(self, b, +)
+    }
+}
+
+impl Sub for F64x4 {
+    type Output = F64x4;
+    #[inline(always)]
+    fn sub(self, b: F64x4) -> F64x4 {
+        lanewise!(self, b, -)
+    }
+}
+
+impl Mul for F64x4 {
+    type Output = F64x4;
+    #[inline(always)]
+    fn mul(self, b: F64x4) -> F64x4 {
+        lanewise!(self, b, *)
+    }
+}
+
+impl Neg for F64x4 {
+    type Output = F64x4;
+    #[inline(always)]
+    fn neg(self) -> F64x4 {
+        F64x4([-self.0[0], -self.0[1], -self.0[2], -self.0[3]])
+    }
+}
+
+impl C64x4 {
+    /// Every lane zero.
+    pub const ZERO: C64x4 = C64x4 {
+        re: F64x4::ZERO,
+        im: F64x4::ZERO,
+    };
+
+    /// Every lane `z`.
+    #[inline(always)]
+    pub fn splat(z: Complex<f64>) -> Self {
+        C64x4 {
+            re: F64x4::splat(z.re),
+            im: F64x4::splat(z.im),
+        }
+    }
+
+    /// From one complex number per lane.
+    #[inline(always)]
+    pub fn from_lanes(z: [Complex<f64>; LANES]) -> Self {
+        C64x4 {
+            re: F64x4([z[0].re, z[1].re, z[2].re, z[3].re]),
+            im: F64x4([z[0].im, z[1].im, z[2].im, z[3].im]),
+        }
+    }
+
+    /// Lane `l`.
+    #[inline(always)]
+    pub fn lane(&self, l: usize) -> Complex<f64> {
+        Complex::new(self.re.0[l], self.im.0[l])
+    }
+
+    /// `re + i·im` per lane from two real vectors.
+    #[inline(always)]
+    pub fn new(re: F64x4, im: F64x4) -> Self {
+        C64x4 { re, im }
+    }
+
+    /// `|z|²` per lane.
+    #[inline(always)]
+    pub fn norm_sqr(self) -> F64x4 {
+        self.re * self.re + self.im * self.im
+    }
+
+    /// `z̄ / |z|²` per lane: the reciprocal as the scalar factorisations form it (one real
+    /// division, then two multiplications), and `|z|²` for the caller's pivot check.
+    #[inline(always)]
+    pub fn recip_with_norm(self) -> (C64x4, F64x4) {
+        let s = self.norm_sqr();
+        let inv = s.recip();
+        (
+            C64x4 {
+                re: self.re * inv,
+                im: -(self.im * inv),
+            },
+            s,
+        )
+    }
+
+    /// Real scaling per lane.
+    #[inline(always)]
+    pub fn scale(self, k: F64x4) -> Self {
+        C64x4 {
+            re: self.re * k,
+            im: self.im * k,
+        }
+    }
+}
+
+impl Add for C64x4 {
+    type Output = C64x4;
+    #[inline(always)]
+    fn add(self, b: C64x4) -> C64x4 {
+        C64x4 {
+            re: self.re + b.re,
+            im: self.im + b.im,
+        }
+    }
+}
+
+impl Sub for C64x4 {
+    type Output = C64x4;
+    #[inline(always)]
+    fn sub(self, b: C64x4) -> C64x4 {
+        C64x4 {
+            re: self.re - b.re,
+            im: self.im - b.im,
+        }
+    }
+}
+
+impl Mul for C64x4 {
+    type Output = C64x4;
+    /// `(a+ib)(c+id) = (ac − bd) + i(ad + bc)` per lane, as [`Complex`] multiplies.
+    #[inline(always)]
+    fn mul(self, b: C64x4) -> C64x4 {
+        C64x4 {
+            re: self.re * b.re - self.im * b.im,
+            im: self.re * b.im + self.im * b.re,
+        }
+    }
+}
+
+impl Neg for C64x4 {
+    type Output = C64x4;
+    #[inline(always)]
+    fn neg(self) -> C64x4 {
+        C64x4 {
+            re: -self.re,
+            im: -self.im,
+        }
+    }
+}
+
+impl AddAssign for C64x4 {
+    #[inline(always)]
+    fn add_assign(&mut self, b: C64x4) {
+        *self = *self + b;
+    }
+}
+
+impl SubAssign for C64x4 {
+    #[inline(always)]
+    fn sub_assign(&mut self, b: C64x4) {
+        *self = *self - b;
+    }
+}
+
+impl MulAssign for C64x4 {
+    #[inline(always)]
+    fn mul_assign(&mut self, b: C64x4) {
+        *self = *self * b;
+    }
+}
+
+/// Whether the running CPU has AVX2 (x86-64; false elsewhere). With `std` it is detected at
+/// run time (and cached by the standard library); without, it is whether the build enables it.
+#[inline]
+pub fn avx2() -> bool {
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    {
+        std::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(all(feature = "std", target_arch = "x86_64")))]
+    {
+        cfg!(target_feature = "avx2")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn z(l: usize, k: f64) -> Complex<f64> {
+        Complex::new(k * (l as f64 + 1.5) - 2.0, 0.75 * k - l as f64)
+    }
+
+    #[test]
+    fn each_lane_is_the_scalar_complex_arithmetic_exactly() {
+        let a = C64x4::from_lanes(core::array::from_fn(|l| z(l, 1.3)));
+        let b = C64x4::from_lanes(core::array::from_fn(|l| z(l, -0.7)));
+        let (inv, s) = a.recip_with_norm();
+        for l in 0..LANES {
+            let (x, y) = (z(l, 1.3), z(l, -0.7));
+            assert_eq!((a * b).lane(l), x * y);
+            assert_eq!((a + b).lane(l), x + y);
+            assert_eq!((a - b).lane(l), x - y);
+            assert_eq!((-a).lane(l), -x);
+            let n = x.re * x.re + x.im * x.im;
+            assert_eq!(s.0[l], n);
+            assert_eq!(inv.lane(l), Complex::new(x.re * (1.0 / n), -(x.im * (1.0 / n))));
+            // And it is the reciprocal (to rounding).
+            assert!((inv.lane(l) * x - Complex::new(1.0, 0.0)).norm() < 1e-15);
+        }
+        let mut c = a;
+        c -= b;
+        c *= b;
+        c += a;
+        for l in 0..LANES {
+            let (x, y) = (z(l, 1.3), z(l, -0.7));
+            assert_eq!(c.lane(l), (x - y) * y + x);
+        }
+        assert!(!F64x4([1.0, 0.0, 2.0, 3.0]).all_finite_nonzero());
+        assert!(!F64x4([1.0, f64::NAN, 2.0, 3.0]).all_finite_nonzero());
+        assert!(F64x4([1.0, -1.0, 2.0, 3.0]).all_finite_nonzero());
+    }
+}
