@@ -328,6 +328,80 @@ fn simulate_writes_time_histories_and_metrics() {
 }
 
 #[test]
+fn simulate_writes_only_the_outputs_asked_for_and_without_out_only_the_summary() {
+    let dir = scratch("simulate_only");
+    let csv = dir.join("run.csv");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "simulate",
+            QUARTER,
+            "--road",
+            "iso8608:C",
+            "--speed",
+            "50",
+            "--duration",
+            "4",
+            "--rate",
+            "500",
+            "--seed",
+            "3",
+            "--lead-in",
+            "2",
+            "--format",
+            "json",
+        ];
+        args.extend_from_slice(extra);
+        json_ok(&args)
+    };
+    let all = run(&[]);
+    assert_eq!(all["csv"], Value::Null, "no --out, no file");
+    assert!(files(&dir).is_empty(), "nothing written: {:?}", files(&dir));
+    let some = run(&[
+        "--output",
+        "tire_force",
+        "--output",
+        "body_vertical",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    // The selected outputs, in the model's order, with the same metrics as when all are
+    // simulated (the outputs do not interact).
+    assert_eq!(keys(&some["outputs"]), ["body_vertical", "tire_force"]);
+    for name in ["body_vertical", "tire_force"] {
+        for k in ["rms", "a_w", "vdv", "mtvv", "crest_factor"] {
+            let (a, b) = (
+                some["outputs"][name][k].as_f64().expect("number"),
+                all["outputs"][name][k].as_f64().expect("number"),
+            );
+            assert!((a - b).abs() <= 1e-12 * b.abs(), "{name}.{k}: {a} vs {b}");
+        }
+    }
+    let content = std::fs::read_to_string(&csv).expect("csv");
+    assert_eq!(
+        content.lines().next(),
+        Some("time_s,r_road_m,body_vertical_m_s2,body_vertical_Wk_m_s2,tire_force_N")
+    );
+    let message = fails(&[
+        "simulate",
+        QUARTER,
+        "--road",
+        "iso8608:C",
+        "--speed",
+        "50",
+        "--duration",
+        "4",
+        "--rate",
+        "500",
+        "--output",
+        "body_vertcal",
+    ]);
+    assert!(
+        message.contains("--output body_vertcal") && message.contains("did you mean 'body_vertical'"),
+        "{message}"
+    );
+}
+
+#[test]
 fn simulate_refuses_a_rate_too_low_and_writes_nothing() {
     let dir = scratch("simulate_bad");
     let csv = dir.join("run.csv");

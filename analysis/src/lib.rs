@@ -17,6 +17,7 @@
 
 pub mod engine;
 pub mod interpreted;
+pub mod number;
 pub mod output;
 pub mod planned;
 pub mod response;

@@ -26,7 +26,7 @@ use nalgebra::{DMatrix, DVector};
 use ridegen_model_spec::spec::ParameterSet;
 use ridegen_runtime::metrics;
 use ridegen_runtime::road::{Realisation, RoadProfile};
-use ridegen_runtime::time::Scheme;
+use ridegen_runtime::time::{DenseNewmark, Scheme};
 use ridegen_runtime::weighting::{DigitalWeighting, Weighting};
 use std::f64::consts::PI;
 use std::fmt;
@@ -482,38 +482,60 @@ pub fn simulate_on(
     let dt = 1.0 / rate;
     let (elev, slope) = (&road.elevation, &road.slope);
     let (harmonics, repeats) = (road.harmonics, road.repeats);
-    let mut stepper = DynamicNewmark::new(model, dt).ok_or(SimulateError::Integrator)?;
+    let mut stepper = DenseNewmark::new(
+        &model.mass,
+        &model.damping,
+        &model.stiffness,
+        &model.input_stiffness,
+        &model.input_damping,
+        dt,
+    )
+    .ok_or(SimulateError::Integrator)?;
     let mut filters: Vec<Option<DigitalWeighting>> = requests
         .iter()
         .map(|r| r.weighting.map(|w| DigitalWeighting::new(w, rate)))
         .map(|f| f.transpose().map_err(|e| SimulateError::Rate(e.to_string())))
         .collect::<Result<_, _>>()?;
-    let rows: Vec<_> = requests.iter().map(|r| &model.numeric.outputs[r.index]).collect();
-    let mut raw = vec![Vec::with_capacity(record); requests.len()];
-    let mut weighted = vec![Vec::with_capacity(record); requests.len()];
-    let mut r = DVector::zeros(r_count);
-    let mut rd = DVector::zeros(r_count);
+    // Each output is one row over `[q | q̇ | q̈ | r | ṙ]`, stored column by column (one
+    // vectorisable update of every output per state or input value).
     let n = model.mass.nrows();
+    let width = 3 * n + 2 * r_count;
+    let no = requests.len();
+    let mut rows = vec![0.0; width * no];
+    for (k, req) in requests.iter().enumerate() {
+        let o = &model.numeric.outputs[req.index];
+        let parts = [
+            &o.displacement,
+            &o.velocity,
+            &o.acceleration,
+            &o.road,
+            &o.road_rate,
+        ];
+        for (c, x) in parts.into_iter().flatten().enumerate() {
+            rows[c * no + k] = *x;
+        }
+    }
+    let mut raw = vec![Vec::with_capacity(record); no];
+    let mut weighted = vec![Vec::with_capacity(record); no];
+    let mut u = vec![0.0; 2 * r_count];
+    let mut y = vec![0.0; no];
     for i in 0..total {
         for j in 0..r_count {
-            r[j] = elev[j][i];
-            rd[j] = v * slope[j][i];
+            u[j] = elev[j][i];
+            u[r_count + j] = v * slope[j][i];
         }
         if i == 0 {
-            stepper.set_state(DVector::zeros(n), DVector::zeros(n), &r, &rd);
+            stepper.start(&u);
         } else {
-            stepper.advance(&r, &rd);
+            stepper.advance(&u);
         }
-        for (k, row) in rows.iter().enumerate() {
-            let mut y = 0.0;
-            for c in 0..n {
-                y += row.displacement[c] * stepper.q[c]
-                    + row.velocity[c] * stepper.v[c]
-                    + row.acceleration[c] * stepper.a[c];
+        y.fill(0.0);
+        for (column, &x) in rows.chunks_exact(no.max(1)).zip(stepper.state().iter().chain(&u)) {
+            for (y, a) in y.iter_mut().zip(column) {
+                *y += a * x;
             }
-            for j in 0..r_count {
-                y += row.road[j] * r[j] + row.road_rate[j] * rd[j];
-            }
+        }
+        for (k, &y) in y.iter().enumerate() {
             let yw = filters[k].as_mut().map(|f| f.process(y));
             if i >= lead {
                 raw[k].push(y);
@@ -593,11 +615,11 @@ pub fn simulate_on(
 
 /// Writes the simulation as CSV to `out`, a row at a time: `time_s`, each contact's elevation
 /// `r_<contact>_m`, then each output `<name>_<unit>` and, if weighted, `<name>_<W>_<unit>`.
-/// Times as Rust prints them (`{}`), values in full precision as the shortest round-trip
-/// exponent form (`{:e}`, e.g. `-1.25e-3`, `0e0`). Fields are quoted by the `csv` crate where
-/// RFC 4180 needs it (a name with a comma or quote).
+/// Times in Rust's `{}` layout, values in the `{:e}` layout (e.g. `-1.25e-3`, `0e0`), both the
+/// shortest digits that read back as the same number ([`crate::number`]). Fields are quoted
+/// by the `csv` crate where RFC 4180 needs it (a name with a comma or quote).
 pub fn write_csv<W: std::io::Write>(sim: &Simulation, out: W) -> std::io::Result<()> {
-    use std::fmt::Write as _;
+    use std::io::Write as _;
     let unit = |u: &str| u.replace("/s^2", "_s2").replace('/', "_per_").replace('^', "");
     let mut csv = csv::Writer::from_writer(out);
     csv.write_field("time_s")?;
@@ -611,27 +633,31 @@ pub fn write_csv<W: std::io::Write>(sim: &Simulation, out: W) -> std::io::Result
         }
     }
     csv.write_record(None::<&[u8]>)?;
-    // One buffer for every number, so a long record allocates nothing per field.
-    let mut field = String::new();
-    let mut put = |csv: &mut csv::Writer<W>, args: std::fmt::Arguments<'_>| {
-        field.clear();
-        let _ = field.write_fmt(args);
-        csv.write_field(&field)
-    };
+    csv.flush()?;
+    // The rows are numbers only (nothing to quote): written as bytes, a row at a time, with one
+    // formatter and one row buffer, so a long record allocates nothing per row.
+    let mut out = std::io::BufWriter::with_capacity(1 << 16, csv.into_inner().map_err(|e| e.into_error())?);
+    let mut f = crate::number::Formatter::new();
+    let mut row = Vec::with_capacity(32 * (1 + sim.contacts.len() + 2 * sim.outputs.len()));
     for (i, t) in sim.time.iter().enumerate() {
-        put(&mut csv, format_args!("{t}"))?;
+        row.clear();
+        f.plain_into(*t, &mut row);
         for (_, _, z) in &sim.contacts {
-            put(&mut csv, format_args!("{:e}", z[i]))?;
+            row.push(b',');
+            f.exponent_into(z[i], &mut row);
         }
         for o in &sim.outputs {
-            put(&mut csv, format_args!("{:e}", o.raw[i]))?;
+            row.push(b',');
+            f.exponent_into(o.raw[i], &mut row);
             if o.weighting.is_some() {
-                put(&mut csv, format_args!("{:e}", o.weighted[i]))?;
+                row.push(b',');
+                f.exponent_into(o.weighted[i], &mut row);
             }
         }
-        csv.write_record(None::<&[u8]>)?;
+        row.push(b'\n');
+        out.write_all(&row)?;
     }
-    csv.flush()?;
+    out.flush()?;
     Ok(())
 }
 
@@ -680,5 +706,70 @@ mod tests {
              0,0e0,1e0,5e-1,1e-300\n\
              0.0025,-1.25e-3,1.23456789e5,NaN,-1e-1\n"
         );
+    }
+}
+
+#[cfg(test)]
+mod stepping_tests {
+    use super::*;
+    use ridegen_model_spec::derive::derive;
+    use ridegen_model_spec::spec::load_file;
+
+    /// The simulation's recurrence against the factor-and-solve reference [`DynamicNewmark`],
+    /// stepped on the same road input, for every output of the 9-DOF tractor semi-trailer:
+    /// the raw histories agree to 1e-9 of each output's r.m.s. at every sample.
+    #[test]
+    fn the_simulation_steps_as_the_reference_integrator() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../models/tractor_semitrailer.yaml");
+        let d = derive(&load_file(std::path::Path::new(path)).expect("loads")).expect("derives");
+        let params = d.model.default_parameters();
+        let model = InterpretedModel::new(&d, &params).expect("evaluates");
+        let requests = crate::response::default_requests(&model);
+        let settings = SimulationSettings {
+            road: RoadProfile::parse("iso8608:C").expect("road"),
+            speed_mps: 15.0,
+            duration_s: 3.0,
+            rate_hz: 500.0,
+            seed: 11,
+            lead_in_s: 1.0,
+        };
+        let road = road_input(&model, &params, &settings).expect("road");
+        let sim = simulate_on(&model, &requests, &road).expect("simulates");
+        let mut reference = DynamicNewmark::new(&model, 1.0 / settings.rate_hz).expect("valid");
+        let (nr, n) = (road.contacts.len(), model.mass.nrows());
+        let (mut r, mut rd) = (DVector::zeros(nr), DVector::zeros(nr));
+        for i in 0..road.lead + road.record {
+            for j in 0..nr {
+                r[j] = road.elevation[j][i];
+                rd[j] = road.speed_mps * road.slope[j][i];
+            }
+            if i == 0 {
+                reference.set_state(DVector::zeros(n), DVector::zeros(n), &r, &rd);
+            } else {
+                reference.advance(&r, &rd);
+            }
+            if i < road.lead {
+                continue;
+            }
+            for (req, out) in requests.iter().zip(&sim.outputs) {
+                let row = &model.numeric.outputs[req.index];
+                let mut y = 0.0;
+                for c in 0..n {
+                    y += row.displacement[c] * reference.q[c]
+                        + row.velocity[c] * reference.v[c]
+                        + row.acceleration[c] * reference.a[c];
+                }
+                for j in 0..nr {
+                    y += row.road[j] * r[j] + row.road_rate[j] * rd[j];
+                }
+                let got = out.raw[i - road.lead];
+                let tol = 1e-9 * out.metrics.rms;
+                assert!(
+                    (got - y).abs() <= tol,
+                    "{} at sample {i}: {got} vs reference {y}",
+                    out.name
+                );
+            }
+        }
     }
 }

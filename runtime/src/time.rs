@@ -157,6 +157,160 @@ impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Newmark<
     }
 }
 
+/// Newmark average acceleration for a model whose size is known only at run time, as a
+/// precomputed linear recurrence: the scheme of [`Scheme`] with the effective stiffness
+/// inverted once.
+///
+/// # The recurrence
+///
+/// With the state `s = [q | q̇ | q̈]` (3N) and the input `u = [r | ṙ]` (2R) at the new time,
+/// the predictor's solve `K_eff q⁺ = Kq r + Cq ṙ + M (a0 q + a1 q̇ + a2 q̈) + C (c0 q + c1 q̇ + c2 q̈)`
+/// is linear in `s` and `u`, so it is the matrix–vector product
+///
+/// `q⁺ = S s + U u`, `S = K_eff⁻¹ [a0 M + c0 C | a1 M + c1 C | a2 M + c2 C]`, `U = K_eff⁻¹ [Kq | Cq]`
+///
+/// (N × 3N and N × 2R, formed once by a Cholesky solve), followed by the corrector
+/// ([`Scheme::correct`]). A step is `N (3N + 2R)` multiply–adds with no solve; the operators
+/// are stored column by column so that each column is one vectorisable update of all N rows.
+/// It is the same scheme as [`Newmark`] (fixed size, generated) to rounding of the inverse.
+#[cfg(feature = "std")]
+#[derive(Debug, Clone)]
+pub struct DenseNewmark {
+    n: usize,
+    r: usize,
+    scheme: Scheme,
+    /// `S` column-major (3N columns of N).
+    state_op: std::vec::Vec<f64>,
+    /// `U` column-major (2R columns of N).
+    input_op: std::vec::Vec<f64>,
+    /// `M⁻¹ [Kq | Cq]` column-major: the consistent acceleration at rest.
+    rest_op: std::vec::Vec<f64>,
+    /// `[q | q̇ | q̈]`.
+    s: std::vec::Vec<f64>,
+    next: std::vec::Vec<f64>,
+}
+
+#[cfg(feature = "std")]
+impl DenseNewmark {
+    /// The recurrence at step `h` (s) for `M q̈ + C q̇ + K q = Kq r + Cq ṙ`, at rest. `None` if
+    /// the step is not positive and finite, the shapes disagree, or M or the effective
+    /// stiffness `K + c0 C + a0 M` is not positive definite.
+    pub fn new(
+        mass: &nalgebra::DMatrix<f64>,
+        damping: &nalgebra::DMatrix<f64>,
+        stiffness: &nalgebra::DMatrix<f64>,
+        input_stiffness: &nalgebra::DMatrix<f64>,
+        input_damping: &nalgebra::DMatrix<f64>,
+        h: f64,
+    ) -> Option<Self> {
+        let scheme = Scheme::new(h)?;
+        let n = mass.nrows();
+        let r = input_stiffness.ncols();
+        let square = |m: &nalgebra::DMatrix<f64>| m.nrows() == n && m.ncols() == n;
+        if !(square(mass) && square(damping) && square(stiffness))
+            || input_stiffness.nrows() != n
+            || input_damping.shape() != (n, r)
+        {
+            return None;
+        }
+        let (wc, wm) = scheme.effective_weights();
+        let effective = (stiffness + damping * wc + mass * wm).cholesky()?;
+        let mass_factor = mass.clone().cholesky()?;
+        let ([a0, a1, a2], [c0, c1, c2]) = (scheme.mass, scheme.damping);
+        let mut rhs = nalgebra::DMatrix::zeros(n, 3 * n);
+        for (block, (a, c)) in [(a0, c0), (a1, c1), (a2, c2)].into_iter().enumerate() {
+            rhs.columns_mut(block * n, n).copy_from(&(mass * a + damping * c));
+        }
+        let mut inputs = nalgebra::DMatrix::zeros(n, 2 * r);
+        inputs.columns_mut(0, r).copy_from(input_stiffness);
+        inputs.columns_mut(r, r).copy_from(input_damping);
+        let finite = |m: &nalgebra::DMatrix<f64>| m.iter().all(|x| x.is_finite());
+        let (state_op, input_op, rest_op) = (
+            effective.solve(&rhs),
+            effective.solve(&inputs),
+            mass_factor.solve(&inputs),
+        );
+        if !(finite(&state_op) && finite(&input_op) && finite(&rest_op)) {
+            return None;
+        }
+        Some(DenseNewmark {
+            n,
+            r,
+            scheme,
+            // nalgebra stores column-major: the operators' storage is already by column.
+            state_op: state_op.as_slice().to_vec(),
+            input_op: input_op.as_slice().to_vec(),
+            rest_op: rest_op.as_slice().to_vec(),
+            s: std::vec![0.0; 3 * n],
+            next: std::vec![0.0; n],
+        })
+    }
+
+    /// Coordinates N.
+    pub fn dof(&self) -> usize {
+        self.n
+    }
+
+    /// Road inputs R (`u` has 2R values).
+    pub fn inputs(&self) -> usize {
+        self.r
+    }
+
+    /// The step, s.
+    pub fn step_size(&self) -> f64 {
+        self.scheme.h
+    }
+
+    /// `out += Σ_j op[:, j] x_j`, `op` column-major with `out.len()` rows.
+    #[inline]
+    fn apply(op: &[f64], x: &[f64], out: &mut [f64]) {
+        let rows = out.len();
+        for (column, &xj) in op.chunks_exact(rows).zip(x) {
+            for (o, a) in out.iter_mut().zip(column) {
+                *o += a * xj;
+            }
+        }
+    }
+
+    /// At rest (`q = q̇ = 0`) with the acceleration consistent with the equations of motion at
+    /// the input `u = [r | ṙ]`.
+    ///
+    /// # Panics
+    /// If `u` is not 2R long.
+    pub fn start(&mut self, u: &[f64]) {
+        assert_eq!(u.len(), 2 * self.r, "input [r | ṙ]");
+        self.s.fill(0.0);
+        let n = self.n;
+        Self::apply(&self.rest_op, u, &mut self.s[2 * n..]);
+    }
+
+    /// One step to the input `u = [r | ṙ]` at the new time.
+    ///
+    /// # Panics
+    /// If `u` is not 2R long.
+    #[inline]
+    pub fn advance(&mut self, u: &[f64]) {
+        assert_eq!(u.len(), 2 * self.r, "input [r | ṙ]");
+        let n = self.n;
+        self.next.fill(0.0);
+        Self::apply(&self.state_op, &self.s, &mut self.next);
+        Self::apply(&self.input_op, u, &mut self.next);
+        let (q, rest) = self.s.split_at_mut(n);
+        let (v, a) = rest.split_at_mut(n);
+        for i in 0..n {
+            let (a_new, v_new) = self.scheme.correct(self.next[i], q[i], v[i], a[i]);
+            q[i] = self.next[i];
+            v[i] = v_new;
+            a[i] = a_new;
+        }
+    }
+
+    /// The state `[q | q̇ | q̈]`.
+    pub fn state(&self) -> &[f64] {
+        &self.s
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -243,5 +397,60 @@ mod tests {
     fn rejects_bad_steps() {
         assert!(Stepper::new(&sdof(1.0, 0.0, 1.0), 0.0).is_none());
         assert!(Stepper::new(&sdof(1.0, 0.0, 1.0), f64::NAN).is_none());
+    }
+}
+
+#[cfg(all(test, feature = "std"))]
+mod dense_tests {
+    use super::*;
+    use nalgebra::DMatrix;
+
+    /// Two masses on springs, road under the lower one: the dense recurrence against the
+    /// factor-and-solve form of the same scheme, stepped side by side (a rearrangement, so
+    /// equal to rounding), and the static limit (a constant road lifts both masses by it).
+    #[test]
+    fn the_recurrence_is_the_scheme_solved_each_step() {
+        let m = DMatrix::from_row_slice(2, 2, &[400.0, 0.0, 0.0, 40.0]);
+        let c = DMatrix::from_row_slice(2, 2, &[1500.0, -1500.0, -1500.0, 1500.0]);
+        let k = DMatrix::from_row_slice(2, 2, &[2e4, -2e4, -2e4, 2e4 + 2e5]);
+        let kq = DMatrix::from_row_slice(2, 1, &[0.0, 2e5]);
+        let cq = DMatrix::zeros(2, 1);
+        let h = 1e-3;
+        let mut dense = DenseNewmark::new(&m, &c, &k, &kq, &cq, h).expect("valid");
+        let scheme = Scheme::new(h).expect("step");
+        let (wc, wm) = scheme.effective_weights();
+        let effective = (&k + &c * wc + &m * wm).cholesky().expect("spd");
+        let (mut q, mut v) = (nalgebra::DVector::zeros(2), nalgebra::DVector::zeros(2));
+        let road = |i: usize| 0.01 * (1.0 - (-(i as f64) * 0.01).exp());
+        let mut a = m.clone().cholesky().expect("spd").solve(&(&kq * road(0)));
+        dense.start(&[road(0), 0.0]);
+        assert!((dense.state()[5] - a[1]).abs() <= 1e-12 * a[1].abs());
+        let (mut worst, mut scale) = (0.0_f64, 0.0_f64);
+        for i in 1..10_000 {
+            let ([a0, a1, a2], [c0, c1, c2]) = (scheme.mass, scheme.damping);
+            let rhs = &kq * road(i) + &m * (&q * a0 + &v * a1 + &a * a2) + &c * (&q * c0 + &v * c1 + &a * c2);
+            let q_new = effective.solve(&rhs);
+            for j in 0..2 {
+                let (an, vn) = scheme.correct(q_new[j], q[j], v[j], a[j]);
+                a[j] = an;
+                v[j] = vn;
+            }
+            q = q_new;
+            dense.advance(&[road(i), 0.0]);
+            for (j, x) in q.iter().chain(v.iter()).chain(a.iter()).enumerate() {
+                let d = (dense.state()[j] - x).abs();
+                worst = if d > worst || d.is_nan() { d } else { worst };
+                scale = scale.max(x.abs());
+            }
+        }
+        // Relative to the largest state component (the accelerations, ~10 m/s²).
+        assert!(worst <= 1e-11 * scale, "largest difference {worst} of {scale}");
+        // Static limit: 10 s after a 0.01 m ramp both masses are lifted by 0.01 m.
+        for x in &dense.state()[..2] {
+            assert!((x - 0.01).abs() < 1e-5, "lift {x}");
+        }
+        assert!(DenseNewmark::new(&m, &c, &k, &kq, &cq, 0.0).is_none());
+        assert!(DenseNewmark::new(&(-&m), &c, &k, &kq, &cq, h).is_none());
+        assert!(DenseNewmark::new(&m, &c, &k, &kq, &DMatrix::zeros(2, 2), h).is_none());
     }
 }

@@ -109,9 +109,13 @@ enum Command {
         /// Lead-in simulated and discarded before the record, s.
         #[arg(long = "lead-in", default_value_t = ridegen_analysis::simulate::DEFAULT_LEAD_IN_S, allow_hyphen_values = true)]
         lead_in: f64,
-        /// The CSV file for the time histories (written atomically).
+        /// The CSV file for the time histories (written atomically). Without it only the
+        /// metrics are reported.
         #[arg(long)]
-        out: PathBuf,
+        out: Option<PathBuf>,
+        /// Simulate (and write) only this output; repeatable (default: every output).
+        #[arg(long = "output", value_name = "OUTPUT")]
+        outputs: Vec<String>,
     },
     /// |W(f)| of an ISO 2631-1 weighting (Wk, Wd, Wf, Wc, We, Wj) at the one-third-octave
     /// band frequencies.
@@ -261,7 +265,19 @@ pub fn run() -> ExitCode {
             seed,
             lead_in,
             out,
-        }) => ride::simulate(args, road, *duration, *rate, *seed, *lead_in, out),
+            outputs,
+        }) => ride::simulate(
+            args,
+            road,
+            &ride::Record {
+                duration: *duration,
+                rate: *rate,
+                seed: *seed,
+                lead_in: *lead_in,
+            },
+            outputs,
+            out.as_deref(),
+        ),
         Some(Command::Weighting { name, format }) => ride::weighting(name, *format),
         Some(Command::Study { study, out, format }) => ride::study(study, out, *format),
         Some(Command::Sweep { args, resume, shard }) => {

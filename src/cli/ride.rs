@@ -218,20 +218,39 @@ fn response_figure(d: &Derivation, r: &RideResponse, args: &RoadArgs) -> Figure 
     }
 }
 
-#[allow(clippy::too_many_arguments)]
+/// The record `simulate` is asked for.
+#[derive(Debug, Clone, Copy)]
+pub struct Record {
+    /// Record length, s.
+    pub duration: f64,
+    /// Sampling and step rate, Hz.
+    pub rate: f64,
+    /// Seed of the road realisation.
+    pub seed: u64,
+    /// Lead-in, s.
+    pub lead_in: f64,
+}
+
 pub fn simulate(
     args: &ModelArgs,
     road: &RoadArgs,
-    duration: f64,
-    rate: f64,
-    seed: u64,
-    lead_in: f64,
-    out: &Path,
+    record: &Record,
+    only: &[String],
+    out: Option<&Path>,
 ) -> Result<(), Reported> {
+    let Record {
+        duration,
+        rate,
+        seed,
+        lead_in,
+    } = *record;
     super::no_latex(args, "simulate")?;
     let profile = parse_road(&road.road)?;
     let v = parse_speed(road.speed)?;
-    ridegen_analysis::output::check_output(out, &[&args.model]).map_err(|e| fail(format!("--out: {e}")))?;
+    if let Some(out) = out {
+        ridegen_analysis::output::check_output(out, &[&args.model])
+            .map_err(|e| fail(format!("--out: {e}")))?;
+    }
     // The flags first, by name (the library's words do not know them).
     if !(duration > 0.0 && duration.is_finite()) {
         return Err(fail(format!(
@@ -245,7 +264,19 @@ pub fn simulate(
     }
     let (spec, derivation, params) = prepare(args)?;
     let model = InterpretedModel::new(&derivation, &params).map_err(fail)?;
-    let reqs = requests(&model, &road.weighting)?;
+    let mut reqs = requests(&model, &road.weighting)?;
+    if !only.is_empty() {
+        let names: Vec<&str> = derivation.outputs.iter().map(|o| o.name.as_str()).collect();
+        for name in only {
+            if !names.contains(&name.as_str()) {
+                let hint = did_you_mean(name, names.iter().copied())
+                    .map(|s| format!(" — did you mean '{s}'?"))
+                    .unwrap_or_default();
+                return Err(fail(format!("--output {name}: unknown output '{name}'{hint}")));
+            }
+        }
+        reqs.retain(|r| only.iter().any(|n| *n == names[r.index]));
+    }
     simulate::check_rate(&reqs, rate).map_err(|e| fail(format!("--rate: {e}")))?;
     let settings = SimulationSettings {
         road: profile,
@@ -296,8 +327,10 @@ pub fn simulate(
         }
         e => fail(e),
     })?;
-    ridegen_analysis::output::write_atomic_to(out, |w| simulate::write_csv(&sim, w))
-        .map_err(|e| fail(format!("cannot write {}: {e}", out.display())))?;
+    if let Some(out) = out {
+        ridegen_analysis::output::write_atomic_to(out, |w| simulate::write_csv(&sim, w))
+            .map_err(|e| fail(format!("cannot write {}: {e}", out.display())))?;
+    }
     match args.format {
         Format::Json => {
             let v = json::Simulation {
@@ -309,7 +342,7 @@ pub fn simulate(
                 lead_in_s: lead_in,
                 harmonics: sim.harmonics,
                 repeats: sim.repeats,
-                csv: out.display().to_string(),
+                csv: out.map(|o| o.display().to_string()),
                 outputs: named(sim.outputs.iter().map(|o| {
                     let m = &o.metrics;
                     let metrics = json::SimulatedOutput {
@@ -337,7 +370,7 @@ fn simulate_text(
     duration: f64,
     rate: f64,
     seed: u64,
-    out: &Path,
+    out: Option<&Path>,
 ) -> String {
     let mut s = format!(
         "model: {} — {duration} s at {rate} Hz, {} km/h on {}, seed {seed} ({} harmonics{})\n",
@@ -351,7 +384,12 @@ fn simulate_text(
             ""
         }
     );
-    let _ = writeln!(s, "time histories: {}\n", out.display());
+    match out {
+        Some(out) => {
+            let _ = writeln!(s, "time histories: {}\n", out.display());
+        }
+        None => s.push_str("time histories: not written (no --out)\n\n"),
+    }
     let w = sim.outputs.iter().map(|o| o.name.len()).max().unwrap_or(6).max(6);
     let _ = writeln!(
         s,

@@ -301,8 +301,8 @@ pub struct Simulation<'a> {
     pub harmonics: usize,
     /// Whether the realisation repeats within the record.
     pub repeats: bool,
-    /// The CSV file written with the time histories.
-    pub csv: String,
+    /// The CSV file written with the time histories; `null` without `--out`.
+    pub csv: Option<String>,
     /// Every output's metrics, by output name.
     pub outputs: Named<&'a str, SimulatedOutput>,
 }
