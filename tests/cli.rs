@@ -218,8 +218,52 @@ fn matrices_json_has_the_documented_shape() {
     let v = json_ok(&["matrices", TRACTOR, "--format", "json"]);
     assert_eq!(
         keys(&v),
-        sorted(&["coordinates", "inputs", "M", "C", "K", "Kq", "Cq"])
+        sorted(&[
+            "coordinates",
+            "inputs",
+            "M",
+            "C",
+            "K",
+            "Kq",
+            "Cq",
+            "input_offsets_m",
+            "outputs"
+        ])
     );
+    // The contacts behind the front one: the steer axle at 0, then the drive and trailer axles
+    // further back in order.
+    let offsets: Vec<f64> = v["input_offsets_m"]
+        .as_array()
+        .expect("offsets")
+        .iter()
+        .map(|x| x.as_f64().expect("number"))
+        .collect();
+    assert_eq!(offsets.len(), 6);
+    assert_eq!(offsets[0], 0.0);
+    assert!(offsets.windows(2).all(|w| w[1] > w[0]), "{offsets:?}");
+    // Output rows: the seat's vertical acceleration reads accelerations only; a tire force
+    // reads its axle's coordinate and its own road input.
+    let outputs = v["outputs"].as_array().expect("outputs");
+    let seat = &outputs[0];
+    assert_eq!(seat["name"], "driver_seat_vertical");
+    assert_eq!(seat["unit"], "m/s^2");
+    for part in ["displacement", "velocity", "road", "road_rate"] {
+        assert!(
+            seat[part].as_array().expect(part).iter().all(|x| x == 0.0),
+            "{part} of a vertical acceleration"
+        );
+    }
+    let tire = outputs
+        .iter()
+        .find(|o| o["name"] == "tire_force_1")
+        .expect("tire_force_1");
+    let road: Vec<f64> = tire["road"]
+        .as_array()
+        .expect("road")
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert!(road[0] > 0.0 && road[1..].iter().all(|x| *x == 0.0), "{road:?}");
     assert_eq!(strings(&v["coordinates"]), TRACTOR_Q);
     assert_eq!(strings(&v["inputs"]), ["q_1", "q_2", "q_3", "q_4", "q_5", "q_6"]);
     for (name, cols) in [("M", 9), ("C", 9), ("K", 9), ("Kq", 6), ("Cq", 6)] {

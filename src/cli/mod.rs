@@ -437,7 +437,7 @@ fn matrices(args: &ModelArgs, symbolic: bool) -> Result<(), Reported> {
     let numeric = InterpretedModel::new(&derivation, &params).map_err(fail)?;
     match args.format {
         Format::Text => emit(&render::matrices_text(&numeric))?,
-        Format::Json => emit(&format!("{}\n", render::matrices_json(&numeric)))?,
+        Format::Json => emit(&format!("{}\n", render::matrices_json(&numeric, &params)))?,
         Format::Latex => emit(&render::matrices_latex(&numeric))?,
     }
     Ok(())

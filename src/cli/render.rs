@@ -125,8 +125,11 @@ fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
         .collect()
 }
 
-pub fn matrices_json(m: &InterpretedModel) -> String {
+pub fn matrices_json(m: &InterpretedModel, params: &ridegen_model_spec::spec::ParameterSet) -> String {
     let (coordinates, inputs) = names(m.derivation);
+    let offsets = ridegen_analysis::response::contact_offsets(&m.derivation.model, params)
+        .ok()
+        .map(|c| c.into_iter().map(|(_, d)| d).collect());
     pretty(&json::Matrices {
         coordinates,
         inputs,
@@ -135,6 +138,22 @@ pub fn matrices_json(m: &InterpretedModel) -> String {
         k: rows(&m.stiffness),
         kq: rows(&m.input_stiffness),
         cq: rows(&m.input_damping),
+        input_offsets_m: offsets,
+        outputs: m
+            .derivation
+            .outputs
+            .iter()
+            .zip(&m.numeric.outputs)
+            .map(|(map, o)| json::OutputMap {
+                name: &map.name,
+                unit: map.unit,
+                displacement: &o.displacement,
+                velocity: &o.velocity,
+                acceleration: &o.acceleration,
+                road: &o.road,
+                road_rate: &o.road_rate,
+            })
+            .collect(),
     })
 }
 

@@ -156,6 +156,32 @@ pub struct Matrices<'a> {
     /// Road-input damping matrix.
     #[serde(rename = "Cq")]
     pub cq: Vec<Vec<f64>>,
+    /// Each input's contact distance behind the front contact, m (its road delay is this over
+    /// the speed); omitted where the contacts cannot be placed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub input_offsets_m: Option<Vec<f64>>,
+    /// Every output as a linear map `y = Oq q + Ov q̇ + Oa q̈ + Or r + Orv ṙ`, in model order.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub outputs: Vec<OutputMap<'a>>,
+}
+
+/// One output's rows in `ridegen matrices --format json`.
+#[derive(Debug, Serialize)]
+pub struct OutputMap<'a> {
+    /// The output's name.
+    pub name: &'a str,
+    /// Its SI unit.
+    pub unit: &'a str,
+    /// Coefficients of q (one per coordinate).
+    pub displacement: &'a [f64],
+    /// Coefficients of q̇.
+    pub velocity: &'a [f64],
+    /// Coefficients of q̈.
+    pub acceleration: &'a [f64],
+    /// Coefficients of r (one per input).
+    pub road: &'a [f64],
+    /// Coefficients of ṙ.
+    pub road_rate: &'a [f64],
 }
 
 /// `ridegen matrices --symbolic --format json`: the exact entries as text, and as LaTeX.
@@ -679,6 +705,8 @@ mod tests {
             k: vec![],
             kq: vec![],
             cq: vec![],
+            input_offsets_m: None,
+            outputs: vec![],
         };
         assert_eq!(
             serde_json::to_string(&m).unwrap(),
