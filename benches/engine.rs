@@ -6,7 +6,8 @@
 //! - `point/<model>`: one frequency point — factor `K − ω²M + iωC`, solve for one set of
 //!   delayed contact phasors, three outputs (the backends' `factor` + `respond`);
 //! - `variant/<model>`: one variant of a one-case study (one road, one load, one speed, 500
-//!   grid points, Wk-weighted r.m.s.), through `variation::engine::evaluate`.
+//!   grid points, Wk-weighted r.m.s.), through `variation::engine::evaluate`; `planned` runs
+//!   four frequencies per step (AVX2 where the CPU has it), `planned_scalar` one.
 //!
 //! `cargo bench --bench engine -- --warm-up-time 1 --measurement-time 2`
 
@@ -114,6 +115,7 @@ macro_rules! model_benches {
         let mut g = $c.benchmark_group(format!("variant/{}", $label));
         g.sample_size(10);
         bench_variant(&mut g, "generated", &v, generated());
+        bench_variant(&mut g, "planned_scalar", &v, planned.clone().scalar());
         bench_variant(&mut g, "planned", &v, planned);
         bench_variant(&mut g, "interpreted", &v, Interpreted::new(&v.study.derivation));
         g.finish();

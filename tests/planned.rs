@@ -205,6 +205,54 @@ fn frequency_response_matches_the_generated_models() {
     );
 }
 
+/// The four-lane planned path (AVX2 where the CPU has it, and the baseline build) equals the
+/// scalar planned path bit for bit, through the engine's loop, on every bundled model and the
+/// 31-DOF chain, for a grid whose last block is partial and two phasor sets.
+#[test]
+fn four_lanes_equal_the_scalar_path_bit_for_bit() {
+    use ridegen_analysis::engine::{PhasorTable, frequency_loop};
+    for file in [
+        "models/quarter_car.yaml",
+        "models/tractor_semitrailer.yaml",
+        "models/tractor_suspended_cab.yaml",
+        "benches/chain_31dof.yaml",
+    ] {
+        let d = load(Path::new(file));
+        let all: Vec<usize> = (0..d.outputs.len()).collect();
+        let frequencies: Vec<f64> = (0..123).map(|k| 0.3 * 1.05f64.powi(k)).collect();
+        let offsets: Vec<f64> = (0..d.inputs.len()).map(|j| 1.7 * j as f64).collect();
+        let phasors = PhasorTable::delayed(&frequencies, &[9.0, 23.0], &offsets);
+        let run = |mut b: Planned| {
+            assert_eq!(b.lanes(), if b.lanes() == 1 { 1 } else { 4 });
+            b.prepare(&[], &all).expect("prepares");
+            let mut out = vec![Vec::new(); 2 * frequencies.len()];
+            let mut responses = vec![Complex::new(0.0, 0.0); all.len()];
+            frequency_loop(
+                &mut b,
+                &frequencies,
+                &phasors,
+                &[1, 0],
+                &mut responses,
+                |k, i, h| {
+                    out[k * frequencies.len() + i] = h.to_vec();
+                },
+            )
+            .expect("solves");
+            out
+        };
+        let planned = Planned::from_derivation(&d).expect("plans");
+        assert_eq!(planned.lanes(), 4, "{file}");
+        let scalar = run(planned.clone().scalar());
+        assert!(scalar.iter().all(|h| h.len() == all.len()));
+        assert_eq!(run(planned.clone()), scalar, "{file}: four lanes");
+        assert_eq!(
+            run(planned.baseline()),
+            scalar,
+            "{file}: four lanes, baseline build"
+        );
+    }
+}
+
 fn generated_backend() -> Generated<TractorSemitrailer, 9, 6, 16> {
     Generated::new(|p: &mut TractorSemitrailerParams, n, x| p.set(n, x).is_ok())
 }

@@ -27,6 +27,16 @@
 //! back-substitution: only the coordinates the tracked outputs read are finished), `factor`
 //! factors once per ω, `respond` solves once per phasor set. Nothing allocates after the
 //! first `prepare`.
+//!
+//! # Four frequencies at once
+//!
+//! A schedule step (load three indices, one complex operation) costs more in the indices than
+//! in the arithmetic. [`Planned`] therefore has four lanes ([`Backend::lanes`]): it runs each
+//! step of the factorisation, the substitution and the term lists on four frequencies at once
+//! ([`ridegen_runtime::lanes`], structure of arrays), compiled for AVX2 where the CPU has it
+//! (detected at run time) and for the baseline otherwise. Each lane's arithmetic is the scalar
+//! path's, in its order, so the results are the scalar `factor`/`respond`'s bit for bit.
+//! [`Planned::scalar`] turns the lanes off (the reference, and the benchmarks' baseline).
 
 use std::collections::HashMap;
 use std::fmt;
@@ -38,7 +48,8 @@ use ridegen_model_spec::derive::Derivation;
 use ridegen_model_spec::derive::structure::elimination_plan;
 use ridegen_model_spec::spec::ParameterSet;
 use ridegen_model_spec::symbolic::{Expr, Poly, Rational, Symbol};
-use ridegen_runtime::sparse::{ComplexFactor, Gate, RealFactor, SparseLdl};
+use ridegen_runtime::lanes::{self, C64x4, F64x4};
+use ridegen_runtime::sparse::{ComplexFactor, ComplexFactorX4, Gate, RealFactor, SparseLdl};
 use ridegen_runtime::tape::{Reg, Tape, TapeBuilder};
 
 use crate::engine::{Backend, EvalError};
@@ -591,6 +602,16 @@ pub struct Planned {
     /// Per tracked output term: where in `z` its multiplicand is, and its output's slot.
     out_terms: Vec<[u32; 2]>,
     prepared: bool,
+    /// Lanes: 4, or 1 after [`Planned::scalar`].
+    lanes: usize,
+    /// Whether the four lanes run the AVX2 build (the CPU has it, and not [`Planned::baseline`]).
+    avx2: bool,
+    /// The four-lane factor, term coefficients, `[x | u]` and outputs (lane-major).
+    factor4: ComplexFactorX4,
+    coef4: Vec<C64x4>,
+    z4: Vec<C64x4>,
+    out4: Vec<C64x4>,
+    out_lanes: Vec<C64>,
 }
 
 impl Planned {
@@ -613,8 +634,85 @@ impl Planned {
             coef: Vec::with_capacity(model.rhs.len() + model.outputs.len()),
             out_terms: Vec::with_capacity(model.outputs.len()),
             prepared: false,
+            lanes: lanes::LANES,
+            avx2: lanes::avx2(),
+            factor4: ldl.complex_factor_x4(),
+            coef4: Vec::with_capacity(model.rhs.len() + model.outputs.len()),
+            z4: vec![C64x4::ZERO; model.n + model.r],
+            out4: Vec::with_capacity(model.o),
+            out_lanes: Vec::with_capacity(lanes::LANES * model.o),
             model,
         }
+    }
+
+    /// This backend with one lane: every frequency through the scalar `factor` and `respond`.
+    pub fn scalar(mut self) -> Planned {
+        self.lanes = 1;
+        self
+    }
+
+    /// This backend with its four lanes compiled for the target's baseline instruction set,
+    /// as on a CPU without AVX2 (the fallback, testable on any CPU).
+    pub fn baseline(mut self) -> Planned {
+        self.avx2 = false;
+        self
+    }
+
+    /// The term coefficients and the factorisation at four frequencies.
+    #[inline(always)]
+    fn factor_x4(&mut self, omegas: [f64; 4]) -> bool {
+        let w = F64x4(omegas);
+        let w2 = w * w;
+        let nt = self.coef4.len();
+        let [q, a, v] = &self.qav;
+        let (q, a, v, coef) = (&q[..nt], &a[..nt], &v[..nt], &mut self.coef4[..nt]);
+        for i in 0..nt {
+            coef[i] = C64x4::new(
+                F64x4::splat(q[i]) - w2 * F64x4::splat(a[i]),
+                w * F64x4::splat(v[i]),
+            );
+        }
+        let s = self.model.layout.slots;
+        let (m, rest) = self.values.split_at(s);
+        let (c, rest) = rest.split_at(s);
+        self.model
+            .ldl
+            .factor_dynamic_x4(m, c, &rest[..s], omegas, &mut self.factor4)
+    }
+
+    /// [`Planned::factor_x4`] compiled for AVX2.
+    #[target_feature(enable = "avx2")]
+    fn factor_x4_avx2(&mut self, omegas: [f64; 4]) -> bool {
+        self.factor_x4(omegas)
+    }
+
+    /// The right-hand side, the solve and the outputs at the four frequencies of the last
+    /// factorisation, for the inputs `u` of `count` lanes (lane-major, `count` × R; the spare
+    /// lanes of a partial block solve the last lane's inputs again).
+    #[inline(always)]
+    fn respond_x4(&mut self, u: &[C64], count: usize) {
+        let model = &*self.model;
+        let (n, r) = (model.n, model.r);
+        let (x, uz) = self.z4.split_at_mut(n);
+        x.fill(C64x4::ZERO);
+        for (j, uj) in uz.iter_mut().enumerate() {
+            *uj = C64x4::from_lanes(std::array::from_fn(|l| u[l.min(count - 1) * r + j]));
+        }
+        let (rhs_coef, out_coef) = self.coef4.split_at(model.rhs.len());
+        for (t, c) in model.rhs.iter().zip(rhs_coef) {
+            x[t.at as usize] += *c * uz[t.from as usize];
+        }
+        model.ldl.solve_dynamic_x4(&self.factor4, &self.gate, x);
+        self.out4.fill(C64x4::ZERO);
+        for (&[at, slot], c) in self.out_terms.iter().zip(out_coef) {
+            self.out4[slot as usize] += *c * self.z4[at as usize];
+        }
+    }
+
+    /// [`Planned::respond_x4`] compiled for AVX2.
+    #[target_feature(enable = "avx2")]
+    fn respond_x4_avx2(&mut self, u: &[C64], count: usize) {
+        self.respond_x4(u, count)
     }
 
     /// Lowers `d` and wraps it.
@@ -691,6 +789,10 @@ impl Backend for Planned {
         }
         self.coef.clear();
         self.coef.resize(self.qav[0].len(), C64::new(0.0, 0.0));
+        self.coef4.clear();
+        self.coef4.resize(self.qav[0].len(), C64x4::ZERO);
+        self.out4.clear();
+        self.out4.resize(tracked.len(), C64x4::ZERO);
         self.prepared = true;
         Ok(())
     }
@@ -753,5 +855,43 @@ impl Backend for Planned {
         for (&[at, slot], c) in self.out_terms.iter().zip(out_coef) {
             out[slot as usize] += c * self.z[at as usize];
         }
+    }
+
+    fn lanes(&self) -> usize {
+        self.lanes
+    }
+
+    fn factor_lanes(&mut self, omegas: &[f64]) -> bool {
+        if !self.prepared || omegas.is_empty() || omegas.len() > lanes::LANES {
+            return false;
+        }
+        // A partial block repeats its last frequency in the spare lanes.
+        let last = omegas[omegas.len() - 1];
+        let w: [f64; 4] = std::array::from_fn(|l| omegas.get(l).copied().unwrap_or(last));
+        if self.avx2 {
+            // SAFETY: the CPU has AVX2 (detected at run time, `lanes::avx2`), the one
+            // requirement of a `target_feature(enable = "avx2")` function.
+            unsafe { self.factor_x4_avx2(w) }
+        } else {
+            self.factor_x4(w)
+        }
+    }
+
+    fn respond_lanes(&mut self, omegas: &[f64], inputs: &[C64]) -> &[C64] {
+        let (r, count) = (self.model.r, omegas.len());
+        if !self.prepared || count == 0 || count > lanes::LANES || inputs.len() != count * r {
+            return &[];
+        }
+        if self.avx2 {
+            // SAFETY: as in `factor_lanes`.
+            unsafe { self.respond_x4_avx2(inputs, count) }
+        } else {
+            self.respond_x4(inputs, count)
+        }
+        self.out_lanes.clear();
+        for l in 0..count {
+            self.out_lanes.extend(self.out4.iter().map(|y| y.lane(l)));
+        }
+        &self.out_lanes
     }
 }

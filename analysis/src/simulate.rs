@@ -24,6 +24,7 @@
 
 use nalgebra::{DMatrix, DVector};
 use ridegen_model_spec::spec::ParameterSet;
+use ridegen_runtime::lanes;
 use ridegen_runtime::metrics;
 use ridegen_runtime::road::{Realisation, RoadProfile};
 use ridegen_runtime::time::{DenseNewmark, Scheme};
@@ -496,29 +497,34 @@ pub fn simulate_on(
         .map(|r| r.weighting.map(|w| DigitalWeighting::new(w, rate)))
         .map(|f| f.transpose().map_err(|e| SimulateError::Rate(e.to_string())))
         .collect::<Result<_, _>>()?;
-    // Each output is one row over `[q | q̇ | q̈ | r | ṙ]`, stored column by column (one
-    // vectorisable update of every output per state or input value).
+    // Each output is one row over `[q | q̇ | q̈ | r | ṙ]`; the rows are stored column by column
+    // in four-output vectors (`lanes::add_columns`: every output updated four at a time per
+    // state or input value).
     let n = model.mass.nrows();
     let width = 3 * n + 2 * r_count;
     let no = requests.len();
-    let mut rows = vec![0.0; width * no];
-    for (k, req) in requests.iter().enumerate() {
-        let o = &model.numeric.outputs[req.index];
-        let parts = [
+    let coefficient = |k: usize, c: usize| {
+        let o = &model.numeric.outputs[requests[k].index];
+        [
             &o.displacement,
             &o.velocity,
             &o.acceleration,
             &o.road,
             &o.road_rate,
-        ];
-        for (c, x) in parts.into_iter().flatten().enumerate() {
-            rows[c * no + k] = *x;
-        }
-    }
+        ]
+        .into_iter()
+        .flatten()
+        .nth(c)
+        .copied()
+        .unwrap_or(0.0)
+    };
+    let mut rows = vec![lanes::F64x4::ZERO; width * no.div_ceil(lanes::LANES)];
+    lanes::fill_columns(no, width, coefficient, &mut rows);
+    let mut state_input = vec![0.0; width];
+    let mut y4 = vec![lanes::F64x4::ZERO; no.div_ceil(lanes::LANES)];
     let mut raw = vec![Vec::with_capacity(record); no];
     let mut weighted = vec![Vec::with_capacity(record); no];
     let mut u = vec![0.0; 2 * r_count];
-    let mut y = vec![0.0; no];
     for i in 0..total {
         for j in 0..r_count {
             u[j] = elev[j][i];
@@ -529,13 +535,12 @@ pub fn simulate_on(
         } else {
             stepper.advance(&u);
         }
-        y.fill(0.0);
-        for (column, &x) in rows.chunks_exact(no.max(1)).zip(stepper.state().iter().chain(&u)) {
-            for (y, a) in y.iter_mut().zip(column) {
-                *y += a * x;
-            }
-        }
-        for (k, &y) in y.iter().enumerate() {
+        state_input[..3 * n].copy_from_slice(stepper.state());
+        state_input[3 * n..].copy_from_slice(&u);
+        y4.fill(lanes::F64x4::ZERO);
+        lanes::add_columns_fastest(&rows, &state_input, &mut y4);
+        for k in 0..no {
+            let y = y4[k / lanes::LANES].0[k % lanes::LANES];
             let yw = filters[k].as_mut().map(|f| f.process(y));
             if i >= lead {
                 raw[k].push(y);

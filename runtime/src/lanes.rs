@@ -235,6 +235,66 @@ impl MulAssign for C64x4 {
     }
 }
 
+/// `out += Σ_j x_j · op_j`: a matrix–vector product with the matrix stored column by column,
+/// each column `out.len()` vectors of four rows (the rows padded with zeros to a multiple of
+/// four), so every operation updates four rows. Always inlined, so that a caller compiled for
+/// AVX2 compiles it for AVX2.
+///
+/// # Panics
+/// If `op` is not `x.len()` columns of `out.len()` vectors.
+#[inline(always)]
+pub fn add_columns(op: &[F64x4], x: &[f64], out: &mut [F64x4]) {
+    let rows = out.len();
+    assert_eq!(op.len(), rows * x.len(), "columns");
+    if rows == 0 {
+        return;
+    }
+    for (column, &xj) in op.chunks_exact(rows).zip(x) {
+        let xj = F64x4::splat(xj);
+        for (o, a) in out.iter_mut().zip(column) {
+            *o = *o + *a * xj;
+        }
+    }
+}
+
+/// [`add_columns`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn add_columns_avx2(op: &[F64x4], x: &[f64], out: &mut [F64x4]) {
+    add_columns(op, x, out)
+}
+
+/// [`add_columns`], compiled for AVX2 when the CPU has it ([`avx2`]).
+#[inline]
+pub fn add_columns_fastest(op: &[F64x4], x: &[f64], out: &mut [F64x4]) {
+    #[cfg(target_arch = "x86_64")]
+    if avx2() {
+        // SAFETY: the CPU has AVX2 (run-time detection), the one requirement of a
+        // `target_feature(enable = "avx2")` function.
+        unsafe { add_columns_avx2(op, x, out) };
+        return;
+    }
+    add_columns(op, x, out)
+}
+
+/// Writes a `rows × columns` matrix (`get(i, j)`) into `out` as the column vectors of
+/// [`add_columns`]: column by column, `rows` padded with zeros to a multiple of four.
+///
+/// # Panics
+/// If `out` is not `columns · ⌈rows/4⌉` long.
+pub fn fill_columns(rows: usize, columns: usize, get: impl Fn(usize, usize) -> f64, out: &mut [F64x4]) {
+    let vectors = rows.div_ceil(LANES);
+    assert_eq!(out.len(), vectors * columns, "column vectors");
+    for j in 0..columns {
+        for v in 0..vectors {
+            out[j * vectors + v] = F64x4(core::array::from_fn(|l| {
+                let i = v * LANES + l;
+                if i < rows { get(i, j) } else { 0.0 }
+            }));
+        }
+    }
+}
+
 /// Whether the running CPU has AVX2 (x86-64; false elsewhere). With `std` it is detected at
 /// run time (and cached by the standard library); without, it is whether the build enables it.
 #[inline]
@@ -285,5 +345,27 @@ mod tests {
         assert!(!F64x4([1.0, 0.0, 2.0, 3.0]).all_finite_nonzero());
         assert!(!F64x4([1.0, f64::NAN, 2.0, 3.0]).all_finite_nonzero());
         assert!(F64x4([1.0, -1.0, 2.0, 3.0]).all_finite_nonzero());
+    }
+
+    /// The column product against the plain sum, five rows (one padded vector) by three
+    /// columns, both builds.
+    #[test]
+    fn column_products_are_the_matrix_vector_product() {
+        let a = |i: usize, j: usize| (i * 3 + j) as f64 - 4.5;
+        let mut op = [F64x4::ZERO; 6];
+        fill_columns(5, 3, a, &mut op);
+        let x = [0.5, -2.0, 3.25];
+        for product in [add_columns, add_columns_fastest] {
+            let mut out = [F64x4::splat(1.0); 2];
+            product(&op, &x, &mut out);
+            for i in 0..8 {
+                let expected = if i < 5 {
+                    1.0 + (0..3).map(|j| a(i, j) * x[j]).sum::<f64>()
+                } else {
+                    1.0
+                };
+                assert_eq!(out[i / 4].0[i % 4], expected, "row {i}");
+            }
+        }
     }
 }

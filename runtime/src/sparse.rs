@@ -40,6 +40,7 @@
 //! The arithmetic (operation order included) is the generated solver's, so for the same
 //! order and the same matrices both give the same numbers.
 
+use crate::lanes::{C64x4, F64x4};
 use nalgebra::Complex;
 use std::collections::BTreeSet;
 use std::fmt;
@@ -126,6 +127,15 @@ pub struct ComplexFactor {
     a: Vec<C64>,
     l: Vec<C64>,
     inv_d: Vec<C64>,
+}
+
+/// Four complex factors at once, one per lane ([`crate::lanes`]): `K − ω_l²M + iω_l C` for
+/// four frequencies `ω_l`, in structure-of-arrays form.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ComplexFactorX4 {
+    a: Vec<C64x4>,
+    l: Vec<C64x4>,
+    inv_d: Vec<C64x4>,
 }
 
 /// A real factor `L D Lᵀ` of a symmetric positive definite matrix.
@@ -299,6 +309,15 @@ impl SparseLdl {
         }
     }
 
+    /// A zeroed four-lane complex factor of the right size.
+    pub fn complex_factor_x4(&self) -> ComplexFactorX4 {
+        ComplexFactorX4 {
+            a: vec![C64x4::ZERO; self.slots()],
+            l: vec![C64x4::ZERO; self.slots()],
+            inv_d: vec![C64x4::ZERO; self.n],
+        }
+    }
+
     /// A zeroed real factor of the right size.
     pub fn real_factor(&self) -> RealFactor {
         RealFactor {
@@ -343,6 +362,61 @@ impl SparseLdl {
             }
         }
         true
+    }
+
+    /// [`SparseLdl::factor_dynamic`] at four frequencies at once, lane `l` at `omegas[l]`:
+    /// each lane's operations are the scalar factorisation's, in its order, so lane `l` equals
+    /// `factor_dynamic(.., omegas[l], ..)` exactly. False if any lane has a zero or
+    /// non-finite pivot. Allocates nothing. Always inlined, so that a caller compiled for a
+    /// wider vector unit (`#[target_feature(enable = "avx2")]`) compiles it for that unit.
+    ///
+    /// # Panics
+    /// If a slice is not [`SparseLdl::slots`] long or `f` is another pattern's.
+    #[inline(always)]
+    pub fn factor_dynamic_x4(
+        &self,
+        m: &[f64],
+        c: &[f64],
+        k: &[f64],
+        omegas: [f64; 4],
+        f: &mut ComplexFactorX4,
+    ) -> bool {
+        let ns = self.slots();
+        assert!(m.len() == ns && c.len() == ns && k.len() == ns, "slot arrays");
+        assert!(f.a.len() == ns && f.inv_d.len() == self.n, "factor size");
+        let w = F64x4(omegas);
+        let w2 = w * w;
+        let (m, c, k, a) = (&m[..ns], &c[..ns], &k[..ns], &mut f.a[..ns]);
+        for s in 0..ns {
+            a[s] = C64x4::new(
+                F64x4::splat(k[s]) - w2 * F64x4::splat(m[s]),
+                w * F64x4::splat(c[s]),
+            );
+        }
+        let (a, l) = (&mut f.a[..ns], &mut f.l[..ns]);
+        for (c, inv_d) in self.cols.iter().zip(f.inv_d.iter_mut()) {
+            let d = c.diag as usize;
+            let (inv, s) = a[d].recip_with_norm();
+            if !s.all_finite_nonzero() {
+                return false;
+            }
+            *inv_d = inv;
+            for i in d + 1..c.end as usize {
+                l[i] = a[i] * inv;
+            }
+            for &[t, li, si] in &self.updates[c.upd as usize..c.upd_end as usize] {
+                let v = l[li as usize] * a[si as usize];
+                a[t as usize] -= v;
+            }
+        }
+        true
+    }
+
+    /// [`SparseLdl::solve_dynamic`] on four lanes: lane `l` of `b` is solved with lane `l` of
+    /// `f`. Always inlined (see [`SparseLdl::factor_dynamic_x4`]).
+    #[inline(always)]
+    pub fn solve_dynamic_x4(&self, f: &ComplexFactorX4, gate: &Gate, b: &mut [C64x4]) {
+        self.solve(&f.l, &f.inv_d, gate, b);
     }
 
     /// Factors a real symmetric positive definite matrix (in slot order) into `f`; false on
@@ -437,7 +511,7 @@ impl SparseLdl {
         gate
     }
 
-    #[inline]
+    #[inline(always)]
     fn solve<T>(&self, l: &[T], inv_d: &[T], gate: &Gate, b: &mut [T])
     where
         T: Copy + core::ops::Mul<Output = T> + core::ops::SubAssign + core::ops::MulAssign,
@@ -527,6 +601,59 @@ mod tests {
         let mut z: Vec<C64> = b.iter().copied().collect();
         s.solve_dynamic(&f, &gate, &mut z);
         assert_eq!(z[0], y[0]);
+    }
+
+    /// Each lane of the four-lane factor and solve is the scalar factor and solve at its own
+    /// frequency, bit for bit; a singular lane fails the whole block.
+    #[test]
+    fn four_lanes_are_four_scalar_factorisations_exactly() {
+        let (s, pattern) = arrow();
+        let (m, _) = fill(&s, &pattern, |i, j| if i == j { 2.0 + i as f64 } else { 0.1 });
+        let (c, _) = fill(&s, &pattern, |i, j| if i == j { 30.0 } else { -3.0 - j as f64 });
+        let (k, _) = fill(&s, &pattern, |i, j| {
+            if i == j {
+                900.0 + 10.0 * i as f64
+            } else {
+                -50.0 * (i + j) as f64
+            }
+        });
+        let omegas = [0.4, 7.3, 16.0, 55.5];
+        let mut f4 = s.complex_factor_x4();
+        assert!(s.factor_dynamic_x4(&m, &c, &k, omegas, &mut f4));
+        let mut gate = Gate::default();
+        s.gate(&[true, false, true, false, false], &mut gate);
+        let rhs = |l: usize, i: usize| C64::new(1.0 + i as f64 * l as f64, -0.5 * i as f64 + l as f64);
+        let mut b4: Vec<C64x4> = (0..5)
+            .map(|i| C64x4::from_lanes(core::array::from_fn(|l| rhs(l, i))))
+            .collect();
+        s.solve_dynamic_x4(&f4, &gate, &mut b4);
+        for (l, &omega) in omegas.iter().enumerate() {
+            let mut f = s.complex_factor();
+            assert!(s.factor_dynamic(&m, &c, &k, omega, &mut f));
+            let mut b: Vec<C64> = (0..5).map(|i| rhs(l, i)).collect();
+            s.solve_dynamic(&f, &gate, &mut b);
+            for i in [0, 2] {
+                assert_eq!(b4[i].lane(l), b[i], "lane {l}, coordinate {i}");
+            }
+        }
+        // ω² m = k (exactly: ω = 16) and no damping on the first diagonal, at lane 2 only: its pivot is zero, the block fails.
+        let mut m0 = m.clone();
+        let mut c0 = c.clone();
+        let d0 = s.slot(0, 0).unwrap();
+        m0[d0] = k[d0] / 256.0;
+        c0[d0] = 0.0;
+        for i in 0..5 {
+            if let Some(slot) = s.slot(0, i).filter(|_| i != 0) {
+                c0[slot] = 0.0;
+            }
+        }
+        let mut f = s.complex_factor();
+        assert!(
+            !s.factor_dynamic(&m0, &c0, &k, 16.0, &mut f),
+            "the scalar pivot is zero"
+        );
+        assert!(s.factor_dynamic(&m0, &c0, &k, 7.3, &mut f), "only at 16 rad/s");
+        assert!(!s.factor_dynamic_x4(&m0, &c0, &k, omegas, &mut f4));
     }
 
     #[test]

@@ -13,6 +13,8 @@
 //! The road input is sampled at the step times; `ṙ` is supplied by the caller (for a road
 //! profile seen at speed V, `ṙ = V dz/dx`).
 
+#[cfg(feature = "std")]
+use crate::lanes::{F64x4, LANES, add_columns, add_columns_fastest, fill_columns};
 use crate::model::{Matrices, Model, OutputMaps, SymmetricFactor};
 use core::marker::PhantomData;
 use nalgebra::SVector;
@@ -171,7 +173,8 @@ impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Newmark<
 ///
 /// (N × 3N and N × 2R, formed once by a Cholesky solve), followed by the corrector
 /// ([`Scheme::correct`]). A step is `N (3N + 2R)` multiply–adds with no solve; the operators
-/// are stored column by column so that each column is one vectorisable update of all N rows.
+/// are stored column by column in four-row vectors ([`crate::lanes::add_columns`]), each column
+/// an update of all N rows four at a time (AVX2 where the CPU has it).
 /// It is the same scheme as [`Newmark`] (fixed size, generated) to rounding of the inverse.
 #[cfg(feature = "std")]
 #[derive(Debug, Clone)]
@@ -179,15 +182,16 @@ pub struct DenseNewmark {
     n: usize,
     r: usize,
     scheme: Scheme,
-    /// `S` column-major (3N columns of N).
-    state_op: std::vec::Vec<f64>,
-    /// `U` column-major (2R columns of N).
-    input_op: std::vec::Vec<f64>,
-    /// `M⁻¹ [Kq | Cq]` column-major: the consistent acceleration at rest.
-    rest_op: std::vec::Vec<f64>,
+    /// `S` by columns (3N columns of ⌈N/4⌉ four-row vectors, [`crate::lanes::add_columns`]).
+    state_op: std::vec::Vec<F64x4>,
+    /// `U` by columns (2R columns).
+    input_op: std::vec::Vec<F64x4>,
+    /// `M⁻¹ [Kq | Cq]` by columns: the consistent acceleration at rest.
+    rest_op: std::vec::Vec<F64x4>,
     /// `[q | q̇ | q̈]`.
     s: std::vec::Vec<f64>,
-    next: std::vec::Vec<f64>,
+    /// `q⁺`, four rows per vector.
+    next: std::vec::Vec<F64x4>,
 }
 
 #[cfg(feature = "std")]
@@ -233,16 +237,21 @@ impl DenseNewmark {
         if !(finite(&state_op) && finite(&input_op) && finite(&rest_op)) {
             return None;
         }
+        let vectors = n.div_ceil(LANES);
+        let by_columns = |m: &nalgebra::DMatrix<f64>| {
+            let mut out = std::vec![F64x4::ZERO; vectors * m.ncols()];
+            fill_columns(n, m.ncols(), |i, j| m[(i, j)], &mut out);
+            out
+        };
         Some(DenseNewmark {
             n,
             r,
             scheme,
-            // nalgebra stores column-major: the operators' storage is already by column.
-            state_op: state_op.as_slice().to_vec(),
-            input_op: input_op.as_slice().to_vec(),
-            rest_op: rest_op.as_slice().to_vec(),
+            state_op: by_columns(&state_op),
+            input_op: by_columns(&input_op),
+            rest_op: by_columns(&rest_op),
             s: std::vec![0.0; 3 * n],
-            next: std::vec![0.0; n],
+            next: std::vec![F64x4::ZERO; vectors],
         })
     }
 
@@ -261,17 +270,6 @@ impl DenseNewmark {
         self.scheme.h
     }
 
-    /// `out += Σ_j op[:, j] x_j`, `op` column-major with `out.len()` rows.
-    #[inline]
-    fn apply(op: &[f64], x: &[f64], out: &mut [f64]) {
-        let rows = out.len();
-        for (column, &xj) in op.chunks_exact(rows).zip(x) {
-            for (o, a) in out.iter_mut().zip(column) {
-                *o += a * xj;
-            }
-        }
-    }
-
     /// At rest (`q = q̇ = 0`) with the acceleration consistent with the equations of motion at
     /// the input `u = [r | ṙ]`.
     ///
@@ -280,8 +278,12 @@ impl DenseNewmark {
     pub fn start(&mut self, u: &[f64]) {
         assert_eq!(u.len(), 2 * self.r, "input [r | ṙ]");
         self.s.fill(0.0);
+        self.next.fill(F64x4::ZERO);
+        add_columns(&self.rest_op, u, &mut self.next);
         let n = self.n;
-        Self::apply(&self.rest_op, u, &mut self.s[2 * n..]);
+        for (i, a) in self.s[2 * n..].iter_mut().enumerate() {
+            *a = self.next[i / LANES].0[i % LANES];
+        }
     }
 
     /// One step to the input `u = [r | ṙ]` at the new time.
@@ -292,14 +294,15 @@ impl DenseNewmark {
     pub fn advance(&mut self, u: &[f64]) {
         assert_eq!(u.len(), 2 * self.r, "input [r | ṙ]");
         let n = self.n;
-        self.next.fill(0.0);
-        Self::apply(&self.state_op, &self.s, &mut self.next);
-        Self::apply(&self.input_op, u, &mut self.next);
+        self.next.fill(F64x4::ZERO);
+        add_columns_fastest(&self.state_op, &self.s, &mut self.next);
+        add_columns_fastest(&self.input_op, u, &mut self.next);
         let (q, rest) = self.s.split_at_mut(n);
         let (v, a) = rest.split_at_mut(n);
         for i in 0..n {
-            let (a_new, v_new) = self.scheme.correct(self.next[i], q[i], v[i], a[i]);
-            q[i] = self.next[i];
+            let q_new = self.next[i / LANES].0[i % LANES];
+            let (a_new, v_new) = self.scheme.correct(q_new, q[i], v[i], a[i]);
+            q[i] = q_new;
             v[i] = v_new;
             a[i] = a_new;
         }
