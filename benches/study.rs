@@ -1,12 +1,14 @@
 //! The whole Table 5 study (27 cases: 3 roads × 3 loads × 3 speeds, 2000 frequency points,
 //! 3 outputs, both the stated-class and the calibrated mode, the modes of each load and every
 //! case's PSD) on one thread, through the one engine, on each backend: the generated model
-//! (`model!`), and the interpreted reference. The study file is read before timing.
+//! (`model!`), the run-time plan `ridegen study` runs (four frequencies per step, and
+//! `planned_scalar` one at a time), and the interpreted reference. The study file is read before timing.
 //!
 //! `cargo bench --bench study`
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use ridegen_analysis::engine::{Generated, Interpreted};
+use ridegen_analysis::planned::Planned;
 use ridegen_analysis::study::{load_study, run_with};
 use std::hint::black_box;
 
@@ -25,6 +27,17 @@ fn bench(c: &mut Criterion) {
         });
     g.bench_function("generated", |b| {
         b.iter(|| run_with(black_box(&study), &mut generated).expect("runs"))
+    });
+    // What `ridegen study` runs for any model file: the run-time plan, four frequencies per
+    // step, and the same plan one frequency at a time.
+    let planned = Planned::from_derivation(&study.derivation).expect("plans");
+    let mut four = planned.clone();
+    g.bench_function("planned", |b| {
+        b.iter(|| run_with(black_box(&study), &mut four).expect("runs"))
+    });
+    let mut scalar = planned.scalar();
+    g.bench_function("planned_scalar", |b| {
+        b.iter(|| run_with(black_box(&study), &mut scalar).expect("runs"))
     });
     let mut interpreted = Interpreted::new(&study.derivation);
     g.bench_function("interpreted", |b| {

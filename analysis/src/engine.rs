@@ -210,8 +210,30 @@ impl PhasorTable {
 /// A backend with several lanes ([`Backend::lanes`]) is factored and solved for that many
 /// consecutive frequencies at once; the visits then come a block of frequencies at a time
 /// (per block: per set, per frequency), so a visitor must not assume the scalar order beyond
-/// "every `(k, i)` exactly once".
+/// "every `(k, i)` exactly once". [`frequency_blocks`] is the same loop with one visit per
+/// block.
 pub fn frequency_loop<B: Backend>(
+    backend: &mut B,
+    frequencies: &[f64],
+    phasors: &PhasorTable,
+    sets: &[usize],
+    responses: &mut [Complex<f64>],
+    mut visit: impl FnMut(usize, usize, &[Complex<f64>]),
+) -> Result<(), Singular> {
+    let t = responses.len().max(1);
+    frequency_blocks(backend, frequencies, phasors, sets, responses, |k, start, h| {
+        for (l, h) in h.chunks_exact(t).enumerate() {
+            visit(k, start + l, h);
+        }
+    })
+}
+
+/// [`frequency_loop`] with one visit per block of consecutive frequencies: `visit(k, i, h)`
+/// receives, for `sets[k]`, the tracked outputs' values at frequencies `i, i + 1, …` as
+/// consecutive groups of `responses.len()` values (one group per frequency of the block; one
+/// frequency on a scalar backend). For visitors whose per-frequency work is small, so that the
+/// call is amortised over the block.
+pub fn frequency_blocks<B: Backend>(
     backend: &mut B,
     frequencies: &[f64],
     phasors: &PhasorTable,
@@ -243,23 +265,28 @@ pub fn frequency_loop<B: Backend>(
         }
         for (k, &s) in sets.iter().enumerate() {
             let h = backend.respond_lanes(omegas, phasors.block(s, start, block.len()));
-            if h.len() < block.len() * t {
+            let Some(h) = h.get(..block.len() * t) else {
                 return Err(Singular {
                     frequency_hz: block[0],
                 });
+            };
+            if !all_finite(h) {
+                let l = h.chunks_exact(t.max(1)).position(|h| !all_finite(h)).unwrap_or(0);
+                return Err(Singular {
+                    frequency_hz: block[l],
+                });
             }
-            for (l, h) in h.chunks_exact(t.max(1)).take(block.len()).enumerate() {
-                let h = &h[..t];
-                if !h.iter().all(|y| y.re.is_finite() && y.im.is_finite()) {
-                    return Err(Singular {
-                        frequency_hz: block[l],
-                    });
-                }
-                visit(k, start + l, h);
-            }
+            visit(k, start, h);
         }
     }
     Ok(())
+}
+
+/// Whether every value is finite, without a branch per value: `0·x` is 0 for finite `x` and
+/// NaN for an infinity or NaN, and a NaN survives the sum.
+#[inline]
+fn all_finite(h: &[Complex<f64>]) -> bool {
+    h.iter().fold(0.0, |a, y| a + 0.0 * y.re + 0.0 * y.im) == 0.0
 }
 
 /// [`frequency_loop`] whose visitor also gets the backend, factored at frequency `i` and just
@@ -281,7 +308,7 @@ pub fn frequency_loop_with<B: Backend>(
         }
         for (k, &s) in sets.iter().enumerate() {
             backend.respond(omega, phasors.at(s, i), responses);
-            if !responses.iter().all(|y| y.re.is_finite() && y.im.is_finite()) {
+            if !all_finite(responses) {
                 return Err(Singular { frequency_hz: f });
             }
             visit(backend, k, i, responses);
@@ -581,6 +608,26 @@ mod tests {
                 b.respond(w, &inputs[l * r..(l + 1) * r], &mut self.out[l * t..(l + 1) * t]);
             }
             &self.out
+        }
+    }
+
+    #[test]
+    fn a_value_that_is_not_finite_is_seen_wherever_it_is() {
+        let ok = vec![Complex::new(1e300, -1e300); 7];
+        assert!(all_finite(&ok), "large but finite (the sum of 0·x cannot overflow)");
+        assert!(all_finite(&[]));
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for at in 0..7 {
+                for part in 0..2 {
+                    let mut h = ok.clone();
+                    if part == 0 {
+                        h[at].re = bad;
+                    } else {
+                        h[at].im = bad;
+                    }
+                    assert!(!all_finite(&h), "{bad} at {at}.{part}");
+                }
+            }
         }
     }
 

@@ -29,7 +29,7 @@ use ridegen_runtime::float::{max_nan, min_nan};
 
 use super::spec::{Aggregate, Measure, VariationStudy};
 pub use crate::engine::{Backend, EvalError, Generated, Interpreted};
-use crate::engine::{PhasorTable, frequency_loop};
+use crate::engine::{PhasorTable, frequency_blocks};
 use crate::response::{LogGrid, contact_offsets};
 use crate::study::{Quantity, Study};
 
@@ -373,18 +373,22 @@ pub fn evaluate_scaled<B: Backend>(
         work.sums.clear();
         work.sums.resize(speeds.len() * nt, 0.0);
         let sums = &mut work.sums;
-        frequency_loop(
+        frequency_blocks(
             backend,
             &plan.frequencies,
             phasors,
             speeds,
             &mut work.responses,
-            |k, i, h| {
-                let g = plan.weights[i] * plan.shape[speeds[k] * nf + i];
+            |k, start, h| {
                 let sums = &mut sums[k * nt..(k + 1) * nt];
-                sums[0] += h[0].norm_sqr() * g * plan.objective_weighting[i];
-                for (sum, y) in sums.iter_mut().zip(h).skip(1) {
-                    *sum += y.norm_sqr() * g;
+                let shape = &plan.shape[speeds[k] * nf..];
+                for (l, h) in h.chunks_exact(nt).enumerate() {
+                    let i = start + l;
+                    let g = plan.weights[i] * shape[i];
+                    sums[0] += h[0].norm_sqr() * g * plan.objective_weighting[i];
+                    for (sum, y) in sums[1..].iter_mut().zip(&h[1..]) {
+                        *sum += y.norm_sqr() * g;
+                    }
                 }
             },
         )?;
