@@ -430,3 +430,63 @@ fn a_sweep_of_an_unseen_model_file_equals_the_compiled_sweep() {
     assert!(columns >= 24 * 30, "{columns} numeric fields compared");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The time domain on a compiled model: the generated model's fixed-size Newmark
+/// (`GeneratedStepper`) and the model file's precomputed recurrence (`DenseStepper`, what
+/// `ridegen simulate` runs) give the same histories and metrics on the same road through the
+/// one simulation loop (the same scheme; the inverse is precomputed in one and solved per
+/// step in the other, so to 1e-9 of each output's r.m.s.).
+#[test]
+fn a_compiled_model_simulates_as_its_model_file() {
+    use ridegen::runtime::road::RoadProfile;
+    use ridegen_analysis::response::default_requests;
+    use ridegen_analysis::simulate::{
+        GeneratedStepper, OutputInfo, SimulationSettings, road_input, simulate_on, simulate_with,
+    };
+    let d = load(Path::new("models/tractor_semitrailer.yaml"));
+    let params = d.model.default_parameters();
+    let model = InterpretedModel::new(&d, &params).expect("evaluates");
+    let requests = default_requests(&model);
+    let settings = SimulationSettings {
+        road: RoadProfile::parse("iso8608:C").expect("road"),
+        speed_mps: 60.0 / 3.6,
+        duration_s: 4.0,
+        rate_hz: 500.0,
+        seed: 5,
+        lead_in_s: 2.0,
+    };
+    let road = road_input(&model, &params, &settings).expect("road");
+    let file = simulate_on(&model, &requests, &road).expect("simulates");
+    let indices: Vec<usize> = requests.iter().map(|r| r.index).collect();
+    let mut stepper = GeneratedStepper::<TractorSemitrailer, 9, 6, 16>::new(
+        &TractorSemitrailerParams::default(),
+        &indices,
+        1.0 / settings.rate_hz,
+    )
+    .expect("steps");
+    let info: Vec<OutputInfo> = file
+        .outputs
+        .iter()
+        .map(|o| OutputInfo {
+            name: o.name.clone(),
+            unit: o.unit,
+            weighting: o.weighting,
+        })
+        .collect();
+    let compiled = simulate_with(&mut stepper, &info, &road).expect("simulates");
+    assert_eq!(compiled.outputs.len(), 16);
+    for (a, b) in compiled.outputs.iter().zip(&file.outputs) {
+        let tol = 1e-9 * b.metrics.rms;
+        assert!(tol > 0.0, "{}", b.name);
+        for (i, (x, y)) in a.raw.iter().zip(&b.raw).enumerate() {
+            assert!((x - y).abs() <= tol, "{} at {i}: {x} vs {y}", a.name);
+        }
+        assert!(
+            (a.metrics.a_w - b.metrics.a_w).abs() <= 1e-9 * b.metrics.a_w,
+            "{}: a_w {} vs {}",
+            a.name,
+            a.metrics.a_w,
+            b.metrics.a_w
+        );
+    }
+}

@@ -614,7 +614,10 @@ mod tests {
     #[test]
     fn a_value_that_is_not_finite_is_seen_wherever_it_is() {
         let ok = vec![Complex::new(1e300, -1e300); 7];
-        assert!(all_finite(&ok), "large but finite (the sum of 0·x cannot overflow)");
+        assert!(
+            all_finite(&ok),
+            "large but finite (the sum of 0·x cannot overflow)"
+        );
         assert!(all_finite(&[]));
         for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
             for at in 0..7 {

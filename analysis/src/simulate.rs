@@ -456,26 +456,232 @@ pub fn simulate(
     simulate_on(model, requests, &road)
 }
 
+/// A model in the time domain at one parameter set and step: what a simulation steps. Two
+/// implement it — [`DenseStepper`] (any model file: the precomputed recurrence
+/// [`DenseNewmark`]) and [`GeneratedStepper`] (a compile-time `model!` type: the runtime's
+/// fixed-size [`ridegen_runtime::time::Newmark`] with the generated sparse operators) — so
+/// that [`simulate_with`], the road, the weighting, the metrics and the CSV are one path for
+/// both.
+pub trait Stepper {
+    /// Road inputs R (the input `u = [r | ṙ]` has 2R values).
+    fn inputs(&self) -> usize;
+    /// Tracked outputs.
+    fn outputs(&self) -> usize;
+    /// At rest, with the acceleration consistent with the input `u`.
+    fn start(&mut self, u: &[f64]);
+    /// One step to the input `u` at the new time.
+    fn advance(&mut self, u: &[f64]);
+    /// The tracked outputs at the current state and input `u`, into `y`.
+    fn output(&mut self, u: &[f64], y: &mut [f64]);
+}
+
+/// [`Stepper`] of any model: [`DenseNewmark`] and the tracked outputs as one operator over
+/// `[q | q̇ | q̈ | r | ṙ]`, stored column by column in four-output vectors
+/// ([`lanes::add_columns`]: every output updated four at a time per state or input value).
+#[derive(Debug, Clone)]
+pub struct DenseStepper {
+    newmark: DenseNewmark,
+    rows: Vec<lanes::F64x4>,
+    state_input: Vec<f64>,
+    y4: Vec<lanes::F64x4>,
+    outputs: usize,
+}
+
+impl DenseStepper {
+    /// The stepper of `model` at step `h` (s) tracking the model outputs `outputs` (indices).
+    /// `None` if the step is not positive and finite, an index is out of range, or M or the
+    /// effective stiffness is not positive definite.
+    pub fn new(model: &InterpretedModel, outputs: &[usize], h: f64) -> Option<Self> {
+        let newmark = DenseNewmark::new(
+            &model.mass,
+            &model.damping,
+            &model.stiffness,
+            &model.input_stiffness,
+            &model.input_damping,
+            h,
+        )?;
+        let rows: Vec<_> = outputs
+            .iter()
+            .map(|&o| model.numeric.outputs.get(o))
+            .collect::<Option<_>>()?;
+        let width = 3 * newmark.dof() + 2 * newmark.inputs();
+        let coefficient = |k: usize, c: usize| {
+            let o = rows[k];
+            [
+                &o.displacement,
+                &o.velocity,
+                &o.acceleration,
+                &o.road,
+                &o.road_rate,
+            ]
+            .into_iter()
+            .flatten()
+            .nth(c)
+            .copied()
+            .unwrap_or(0.0)
+        };
+        let vectors = outputs.len().div_ceil(lanes::LANES);
+        let mut ops = vec![lanes::F64x4::ZERO; width * vectors];
+        lanes::fill_columns(outputs.len(), width, coefficient, &mut ops);
+        Some(DenseStepper {
+            newmark,
+            rows: ops,
+            state_input: vec![0.0; width],
+            y4: vec![lanes::F64x4::ZERO; vectors],
+            outputs: outputs.len(),
+        })
+    }
+}
+
+impl Stepper for DenseStepper {
+    fn inputs(&self) -> usize {
+        self.newmark.inputs()
+    }
+    fn outputs(&self) -> usize {
+        self.outputs
+    }
+    fn start(&mut self, u: &[f64]) {
+        self.newmark.start(u);
+    }
+    fn advance(&mut self, u: &[f64]) {
+        self.newmark.advance(u);
+    }
+    fn output(&mut self, u: &[f64], y: &mut [f64]) {
+        let s = self.newmark.state();
+        self.state_input[..s.len()].copy_from_slice(s);
+        self.state_input[s.len()..].copy_from_slice(u);
+        self.y4.fill(lanes::F64x4::ZERO);
+        lanes::add_columns_fastest(&self.rows, &self.state_input, &mut self.y4);
+        for (k, y) in y.iter_mut().enumerate().take(self.outputs) {
+            *y = self.y4[k / lanes::LANES].0[k % lanes::LANES];
+        }
+    }
+}
+
+/// [`Stepper`] of a compile-time generated model (`ridegen::model!`): the runtime's
+/// fixed-size Newmark with the model's own (structure-specialised) operators and output rows.
+pub struct GeneratedStepper<
+    T: ridegen_runtime::Model<N, R, O>,
+    const N: usize,
+    const R: usize,
+    const O: usize,
+> {
+    newmark: ridegen_runtime::time::Newmark<T, N, R, O>,
+    maps: ridegen_runtime::OutputMaps<N, R, O>,
+    tracked: Vec<usize>,
+}
+
+impl<T: ridegen_runtime::Model<N, R, O>, const N: usize, const R: usize, const O: usize>
+    GeneratedStepper<T, N, R, O>
+{
+    /// The stepper of `T` at `params` and step `h` (s), tracking the outputs `outputs`
+    /// (indices); `None` as [`DenseStepper::new`].
+    pub fn new(params: &T::Params, outputs: &[usize], h: f64) -> Option<Self> {
+        if outputs.iter().any(|&o| o >= O) {
+            return None;
+        }
+        Some(GeneratedStepper {
+            newmark: ridegen_runtime::time::Newmark::new(&T::matrices(params), h)?,
+            maps: T::output_maps(params),
+            tracked: outputs.to_vec(),
+        })
+    }
+
+    fn split(u: &[f64]) -> ([f64; R], [f64; R]) {
+        (core::array::from_fn(|j| u[j]), core::array::from_fn(|j| u[R + j]))
+    }
+}
+
+impl<T: ridegen_runtime::Model<N, R, O>, const N: usize, const R: usize, const O: usize> Stepper
+    for GeneratedStepper<T, N, R, O>
+{
+    fn inputs(&self) -> usize {
+        R
+    }
+    fn outputs(&self) -> usize {
+        self.tracked.len()
+    }
+    fn start(&mut self, u: &[f64]) {
+        let (r, rd) = Self::split(u);
+        self.newmark
+            .set_state(nalgebra::SVector::zeros(), nalgebra::SVector::zeros(), &r, &rd);
+    }
+    fn advance(&mut self, u: &[f64]) {
+        let (r, rd) = Self::split(u);
+        self.newmark.advance(&r, &rd);
+    }
+    fn output(&mut self, u: &[f64], y: &mut [f64]) {
+        let (r, rd) = Self::split(u);
+        for (y, &o) in y.iter_mut().zip(&self.tracked) {
+            *y = self.newmark.output(&self.maps, o, &r, &rd);
+        }
+    }
+}
+
+/// What a simulation reports of each output it steps.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputInfo {
+    /// Name.
+    pub name: String,
+    /// Unit.
+    pub unit: &'static str,
+    /// ISO 2631-1 weighting, if any.
+    pub weighting: Option<Weighting>,
+}
+
 /// Runs a simulation of the requested outputs on a synthesised road input (whose contacts
-/// must be the model's).
+/// must be the model's), on the model file's [`DenseStepper`].
 pub fn simulate_on(
     model: &InterpretedModel,
     requests: &[OutputRequest],
     road: &RoadInput,
 ) -> Result<Simulation, SimulateError> {
+    check_rate(requests, road.rate_hz)?;
+    let indices: Vec<usize> = requests.iter().map(|r| r.index).collect();
+    let mut stepper =
+        DenseStepper::new(model, &indices, 1.0 / road.rate_hz).ok_or(SimulateError::Integrator)?;
+    let info: Vec<OutputInfo> = requests
+        .iter()
+        .map(|r| {
+            let map = &model.derivation.outputs[r.index];
+            OutputInfo {
+                name: map.name.clone(),
+                unit: map.unit,
+                weighting: r.weighting,
+            }
+        })
+        .collect();
+    simulate_with(&mut stepper, &info, road)
+}
+
+/// Runs a simulation on any [`Stepper`] tracking the outputs `info` describes (in its order)
+/// on a synthesised road input: the one time-domain loop (road input, stepping, digital
+/// weighting, metrics).
+pub fn simulate_with<S: Stepper>(
+    stepper: &mut S,
+    info: &[OutputInfo],
+    road: &RoadInput,
+) -> Result<Simulation, SimulateError> {
     let rate = road.rate_hz;
     let v = road.speed_mps;
-    check_rate(requests, rate)?;
+    positive("the sampling rate (Hz)", rate)?;
     let r_count = road.contacts.len();
-    if r_count != model.input_stiffness.ncols() {
+    if r_count != stepper.inputs() {
         return Err(SimulateError::Road(format!(
             "the road input has {r_count} contacts, the model {}",
-            model.input_stiffness.ncols()
+            stepper.inputs()
+        )));
+    }
+    if info.len() != stepper.outputs() {
+        return Err(SimulateError::Road(format!(
+            "{} outputs described for a stepper tracking {}",
+            info.len(),
+            stepper.outputs()
         )));
     }
     let (lead, record) = (road.lead, road.record);
     let total = lead + record;
-    if held_values(r_count, requests.len(), lead as f64, record as f64) > MAX_VALUES {
+    if held_values(r_count, info.len(), lead as f64, record as f64) > MAX_VALUES {
         return Err(SimulateError::TooLong {
             samples: total as f64,
         });
@@ -483,45 +689,13 @@ pub fn simulate_on(
     let dt = 1.0 / rate;
     let (elev, slope) = (&road.elevation, &road.slope);
     let (harmonics, repeats) = (road.harmonics, road.repeats);
-    let mut stepper = DenseNewmark::new(
-        &model.mass,
-        &model.damping,
-        &model.stiffness,
-        &model.input_stiffness,
-        &model.input_damping,
-        dt,
-    )
-    .ok_or(SimulateError::Integrator)?;
-    let mut filters: Vec<Option<DigitalWeighting>> = requests
+    let mut filters: Vec<Option<DigitalWeighting>> = info
         .iter()
         .map(|r| r.weighting.map(|w| DigitalWeighting::new(w, rate)))
         .map(|f| f.transpose().map_err(|e| SimulateError::Rate(e.to_string())))
         .collect::<Result<_, _>>()?;
-    // Each output is one row over `[q | q̇ | q̈ | r | ṙ]`; the rows are stored column by column
-    // in four-output vectors (`lanes::add_columns`: every output updated four at a time per
-    // state or input value).
-    let n = model.mass.nrows();
-    let width = 3 * n + 2 * r_count;
-    let no = requests.len();
-    let coefficient = |k: usize, c: usize| {
-        let o = &model.numeric.outputs[requests[k].index];
-        [
-            &o.displacement,
-            &o.velocity,
-            &o.acceleration,
-            &o.road,
-            &o.road_rate,
-        ]
-        .into_iter()
-        .flatten()
-        .nth(c)
-        .copied()
-        .unwrap_or(0.0)
-    };
-    let mut rows = vec![lanes::F64x4::ZERO; width * no.div_ceil(lanes::LANES)];
-    lanes::fill_columns(no, width, coefficient, &mut rows);
-    let mut state_input = vec![0.0; width];
-    let mut y4 = vec![lanes::F64x4::ZERO; no.div_ceil(lanes::LANES)];
+    let no = info.len();
+    let mut y = vec![0.0; no];
     let mut raw = vec![Vec::with_capacity(record); no];
     let mut weighted = vec![Vec::with_capacity(record); no];
     let mut u = vec![0.0; 2 * r_count];
@@ -535,12 +709,8 @@ pub fn simulate_on(
         } else {
             stepper.advance(&u);
         }
-        state_input[..3 * n].copy_from_slice(stepper.state());
-        state_input[3 * n..].copy_from_slice(&u);
-        y4.fill(lanes::F64x4::ZERO);
-        lanes::add_columns_fastest(&rows, &state_input, &mut y4);
-        for k in 0..no {
-            let y = y4[k / lanes::LANES].0[k % lanes::LANES];
+        stepper.output(&u, &mut y);
+        for (k, &y) in y.iter().enumerate() {
             let yw = filters[k].as_mut().map(|f| f.process(y));
             if i >= lead {
                 raw[k].push(y);
@@ -550,9 +720,8 @@ pub fn simulate_on(
             }
         }
     }
-    let mut outputs = Vec::with_capacity(requests.len());
-    for (k, req) in requests.iter().enumerate() {
-        let map = &model.derivation.outputs[req.index];
+    let mut outputs = Vec::with_capacity(no);
+    for (k, map) in info.iter().enumerate() {
         let err = |e: metrics::MetricError| SimulateError::Metric {
             output: map.name.clone(),
             reason: e.to_string(),
@@ -565,7 +734,7 @@ pub fn simulate_on(
                 });
             }
         }
-        let series = if req.weighting.is_some() {
+        let series = if map.weighting.is_some() {
             &weighted[k]
         } else {
             &raw[k]
@@ -598,7 +767,7 @@ pub fn simulate_on(
         outputs.push(OutputHistory {
             name: map.name.clone(),
             unit: map.unit,
-            weighting: req.weighting,
+            weighting: map.weighting,
             raw: std::mem::take(&mut raw[k]),
             weighted: std::mem::take(&mut weighted[k]),
             metrics: m,
