@@ -42,16 +42,59 @@
 //! # Realisations and measured profiles (with `std`)
 //!
 //! [`Realisation`] is a random profile by harmonic superposition,
-//! `z(x) = Σ_k A_k cos(2π n_k x + φ_k)`, with `N` harmonics at the centres
-//! `n_k = n_min + (k + ½) Δn` of equal bins `Δn = (n_max − n_min)/N`, amplitudes
-//! `A_k = √(2 ∫_bin Gd(n) dn)` (the exact bin integral, `≈ √(2 Gd(n_k) Δn)`, so the variance
-//! `Σ A_k²/2` equals `∫Gd dn` exactly), and phases independent and uniform on `[0, 2π)` from
+//! `z(x) = Σ_k A_k cos(2π n_k x + φ_k)`, with amplitudes `A_k = √(2 ∫_bin Gd(n) dn)` over
+//! each harmonic's bin (the exact bin integral, `≈ √(2 Gd(n_k) Δn)`, so the variance
+//! `Σ A_k²/2` equals `∫Gd dn` exactly) and phases independent and uniform on `[0, 2π)` from
 //! a seeded SplitMix64 generator (Steele, Lea and Flood, OOPSLA 2014; deterministic and
-//! platform independent). The profile repeats, up to one phase rotation common to all
-//! harmonics, every `1/Δn` metres: keep records shorter than that. [`SampledProfile`] holds
-//! points `(x, z)` from a CSV file or a sampled realisation and interpolates linearly; at a
-//! midpoint linear interpolation scales a harmonic of wavenumber `n` by `cos(π n Δx)`, so
-//! sample at `Δx ≪ 1/n_max` (e.g. `Δx ≤ 1/(20 n_max)` keeps that factor above 0.988).
+//! platform independent), drawn in bin order. Two sets of bins:
+//!
+//! - [`Realisation::new`]: `N` equal bins `Δn = (n_max − n_min)/N` tiling the band, harmonics
+//!   at their centres `n_k = n_min + (k + ½) Δn`. Sampled by the harmonic sum
+//!   ([`Realisation::sample_with_slope`], `O(N × samples)`).
+//! - [`Realisation::on_grid`]: the bins of an FFT grid ([`FftGrid`], below), harmonics at
+//!   `n_m = m Δn`. Sampled by inverse FFT ([`GridRealisation::synthesiser`],
+//!   `O(samples log samples)`), equal to the harmonic sum at the samples to rounding.
+//!
+//! With equal spacing `Δn` the profile repeats, up to one phase rotation common to all
+//! harmonics, every `1/Δn` metres (on an FFT grid, exactly): keep records shorter than that.
+//! [`SampledProfile`] holds points `(x, z)` from a CSV file or a sampled realisation and
+//! interpolates linearly; at a midpoint linear interpolation scales a harmonic of wavenumber
+//! `n` by `cos(π n Δx)`, so sample at `Δx ≪ 1/n_max` (e.g. `Δx ≤ 1/(20 n_max)` keeps that
+//! factor above 0.988).
+//!
+//! # Synthesis by FFT (with `std`)
+//!
+//! An [`FftGrid`] is a sample spacing `dx` and a transform length `N`. Its bins are
+//! `[(m − ½)Δn, (m + ½)Δn]` with `Δn = 1/(N dx)`; [`Realisation::on_grid`] gives every bin
+//! that overlaps the band a harmonic at its centre `n_m = m Δn`, with `A_m² /2` the integral
+//! of `Gd` over the bin's overlap with the band. It requires `Δn ≤ n_min` (so `m ≥ 1`: no bin
+//! at zero frequency) and `n_max ≤ 1/(2 dx)` (so `m ≤ N/2`: nothing above the Nyquist
+//! frequency, which the samples could not tell from a lower frequency).
+//!
+//! **Why the DFT is exact.** At the samples `x_i = x0 + i dx`,
+//! `2π n_m x_i = 2π m i/N + 2π n_m x0`, so with the phasors `C_m = A_m e^{i(φ_m + 2π n_m x0)}`
+//!
+//! `z(x_i) = Σ_m Re(C_m e^{i2π m i/N}) = Σ_{k=0}^{N−1} X_k e^{i2π k i/N}`,
+//!
+//! with `X_m = C_m/2` and `X_{N−m} = conj(X_m)`: the inverse DFT of a Hermitian spectrum,
+//! i.e. an inverse real FFT (c2r) of the half spectrum `X_0 … X_{N/2}` (realfft on rustfft;
+//! unnormalised, `x_i = Σ_k X_k e^{+i2πki/N}`). This is an identity, not an approximation:
+//! the transform equals the harmonic sum at the samples up to the FFT's rounding
+//! (`~ε log N` relative). A harmonic on the Nyquist bin `m = N/2` has no conjugate partner: at
+//! the samples it is `A cos(πi + θ) = Re(C)(−1)^i`, so its bin is the real `Re(C_m)`. The
+//! samples are `N`-periodic, exactly: past one period they repeat.
+//!
+//! **Delays are phase shifts.** Contact `j`, `d_j` behind the front one, is at `x − d_j`; the
+//! shift multiplies harmonic `m` by `e^{−i2π n_m d_j}`, exactly, for any `d_j` (not a whole
+//! number of samples: nothing is interpolated). In general a start `x0` multiplies it by
+//! `e^{i2π m f}`, `f = x0 Δn`; since `m` is an integer, `f` is first reduced to `[−½, ½]`, and
+//! the phasors are stepped along the bins by `e^{i2πf}` and recomputed exactly every 64 bins,
+//! so rounding cannot accumulate.
+//!
+//! **The slope is a transform too.** `d/dx Re(C e^{i2πnx}) = Re(i2πn C e^{i2πnx})`: the
+//! slope's spectrum is `i2πn_m X_m`, transformed by the same plan (the contact's `ṙ` is
+//! `V dz/dx`). Each contact costs two transforms of length `N`, independent of the number of
+//! harmonics (about `(n_max − n_min) N dx`).
 //!
 //! ```
 //! # #[cfg(feature = "std")] {
@@ -167,7 +210,7 @@ impl fmt::Display for RoadClass {
 pub enum RoadError {
     /// A quantity that must be positive and finite is not.
     NotPositive {
-        /// Which (`"gd0"`, `"n0"`, `"w"`, `"nmin"`, `"nmax"`, `"speed"`).
+        /// Which (`"gd0"`, `"n0"`, `"w"`, `"nmin"`, `"nmax"`, `"speed"`, `"dx"`).
         quantity: &'static str,
         /// The value given.
         value: f64,
@@ -181,6 +224,21 @@ pub enum RoadError {
     },
     /// A realisation needs at least one harmonic.
     NoHarmonics,
+    /// An FFT grid whose bins are wider than the band's lowest frequency: its first bin
+    /// would reach zero frequency.
+    CoarseGrid {
+        /// Bin width `1/(N dx)`, cycle/m.
+        spacing: f64,
+        /// Lowest spatial frequency, cycle/m.
+        n_min: f64,
+    },
+    /// A band reaching above an FFT grid's Nyquist frequency `1/(2 dx)`.
+    AboveNyquist {
+        /// Highest spatial frequency, cycle/m.
+        n_max: f64,
+        /// The grid's Nyquist frequency, cycle/m.
+        nyquist: f64,
+    },
 }
 
 impl fmt::Display for RoadError {
@@ -190,6 +248,7 @@ impl fmt::Display for RoadError {
                 let unit = match quantity {
                     "gd0" => " m³",
                     "n0" | "nmin" | "nmax" => " cycle/m",
+                    "dx" => " m",
                     "speed" => " m/s",
                     _ => "",
                 };
@@ -201,6 +260,16 @@ impl fmt::Display for RoadError {
                  nmax = {n_max} cycle/m"
             ),
             RoadError::NoHarmonics => f.write_str("a realisation needs at least one harmonic"),
+            RoadError::CoarseGrid { spacing, n_min } => write!(
+                f,
+                "FFT grid too coarse: its bin width {spacing} cycle/m exceeds nmin = {n_min} \
+                 cycle/m (a longer transform is needed)"
+            ),
+            RoadError::AboveNyquist { n_max, nyquist } => write!(
+                f,
+                "nmax = {n_max} cycle/m lies above the sampling's Nyquist frequency \
+                 {nyquist} cycle/m (a finer sample spacing is needed)"
+            ),
         }
     }
 }
@@ -480,7 +549,10 @@ pub use with_std::*;
 #[cfg(feature = "std")]
 mod with_std {
     use super::*;
+    use realfft::num_complex::Complex as FftComplex;
+    use realfft::{ComplexToReal, RealFftPlanner};
     use std::string::String;
+    use std::vec;
     use std::vec::Vec;
 
     // -----------------------------------------------------------------------------------------
@@ -729,26 +801,59 @@ mod with_std {
                 .sum()
         }
 
-        /// Elevations at `x0 + i dx`, `i = 0 … count−1`, m. Uses a phasor recurrence per
-        /// harmonic (re-anchored every 256 samples), so the cost is a few multiplications per
-        /// harmonic and sample.
+        /// Elevations at `x0 + i dx`, `i = 0 … count−1`, m, by the harmonic sum (see
+        /// [`Realisation::sample_with_slope`], which this shares its loop with).
         pub fn sample(&self, x0: f64, dx: f64, count: usize) -> Vec<f64> {
+            let mut z = vec![0.0; count];
+            self.harmonic_sum(x0, dx, &mut z, None);
+            z
+        }
+
+        /// Elevations (m) and slopes `dz/dx` (m/m) at `x0 + i dx`, `i = 0 … count−1`, by the
+        /// harmonic sum: the reference the FFT synthesis ([`GridRealisation`]) is checked
+        /// against. A phasor recurrence per harmonic (re-anchored every 256 samples, so
+        /// rounding cannot accumulate) makes the cost a few multiplications per harmonic and
+        /// sample: `O(harmonics × count)`.
+        pub fn sample_with_slope(&self, x0: f64, dx: f64, count: usize) -> (Vec<f64>, Vec<f64>) {
+            let mut z = vec![0.0; count];
+            let mut s = vec![0.0; count];
+            self.harmonic_sum(x0, dx, &mut z, Some(&mut s));
+            (z, s)
+        }
+
+        /// Adds every harmonic's elevation at `x0 + i dx` to `z[i]` and, if given, its slope to
+        /// `slope[i]` (which must be as long as `z`; extra entries are left alone).
+        fn harmonic_sum(&self, x0: f64, dx: f64, z: &mut [f64], mut slope: Option<&mut [f64]>) {
             const ANCHOR: usize = 256;
-            let mut out = vec![0.0; count];
             for h in &self.harmonics {
-                let step = 2.0 * PI * h.n * dx;
-                let rot = Complex::new(step.cos(), step.sin());
-                for (block, chunk) in out.chunks_mut(ANCHOR).enumerate() {
-                    let x = x0 + (block * ANCHOR) as f64 * dx;
-                    let theta = 2.0 * PI * h.n * x + h.phase;
-                    let mut p = Complex::new(theta.cos(), theta.sin()) * h.amplitude;
-                    for z in chunk {
-                        *z += p.re;
-                        p *= rot;
+                let k = 2.0 * PI * h.n;
+                let (a, ka) = (h.amplitude, k * h.amplitude);
+                let (sin_step, cos_step) = (k * dx).sin_cos();
+                let rotate =
+                    |re: f64, im: f64| (re * cos_step - im * sin_step, re * sin_step + im * cos_step);
+                for (block, zs) in z.chunks_mut(ANCHOR).enumerate() {
+                    let start = block * ANCHOR;
+                    let (mut im, mut re) = (k * (x0 + start as f64 * dx) + h.phase).sin_cos();
+                    match slope
+                        .as_deref_mut()
+                        .and_then(|s| s.get_mut(start..start + zs.len()))
+                    {
+                        Some(ss) => {
+                            for (zi, si) in zs.iter_mut().zip(ss) {
+                                *zi += a * re;
+                                *si -= ka * im;
+                                (re, im) = rotate(re, im);
+                            }
+                        }
+                        None => {
+                            for zi in zs {
+                                *zi += a * re;
+                                (re, im) = rotate(re, im);
+                            }
+                        }
                     }
                 }
             }
-            out
         }
 
         /// The realisation sampled at `x0 + i dx` as a [`SampledProfile`] (linear
@@ -759,6 +864,340 @@ mod with_std {
             }
             let distance = (0..count).map(|i| x0 + i as f64 * dx).collect();
             SampledProfile::from_points(distance, self.sample(x0, dx, count)).ok()
+        }
+    }
+
+    // -----------------------------------------------------------------------------------------
+    // Realisations on an FFT grid
+    // -----------------------------------------------------------------------------------------
+
+    /// A sampling grid for FFT synthesis: sample spacing `dx` (m) and transform length `N`,
+    /// whose bins are `Δn = 1/(N dx)` cycle/m wide and whose Nyquist frequency is `1/(2 dx)`
+    /// (module documentation, "Synthesis by FFT").
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct FftGrid {
+        dx: f64,
+        len: usize,
+    }
+
+    impl FftGrid {
+        /// The grid of `len` samples `dx` metres apart (`dx` positive and finite). Whether it
+        /// suits a profile is checked by [`Realisation::on_grid`].
+        pub fn new(dx: f64, len: usize) -> Result<Self, RoadError> {
+            Ok(FftGrid {
+                dx: positive("dx", dx)?,
+                len,
+            })
+        }
+
+        /// The shortest grid of spacing `dx` with a fast transform length
+        /// ([`FftGrid::fast_len`]) of at least `min_len` samples that also suits `profile`:
+        /// `Δn ≤ n_min`, so no bin reaches zero frequency. `None` if no such length fits in a
+        /// `usize`, or `dx` is not positive and finite.
+        pub fn at_least(profile: &RoadProfile, dx: f64, min_len: usize) -> Option<Self> {
+            let dx = positive("dx", dx).ok()?;
+            let coarsest = (1.0 / (profile.n_min * dx)).ceil();
+            if coarsest.is_nan() || coarsest >= usize::MAX as f64 {
+                return None;
+            }
+            let len = FftGrid::fast_len(min_len.max(coarsest as usize))?;
+            Some(FftGrid { dx, len })
+        }
+
+        /// The smallest even length `≥ min` whose prime factors are 2, 3 and 5 (which the FFT
+        /// transforms fastest; a real transform of even length `N` is a complex one of `N/2`),
+        /// or `None` past `usize::MAX`.
+        pub fn fast_len(min: usize) -> Option<usize> {
+            let half = (min as u128).div_ceil(2).max(1);
+            // The least 5-smooth number ≥ half (found among the candidates 2^a 3^b 5^c with the
+            // least power of two that reaches `half`; u128 cannot overflow here).
+            let mut best = u128::MAX;
+            let mut p5: u128 = 1;
+            loop {
+                let mut p35 = p5;
+                loop {
+                    let mut m = p35;
+                    while m < half {
+                        m *= 2;
+                    }
+                    best = best.min(m);
+                    if p35 >= half {
+                        break;
+                    }
+                    p35 *= 3;
+                }
+                if p5 >= half {
+                    break;
+                }
+                p5 *= 5;
+            }
+            usize::try_from(2 * best).ok()
+        }
+
+        /// The largest even length `≤ max` whose prime factors are 2, 3 and 5, or `None` if
+        /// `max < 2`.
+        pub fn fast_len_at_most(max: usize) -> Option<usize> {
+            let half = (max / 2) as u128;
+            if half == 0 {
+                return None;
+            }
+            let mut best: u128 = 1;
+            let mut p5: u128 = 1;
+            while p5 <= half {
+                let mut p35 = p5;
+                while p35 <= half {
+                    let mut m = p35;
+                    while 2 * m <= half {
+                        m *= 2;
+                    }
+                    best = best.max(m);
+                    p35 *= 3;
+                }
+                p5 *= 5;
+            }
+            // 2 best ≤ 2 half ≤ max.
+            usize::try_from(2 * best).ok()
+        }
+
+        /// Sample spacing, m.
+        pub fn dx(&self) -> f64 {
+            self.dx
+        }
+
+        /// Transform length N (samples in one period).
+        pub fn len(&self) -> usize {
+            self.len
+        }
+
+        /// Whether the grid has no samples.
+        pub fn is_empty(&self) -> bool {
+            self.len == 0
+        }
+
+        /// Bin width `Δn = 1/(N dx)`, cycle/m.
+        pub fn spacing(&self) -> f64 {
+            1.0 / (self.len as f64 * self.dx)
+        }
+
+        /// Period `N dx`, m: a profile on this grid repeats exactly after it.
+        pub fn period_m(&self) -> f64 {
+            self.len as f64 * self.dx
+        }
+
+        /// Nyquist frequency `1/(2 dx)`, cycle/m.
+        pub fn nyquist(&self) -> f64 {
+            0.5 / self.dx
+        }
+    }
+
+    /// A [`Realisation`] whose harmonics lie on an [`FftGrid`]'s bins, so that its samples on
+    /// the grid are an inverse real FFT (module documentation, "Synthesis by FFT"). Build with
+    /// [`Realisation::on_grid`]; sample with [`GridRealisation::synthesiser`].
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct GridRealisation {
+        realisation: Realisation,
+        grid: FftGrid,
+        first_bin: usize,
+    }
+
+    impl Realisation {
+        /// The realisation of `profile` on `grid`'s bins: harmonic `m` at `n_m = m Δn`
+        /// (`Δn = 1/(N dx)`), for every bin `[(m−½)Δn, (m+½)Δn]` that overlaps the band, with
+        /// amplitude `√(2 ∫ Gd dn)` over the bin's overlap with the band (so `Σ A_m²/2` is the
+        /// band variance exactly) and phases from `seed` in bin order, as [`Realisation::new`].
+        ///
+        /// Errors: an invalid profile; a grid too coarse for the band, `Δn > n_min`, whose
+        /// lowest bin would hold zero frequency ([`RoadError::CoarseGrid`]); a band above the
+        /// grid's Nyquist frequency `1/(2dx)` ([`RoadError::AboveNyquist`]).
+        pub fn on_grid(
+            profile: &RoadProfile,
+            grid: FftGrid,
+            seed: u64,
+        ) -> Result<GridRealisation, RoadError> {
+            profile.validate()?;
+            positive("dx", grid.dx)?;
+            let dn = grid.spacing();
+            if dn.is_nan() || dn > profile.n_min {
+                return Err(RoadError::CoarseGrid {
+                    spacing: dn,
+                    n_min: profile.n_min,
+                });
+            }
+            if profile.n_max > grid.nyquist() {
+                return Err(RoadError::AboveNyquist {
+                    n_max: profile.n_max,
+                    nyquist: grid.nyquist(),
+                });
+            }
+            // Bin m overlaps (n_min, n_max) iff (m + ½)Δn > n_min and (m − ½)Δn < n_max; with
+            // Δn ≤ n_min the first is m ≥ 1, and with n_max ≤ 1/(2dx) the last is m ≤ N/2.
+            let first = ((profile.n_min / dn - 0.5).floor() + 1.0).max(1.0) as usize;
+            let last = (((profile.n_max / dn + 0.5).ceil() - 1.0) as usize).min(grid.len / 2);
+            let mut rng = SplitMix64(seed);
+            let harmonics = (first..=last)
+                .map(|m| {
+                    let centre = m as f64;
+                    Harmonic {
+                        n: centre * dn,
+                        amplitude: (2.0 * profile.band_variance((centre - 0.5) * dn, (centre + 0.5) * dn))
+                            .sqrt(),
+                        phase: 2.0 * PI * rng.next_f64(),
+                    }
+                })
+                .collect::<Vec<_>>();
+            if harmonics.is_empty() {
+                return Err(RoadError::NoHarmonics);
+            }
+            Ok(GridRealisation {
+                realisation: Realisation { harmonics, dn },
+                grid,
+                first_bin: first,
+            })
+        }
+    }
+
+    impl GridRealisation {
+        /// The realisation (its harmonics, for the harmonic sum and the variance).
+        pub fn realisation(&self) -> &Realisation {
+            &self.realisation
+        }
+
+        /// The grid.
+        pub fn grid(&self) -> FftGrid {
+            self.grid
+        }
+
+        /// The bin index `m` of the first harmonic (`n = m Δn`); harmonic `k` is bin
+        /// `first_bin + k`.
+        pub fn first_bin(&self) -> usize {
+            self.first_bin
+        }
+
+        /// A synthesiser: the inverse-FFT plan and buffers, reused for every contact.
+        pub fn synthesiser(&self) -> FftSynthesiser<'_> {
+            let mut planner = RealFftPlanner::<f64>::new();
+            let plan = planner.plan_fft_inverse(self.grid.len);
+            // C_m/2 = (A_m/2) e^{iφ_m}: half of each harmonic's phasor, as the inverse real
+            // transform adds the conjugate bin N − m.
+            let half_phasors = self
+                .realisation
+                .harmonics
+                .iter()
+                .map(|h| {
+                    let (s, c) = h.phase.sin_cos();
+                    FftComplex::new(0.5 * h.amplitude * c, 0.5 * h.amplitude * s)
+                })
+                .collect();
+            FftSynthesiser {
+                road: self,
+                elevation_spectrum: plan.make_input_vec(),
+                slope_spectrum: plan.make_input_vec(),
+                scratch: plan.make_scratch_vec(),
+                elevation: plan.make_output_vec(),
+                slope: plan.make_output_vec(),
+                half_phasors,
+                plan,
+            }
+        }
+    }
+
+    /// Samples a [`GridRealisation`] by inverse real FFT: elevation and slope at
+    /// `x0 + i dx` for any `x0` (a contact `d` behind the front one is `x0 = −d`), two
+    /// transforms of length `N` per call, whatever the number of harmonics. The plan and the
+    /// buffers are made once ([`GridRealisation::synthesiser`]) and reused.
+    pub struct FftSynthesiser<'a> {
+        road: &'a GridRealisation,
+        plan: std::sync::Arc<dyn ComplexToReal<f64>>,
+        half_phasors: Vec<FftComplex<f64>>,
+        elevation_spectrum: Vec<FftComplex<f64>>,
+        slope_spectrum: Vec<FftComplex<f64>>,
+        scratch: Vec<FftComplex<f64>>,
+        elevation: Vec<f64>,
+        slope: Vec<f64>,
+    }
+
+    impl fmt::Debug for FftSynthesiser<'_> {
+        fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            f.debug_struct("FftSynthesiser")
+                .field("grid", &self.road.grid)
+                .field("harmonics", &self.half_phasors.len())
+                .finish_non_exhaustive()
+        }
+    }
+
+    impl FftSynthesiser<'_> {
+        /// Bins between exact evaluations of the shift phasor `e^{i2π m Δn x0}` (a recurrence
+        /// in between).
+        const REANCHOR: usize = 64;
+
+        /// Elevations (m) and slopes `dz/dx` (m/m) at `x0 + i dx`, `i = 0 … count−1`: equal
+        /// to [`Realisation::sample_with_slope`] of the grid realisation to rounding (the
+        /// shift by `x0` is exact, not interpolated). Past one period (`count > N`) the
+        /// samples repeat exactly. A non-finite `x0` gives NaN samples.
+        pub fn sample(&mut self, x0: f64, count: usize) -> (Vec<f64>, Vec<f64>) {
+            if !x0.is_finite() {
+                return (vec![f64::NAN; count], vec![f64::NAN; count]);
+            }
+            self.transform(x0);
+            let take = |period: &[f64]| period.iter().copied().cycle().take(count).collect();
+            (take(&self.elevation), take(&self.slope))
+        }
+
+        /// Fills the spectra for the shift `x0` and transforms them into `self.elevation` and
+        /// `self.slope` (one period, `N` samples).
+        fn transform(&mut self, x0: f64) {
+            let grid = self.road.grid;
+            let (len, dn) = (grid.len, grid.spacing());
+            let first = self.road.first_bin;
+            // e^{i2π m Δn x0} = e^{i2π m f} with f = x0 Δn reduced to [−½, ½] (exact: m is an
+            // integer), so the phase stays small however far x0 is.
+            let f = x0 * dn;
+            let f = f - f.round();
+            let phasor = |m: usize| {
+                let t = m as f64 * f;
+                let (s, c) = (2.0 * PI * (t - t.round())).sin_cos();
+                FftComplex::new(c, s)
+            };
+            let step = phasor(1);
+            self.elevation_spectrum.fill(FftComplex::new(0.0, 0.0));
+            self.slope_spectrum.fill(FftComplex::new(0.0, 0.0));
+            let bins = self.half_phasors.len();
+            for chunk_start in (0..bins).step_by(Self::REANCHOR) {
+                let mut rot = phasor(first + chunk_start);
+                let end = (chunk_start + Self::REANCHOR).min(bins);
+                for k in chunk_start..end {
+                    let m = first + k;
+                    let x = self.half_phasors[k] * rot;
+                    rot *= step;
+                    // d/dx e^{i2πnx} = i2πn e^{i2πnx}: the slope's bin is i2πn times the
+                    // elevation's.
+                    let w = 2.0 * PI * m as f64 * dn;
+                    let s = FftComplex::new(-w * x.im, w * x.re);
+                    if 2 * m == len {
+                        // The Nyquist bin has no conjugate partner and must be real: the
+                        // harmonic is A cos(πi + θ) = Re(C)(−1)^i at the samples, C = 2x.
+                        self.elevation_spectrum[m] = FftComplex::new(2.0 * x.re, 0.0);
+                        self.slope_spectrum[m] = FftComplex::new(2.0 * s.re, 0.0);
+                    } else {
+                        self.elevation_spectrum[m] = x;
+                        self.slope_spectrum[m] = s;
+                    }
+                }
+            }
+            for (spectrum, out) in [
+                (&mut self.elevation_spectrum, &mut self.elevation),
+                (&mut self.slope_spectrum, &mut self.slope),
+            ] {
+                // The lengths are the plan's own and the end bins are real, so this cannot
+                // fail; if it did, the samples are NaN rather than wrong.
+                if self
+                    .plan
+                    .process_with_scratch(spectrum, out, &mut self.scratch)
+                    .is_err()
+                {
+                    out.fill(f64::NAN);
+                }
+            }
         }
     }
 
