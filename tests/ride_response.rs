@@ -372,6 +372,60 @@ fn time_domain_a_w_agrees_with_the_frequency_domain_tractor() {
     assert!((td / fd - 1.0).abs() < 0.04, "time {td} vs frequency {fd}");
 }
 
+/// The simulation's road input is the grid realisation the documented rule gives (the shortest
+/// even 2·3·5 transform with Δn ≤ n_min, a period ≥ 1.05 × the distance and ≥ MIN_HARMONICS
+/// bins), sampled exactly at `x = V t − d_j` for every contact: against the harmonic sum of that
+/// realisation to 1e-12 of the r.m.s.
+#[test]
+fn simulated_road_input_is_the_grid_realisation_at_every_contact() {
+    use ridegen::runtime::road::{FftGrid, Realisation};
+    let (m, d) = tractor();
+    let p = m.default_parameters();
+    let im = InterpretedModel::new(&d, &p).expect("evaluates");
+    let req = [OutputRequest {
+        index: output_index(&d, "driver_seat_vertical"),
+        weighting: Some(Weighting::Wk),
+    }];
+    let road = RoadProfile::iso8608(RoadClass::B);
+    let (v, rate, lead_s, duration) = (50.0 / 3.6, 500.0, 1.0, 3.0);
+    let settings = SimulationSettings {
+        road,
+        speed_mps: v,
+        duration_s: duration,
+        rate_hz: rate,
+        seed: 11,
+        lead_in_s: lead_s,
+    };
+    let sim = simulate::simulate(&im, &p, &req, &settings).expect("simulates");
+    let (lead, total) = (500usize, 2000usize);
+    let dx = v / rate;
+    let contacts = contact_offsets(&m, &p).expect("stations");
+    let span = contacts.iter().map(|c| c.1).fold(0.0, f64::max);
+    let distance = dx * total as f64 + span;
+    let wanted = (1.05 * distance / dx)
+        .max(simulate::MIN_HARMONICS as f64 / ((road.n_max - road.n_min) * dx))
+        .max(1.0 / (road.n_min * dx))
+        .ceil() as usize;
+    let grid = FftGrid::new(dx, FftGrid::fast_len(wanted).unwrap()).unwrap();
+    let r = Realisation::on_grid(&road, grid, 11).expect("realisation");
+    assert_eq!(sim.harmonics, r.realisation().harmonics().len());
+    assert!(!sim.repeats);
+    assert_eq!(sim.contacts.len(), 6);
+    for ((name, dj, z), (_, d_expected)) in sim.contacts.iter().zip(&contacts) {
+        assert_eq!(dj, d_expected);
+        let (z_ref, _) = r
+            .realisation()
+            .sample_with_slope(lead as f64 * dx - dj, dx, total - lead);
+        let rms = (z_ref.iter().map(|v| v * v).sum::<f64>() / z_ref.len() as f64).sqrt();
+        let worst = z
+            .iter()
+            .zip(&z_ref)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, max_nan);
+        assert!(worst <= 1e-12 * rms, "{name}: {worst:e} of r.m.s. {rms:e}");
+    }
+}
+
 #[test]
 fn simulation_refuses_a_rate_too_low_for_the_weighting() {
     let req = [OutputRequest {

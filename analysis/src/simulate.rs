@@ -5,17 +5,30 @@
 //!
 //! # Method
 //!
-//! - **Road.** [`ridegen_runtime::road::Realisation`]: harmonic superposition with seeded
-//!   phases. Its repeat length `1/Δn` is made longer than the distance travelled (lead-in,
-//!   record and wheelbase), so no part of the record repeats, unless that would need more than
-//!   [`MAX_HARMONICS`] harmonics (then the record does repeat, which the result states). Contact
-//!   `j`, `d_j` behind the front contact, is at `x = V t − d_j` and sees `r_j = z(x)` and
-//!   `ṙ_j = V z'(x)`, evaluated exactly from the harmonics (no interpolation).
+//! - **Road.** [`ridegen_runtime::road::Realisation::on_grid`]: harmonic superposition with
+//!   seeded phases, its harmonics on the bins `m Δn` of the sampling's FFT grid (spacing
+//!   `dx = V/rate`, `Δn = 1/(N dx)`), synthesised by inverse real FFT — equal to the harmonic
+//!   sum at the samples to rounding, at a cost independent of the number of harmonics. The
+//!   transform length `N` (even, with factors 2, 3, 5 only) is the shortest with `Δn ≤ n_min`,
+//!   a period `N dx` at least 1.05 × the distance travelled (lead-in, record and the contacts'
+//!   span), so no part of the record repeats, and at least [`MIN_HARMONICS`] bins in the band;
+//!   the period yields only to the memory cap [`MAX_VALUES`] (then the record repeats, which
+//!   the result states). Contact `j`, `d_j` behind the front contact, is at `x = V t − d_j` and
+//!   sees `r_j = z(x)` and `ṙ_j = V z'(x)`: the delay is a phase shift `e^{−i2π n d_j}` of
+//!   every harmonic and the slope the transform of `i2πn` times the spectrum, both exact (no
+//!   interpolation).
 //! - **Stepping.** Newmark-β with β = 1/4, γ = 1/2 (the runtime's scheme,
-//!   [`ridegen_runtime::time`]) on dynamic-size nalgebra matrices ([`DynamicNewmark`]), step
-//!   `1/rate`. The state starts at rest; a lead-in (default [`DEFAULT_LEAD_IN_S`]) is simulated
-//!   and discarded so that the start transient of the vehicle and of the weighting filters has
-//!   decayed before the record starts.
+//!   [`ridegen_runtime::time`]), step `1/rate`, through a [`Stepper`]: for a model file the
+//!   precomputed recurrence [`DenseNewmark`] (the effective stiffness inverted once, a step is
+//!   a matrix–vector product, four rows at a time) with the outputs as one operator
+//!   ([`DenseStepper`]); for a compiled `model!` type its fixed-size generated Newmark
+//!   ([`GeneratedStepper`]). [`DynamicNewmark`] (a Cholesky solve per step) is the reference
+//!   they are tested against. The state starts at rest; a lead-in (default
+//!   [`DEFAULT_LEAD_IN_S`]) is simulated and discarded so that the start transient of the
+//!   vehicle and of the weighting filters has decayed before the record starts.
+//! - **One pass.** [`simulate_with`] is the one loop: road input, step, outputs, weighting;
+//!   then the metrics; the CSV is written from the histories with ryu's shortest digits
+//!   ([`crate::number`]).
 //! - **Weighting and metrics.** Each acceleration output is weighted by
 //!   [`ridegen_runtime::weighting::DigitalWeighting`] (which refuses a sampling rate at which
 //!   its bilinear discretisation leaves the tolerance), run through the lead-in as well, then
@@ -26,10 +39,9 @@ use nalgebra::{DMatrix, DVector};
 use ridegen_model_spec::spec::ParameterSet;
 use ridegen_runtime::lanes;
 use ridegen_runtime::metrics;
-use ridegen_runtime::road::{Realisation, RoadProfile};
+use ridegen_runtime::road::{FftGrid, Realisation, RoadProfile};
 use ridegen_runtime::time::{DenseNewmark, Scheme};
 use ridegen_runtime::weighting::{DigitalWeighting, Weighting};
-use std::f64::consts::PI;
 use std::fmt;
 
 use crate::interpreted::InterpretedModel;
@@ -37,9 +49,6 @@ use crate::response::{OutputRequest, contact_offsets};
 
 /// Default lead-in simulated before the record, s.
 pub const DEFAULT_LEAD_IN_S: f64 = 10.0;
-
-/// The most harmonics a realisation is given (cost is harmonics × samples × contacts).
-pub const MAX_HARMONICS: usize = 20_000;
 
 /// The most values (samples × series) a simulation holds in memory (1.6 GB of f64), counted
 /// over everything it holds at once ([`held_values`]): the road input (elevation and slope of
@@ -55,11 +64,14 @@ pub fn held_values(contacts: usize, outputs: usize, lead: f64, record: f64) -> f
     2.0 * c * (lead + record) + record * (1.0 + c + 2.0 * o)
 }
 
-/// The most harmonic-sample-contact products the road synthesis may take (about a minute).
-pub const MAX_SYNTHESIS_WORK: f64 = 1e11;
-
-/// The fewest harmonics a realisation is given.
+/// The fewest harmonics (FFT bins in the road's band) a realisation is given: the transform is
+/// lengthened to reach it when the record alone would give fewer.
 pub const MIN_HARMONICS: usize = 500;
+
+/// Values (f64) the FFT synthesis holds per point of its transform length `N`: two half
+/// spectra (`N + 2`), scratch (about `N`), two periods of output (`2N`) and the bins'
+/// phasors (at most `N`). Counted against [`MAX_VALUES`] with the road input.
+pub const FFT_VALUES_PER_POINT: f64 = 6.0;
 
 /// A problem with a simulation's inputs or its numerics.
 #[derive(Debug, Clone, PartialEq)]
@@ -225,31 +237,6 @@ impl DynamicNewmark {
     }
 }
 
-/// Samples a realisation's elevation and slope at `x0 + i dx`, `i < count`, by a phasor
-/// recurrence per harmonic (re-anchored every 256 samples so rounding cannot accumulate).
-pub fn sample_with_slope(road: &Realisation, x0: f64, dx: f64, count: usize) -> (Vec<f64>, Vec<f64>) {
-    const ANCHOR: usize = 256;
-    let mut z = vec![0.0; count];
-    let mut s = vec![0.0; count];
-    for hm in road.harmonics() {
-        let k = 2.0 * PI * hm.n;
-        let (sin_step, cos_step) = (k * dx).sin_cos();
-        for block in (0..count).step_by(ANCHOR) {
-            let theta = k * (x0 + block as f64 * dx) + hm.phase;
-            let (mut im, mut re) = theta.sin_cos();
-            let end = (block + ANCHOR).min(count);
-            for i in block..end {
-                z[i] += hm.amplitude * re;
-                s[i] -= k * hm.amplitude * im;
-                let next_re = re * cos_step - im * sin_step;
-                im = re * sin_step + im * cos_step;
-                re = next_re;
-            }
-        }
-    }
-    (z, s)
-}
-
 /// Settings of a simulation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimulationSettings {
@@ -401,23 +388,21 @@ pub fn road_input(
     let dt = 1.0 / rate;
     let contacts =
         contact_offsets(&model.derivation.model, params).map_err(|e| SimulateError::Road(e.to_string()))?;
-    let wheelbase = contacts.iter().map(|c| c.1).fold(0.0, f64::max);
-    let distance = v * total as f64 * dt + wheelbase;
-    let band = settings.road.n_max - settings.road.n_min;
-    let wanted = (band * distance * 1.05).ceil();
-    let harmonics = (wanted as usize).clamp(MIN_HARMONICS, MAX_HARMONICS);
-    let realisation = Realisation::new(&settings.road, harmonics, settings.seed)
+    // The span of the contacts (the front one at 0; a contact may be ahead of it).
+    let (behind, ahead) = contacts
+        .iter()
+        .fold((0.0, 0.0), |(b, a): (f64, f64), c| (b.max(c.1), a.min(c.1)));
+    let dx = v * dt;
+    let distance = dx * total as f64 + (behind - ahead);
+    let grid = road_grid(&settings.road, dx, distance, total as f64, per_sample)?;
+    let realisation = Realisation::on_grid(&settings.road, grid, settings.seed)
         .map_err(|e| SimulateError::Road(e.to_string()))?;
-    let repeats = realisation.repeat_length_m() < distance;
-    let work = harmonics as f64 * total as f64 * contacts.len() as f64;
-    if work > MAX_SYNTHESIS_WORK {
-        return Err(SimulateError::TooLong {
-            samples: total as f64,
-        });
-    }
+    let harmonics = realisation.realisation().harmonics().len();
+    let repeats = grid.period_m() < distance;
+    let mut synthesiser = realisation.synthesiser();
     let (elevation, slope): (Vec<Vec<f64>>, Vec<Vec<f64>>) = contacts
         .iter()
-        .map(|(_, d)| sample_with_slope(&realisation, -d, v * dt, total))
+        .map(|(_, d)| synthesiser.sample(-d, total))
         .unzip();
     Ok(RoadInput {
         contacts,
@@ -430,6 +415,45 @@ pub fn road_input(
         harmonics,
         repeats,
     })
+}
+
+/// The FFT grid of a road input: sample spacing `dx` (m, `V/rate`) and the shortest fast
+/// transform length that (a) keeps the bins within the band, `Δn = 1/(N dx) ≤ n_min` (required),
+/// (b) makes the period `N dx` at least 1.05 × the `distance` travelled (lead-in, record and
+/// wheelbase), so no part of the record repeats, and (c) gives at least [`MIN_HARMONICS`] bins
+/// in the band. (b) and (c) yield to memory: the transform's working set
+/// ([`FFT_VALUES_PER_POINT`] per point) and the road input (`samples × per_sample` values) must
+/// fit in [`MAX_VALUES`]; a shorter period then repeats, which the result states.
+fn road_grid(
+    road: &RoadProfile,
+    dx: f64,
+    distance: f64,
+    samples: f64,
+    per_sample: f64,
+) -> Result<FftGrid, SimulateError> {
+    let budget = (MAX_VALUES - samples * per_sample) / FFT_VALUES_PER_POINT;
+    let too_long = || SimulateError::TooLong { samples };
+    let longest = FftGrid::fast_len_at_most(budget.max(0.0) as usize).ok_or_else(too_long)?;
+    let required = (1.0 / (road.n_min * dx)).ceil();
+    let wanted = (1.05 * distance / dx)
+        .max(MIN_HARMONICS as f64 / ((road.n_max - road.n_min) * dx))
+        .ceil();
+    let len = if required > longest as f64 {
+        return Err(SimulateError::Road(format!(
+            "the road's lowest spatial frequency nmin = {} cycle/m needs a transform of at \
+             least {required:.0} samples at {dx} m spacing, more than the memory cap of \
+             {MAX_VALUES:.0e} values holds; raise nmin, the speed or lower --rate",
+            road.n_min
+        )));
+    } else if wanted.max(required) > longest as f64 {
+        longest
+    } else {
+        // Both are at most `longest` here, so the conversions are exact.
+        FftGrid::fast_len(wanted.max(required) as usize)
+            .filter(|&n| n <= longest)
+            .unwrap_or(longest)
+    };
+    FftGrid::new(dx, len).map_err(|e| SimulateError::Road(e.to_string()))
 }
 
 /// Runs a simulation of the requested outputs.
@@ -880,6 +904,42 @@ mod tests {
              0,0e0,1e0,5e-1,1e-300\n\
              0.0025,-1.25e-3,1.23456789e5,NaN,-1e-1\n"
         );
+    }
+
+    /// The grid rule: Δn ≤ n_min always; the period reaches 1.05 × the distance when memory
+    /// allows; else the longest transform that fits (and the record repeats); a band that would
+    /// need more than the cap is an error, not a panic.
+    #[test]
+    fn road_grid_follows_the_documented_rule_and_yields_to_memory() {
+        let road = RoadProfile::iso8608(ridegen_runtime::road::RoadClass::B);
+        let dx = 50.0 / 3.6 / 1000.0;
+        // 70 000 samples, 6 contacts: the period covers the distance.
+        let distance = 70_000.0 * dx + 12.3;
+        let g = road_grid(&road, dx, distance, 70_000.0, 13.0).unwrap();
+        assert_eq!(g.len(), 75_000);
+        assert!(g.period_m() >= 1.05 * distance && g.spacing() <= road.n_min);
+        // A short record still gets MIN_HARMONICS bins and Δn ≤ n_min.
+        let g = road_grid(&road, dx, 10.0 * dx, 10.0, 13.0).unwrap();
+        assert!((road.n_max - road.n_min) / g.spacing() >= MIN_HARMONICS as f64);
+        assert!(g.spacing() <= road.n_min);
+        // 1.4e7 samples of 13 values leave room for 3e6 points only: the period is shorter
+        // than the distance.
+        let samples = 1.4e7;
+        let g = road_grid(&road, dx, samples * dx, samples, 13.0).unwrap();
+        let room = (MAX_VALUES - samples * 13.0) / FFT_VALUES_PER_POINT;
+        assert!(
+            g.len() as f64 <= room && g.len() as f64 > 0.9 * room,
+            "{}",
+            g.len()
+        );
+        assert!(g.period_m() < samples * dx);
+        // n_min so low that Δn ≤ n_min needs more than the cap: an error naming nmin.
+        let low = road.with_band(1e-9, 2.83).unwrap();
+        let e = road_grid(&low, dx, 100.0, 100.0, 13.0).unwrap_err();
+        assert!(e.to_string().contains("nmin"), "{e}");
+        // No room at all.
+        let e = road_grid(&road, dx, 100.0, MAX_VALUES, 13.0).unwrap_err();
+        assert!(matches!(e, SimulateError::TooLong { .. }), "{e:?}");
     }
 }
 
