@@ -1139,7 +1139,17 @@ mod with_std {
                 return (vec![f64::NAN; count], vec![f64::NAN; count]);
             }
             self.transform(x0);
-            let take = |period: &[f64]| period.iter().copied().cycle().take(count).collect();
+            let take = |period: &[f64]| {
+                if period.is_empty() {
+                    return vec![f64::NAN; count];
+                }
+                let mut out = Vec::with_capacity(count);
+                while out.len() < count {
+                    let n = (count - out.len()).min(period.len());
+                    out.extend_from_slice(&period[..n]);
+                }
+                out
+            };
             (take(&self.elevation), take(&self.slope))
         }
 
