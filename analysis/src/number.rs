@@ -1,15 +1,21 @@
 //! Floating-point numbers as text, fast: the shortest digits that read back as the same
-//! `f64`, in the two layouts Rust's formatter writes — `{:e}` (`-1.25e-3`, `0e0`) and `{}`
-//! (`0.0025`, `60`).
+//! `f64` (a time-history CSV of a minute at 1 kHz is 1.6 million numbers; with the standard
+//! formatter they were most of `ridegen simulate`'s time).
 //!
 //! The digits come from [`ryu`] (Adams, "Ryū: fast float-to-string conversion", PLDI 2018):
 //! the shortest round-trip digits, as the standard library's Grisu/Dragon formatter gives,
-//! several times faster; only the layout (where the point and the exponent go) is done here.
-//! The text is the standard library's byte for byte except where two shortest candidates are
-//! exactly as close (a tie, e.g. `1149636667324797.25`): both libraries then write a digit
-//! string of the same length that reads back as the same number, but may round the tie
-//! differently in the last digit. A time-history CSV of a minute at 1 kHz is 1.6 million numbers: with the
-//! standard formatter they were most of `ridegen simulate`'s time.
+//! several times faster. Two layouts:
+//!
+//! - [`Formatter::shortest_into`]: ryu's own — decimal for moderate magnitudes (`-0.00125`,
+//!   `771.45`, `1.0`), exponent otherwise (`1e-7`, `1.5e300`) — written as ryu writes it, the
+//!   fastest;
+//! - [`Formatter::plain_into`]: Rust's `{}` layout (`0.0025`, `60`, no exponent), for values
+//!   people read as numbers, such as times.
+//!
+//! The digits are the standard library's except where two shortest candidates are exactly as
+//! close (a tie, e.g. `1149636667324797.25`): both libraries then write a digit string of the
+//! same length that reads back as the same number, but may round the tie differently in the
+//! last digit.
 
 /// Reusable buffers for formatting; one per writer.
 #[derive(Default)]
@@ -77,24 +83,10 @@ impl Formatter {
         Self::default()
     }
 
-    /// `x` as `format!("{x:e}")` writes it, appended to `out`.
-    pub fn exponent_into(&mut self, x: f64, out: &mut Vec<u8>) {
-        if let Some(s) = special(x, "0e0", "-0e0") {
-            out.extend_from_slice(s.as_bytes());
-            return;
-        }
-        if x < 0.0 {
-            out.push(b'-');
-        }
-        let mut digits = [0u8; 24];
-        let (len, point) = decompose(self.ryu.format_finite(x.abs()).as_bytes(), &mut digits);
-        out.push(digits[0]);
-        if len > 1 {
-            out.push(b'.');
-            out.extend_from_slice(&digits[1..len]);
-        }
-        out.push(b'e');
-        out.extend_from_slice(itoa::Buffer::new().format(point - 1).as_bytes());
+    /// `x` in ryu's layout, appended to `out` (non-finite values as `NaN`, `inf`, `-inf`).
+    #[inline]
+    pub fn shortest_into(&mut self, x: f64, out: &mut Vec<u8>) {
+        out.extend_from_slice(self.ryu.format(x).as_bytes());
     }
 
     /// `x` as `format!("{x}")` writes it (no exponent: `1e-7` is `0.0000001`), appended to
@@ -124,15 +116,6 @@ impl Formatter {
         }
     }
 
-    /// `x` as `format!("{x:e}")` writes it.
-    pub fn exponent(&mut self, x: f64) -> &str {
-        let mut out = std::mem::take(&mut self.out);
-        out.clear();
-        self.exponent_into(x, &mut out);
-        self.out = out;
-        std::str::from_utf8(&self.out).unwrap_or("NaN")
-    }
-
     /// `x` as `format!("{x}")` writes it.
     pub fn plain(&mut self, x: f64) -> &str {
         let mut out = std::mem::take(&mut self.out);
@@ -147,21 +130,38 @@ impl Formatter {
 mod tests {
     use super::*;
 
-    /// Both forms against the standard library's on special values, boundaries and 300 000
-    /// random bit patterns (every exponent, subnormals included).
+    /// Both layouts against the standard library on special values, boundaries and 300 000
+    /// random bit patterns (every exponent, subnormals included): `plain` is `{}` (up to a
+    /// tie's last digit), `shortest` reads back as the same number with as many significant
+    /// digits as `{:e}` writes.
     #[test]
-    fn both_forms_equal_the_standard_formatter() {
+    fn both_layouts_are_the_standard_shortest_digits() {
         let mut f = Formatter::new();
         let (mut ties, mut total) = (0, 0);
+        let significant = |text: &str| {
+            let mantissa = text.split(['e', 'E']).next().unwrap_or("");
+            let digits: String = mantissa.chars().filter(char::is_ascii_digit).collect();
+            digits.trim_start_matches('0').trim_end_matches('0').len()
+        };
         let mut check = |x: f64| {
             total += 1;
-            for (ours, std) in [
-                (f.exponent(x).to_string(), format!("{x:e}")),
-                (f.plain(x).to_string(), format!("{x}")),
-            ] {
-                if ours == std {
-                    continue;
-                }
+            let mut out = Vec::new();
+            f.shortest_into(x, &mut out);
+            let shortest = String::from_utf8(out).expect("ascii");
+            let back: f64 = shortest.parse().expect("a number");
+            assert!(
+                back.to_bits() == x.to_bits() || (x.is_nan() && back.is_nan()),
+                "{shortest} reads back as {back}, not {x:e}"
+            );
+            if x.is_finite() && x != 0.0 {
+                assert_eq!(
+                    significant(&shortest),
+                    significant(&format!("{x:e}")),
+                    "{shortest}"
+                );
+            }
+            let (ours, std) = (f.plain(x).to_string(), format!("{x}"));
+            if ours != std {
                 // A tie: as short, and the same number when read back.
                 let back: f64 = ours.parse().expect("a number");
                 assert!(

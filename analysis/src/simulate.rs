@@ -813,8 +813,8 @@ pub fn simulate_with<S: Stepper>(
 
 /// Writes the simulation as CSV to `out`, a row at a time: `time_s`, each contact's elevation
 /// `r_<contact>_m`, then each output `<name>_<unit>` and, if weighted, `<name>_<W>_<unit>`.
-/// Times in Rust's `{}` layout, values in the `{:e}` layout (e.g. `-1.25e-3`, `0e0`), both the
-/// shortest digits that read back as the same number ([`crate::number`]). Fields are quoted
+/// Times in Rust's `{}` layout (`0.0025`), values in ryu's (`-0.00125`, `1.0`, `1e-300`), both
+/// the shortest digits that read back as the same number ([`crate::number`]). Fields are quoted
 /// by the `csv` crate where RFC 4180 needs it (a name with a comma or quote).
 pub fn write_csv<W: std::io::Write>(sim: &Simulation, out: W) -> std::io::Result<()> {
     use std::io::Write as _;
@@ -842,14 +842,14 @@ pub fn write_csv<W: std::io::Write>(sim: &Simulation, out: W) -> std::io::Result
         f.plain_into(*t, &mut row);
         for (_, _, z) in &sim.contacts {
             row.push(b',');
-            f.exponent_into(z[i], &mut row);
+            f.shortest_into(z[i], &mut row);
         }
         for o in &sim.outputs {
             row.push(b',');
-            f.exponent_into(o.raw[i], &mut row);
+            f.shortest_into(o.raw[i], &mut row);
             if o.weighting.is_some() {
                 row.push(b',');
-                f.exponent_into(o.weighted[i], &mut row);
+                f.shortest_into(o.weighted[i], &mut row);
             }
         }
         row.push(b'\n');
@@ -901,8 +901,8 @@ mod tests {
         assert_eq!(
             String::from_utf8(out).unwrap(),
             "time_s,r_front_m,seat_m_s2,seat_Wk_m_s2,\"travel, front_m\"\n\
-             0,0e0,1e0,5e-1,1e-300\n\
-             0.0025,-1.25e-3,1.23456789e5,NaN,-1e-1\n"
+             0,0.0,1.0,0.5,1e-300\n\
+             0.0025,-0.00125,123456.789,NaN,-0.1\n"
         );
     }
 
