@@ -282,11 +282,15 @@ pub fn frequency_blocks<B: Backend>(
     Ok(())
 }
 
-/// Whether every value is finite, without a branch per value: `0·x` is 0 for finite `x` and
-/// NaN for an infinity or NaN, and a NaN survives the sum.
+/// Whether every value is finite, without a branch per value (the non-short-circuiting `|`
+/// of each value's test, which the compiler vectorises).
 #[inline]
 fn all_finite(h: &[Complex<f64>]) -> bool {
-    h.iter().fold(0.0, |a, y| a + 0.0 * y.re + 0.0 * y.im) == 0.0
+    let mut bad = false;
+    for y in h {
+        bad |= !y.re.is_finite() | !y.im.is_finite();
+    }
+    !bad
 }
 
 /// [`frequency_loop`] whose visitor also gets the backend, factored at frequency `i` and just

@@ -237,8 +237,9 @@ impl MulAssign for C64x4 {
 
 /// `out += Σ_j x_j · op_j`: a matrix–vector product with the matrix stored column by column,
 /// each column `out.len()` vectors of four rows (the rows padded with zeros to a multiple of
-/// four), so every operation updates four rows. Always inlined, so that a caller compiled for
-/// AVX2 compiles it for AVX2.
+/// four), so every operation updates four rows. The sum over the columns is split into the
+/// even and the odd columns (then added), so it is not the left-to-right sum to the last bit.
+/// Always inlined, so that a caller compiled for AVX2 compiles it for AVX2.
 ///
 /// # Panics
 /// If `op` is not `x.len()` columns of `out.len()` vectors.
@@ -246,14 +247,48 @@ impl MulAssign for C64x4 {
 pub fn add_columns(op: &[F64x4], x: &[f64], out: &mut [F64x4]) {
     let rows = out.len();
     assert_eq!(op.len(), rows * x.len(), "columns");
-    if rows == 0 {
-        return;
-    }
-    for (column, &xj) in op.chunks_exact(rows).zip(x) {
-        let xj = F64x4::splat(xj);
-        for (o, a) in out.iter_mut().zip(column) {
-            *o = *o + *a * xj;
+    // Up to four vectors (16 rows) accumulate in registers; taller operators go four vectors
+    // at a time.
+    let mut done = 0;
+    while done < rows {
+        let band = (rows - done).min(4);
+        match band {
+            1 => band_of::<1>(op, x, out, done),
+            2 => band_of::<2>(op, x, out, done),
+            3 => band_of::<3>(op, x, out, done),
+            _ => band_of::<4>(op, x, out, done),
         }
+        done += band;
+    }
+}
+
+/// Rows `from .. from + 4V` of [`add_columns`], the accumulators in registers: two sets, for
+/// the even and the odd columns, so that consecutive additions do not wait for each other.
+#[inline(always)]
+fn band_of<const V: usize>(op: &[F64x4], x: &[f64], out: &mut [F64x4], from: usize) {
+    let rows = out.len();
+    let mut even = [F64x4::ZERO; V];
+    let mut odd = [F64x4::ZERO; V];
+    let mut pairs = x.chunks_exact(2);
+    let mut j = 0;
+    for pair in &mut pairs {
+        let (a, b) = (F64x4::splat(pair[0]), F64x4::splat(pair[1]));
+        let (ca, cb) = (&op[j * rows + from..], &op[(j + 1) * rows + from..]);
+        for v in 0..V {
+            even[v] = even[v] + ca[v] * a;
+            odd[v] = odd[v] + cb[v] * b;
+        }
+        j += 2;
+    }
+    if let [last] = pairs.remainder() {
+        let a = F64x4::splat(*last);
+        let ca = &op[j * rows + from..];
+        for v in 0..V {
+            even[v] = even[v] + ca[v] * a;
+        }
+    }
+    for v in 0..V {
+        out[from + v] = out[from + v] + (even[v] + odd[v]);
     }
 }
 

@@ -182,10 +182,11 @@ pub struct DenseNewmark {
     n: usize,
     r: usize,
     scheme: Scheme,
-    /// `S` by columns (3N columns of ⌈N/4⌉ four-row vectors, [`crate::lanes::add_columns`]).
-    state_op: std::vec::Vec<F64x4>,
-    /// `U` by columns (2R columns).
-    input_op: std::vec::Vec<F64x4>,
+    /// `[S | U]` by columns (3N + 2R columns of ⌈N/4⌉ four-row vectors,
+    /// [`crate::lanes::add_columns`]), applied to `[s | u]`.
+    step_op: std::vec::Vec<F64x4>,
+    /// `[s | u]`.
+    state_input: std::vec::Vec<f64>,
     /// `M⁻¹ [Kq | Cq]` by columns: the consistent acceleration at rest.
     rest_op: std::vec::Vec<F64x4>,
     /// `[q | q̇ | q̈]`.
@@ -229,12 +230,11 @@ impl DenseNewmark {
         inputs.columns_mut(0, r).copy_from(input_stiffness);
         inputs.columns_mut(r, r).copy_from(input_damping);
         let finite = |m: &nalgebra::DMatrix<f64>| m.iter().all(|x| x.is_finite());
-        let (state_op, input_op, rest_op) = (
-            effective.solve(&rhs),
-            effective.solve(&inputs),
-            mass_factor.solve(&inputs),
-        );
-        if !(finite(&state_op) && finite(&input_op) && finite(&rest_op)) {
+        let mut step = nalgebra::DMatrix::zeros(n, 3 * n + 2 * r);
+        step.columns_mut(0, 3 * n).copy_from(&rhs);
+        step.columns_mut(3 * n, 2 * r).copy_from(&inputs);
+        let (step_op, rest_op) = (effective.solve(&step), mass_factor.solve(&inputs));
+        if !(finite(&step_op) && finite(&rest_op)) {
             return None;
         }
         let vectors = n.div_ceil(LANES);
@@ -247,8 +247,8 @@ impl DenseNewmark {
             n,
             r,
             scheme,
-            state_op: by_columns(&state_op),
-            input_op: by_columns(&input_op),
+            step_op: by_columns(&step_op),
+            state_input: std::vec![0.0; 3 * n + 2 * r],
             rest_op: by_columns(&rest_op),
             s: std::vec![0.0; 3 * n],
             next: std::vec![F64x4::ZERO; vectors],
@@ -294,9 +294,10 @@ impl DenseNewmark {
     pub fn advance(&mut self, u: &[f64]) {
         assert_eq!(u.len(), 2 * self.r, "input [r | ṙ]");
         let n = self.n;
+        self.state_input[..3 * n].copy_from_slice(&self.s);
+        self.state_input[3 * n..].copy_from_slice(u);
         self.next.fill(F64x4::ZERO);
-        add_columns_fastest(&self.state_op, &self.s, &mut self.next);
-        add_columns_fastest(&self.input_op, u, &mut self.next);
+        add_columns_fastest(&self.step_op, &self.state_input, &mut self.next);
         let (q, rest) = self.s.split_at_mut(n);
         let (v, a) = rest.split_at_mut(n);
         for i in 0..n {
