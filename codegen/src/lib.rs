@@ -167,6 +167,44 @@ pub fn generate(d: &Derivation, type_name: &str, options: &Options) -> Result<To
         let needed_body = solver::emit_solver_needed(&plan, rt);
         let factor = solver::emit_dynamic_factor(&plan, rt);
         let solve = solver::emit_dynamic_solve(&plan);
+        let factor_x4 = kernel(
+            rt,
+            &quote!(factor_dynamic_x4),
+            &[
+                (quote!(matrices), Arg::Ref(quote!(#rt::Matrices<#nl, #rl>))),
+                (quote!(omega), Arg::Val(quote!(#rt::lanes::F64x4))),
+                (quote!(factor), Arg::Mut(quote!(#rt::model::DynamicFactorX4<#nl>))),
+            ],
+            &quote!(bool),
+            &solver::emit_dynamic_factor_x4(&plan, rt),
+        );
+        let solve_x4 = kernel(
+            rt,
+            &quote!(solve_factored_x4),
+            &[
+                (quote!(factor), Arg::Ref(quote!(#rt::model::DynamicFactorX4<#nl>))),
+                (quote!(b), Arg::Mut(quote!([#rt::lanes::C64x4; #nl]))),
+                (quote!(needed), Arg::Ref(quote!([bool; #nl]))),
+            ],
+            &quote!(()),
+            &solver::emit_dynamic_solve_x4(&plan),
+        );
+        let respond_x4 = kernel(
+            rt,
+            &quote!(respond_x4),
+            &[
+                (quote!(matrices), Arg::Ref(quote!(#rt::Matrices<#nl, #rl>))),
+                (quote!(maps), Arg::Ref(quote!(#rt::OutputMaps<#nl, #rl, #ol>))),
+                (quote!(factor), Arg::Ref(quote!(#rt::model::DynamicFactorX4<#nl>))),
+                (quote!(omega), Arg::Val(quote!(#rt::lanes::F64x4))),
+                (quote!(inputs), Arg::Ref(quote!([#rt::lanes::C64x4; #rl]))),
+                (quote!(needed), Arg::Ref(quote!([bool; #nl]))),
+                (quote!(indices), Arg::Ref(quote!([usize]))),
+                (quote!(out), Arg::Mut(quote!([#rt::lanes::C64x4]))),
+            ],
+            &quote!(()),
+            &solver::emit_respond_x4(d, &plan, rt),
+        );
         quote! {
             fn solve_dynamic(
                 matrices: &#rt::Matrices<#nl, #rl>,
@@ -197,11 +235,42 @@ pub fn generate(d: &Derivation, type_name: &str, options: &Options) -> Result<To
             ) {
                 #solve
             }
+
+            #factor_x4
+
+            #solve_x4
+
+            #respond_x4
         }
     } else {
         quote!()
     };
     let input_rhs = solver::emit_input_rhs(d, rt);
+    let input_rhs_x4 = kernel(
+        rt,
+        &quote!(input_rhs_x4),
+        &[
+            (quote!(matrices), Arg::Ref(quote!(#rt::Matrices<#nl, #rl>))),
+            (quote!(omega), Arg::Val(quote!(#rt::lanes::F64x4))),
+            (quote!(inputs), Arg::Ref(quote!([#rt::lanes::C64x4; #rl]))),
+        ],
+        &quote!([#rt::lanes::C64x4; #nl]),
+        &solver::emit_input_rhs_x4(d, rt),
+    );
+    let outputs_x4 = kernel(
+        rt,
+        &quote!(outputs_x4),
+        &[
+            (quote!(maps), Arg::Ref(quote!(#rt::OutputMaps<#nl, #rl, #ol>))),
+            (quote!(indices), Arg::Ref(quote!([usize]))),
+            (quote!(omega), Arg::Val(quote!(#rt::lanes::F64x4))),
+            (quote!(x), Arg::Ref(quote!([#rt::lanes::C64x4; #nl]))),
+            (quote!(inputs), Arg::Ref(quote!([#rt::lanes::C64x4; #rl]))),
+            (quote!(out), Arg::Mut(quote!([#rt::lanes::C64x4]))),
+        ],
+        &quote!(()),
+        &solver::emit_outputs_x4(d, rt),
+    );
     let plan = solver::elimination_plan(d);
     let real_factor = solver::emit_real_factor(&plan, rt);
     let real_solve = solver::emit_real_solve(&plan);
@@ -356,6 +425,10 @@ pub fn generate(d: &Derivation, type_name: &str, options: &Options) -> Result<To
                 #input_rhs
             }
 
+            #input_rhs_x4
+
+            #outputs_x4
+
             fn apply_mass(
                 matrices: &#rt::Matrices<#nl, #rl>,
                 x: &#rt::nalgebra::SVector<f64, #nl>,
@@ -432,6 +505,60 @@ pub fn generate(d: &Derivation, type_name: &str, options: &Options) -> Result<To
             }
         }
     })
+}
+
+/// How a [`kernel`] argument is passed.
+enum Arg {
+    /// `&T`.
+    Ref(TokenStream),
+    /// `&mut T`.
+    Mut(TokenStream),
+    /// `T` by value.
+    Val(TokenStream),
+}
+
+/// A four-lane `Model` method `name(args…, isa) -> output` whose body is a
+/// `ridegen_runtime::lanes::Kernel`: the arguments are moved into a local struct whose
+/// `#[inline(always)]` `run` holds `body` (with the arguments in scope by name), and
+/// `lanes::run` instantiates it for the requested instruction set. The body is written once;
+/// the AVX2 and the baseline builds are two instantiations of it.
+fn kernel(
+    rt: &TokenStream,
+    name: &TokenStream,
+    args: &[(TokenStream, Arg)],
+    output: &TokenStream,
+    body: &TokenStream,
+) -> TokenStream {
+    let names: Vec<&TokenStream> = args.iter().map(|(n, _)| n).collect();
+    let (params, fields): (Vec<TokenStream>, Vec<TokenStream>) = args
+        .iter()
+        .map(|(_, a)| match a {
+            Arg::Ref(t) => (quote!(&#t), quote!(&'a #t)),
+            Arg::Mut(t) => (quote!(&mut #t), quote!(&'a mut #t)),
+            Arg::Val(t) => (quote!(#t), quote!(#t)),
+        })
+        .unzip();
+    let ret = if output.to_string() == "()" {
+        quote!()
+    } else {
+        quote!(-> #output)
+    };
+    quote! {
+        fn #name(#(#names: #params,)* isa: #rt::lanes::Isa) #ret {
+            struct Kernel<'a> {
+                #(#names: #fields,)*
+            }
+            impl #rt::lanes::Kernel for Kernel<'_> {
+                type Output = #output;
+                #[inline(always)]
+                fn run(self) #ret {
+                    let Kernel { #(#names,)* } = self;
+                    #body
+                }
+            }
+            #rt::lanes::run(isa, Kernel { #(#names,)* })
+        }
+    }
 }
 
 /// [`generate`], formatted as a Rust source file (prettyplease) for inspection and review.

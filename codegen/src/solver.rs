@@ -38,6 +38,11 @@ fn l(i: usize, j: usize) -> Ident {
 enum Arithmetic {
     /// `K − ω²M + iωC`, complex symmetric, read from `matrices`.
     Dynamic,
+    /// The same at four frequencies at once, one per lane of `C64x4` (`omega`, `w2` are
+    /// `F64x4`; matrix entries are splat with `sp`). Pivot failures are gathered into
+    /// `pivots` (`lanes::Pivots`) instead of returning early, so the walk stays one straight
+    /// line.
+    DynamicX4,
     /// A real symmetric positive definite `a` (e.g. Newmark's effective stiffness).
     Real,
 }
@@ -94,6 +99,25 @@ fn factor_walk(
     };
     let mut body = Vec::new();
     let mut declared: HashSet<(usize, usize)> = HashSet::new();
+    // The four-lane walk is emitted left-looking: column k is assembled and receives all its
+    // updates `a_ik −= l_ij a_kj` (j ascending) just before its pivot, instead of every entry
+    // being assembled up front and updated as each earlier column is eliminated. An entry of
+    // four lanes takes two vector registers, and the right-looking order keeps all pending
+    // entries live (spilled) at once. Each entry sees the same operations in the same order
+    // (its assembly, then its updates by ascending j); only independent statements move.
+    let lazy = kind == Arithmetic::DynamicX4;
+    // updates[(i, j)]: the columns k whose elimination updates entry (i, j), ascending.
+    let mut updates: HashMap<(usize, usize), Vec<usize>> = HashMap::new();
+    for (k, col) in cols.iter().enumerate() {
+        for &i in col {
+            for &j in col {
+                if j <= i {
+                    updates.entry((i, j)).or_default().push(k);
+                }
+            }
+        }
+    }
+    let mut assembly: HashMap<(usize, usize), TokenStream> = HashMap::new();
     for pi in 0..n {
         for pj in 0..=pi {
             let (oi, oj) = (order[pi], order[pj]);
@@ -109,6 +133,20 @@ fn factor_walk(
             let (il, jl) = (Literal::usize_unsuffixed(oi), Literal::usize_unsuffixed(oj));
             let value = match kind {
                 Arithmetic::Real => quote!(a.data.0[#jl][#il]),
+                Arithmetic::DynamicX4 => {
+                    let re = match (hk, hm) {
+                        (true, true) => quote!(sp(k.data.0[#jl][#il]) - w2 * sp(m.data.0[#jl][#il])),
+                        (true, false) => quote!(sp(k.data.0[#jl][#il])),
+                        (false, true) => quote!(-w2 * sp(m.data.0[#jl][#il])),
+                        (false, false) => quote!(F64x4::ZERO),
+                    };
+                    let im = if hc {
+                        quote!(omega * sp(c.data.0[#jl][#il]))
+                    } else {
+                        quote!(F64x4::ZERO)
+                    };
+                    quote!(C64x4::new(#re, #im))
+                }
                 Arithmetic::Dynamic => {
                     let re = match (hk, hm) {
                         (true, true) => quote!(k.data.0[#jl][#il] - w2 * m.data.0[#jl][#il]),
@@ -125,18 +163,48 @@ fn factor_walk(
                 }
             };
             let (id, mutability) = (a(pi, pj), mutability((pi, pj), false));
-            body.push(quote!(let #mutability #id = #value;));
-            declared.insert((pi, pj));
+            let statement = quote!(let #mutability #id = #value;);
+            if lazy {
+                assembly.insert((pi, pj), statement);
+            } else {
+                body.push(statement);
+                declared.insert((pi, pj));
+            }
         }
     }
+    // Emits the assembly of entry `e` if it has one not emitted yet.
+    let mut assemble =
+        |e: (usize, usize), body: &mut Vec<TokenStream>, declared: &mut HashSet<(usize, usize)>| {
+            if let Some(statement) = assembly.remove(&e) {
+                body.push(statement);
+                declared.insert(e);
+            }
+        };
     let field = match kind {
-        Arithmetic::Dynamic => quote!(lu),
+        Arithmetic::Dynamic | Arithmetic::DynamicX4 => quote!(lu),
         Arithmetic::Real => quote!(l),
     };
+    if kind == Arithmetic::DynamicX4 {
+        body.push(quote!(let mut pivots = Pivots::new();));
+    }
     for (kk, col) in cols.iter().enumerate() {
         let akk = a(kk, kk);
         let inv = format_ident!("inv{}", kk);
         let kl = Literal::usize_unsuffixed(kk);
+        if lazy {
+            for e in core::iter::once((kk, kk)).chain(col.iter().map(|&i| (i, kk))) {
+                assemble(e, &mut body, &mut declared);
+                for &k in updates.get(&e).map(Vec::as_slice).unwrap_or(&[]) {
+                    let (aij, lik, ajk) = (a(e.0, e.1), l(e.0, k), a(e.1, k));
+                    if declared.insert(e) {
+                        let mutability = mutability(e, true);
+                        body.push(quote!(let #mutability #aij = -(#lik * #ajk);));
+                    } else {
+                        body.push(quote!(#aij -= #lik * #ajk;));
+                    }
+                }
+            }
+        }
         body.push(match kind {
             // 1/a = ā/|a|²: one real division instead of a general complex division.
             Arithmetic::Dynamic => {
@@ -150,6 +218,14 @@ fn factor_walk(
                     let #inv = C64::new(#akk.re * #s, -#akk.im * #s);
                 }
             }
+            // The same operations per lane (`recip_with_norm`).
+            Arithmetic::DynamicX4 => {
+                let s = format_ident!("s{}", kk);
+                quote! {
+                    let (#inv, #s) = #akk.recip_with_norm();
+                    pivots.check(#s);
+                }
+            }
             Arithmetic::Real => quote! {
                 if !(#akk > 0.0 && #akk.is_finite()) {
                     return #fail;
@@ -157,19 +233,28 @@ fn factor_walk(
                 let #inv = 1.0 / #akk;
             },
         });
+        let x4 = kind == Arithmetic::DynamicX4;
         if store == Store::Factor {
-            body.push(quote!(factor.inv_d.data.0[0][#kl] = #inv;));
+            body.push(if x4 {
+                quote!(factor.inv_d[#kl] = #inv;)
+            } else {
+                quote!(factor.inv_d.data.0[0][#kl] = #inv;)
+            });
         }
         for &i in col {
             let (lik, aik, il) = (l(i, kk), a(i, kk), Literal::usize_unsuffixed(i));
             body.push(quote!(let #lik = #aik * #inv;));
             if store == Store::Factor {
-                body.push(quote!(factor.#field.data.0[#kl][#il] = #lik;));
+                body.push(if x4 {
+                    quote!(factor.#field[#kl][#il] = #lik;)
+                } else {
+                    quote!(factor.#field.data.0[#kl][#il] = #lik;)
+                });
             }
         }
         for &i in col {
             for &j in col {
-                if j > i {
+                if j > i || lazy {
                     continue;
                 }
                 let (aij, lik, ajk) = (a(i, j), l(i, kk), a(j, kk));
@@ -192,6 +277,9 @@ enum Source<'a> {
     Locals,
     /// `factor.<field>` and `factor.inv_d`.
     Factor(&'a TokenStream),
+    /// `factor.lu[j][i]` and `factor.inv_d[k]` of a `DynamicFactorX4`, `b` an array of
+    /// `C64x4`.
+    FactorX4,
 }
 
 /// Forward, diagonal and backward substitution on `b` (permuted into locals `y{k}` and back).
@@ -211,6 +299,10 @@ fn substitutions(plan: &EliminationPlan, source: Source<'_>, gated: bool) -> Vec
                 let (il, jl) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
                 quote!(factor.#field.data.0[#jl][#il])
             }
+            Source::FactorX4 => {
+                let (il, jl) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
+                quote!(factor.lu[#jl][#il])
+            }
         }
     };
     let inv = |k: usize| -> TokenStream {
@@ -223,13 +315,24 @@ fn substitutions(plan: &EliminationPlan, source: Source<'_>, gated: bool) -> Vec
                 let kl = Literal::usize_unsuffixed(k);
                 quote!(factor.inv_d.data.0[0][#kl])
             }
+            Source::FactorX4 => {
+                let kl = Literal::usize_unsuffixed(k);
+                quote!(factor.inv_d[#kl])
+            }
+        }
+    };
+    let b_at = |o: usize| -> TokenStream {
+        let ol = Literal::usize_unsuffixed(o);
+        match source {
+            Source::FactorX4 => quote!(b[#ol]),
+            _ => quote!(b.data.0[0][#ol]),
         }
     };
     let y = |k: usize| format_ident!("y{}", k);
     let mut body = Vec::new();
     for (pk, &ok) in plan.order.iter().enumerate() {
-        let (yk, ol) = (y(pk), Literal::usize_unsuffixed(ok));
-        body.push(quote!(let mut #yk = b.data.0[0][#ol];));
+        let (yk, bk) = (y(pk), b_at(ok));
+        body.push(quote!(let mut #yk = #bk;));
     }
     for (kk, col) in cols.iter().enumerate() {
         let yk = y(kk);
@@ -250,12 +353,7 @@ fn substitutions(plan: &EliminationPlan, source: Source<'_>, gated: bool) -> Vec
             body.push(quote!(let #flag = needed[#ol] #(|| #earlier)*;));
         }
         for kk in (0..n).rev() {
-            let (yk, flag, invk, ol) = (
-                y(kk),
-                format_ident!("need{}", kk),
-                inv(kk),
-                Literal::usize_unsuffixed(plan.order[kk]),
-            );
+            let (yk, flag, invk, bk) = (y(kk), format_ident!("need{}", kk), inv(kk), b_at(plan.order[kk]));
             let terms = cols[kk].iter().map(|&i| {
                 let (yi, lik) = (y(i), lij(i, kk));
                 quote!(#yk -= #lik * #yi;)
@@ -264,7 +362,7 @@ fn substitutions(plan: &EliminationPlan, source: Source<'_>, gated: bool) -> Vec
                 if #flag {
                     #yk *= #invk;
                     #(#terms)*
-                    b.data.0[0][#ol] = #yk;
+                    #bk = #yk;
                 }
             });
         }
@@ -282,8 +380,8 @@ fn substitutions(plan: &EliminationPlan, source: Source<'_>, gated: bool) -> Vec
         }
     }
     for (pk, &ok) in plan.order.iter().enumerate() {
-        let (yk, ol) = (y(pk), Literal::usize_unsuffixed(ok));
-        body.push(quote!(b.data.0[0][#ol] = #yk;));
+        let (yk, bk) = (y(pk), b_at(ok));
+        body.push(quote!(#bk = #yk;));
     }
     body
 }
@@ -327,6 +425,58 @@ pub(crate) fn emit_dynamic_factor(plan: &EliminationPlan, rt: &TokenStream) -> T
 pub(crate) fn emit_dynamic_solve(plan: &EliminationPlan) -> TokenStream {
     let subs = substitutions(plan, Source::Factor(&quote!(lu)), true);
     quote!(#(#subs)*)
+}
+
+/// The x4 kernels' local names for the runtime's lane types and the splat of a matrix entry.
+fn lane_prelude(rt: &TokenStream) -> TokenStream {
+    quote! {
+        type C64x4 = #rt::lanes::C64x4;
+        type F64x4 = #rt::lanes::F64x4;
+        let sp = F64x4::splat;
+    }
+}
+
+/// The body of the kernel of `factor_dynamic_x4` (`matrices`, `omega: F64x4`, `factor:
+/// &mut DynamicFactorX4<N>` in scope) `-> bool`: [`emit_dynamic_factor`]'s walk on four lanes,
+/// operation for operation.
+pub(crate) fn emit_dynamic_factor_x4(plan: &EliminationPlan, rt: &TokenStream) -> TokenStream {
+    let lanes = lane_prelude(rt);
+    let factor = factor_walk(plan, Arithmetic::DynamicX4, Store::Factor, &quote!(false));
+    quote! {
+        #lanes
+        type Pivots = #rt::lanes::Pivots;
+        let w2 = omega * omega;
+        let m = &matrices.mass;
+        let c = &matrices.damping;
+        let k = &matrices.stiffness;
+        #(#factor)*
+        pivots.ok()
+    }
+}
+
+/// The body of the kernel of `solve_factored_x4` (`factor`, `b: &mut [C64x4; N]`, `needed`
+/// in scope): [`emit_dynamic_solve`] on four lanes.
+pub(crate) fn emit_dynamic_solve_x4(plan: &EliminationPlan) -> TokenStream {
+    let subs = substitutions(plan, Source::FactorX4, true);
+    quote!(#(#subs)*)
+}
+
+/// The body of the kernel of `respond_x4` (`matrices`, `maps`, `factor`, `omega`, `inputs`,
+/// `needed`, `indices`, `out` in scope): [`emit_input_rhs_x4`], [`emit_dynamic_solve_x4`] and
+/// [`emit_outputs_x4`] in one straight line, the solution kept in a local array.
+pub(crate) fn emit_respond_x4(d: &Derivation, plan: &EliminationPlan, rt: &TokenStream) -> TokenStream {
+    let rhs = emit_input_rhs_x4(d, rt);
+    let solve = emit_dynamic_solve_x4(plan);
+    let outputs = emit_outputs_x4(d, rt);
+    quote! {
+        let mut b = { #rhs };
+        {
+            let b = &mut b;
+            #solve
+        }
+        let x = &b;
+        { #outputs }
+    }
 }
 
 /// The body of `factor_symmetric(a) -> Option<SymmetricFactor<N>>`: the same elimination order
@@ -531,6 +681,16 @@ pub(crate) fn emit_output_real(d: &Derivation) -> TokenStream {
 
 /// The body of `input_rhs`: `(Kq + iωCq) u`, structural non-zeros only.
 pub(crate) fn emit_input_rhs(d: &Derivation, rt: &TokenStream) -> TokenStream {
+    input_rhs(d, rt, false)
+}
+
+/// The body of the kernel of `input_rhs_x4` (`matrices`, `omega: F64x4`, `inputs: &[C64x4;
+/// R]` in scope) `-> [C64x4; N]`: [`emit_input_rhs`] on four lanes, operation for operation.
+pub(crate) fn emit_input_rhs_x4(d: &Derivation, rt: &TokenStream) -> TokenStream {
+    input_rhs(d, rt, true)
+}
+
+fn input_rhs(d: &Derivation, rt: &TokenStream, x4: bool) -> TokenStream {
     let n = d.coordinates.len();
     let mut rows = Vec::new();
     for i in 0..n {
@@ -545,19 +705,47 @@ pub(crate) fn emit_input_rhs(d: &Derivation, rt: &TokenStream) -> TokenStream {
             }
             let (il, jl) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
             // Real (or imaginary) coefficients scale the input: see `emit_output`.
-            let (re, im) = (quote!(kq.data.0[#jl][#il]), quote!(omega * cq.data.0[#jl][#il]));
-            terms.push(match (hk, hc) {
-                (true, false) => quote!(inputs[#jl] * #re),
-                (false, true) => quote!(C64::new(-inputs[#jl].im * #im, inputs[#jl].re * #im)),
-                _ => quote!(C64::new(#re, #im) * inputs[#jl]),
+            terms.push(if x4 {
+                let (re, im) = (
+                    quote!(sp(kq.data.0[#jl][#il])),
+                    quote!(omega * sp(cq.data.0[#jl][#il])),
+                );
+                match (hk, hc) {
+                    (true, false) => quote!(inputs[#jl].scale(#re)),
+                    (false, true) => quote!(C64x4::new(-inputs[#jl].im * #im, inputs[#jl].re * #im)),
+                    _ => quote!(C64x4::new(#re, #im) * inputs[#jl]),
+                }
+            } else {
+                let (re, im) = (quote!(kq.data.0[#jl][#il]), quote!(omega * cq.data.0[#jl][#il]));
+                match (hk, hc) {
+                    (true, false) => quote!(inputs[#jl] * #re),
+                    (false, true) => quote!(C64::new(-inputs[#jl].im * #im, inputs[#jl].re * #im)),
+                    _ => quote!(C64::new(#re, #im) * inputs[#jl]),
+                }
             });
         }
         if !terms.is_empty() {
             let il = Literal::usize_unsuffixed(i);
-            rows.push(quote!(b.data.0[0][#il] = #(#terms)+*;));
+            rows.push(if x4 {
+                quote!(b[#il] = #(#terms)+*;)
+            } else {
+                quote!(b.data.0[0][#il] = #(#terms)+*;)
+            });
         }
     }
     let nl = Literal::usize_unsuffixed(n);
+    if x4 {
+        let lanes = lane_prelude(rt);
+        return quote! {
+            #lanes
+            let kq = &matrices.input_stiffness;
+            let cq = &matrices.input_damping;
+            let _ = (kq, cq, omega, inputs, sp);
+            let mut b = [C64x4::ZERO; #nl];
+            #(#rows)*
+            b
+        };
+    }
     quote! {
         type C64 = #rt::nalgebra::Complex<f64>;
         let kq = &matrices.input_stiffness;
@@ -571,6 +759,26 @@ pub(crate) fn emit_input_rhs(d: &Derivation, rt: &TokenStream) -> TokenStream {
 
 /// The body of `output`: one match arm per output, structural non-zeros only.
 pub(crate) fn emit_output(d: &Derivation, rt: &TokenStream) -> TokenStream {
+    output(d, rt, false)
+}
+
+/// The body of the kernel of `outputs_x4` (`maps`, `indices`, `omega: F64x4`, `x: &[C64x4;
+/// N]`, `inputs: &[C64x4; R]`, `out: &mut [C64x4]` in scope): [`emit_output`] on four lanes,
+/// operation for operation, for each index.
+pub(crate) fn emit_outputs_x4(d: &Derivation, rt: &TokenStream) -> TokenStream {
+    output(d, rt, true)
+}
+
+fn output(d: &Derivation, rt: &TokenStream, x4: bool) -> TokenStream {
+    // In the lanes, matrix entries are splat (`sp`) and `x`, `inputs` are arrays of `C64x4`.
+    let e = |t: TokenStream| if x4 { quote!(sp(#t)) } else { t };
+    let xi = |il: &Literal| {
+        if x4 {
+            quote!(x[#il])
+        } else {
+            quote!(x.data.0[0][#il])
+        }
+    };
     let mut arms = Vec::new();
     for (o, out) in d.outputs.iter().enumerate() {
         let ol = Literal::usize_unsuffixed(o);
@@ -585,20 +793,26 @@ pub(crate) fn emit_output(d: &Derivation, rt: &TokenStream) -> TokenStream {
                 continue;
             }
             let il = Literal::usize_unsuffixed(i);
+            let (dq, dv, da) = (
+                e(quote!(maps.displacement.data.0[#il][#ol])),
+                e(quote!(maps.velocity.data.0[#il][#ol])),
+                e(quote!(maps.acceleration.data.0[#il][#ol])),
+            );
             let re = match (hq, ha) {
-                (true, true) => {
-                    quote!(maps.displacement.data.0[#il][#ol] - w2 * maps.acceleration.data.0[#il][#ol])
-                }
-                (true, false) => quote!(maps.displacement.data.0[#il][#ol]),
-                (false, true) => quote!(-w2 * maps.acceleration.data.0[#il][#ol]),
+                (true, true) => quote!(#dq - w2 * #da),
+                (true, false) => dq,
+                (false, true) => quote!(-w2 * #da),
                 (false, false) => quote!(0.0),
             };
+            let x = xi(&il);
             // A purely real (or purely imaginary) coefficient scales x: 2 products, not a
             // full complex multiplication.
             terms.push(match (hq || ha, hv) {
-                (true, false) => quote!(x.data.0[0][#il] * (#re)),
-                (false, true) => quote!(i_times(x.data.0[0][#il], omega * maps.velocity.data.0[#il][#ol])),
-                _ => quote!(C64::new(#re, omega * maps.velocity.data.0[#il][#ol]) * x.data.0[0][#il]),
+                (true, false) if x4 => quote!(#x.scale(#re)),
+                (true, false) => quote!(#x * (#re)),
+                (false, true) => quote!(i_times(#x, omega * #dv)),
+                _ if x4 => quote!(C64x4::new(#re, omega * #dv) * #x),
+                _ => quote!(C64::new(#re, omega * #dv) * #x),
             });
         }
         for j in 0..d.inputs.len() {
@@ -607,23 +821,48 @@ pub(crate) fn emit_output(d: &Derivation, rt: &TokenStream) -> TokenStream {
                 continue;
             }
             let jl = Literal::usize_unsuffixed(j);
-            let re = if hr {
-                quote!(maps.road.data.0[#jl][#ol])
-            } else {
-                quote!(0.0)
-            };
+            let (dr, drv) = (
+                e(quote!(maps.road.data.0[#jl][#ol])),
+                e(quote!(maps.road_rate.data.0[#jl][#ol])),
+            );
             terms.push(match (hr, hrv) {
-                (true, false) => quote!(inputs[#jl] * (#re)),
-                (false, true) => quote!(i_times(inputs[#jl], omega * maps.road_rate.data.0[#jl][#ol])),
-                _ => quote!(C64::new(#re, omega * maps.road_rate.data.0[#jl][#ol]) * inputs[#jl]),
+                (true, false) if x4 => quote!(inputs[#jl].scale(#dr)),
+                (true, false) => quote!(inputs[#jl] * (#dr)),
+                (false, true) => quote!(i_times(inputs[#jl], omega * #drv)),
+                _ if x4 => quote!(C64x4::new(#dr, omega * #drv) * inputs[#jl]),
+                _ => quote!(C64::new(#dr, omega * #drv) * inputs[#jl]),
             });
         }
         let body = if terms.is_empty() {
-            quote!(C64::new(0.0, 0.0))
+            if x4 {
+                quote!(C64x4::ZERO)
+            } else {
+                quote!(C64::new(0.0, 0.0))
+            }
         } else {
             quote!(#(#terms)+*)
         };
         arms.push(quote!(#ol => #body,));
+    }
+    if x4 {
+        let lanes = lane_prelude(rt);
+        return quote! {
+            #lanes
+            /// `i c z` for real c, per lane.
+            #[inline(always)]
+            #[allow(dead_code)]
+            fn i_times(z: C64x4, c: F64x4) -> C64x4 {
+                C64x4::new(-z.im * c, z.re * c)
+            }
+            let w2 = omega * omega;
+            let _ = (maps, w2, x, inputs, sp);
+            for (slot, &index) in out.iter_mut().zip(indices) {
+                *slot = match index {
+                    #(#arms)*
+                    _ => C64x4::ZERO,
+                };
+            }
+        };
     }
     quote! {
         type C64 = #rt::nalgebra::Complex<f64>;

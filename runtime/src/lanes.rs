@@ -65,7 +65,46 @@ impl F64x4 {
     /// Whether every lane is finite and not zero.
     #[inline(always)]
     pub fn all_finite_nonzero(self) -> bool {
-        self.0.iter().all(|x| *x != 0.0 && x.is_finite())
+        // Without short-circuits, so that it compiles to one vector comparison.
+        let ok = |x: f64| (x != 0.0) & x.is_finite();
+        ok(self.0[0]) & ok(self.0[1]) & ok(self.0[2]) & ok(self.0[3])
+    }
+}
+
+/// Whether every lane of every value [`Pivots::check`]ed was finite and not zero, the test
+/// the scalar factorisations make of each pivot's `|d|²` (`s != 0.0 && s.is_finite()`),
+/// gathered without a branch or a lane extraction per pivot.
+///
+/// On the bits: with `a` the magnitude bits of `s` (sign cleared), `s` is finite and non-zero
+/// exactly when `1 ≤ a < INF` (the bits of `+∞`). Both `a − 1` (which wraps to all ones for
+/// `a = 0`) and `a − 1 + (2⁶³ − (INF − 1))` then have their top bit clear, and at least one of
+/// them has it set otherwise; the top bits of both are or-ed into one word per lane.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Pivots([u64; LANES]);
+
+impl Pivots {
+    const MAGNITUDE: u64 = !(1 << 63);
+    const INF: u64 = 0x7ff0_0000_0000_0000;
+    const SHIFT: u64 = (1 << 63) - (Self::INF - 1);
+
+    /// Nothing checked yet.
+    pub const fn new() -> Self {
+        Pivots([0; LANES])
+    }
+
+    /// Checks every lane of `s`.
+    #[inline(always)]
+    pub fn check(&mut self, s: F64x4) {
+        for l in 0..LANES {
+            let a = (s.0[l].to_bits() & Self::MAGNITUDE).wrapping_sub(1);
+            self.0[l] |= a | a.wrapping_add(Self::SHIFT);
+        }
+    }
+
+    /// Whether every lane of every value checked was finite and not zero.
+    #[inline(always)]
+    pub fn ok(self) -> bool {
+        (self.0[0] | self.0[1] | self.0[2] | self.0[3]) >> 63 == 0
     }
 }
 
@@ -130,6 +169,13 @@ impl C64x4 {
     #[inline(always)]
     pub fn lane(&self, l: usize) -> Complex<f64> {
         Complex::new(self.re.0[l], self.im.0[l])
+    }
+
+    /// Sets lane `l` to `z`.
+    #[inline(always)]
+    pub fn set_lane(&mut self, l: usize, z: Complex<f64>) {
+        self.re.0[l] = z.re;
+        self.im.0[l] = z.im;
     }
 
     /// `re + i·im` per lane from two real vectors.
@@ -330,6 +376,79 @@ pub fn fill_columns(rows: usize, columns: usize, get: impl Fn(usize, usize) -> f
     }
 }
 
+/// An instruction set a four-lane [`Kernel`] is compiled for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Isa {
+    /// The target's baseline (x86-64: SSE2): two lanes per instruction at best. The fallback,
+    /// and the reference the others are tested against.
+    #[default]
+    Baseline,
+    /// AVX2: four `f64` lanes per instruction. Requested, not promised: [`run`] falls back to
+    /// [`Isa::Baseline`] on a CPU without it.
+    Avx2,
+}
+
+impl Isa {
+    /// The best instruction set of the running CPU ([`avx2`]).
+    #[inline]
+    pub fn detect() -> Isa {
+        if avx2() { Isa::Avx2 } else { Isa::Baseline }
+    }
+
+    /// What [`run`] actually executes for this request on the running CPU.
+    #[inline]
+    pub fn effective(self) -> Isa {
+        match self {
+            Isa::Avx2 if avx2() => Isa::Avx2,
+            _ => Isa::Baseline,
+        }
+    }
+}
+
+/// A computation written once and compiled once per [`Isa`] by [`run`].
+///
+/// The implementation must mark [`Kernel::run`] `#[inline(always)]` (and everything it calls
+/// should be `#[inline(always)]` too, as the arithmetic of this module is), so that each
+/// instantiation compiles the whole body with its instruction set instead of calling one
+/// shared baseline copy.
+pub trait Kernel {
+    /// The result.
+    type Output;
+    /// The computation.
+    fn run(self) -> Self::Output;
+}
+
+/// Runs `kernel` compiled for `isa` if the running CPU has it ([`Isa::effective`]), else for
+/// the baseline. Bad requests cannot cause undefined behaviour: the check is made here, at
+/// run time, every call (a cached flag).
+#[inline]
+pub fn run<K: Kernel>(isa: Isa, kernel: K) -> K::Output {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if isa.effective() == Isa::Avx2 {
+            // SAFETY: `effective` has just confirmed that the running CPU has AVX2, the only
+            // feature `run_avx2` is compiled with.
+            return unsafe { run_avx2(kernel) };
+        }
+    }
+    let _ = isa;
+    run_baseline(kernel)
+}
+
+/// The baseline instantiation of a kernel.
+#[inline(never)]
+fn run_baseline<K: Kernel>(kernel: K) -> K::Output {
+    kernel.run()
+}
+
+/// The AVX2 instantiation of a kernel.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+fn run_avx2<K: Kernel>(kernel: K) -> K::Output {
+    kernel.run()
+}
+
 /// Whether the running CPU has AVX2 (x86-64; false elsewhere). With `std` it is detected at
 /// run time (and cached by the standard library); without, it is whether the build enables it.
 #[inline]
@@ -399,8 +518,56 @@ mod tests {
                 } else {
                     1.0
                 };
+                // Small integers and halves: every partial sum is exact.
                 assert_eq!(out[i / 4].0[i % 4], expected, "row {i}");
             }
         }
+        // 37 rows (ten vectors: bands of 4, 4 and 2) by 7 columns, against the plain sum.
+        let b = |i: usize, j: usize| ((i * 7 + j * 3) % 11) as f64 * 0.37 - 1.1;
+        let mut op = [F64x4::ZERO; 70];
+        fill_columns(37, 7, b, &mut op);
+        let x: [f64; 7] = core::array::from_fn(|j| 0.3 * j as f64 - 0.8);
+        for product in [add_columns, add_columns_fastest] {
+            let mut out = [F64x4::ZERO; 10];
+            product(&op, &x, &mut out);
+            for i in 0..40 {
+                let expected: f64 = if i < 37 { (0..7).map(|j| b(i, j) * x[j]).sum() } else { 0.0 };
+                let got = out[i / 4].0[i % 4];
+                assert!((got - expected).abs() <= 1e-14, "row {i}: {got} vs {expected}");
+            }
+        }
+    }
+
+    #[test]
+    fn pivots_checks_exactly_what_the_scalar_test_checks() {
+        let values = [
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            f64::MIN_POSITIVE / 4.0,
+            5e-324,
+            1.0,
+            -3.5,
+            f64::MAX,
+            -f64::MAX,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+            f64::from_bits(0x7ff0_0000_0000_0001),
+            f64::from_bits(0x7fef_ffff_ffff_ffff),
+        ];
+        for &x in &values {
+            for l in 0..LANES {
+                let mut lanes = F64x4::splat(1.25);
+                lanes.0[l] = x;
+                let mut p = Pivots::new();
+                p.check(F64x4::splat(2.0));
+                p.check(lanes);
+                p.check(F64x4::splat(7.0));
+                assert_eq!(p.ok(), x != 0.0 && x.is_finite(), "{x:e} in lane {l}");
+            }
+        }
+        assert!(Pivots::new().ok());
     }
 }

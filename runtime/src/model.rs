@@ -7,6 +7,7 @@
 //! Conventions: `M q̈ + C q̇ + K q = Kq r + Cq ṙ`; outputs
 //! `y = Oq q + Ov q̇ + Oa q̈ + Or r + Orv ṙ`; SI units.
 
+use crate::lanes::{C64x4, F64x4, Isa, LANES};
 use nalgebra::{Complex, SMatrix, SVector};
 
 /// The numeric matrices of a model at one parameter set.
@@ -82,6 +83,62 @@ impl<const N: usize> DynamicFactor<N> {
 }
 
 impl<const N: usize> Default for DynamicFactor<N> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Four factorisations of the dynamic stiffness at once, one per lane ([`lanes`](crate::lanes)), produced
+/// by [`Model::factor_dynamic_x4`] and consumed by [`Model::solve_factored_x4`].
+///
+/// Lane `l` of every entry holds what a [`DynamicFactor`] at `omegas[l]` holds in the same
+/// place: `lu[col][row]` is the entry `(row, col)` of `DynamicFactor::lu`, `inv_d[k]` is
+/// `inv_d[k]`, `pivots[l]` the row interchanges of lane `l` (the default LU's only).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DynamicFactorX4<const N: usize> {
+    /// Factor entries, column by column (see the type's documentation).
+    pub lu: [[C64x4; N]; N],
+    /// Reciprocals of the pivots.
+    pub inv_d: [C64x4; N],
+    /// Row interchanges of the default LU per lane; unused by generated models.
+    pub pivots: [[usize; N]; LANES],
+}
+
+impl<const N: usize> DynamicFactorX4<N> {
+    /// A zeroed factor, to be filled by [`Model::factor_dynamic_x4`]. Allocate it once and
+    /// reuse it across blocks of frequencies.
+    pub fn new() -> Self {
+        DynamicFactorX4 {
+            lu: [[C64x4::ZERO; N]; N],
+            inv_d: [C64x4::ZERO; N],
+            pivots: [[0; N]; LANES],
+        }
+    }
+
+    /// Lane `l` of every entry, as the scalar factor it is.
+    pub fn lane(&self, l: usize, out: &mut DynamicFactor<N>) {
+        for j in 0..N {
+            for i in 0..N {
+                out.lu[(i, j)] = self.lu[j][i].lane(l);
+            }
+            out.inv_d[j] = self.inv_d[j].lane(l);
+        }
+        out.pivots = self.pivots[l];
+    }
+
+    /// Sets lane `l` of every entry from a scalar factor.
+    pub fn set_lane(&mut self, l: usize, f: &DynamicFactor<N>) {
+        for j in 0..N {
+            for i in 0..N {
+                self.lu[j][i].set_lane(l, f.lu[(i, j)]);
+            }
+            self.inv_d[j].set_lane(l, f.inv_d[j]);
+        }
+        self.pivots[l] = f.pivots;
+    }
+}
+
+impl<const N: usize> Default for DynamicFactorX4<N> {
     fn default() -> Self {
         Self::new()
     }
@@ -234,6 +291,101 @@ pub trait Model<const N: usize, const R: usize, const O: usize> {
         inputs: &[Complex<f64>; R],
     ) -> SVector<Complex<f64>, N> {
         crate::frequency::input_vector(matrices, omega, inputs)
+    }
+
+    /// [`Model::factor_dynamic`] at four frequencies at once, one per lane; false if any
+    /// lane is singular. `isa` chooses the instruction set the generated kernel runs with
+    /// ([`lanes::run`](crate::lanes::run): a request, checked against the CPU). The default factors lane by lane
+    /// with [`Model::factor_dynamic`]; generated models emit the same elimination, fill and
+    /// operations on [`C64x4`], so each lane equals the scalar factor to the last bit. A model
+    /// that overrides one of the `_x4` factor and solve methods must override both.
+    fn factor_dynamic_x4(
+        matrices: &Matrices<N, R>,
+        omegas: F64x4,
+        factor: &mut DynamicFactorX4<N>,
+        isa: Isa,
+    ) -> bool {
+        let _ = isa;
+        let mut scalar = DynamicFactor::new();
+        let mut ok = true;
+        for l in 0..LANES {
+            ok &= Self::factor_dynamic(matrices, omegas.0[l], &mut scalar);
+            factor.set_lane(l, &scalar);
+        }
+        ok
+    }
+
+    /// [`Model::solve_factored`] in every lane, with a factor from
+    /// [`Model::factor_dynamic_x4`]. The default solves lane by lane.
+    fn solve_factored_x4(factor: &DynamicFactorX4<N>, b: &mut [C64x4; N], needed: &[bool; N], isa: Isa) {
+        let _ = isa;
+        let mut scalar = DynamicFactor::new();
+        for l in 0..LANES {
+            factor.lane(l, &mut scalar);
+            let mut x = SVector::<Complex<f64>, N>::from_fn(|i, _| b[i].lane(l));
+            Self::solve_factored(&scalar, &mut x, needed);
+            for (bi, xi) in b.iter_mut().zip(x.iter()) {
+                bi.set_lane(l, *xi);
+            }
+        }
+    }
+
+    /// [`Model::input_rhs`] in every lane (`omegas[l]`, `inputs[j]` lane `l`). The default
+    /// evaluates lane by lane.
+    fn input_rhs_x4(matrices: &Matrices<N, R>, omegas: F64x4, inputs: &[C64x4; R], isa: Isa) -> [C64x4; N] {
+        let _ = isa;
+        let mut b = [C64x4::ZERO; N];
+        for l in 0..LANES {
+            let u: [Complex<f64>; R] = core::array::from_fn(|j| inputs[j].lane(l));
+            let x = Self::input_rhs(matrices, omegas.0[l], &u);
+            for (bi, xi) in b.iter_mut().zip(x.iter()) {
+                bi.set_lane(l, *xi);
+            }
+        }
+        b
+    }
+
+    /// [`Model::output`] in every lane for each of `indices`: `out[k]` is output
+    /// `indices[k]` (pairs beyond the shorter of the two are left alone). The default
+    /// evaluates lane by lane.
+    fn outputs_x4(
+        maps: &OutputMaps<N, R, O>,
+        indices: &[usize],
+        omegas: F64x4,
+        x: &[C64x4; N],
+        inputs: &[C64x4; R],
+        out: &mut [C64x4],
+        isa: Isa,
+    ) {
+        let _ = isa;
+        for l in 0..LANES {
+            let xl = SVector::<Complex<f64>, N>::from_fn(|i, _| x[i].lane(l));
+            let u: [Complex<f64>; R] = core::array::from_fn(|j| inputs[j].lane(l));
+            for (slot, &index) in out.iter_mut().zip(indices) {
+                slot.set_lane(l, Self::output(maps, index, omegas.0[l], &xl, &u));
+            }
+        }
+    }
+
+    /// [`Model::input_rhs_x4`], [`Model::solve_factored_x4`] (with `needed`) and
+    /// [`Model::outputs_x4`] (for `indices`, into `out`) in one call: the response of four
+    /// frequencies to their input phasors. The default composes the three; generated models
+    /// emit the three bodies as one kernel, the solution kept in registers and on the stack.
+    #[allow(clippy::too_many_arguments)]
+    fn respond_x4(
+        matrices: &Matrices<N, R>,
+        maps: &OutputMaps<N, R, O>,
+        factor: &DynamicFactorX4<N>,
+        omegas: F64x4,
+        inputs: &[C64x4; R],
+        needed: &[bool; N],
+        indices: &[usize],
+        out: &mut [C64x4],
+        isa: Isa,
+    ) {
+        let mut x = Self::input_rhs_x4(matrices, omegas, inputs, isa);
+        Self::solve_factored_x4(factor, &mut x, needed, isa);
+        Self::outputs_x4(maps, indices, omegas, &x, inputs, out, isa);
     }
 
     /// Output `index` for the coordinate response `x` and inputs `u`:
