@@ -33,7 +33,8 @@
 use nalgebra::{Complex, DMatrix, DVector, SVector};
 use ridegen_model_spec::derive::Derivation;
 use ridegen_model_spec::spec::ParameterSet;
-use ridegen_runtime::model::{DynamicFactor, Model};
+use ridegen_runtime::lanes::{C64x4, F64x4, Isa, LANES};
+use ridegen_runtime::model::{DynamicFactor, DynamicFactorX4, Model};
 use ridegen_runtime::road::contact_phasor;
 use ridegen_runtime::statics;
 use std::f64::consts::PI;
@@ -323,14 +324,26 @@ pub fn frequency_loop_with<B: Backend>(
 
 /// A compile-time generated model (`ridegen::model!`): fixed-size, allocation-free solves with
 /// the generated structure-specialised factorisation.
+///
+/// It has four lanes ([`Backend::lanes`]): [`frequency_loop`] hands it four frequencies at a
+/// time, which it solves with the model's four-lane methods ([`Model::factor_dynamic_x4`] and
+/// the rest: one frequency per lane, in AVX2 where the CPU has it, see
+/// [`ridegen_runtime::lanes`]). Each lane equals the scalar path's result at its frequency to
+/// the last bit; a partial last block repeats its last frequency in the unused lanes.
 pub struct Generated<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> {
     set: fn(&mut T::Params, &str, f64) -> bool,
     matrices: ridegen_runtime::Matrices<N, R>,
     maps: ridegen_runtime::OutputMaps<N, R, O>,
     gravity: SVector<f64, N>,
     factor: DynamicFactor<N>,
+    /// The four-lane factor (boxed: 64 N² bytes).
+    factor_x4: Box<DynamicFactorX4<N>>,
+    isa: Isa,
     needed: [bool; N],
     tracked: Vec<usize>,
+    /// [`Backend::respond_lanes`]' answer and its lanes' outputs.
+    out: Vec<Complex<f64>>,
+    out_x4: Vec<C64x4>,
 }
 
 impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Clone for Generated<T, N, R, O> {
@@ -341,8 +354,12 @@ impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Clone fo
             maps: self.maps,
             gravity: self.gravity,
             factor: self.factor,
+            factor_x4: self.factor_x4.clone(),
+            isa: self.isa,
             needed: self.needed,
             tracked: self.tracked.clone(),
+            out: self.out.clone(),
+            out_x4: self.out_x4.clone(),
         }
     }
 }
@@ -357,9 +374,38 @@ impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Generate
             maps: T::output_maps(&p),
             gravity: T::gravity_force(&p),
             factor: DynamicFactor::new(),
+            factor_x4: Box::new(DynamicFactorX4::new()),
+            isa: Isa::detect(),
             needed: [true; N],
             tracked: Vec::new(),
+            out: Vec::new(),
+            out_x4: Vec::new(),
         }
+    }
+
+    /// The same backend with its four-lane kernels run for `isa` (by default the best the CPU
+    /// has, [`Isa::detect`]); [`Isa::Baseline`] runs the plain build, the fallback on CPUs
+    /// without AVX2.
+    pub fn with_isa(mut self, isa: Isa) -> Self {
+        self.isa = isa;
+        self
+    }
+
+    /// The instruction set the four-lane kernels request.
+    pub fn isa(&self) -> Isa {
+        self.isa
+    }
+
+    /// `omegas` (1 ..= 4 of them) as four lanes, the last repeated; `None` if there are none
+    /// or too many.
+    fn lanes_of(omegas: &[f64]) -> Option<F64x4> {
+        let last = *omegas.last()?;
+        if omegas.len() > LANES {
+            return None;
+        }
+        Some(F64x4(core::array::from_fn(|l| {
+            omegas.get(l).copied().unwrap_or(last)
+        })))
     }
 }
 
@@ -381,6 +427,10 @@ impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Backend 
         self.gravity = T::gravity_force(&p);
         self.tracked.clear();
         self.tracked.extend_from_slice(tracked);
+        self.out.clear();
+        self.out.resize(LANES * tracked.len(), Complex::new(0.0, 0.0));
+        self.out_x4.clear();
+        self.out_x4.resize(tracked.len(), C64x4::ZERO);
         self.needed = [false; N];
         for &o in tracked {
             for i in 0..N {
@@ -414,6 +464,54 @@ impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Backend 
         for (slot, &o) in out.iter_mut().zip(&self.tracked) {
             *slot = T::output(&self.maps, o, omega, &x, &u);
         }
+    }
+
+    fn lanes(&self) -> usize {
+        LANES
+    }
+
+    fn factor_lanes(&mut self, omegas: &[f64]) -> bool {
+        match Self::lanes_of(omegas) {
+            Some(w) => T::factor_dynamic_x4(&self.matrices, w, &mut self.factor_x4, self.isa),
+            None => false,
+        }
+    }
+
+    fn respond_lanes(&mut self, omegas: &[f64], inputs: &[Complex<f64>]) -> &[Complex<f64>] {
+        let Some(w) = Self::lanes_of(omegas) else {
+            return &[];
+        };
+        let n = omegas.len();
+        if inputs.len() != n * R {
+            return &[];
+        }
+        // Lane-major input vectors into one `C64x4` per contact, the last lane repeated.
+        let mut u = [C64x4::ZERO; R];
+        for l in 0..LANES {
+            let at = l.min(n - 1) * R;
+            for (uj, z) in u.iter_mut().zip(&inputs[at..at + R]) {
+                uj.set_lane(l, *z);
+            }
+        }
+        T::respond_x4(
+            &self.matrices,
+            &self.maps,
+            &self.factor_x4,
+            w,
+            &u,
+            &self.needed,
+            &self.tracked,
+            &mut self.out_x4,
+            self.isa,
+        );
+        let t = self.tracked.len();
+        let out = &mut self.out[..n * t];
+        for (l, block) in out.chunks_exact_mut(t.max(1)).enumerate() {
+            for (slot, y) in block.iter_mut().zip(&self.out_x4) {
+                *slot = y.lane(l);
+            }
+        }
+        out
     }
 }
 
