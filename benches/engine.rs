@@ -7,14 +7,21 @@
 //!   delayed contact phasors, three outputs (the backends' `factor` + `respond`);
 //! - `variant/<model>`: one variant of a one-case study (one road, one load, one speed, 500
 //!   grid points, Wk-weighted r.m.s.), through `variation::engine::evaluate`; `planned` runs
-//!   four frequencies per step (AVX2 where the CPU has it), `planned_scalar` one.
+//!   four frequencies per step (AVX2 where the CPU has it), `planned_scalar` one;
+//! - `sweep512/tractor_semitrailer`: the generated backend over 512 frequencies (one set of
+//!   six delayed contact phasors, three outputs), one point at a time (`scalar`: `factor` +
+//!   `respond`) against four at a time (`x4`: `factor_lanes` + `respond_lanes`, AVX2 where the
+//!   CPU has it; `x4_baseline`: the same kernels' plain build). Throughput is in points, so
+//!   criterion's time per element is the amortised time per frequency point.
 //!
 //! `cargo bench --bench engine -- --warm-up-time 1 --measurement-time 2`
 
 use criterion::measurement::WallTime;
-use criterion::{BenchmarkGroup, Criterion, criterion_group, criterion_main};
+use criterion::{BenchmarkGroup, Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::Complex;
 use ridegen::runtime::Model;
+use ridegen::runtime::lanes::Isa;
+use ridegen_analysis::engine::{MAX_LANES, PhasorTable};
 use ridegen_analysis::planned::Planned;
 use ridegen_analysis::variation::engine::{Backend, CasePlan, Generated, Interpreted, Workspace, evaluate};
 use ridegen_analysis::variation::spec::{VariationStudy, load_variation_str};
@@ -92,6 +99,57 @@ fn bench_variant<B: Backend>(g: &mut BenchmarkGroup<'_, WallTime>, name: &str, v
     });
 }
 
+/// The `sweep512` group (see the crate docs).
+fn bench_sweep(c: &mut Criterion) {
+    const POINTS: usize = 512;
+    let frequencies: Vec<f64> = (0..POINTS).map(|i| 0.5 * 1.01_f64.powi(i as i32)).collect();
+    let omegas: Vec<f64> = frequencies
+        .iter()
+        .map(|f| 2.0 * std::f64::consts::PI * f)
+        .collect();
+    let offsets = [0.0, 3.153, 4.553, 9.512, 10.912, 12.312];
+    let phasors = PhasorTable::delayed(&frequencies, &[60.0 / 3.6], &offsets);
+    let generated = || {
+        let mut b =
+            Generated::<TractorSemitrailer, 9, 6, 16>::new(|p: &mut TractorSemitrailerParams, n, x| {
+                p.set(n, x).is_ok()
+            });
+        b.prepare(&[], &TRACKED).expect("prepares");
+        b
+    };
+    let mut g = c.benchmark_group("sweep512/tractor_semitrailer");
+    g.throughput(Throughput::Elements(POINTS as u64));
+    let mut scalar = generated();
+    let mut out = [Complex::new(0.0, 0.0); 3];
+    g.bench_function("scalar", |bench| {
+        bench.iter(|| {
+            let mut acc = 0.0;
+            for (i, &w) in omegas.iter().enumerate() {
+                assert!(scalar.factor(black_box(w)));
+                scalar.respond(w, phasors.at(0, i), &mut out);
+                acc += out[0].norm_sqr() + out[1].norm_sqr() + out[2].norm_sqr();
+            }
+            acc
+        })
+    });
+    for (name, isa) in [("x4", Isa::detect()), ("x4_baseline", Isa::Baseline)] {
+        let mut laned = generated().with_isa(isa);
+        g.bench_function(name, |bench| {
+            bench.iter(|| {
+                let mut acc = 0.0;
+                for start in (0..POINTS).step_by(MAX_LANES) {
+                    let block = &omegas[start..(start + MAX_LANES).min(POINTS)];
+                    assert!(laned.factor_lanes(black_box(block)));
+                    let h = laned.respond_lanes(block, phasors.block(0, start, block.len()));
+                    acc += h.iter().map(|y| y.norm_sqr()).sum::<f64>();
+                }
+                acc
+            })
+        });
+    }
+    g.finish();
+}
+
 macro_rules! model_benches {
     ($c:expr, $label:expr, $ty:ident, $params:ident, $study:expr) => {{
         let v: VariationStudy = $study;
@@ -123,6 +181,7 @@ macro_rules! model_benches {
 }
 
 fn benches(c: &mut Criterion) {
+    bench_sweep(c);
     // The fixture is the generator's chain with three outputs appended; keep them in step.
     let fixture = std::fs::read_to_string("benches/chain_31dof.yaml").expect("fixture");
     assert!(
