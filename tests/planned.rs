@@ -246,7 +246,7 @@ fn four_lanes_equal_the_scalar_path_bit_for_bit() {
         assert!(scalar.iter().all(|h| h.len() == all.len()));
         assert_eq!(run(planned.clone()), scalar, "{file}: four lanes");
         assert_eq!(
-            run(planned.baseline()),
+            run(planned.with_isa(ridegen::runtime::lanes::Isa::Baseline)),
             scalar,
             "{file}: four lanes, baseline build"
         );

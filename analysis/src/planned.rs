@@ -34,8 +34,9 @@
 //! in the arithmetic. [`Planned`] therefore has four lanes ([`Backend::lanes`]): it runs each
 //! step of the factorisation, the substitution and the term lists on four frequencies at once
 //! ([`ridegen_runtime::lanes`], structure of arrays), compiled for AVX2 where the CPU has it
-//! (detected at run time) and for the baseline otherwise. Each lane's arithmetic is the scalar
-//! path's, in its order, so the results are the scalar `factor`/`respond`'s bit for bit.
+//! (detected at run time, [`lanes::run`]) and for the baseline otherwise. Each lane's
+//! arithmetic is the scalar path's, in its order, so the results are the scalar
+//! `factor`/`respond`'s bit for bit.
 //! [`Planned::scalar`] turns the lanes off (the reference, and the benchmarks' baseline).
 
 use std::collections::HashMap;
@@ -48,7 +49,7 @@ use ridegen_model_spec::derive::Derivation;
 use ridegen_model_spec::derive::structure::elimination_plan;
 use ridegen_model_spec::spec::ParameterSet;
 use ridegen_model_spec::symbolic::{Expr, Poly, Rational, Symbol};
-use ridegen_runtime::lanes::{self, C64x4, F64x4};
+use ridegen_runtime::lanes::{self, C64x4, F64x4, Isa, Kernel};
 use ridegen_runtime::sparse::{ComplexFactor, ComplexFactorX4, Gate, RealFactor, SparseLdl};
 use ridegen_runtime::tape::{Reg, Tape, TapeBuilder};
 
@@ -604,8 +605,8 @@ pub struct Planned {
     prepared: bool,
     /// Lanes: 4, or 1 after [`Planned::scalar`].
     lanes: usize,
-    /// Whether the four lanes run the AVX2 build (the CPU has it, and not [`Planned::baseline`]).
-    avx2: bool,
+    /// The instruction set the four lanes are run for ([`Planned::with_isa`]).
+    isa: Isa,
     /// The four-lane factor, term coefficients, `[x | u]` and outputs (lane-major).
     factor4: ComplexFactorX4,
     coef4: Vec<C64x4>,
@@ -635,7 +636,7 @@ impl Planned {
             out_terms: Vec::with_capacity(model.outputs.len()),
             prepared: false,
             lanes: lanes::LANES,
-            avx2: lanes::avx2(),
+            isa: Isa::detect(),
             factor4: ldl.complex_factor_x4(),
             coef4: Vec::with_capacity(model.rhs.len() + model.outputs.len()),
             z4: vec![C64x4::ZERO; model.n + model.r],
@@ -651,10 +652,10 @@ impl Planned {
         self
     }
 
-    /// This backend with its four lanes compiled for the target's baseline instruction set,
-    /// as on a CPU without AVX2 (the fallback, testable on any CPU).
-    pub fn baseline(mut self) -> Planned {
-        self.avx2 = false;
+    /// The same backend with its four lanes run for `isa` (by default the best the CPU has;
+    /// [`Isa::Baseline`] is the fallback's build, testable on any CPU).
+    pub fn with_isa(mut self, isa: Isa) -> Planned {
+        self.isa = isa;
         self
     }
 
@@ -680,12 +681,6 @@ impl Planned {
             .factor_dynamic_x4(m, c, &rest[..s], omegas, &mut self.factor4)
     }
 
-    /// [`Planned::factor_x4`] compiled for AVX2.
-    #[target_feature(enable = "avx2")]
-    fn factor_x4_avx2(&mut self, omegas: [f64; 4]) -> bool {
-        self.factor_x4(omegas)
-    }
-
     /// The right-hand side, the solve and the outputs at the four frequencies of the last
     /// factorisation, for the inputs `u` of `count` lanes (lane-major, `count` × R; the spare
     /// lanes of a partial block solve the last lane's inputs again).
@@ -707,12 +702,6 @@ impl Planned {
         for (&[at, slot], c) in self.out_terms.iter().zip(out_coef) {
             self.out4[slot as usize] += *c * self.z4[at as usize];
         }
-    }
-
-    /// [`Planned::respond_x4`] compiled for AVX2.
-    #[target_feature(enable = "avx2")]
-    fn respond_x4_avx2(&mut self, u: &[C64], count: usize) {
-        self.respond_x4(u, count)
     }
 
     /// Lowers `d` and wraps it.
@@ -868,13 +857,14 @@ impl Backend for Planned {
         // A partial block repeats its last frequency in the spare lanes.
         let last = omegas[omegas.len() - 1];
         let w: [f64; 4] = std::array::from_fn(|l| omegas.get(l).copied().unwrap_or(last));
-        if self.avx2 {
-            // SAFETY: the CPU has AVX2 (detected at run time, `lanes::avx2`), the one
-            // requirement of a `target_feature(enable = "avx2")` function.
-            unsafe { self.factor_x4_avx2(w) }
-        } else {
-            self.factor_x4(w)
-        }
+        let isa = self.isa;
+        lanes::run(
+            isa,
+            FactorX4 {
+                planned: self,
+                omegas: w,
+            },
+        )
     }
 
     fn respond_lanes(&mut self, omegas: &[f64], inputs: &[C64]) -> &[C64] {
@@ -882,16 +872,48 @@ impl Backend for Planned {
         if !self.prepared || count == 0 || count > lanes::LANES || inputs.len() != count * r {
             return &[];
         }
-        if self.avx2 {
-            // SAFETY: as in `factor_lanes`.
-            unsafe { self.respond_x4_avx2(inputs, count) }
-        } else {
-            self.respond_x4(inputs, count)
-        }
+        let isa = self.isa;
+        lanes::run(
+            isa,
+            RespondX4 {
+                planned: self,
+                inputs,
+                count,
+            },
+        );
         self.out_lanes.clear();
         for l in 0..count {
             self.out_lanes.extend(self.out4.iter().map(|y| y.lane(l)));
         }
         &self.out_lanes
+    }
+}
+
+/// [`Planned::factor_x4`] as a [`Kernel`], compiled per instruction set by [`lanes::run`].
+struct FactorX4<'a> {
+    planned: &'a mut Planned,
+    omegas: [f64; 4],
+}
+
+impl Kernel for FactorX4<'_> {
+    type Output = bool;
+    #[inline(always)]
+    fn run(self) -> bool {
+        self.planned.factor_x4(self.omegas)
+    }
+}
+
+/// [`Planned::respond_x4`] as a [`Kernel`].
+struct RespondX4<'a> {
+    planned: &'a mut Planned,
+    inputs: &'a [C64],
+    count: usize,
+}
+
+impl Kernel for RespondX4<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        self.planned.respond_x4(self.inputs, self.count)
     }
 }

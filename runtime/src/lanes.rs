@@ -338,24 +338,25 @@ fn band_of<const V: usize>(op: &[F64x4], x: &[f64], out: &mut [F64x4], from: usi
     }
 }
 
-/// [`add_columns`] compiled for AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn add_columns_avx2(op: &[F64x4], x: &[f64], out: &mut [F64x4]) {
-    add_columns(op, x, out)
+/// [`add_columns`] as a [`Kernel`].
+struct AddColumns<'a> {
+    op: &'a [F64x4],
+    x: &'a [f64],
+    out: &'a mut [F64x4],
 }
 
-/// [`add_columns`], compiled for AVX2 when the CPU has it ([`avx2`]).
+impl Kernel for AddColumns<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        add_columns(self.op, self.x, self.out)
+    }
+}
+
+/// [`add_columns`], compiled for AVX2 when the CPU has it ([`run`] with [`Isa::detect`]).
 #[inline]
 pub fn add_columns_fastest(op: &[F64x4], x: &[f64], out: &mut [F64x4]) {
-    #[cfg(target_arch = "x86_64")]
-    if avx2() {
-        // SAFETY: the CPU has AVX2 (run-time detection), the one requirement of a
-        // `target_feature(enable = "avx2")` function.
-        unsafe { add_columns_avx2(op, x, out) };
-        return;
-    }
-    add_columns(op, x, out)
+    run(Isa::detect(), AddColumns { op, x, out })
 }
 
 /// Writes a `rows × columns` matrix (`get(i, j)`) into `out` as the column vectors of
@@ -531,7 +532,11 @@ mod tests {
             let mut out = [F64x4::ZERO; 10];
             product(&op, &x, &mut out);
             for i in 0..40 {
-                let expected: f64 = if i < 37 { (0..7).map(|j| b(i, j) * x[j]).sum() } else { 0.0 };
+                let expected: f64 = if i < 37 {
+                    (0..7).map(|j| b(i, j) * x[j]).sum()
+                } else {
+                    0.0
+                };
                 let got = out[i / 4].0[i % 4];
                 assert!((got - expected).abs() <= 1e-14, "row {i}: {got} vs {expected}");
             }
