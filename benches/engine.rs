@@ -172,6 +172,7 @@ macro_rules! model_benches {
         g.finish();
         let mut g = $c.benchmark_group(format!("variant/{}", $label));
         g.sample_size(10);
+        bench_variant(&mut g, "generated_scalar", &v, generated().scalar());
         bench_variant(&mut g, "generated", &v, generated());
         bench_variant(&mut g, "planned_scalar", &v, planned.clone().scalar());
         bench_variant(&mut g, "planned", &v, planned);

@@ -1,8 +1,8 @@
 //! The whole Table 5 study (27 cases: 3 roads × 3 loads × 3 speeds, 2000 frequency points,
 //! 3 outputs, both the stated-class and the calibrated mode, the modes of each load and every
 //! case's PSD) on one thread, through the one engine, on each backend: the generated model
-//! (`model!`, four frequencies per call: `generated`), the same with one lane (`Scalar`, which
-//! hides the four-lane methods: `generated_scalar`, the kernel before SIMD across
+//! (`model!`, four frequencies per call: `generated`), the same with one lane (`Generated::scalar`:
+//! `generated_scalar`, the kernel before SIMD across
 //! frequencies), the run-time plan `ridegen study` runs for any model file (`planned`, four
 //! frequencies per step, and `planned_scalar`), and the interpreted reference. The study file
 //! is read before timing.
@@ -10,33 +10,12 @@
 //! `cargo bench --bench study`
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::Complex;
-use ridegen_analysis::engine::{Backend, EvalError, Generated, Interpreted};
+use ridegen_analysis::engine::{Generated, Interpreted};
 use ridegen_analysis::planned::Planned;
 use ridegen_analysis::study::{load_study, run_with};
 use std::hint::black_box;
 
 ridegen::model!(TractorSemitrailer, "models/tractor_semitrailer.yaml");
-
-/// A backend with its four-lane methods hidden: [`Backend::lanes`] is 1, so the engine solves
-/// one frequency at a time.
-#[derive(Clone)]
-struct Scalar<B>(B);
-
-impl<B: Backend> Backend for Scalar<B> {
-    fn prepare(&mut self, overrides: &[(&str, f64)], tracked: &[usize]) -> Result<(), EvalError> {
-        self.0.prepare(overrides, tracked)
-    }
-    fn static_values(&mut self, outputs: &[usize], out: &mut [f64]) -> Result<(), EvalError> {
-        self.0.static_values(outputs, out)
-    }
-    fn factor(&mut self, omega: f64) -> bool {
-        self.0.factor(omega)
-    }
-    fn respond(&mut self, omega: f64, inputs: &[Complex<f64>], out: &mut [Complex<f64>]) {
-        self.0.respond(omega, inputs, out)
-    }
-}
 
 fn bench(c: &mut Criterion) {
     let study = load_study(std::path::Path::new("studies/table5.yaml")).expect("the Table 5 study loads");
@@ -52,7 +31,7 @@ fn bench(c: &mut Criterion) {
     g.bench_function("generated", |b| {
         b.iter(|| run_with(black_box(&study), &mut generated).expect("runs"))
     });
-    let mut scalar = Scalar(generated.clone());
+    let mut scalar = generated.clone().scalar();
     g.bench_function("generated_scalar", |b| {
         b.iter(|| run_with(black_box(&study), &mut scalar).expect("runs"))
     });

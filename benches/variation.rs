@@ -65,6 +65,14 @@ fn bench(c: &mut Criterion) {
             evaluate(&plan, &v.study, &mut b, black_box(&variants[i]), &mut work).expect("evaluates")
         })
     });
+    // The same, one frequency at a time (the generated solver before SIMD across frequencies).
+    let mut b = backend.clone().scalar();
+    g.bench_function("generated_scalar_one_case_500_points", |bench| {
+        bench.iter(|| {
+            i = (i + 1) % variants.len();
+            evaluate(&plan, &v.study, &mut b, black_box(&variants[i]), &mut work).expect("evaluates")
+        })
+    });
     g.finish();
     let mut g = c.benchmark_group("sweep_2000");
     g.throughput(Throughput::Elements(2000));

@@ -339,6 +339,8 @@ pub struct Generated<T: Model<N, R, O>, const N: usize, const R: usize, const O:
     /// The four-lane factor (boxed: 64 N² bytes).
     factor_x4: Box<DynamicFactorX4<N>>,
     isa: Isa,
+    /// 4, or 1 after [`Generated::scalar`].
+    lanes: usize,
     needed: [bool; N],
     tracked: Vec<usize>,
     /// [`Backend::respond_lanes`]' answer and its lanes' outputs.
@@ -356,6 +358,7 @@ impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Clone fo
             factor: self.factor,
             factor_x4: self.factor_x4.clone(),
             isa: self.isa,
+            lanes: self.lanes,
             needed: self.needed,
             tracked: self.tracked.clone(),
             out: self.out.clone(),
@@ -376,6 +379,7 @@ impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Generate
             factor: DynamicFactor::new(),
             factor_x4: Box::new(DynamicFactorX4::new()),
             isa: Isa::detect(),
+            lanes: LANES,
             needed: [true; N],
             tracked: Vec::new(),
             out: Vec::new(),
@@ -388,6 +392,14 @@ impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Generate
     /// without AVX2.
     pub fn with_isa(mut self, isa: Isa) -> Self {
         self.isa = isa;
+        self
+    }
+
+    /// The same backend with one lane: every frequency through the scalar `factor` and
+    /// `respond` (the generated solver before SIMD across frequencies; the benchmarks'
+    /// baseline).
+    pub fn scalar(mut self) -> Self {
+        self.lanes = 1;
         self
     }
 
@@ -467,7 +479,7 @@ impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Backend 
     }
 
     fn lanes(&self) -> usize {
-        LANES
+        self.lanes
     }
 
     fn factor_lanes(&mut self, omegas: &[f64]) -> bool {
