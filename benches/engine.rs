@@ -140,7 +140,7 @@ fn bench_sweep(c: &mut Criterion) {
                 for start in (0..POINTS).step_by(MAX_LANES) {
                     let block = &omegas[start..(start + MAX_LANES).min(POINTS)];
                     assert!(laned.factor_lanes(black_box(block)));
-                    let h = laned.respond_lanes(block, phasors.block(0, start, block.len()));
+                    let h = laned.respond_lanes(block, phasors.lanes_block(0, start));
                     acc += h.iter().map(|y| y.norm_sqr()).sum::<f64>();
                 }
                 acc

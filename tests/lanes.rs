@@ -337,11 +337,12 @@ fn bad_lane_input_is_refused_not_a_panic() {
     assert!(!b.factor_lanes(&[1.0; 5]));
     assert!(!b.factor_lanes(&[1.0, f64::NAN]));
     assert!(b.factor_lanes(&[1.0, 2.0]));
-    let u = [Complex::new(1.0, 0.0); 12];
-    assert!(b.respond_lanes(&[1.0, 2.0], &u[..11]).is_empty());
+    let u = [ridegen::runtime::lanes::C64x4::splat(Complex::new(1.0, 0.0)); 7];
+    assert!(b.respond_lanes(&[1.0, 2.0], &u[..5]).is_empty());
+    assert!(b.respond_lanes(&[1.0, 2.0], &u).is_empty());
     assert!(b.respond_lanes(&[], &[]).is_empty());
-    assert!(b.respond_lanes(&[1.0; 5], &u).is_empty());
-    assert_eq!(b.respond_lanes(&[1.0, 2.0], &u).len(), 4);
+    assert!(b.respond_lanes(&[1.0; 5], &u[..6]).is_empty());
+    assert_eq!(b.respond_lanes(&[1.0, 2.0], &u[..6]).len(), 4);
     // A singular frequency inside a block is named by the loop.
     let frequencies = [1.0, 2.0, f64::NAN, 4.0, 5.0];
     let phasors = PhasorTable::delayed(&frequencies, &[10.0], &[0.0; 6]);

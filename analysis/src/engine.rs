@@ -68,8 +68,8 @@ pub trait Backend: Clone + Send {
     /// last factored.
     fn respond(&mut self, omega: f64, inputs: &[Complex<f64>], out: &mut [Complex<f64>]);
     /// How many frequencies [`Backend::factor_lanes`] and [`Backend::respond_lanes`] evaluate
-    /// in one call (1 ..= [`MAX_LANES`]); 1, the default, means the backend is scalar and
-    /// [`frequency_loop`] uses [`Backend::factor`] and [`Backend::respond`] only.
+    /// in one call: 1, the default (the backend is scalar and [`frequency_loop`] uses
+    /// [`Backend::factor`] and [`Backend::respond`] only), or [`MAX_LANES`].
     fn lanes(&self) -> usize {
         1
     }
@@ -80,11 +80,12 @@ pub trait Backend: Clone + Send {
         omegas.len() == 1 && self.factor(omegas[0])
     }
     /// The tracked outputs' transfer values at each frequency of the last
-    /// [`Backend::factor_lanes`], for the contact phasors `inputs` (lane-major: `omegas.len()`
-    /// vectors of one value per contact), lane-major (`omegas.len()` blocks of one value per
-    /// tracked output), in the backend's own buffer. Implemented by backends with more than
-    /// one lane (the default answers nothing, which the loop treats as a failed solve).
-    fn respond_lanes(&mut self, omegas: &[f64], inputs: &[Complex<f64>]) -> &[Complex<f64>] {
+    /// [`Backend::factor_lanes`], for the contact phasors `inputs` (one [`C64x4`] per contact:
+    /// lane `l` at `omegas[l]`, the spare lanes of a partial block repeating the last, as
+    /// [`PhasorTable::lanes_block`] holds them), lane-major (`omegas.len()` blocks of one value
+    /// per tracked output), in the backend's own buffer. Implemented by backends with more
+    /// than one lane (the default answers nothing, which the loop treats as a failed solve).
+    fn respond_lanes(&mut self, omegas: &[f64], inputs: &[C64x4]) -> &[Complex<f64>] {
         let _ = (omegas, inputs);
         &[]
     }
@@ -136,6 +137,10 @@ pub struct PhasorTable {
     points: usize,
     /// `data[(set · points + i) · contacts + j]`.
     data: Vec<Complex<f64>>,
+    /// The same in blocks of [`MAX_LANES`] frequencies, one [`C64x4`] per contact (lane `l` at
+    /// frequency `4b + l`; a partial last block repeats its last frequency):
+    /// `lanes[(set · blocks + b) · contacts + j]`.
+    lanes: Vec<C64x4>,
 }
 
 impl PhasorTable {
@@ -146,6 +151,23 @@ impl PhasorTable {
             contacts,
             points,
             data: Vec::new(),
+            lanes: Vec::new(),
+        }
+    }
+
+    /// Appends the lane blocks of the sets in `data` that have none yet.
+    fn extend_lanes(&mut self) {
+        let blocks = self.points.div_ceil(MAX_LANES);
+        let (r, points) = (self.contacts, self.points);
+        for set in self.lanes.len() / (blocks * r).max(1)..self.sets() {
+            for b in 0..blocks {
+                for j in 0..r {
+                    self.lanes.push(C64x4::from_lanes(core::array::from_fn(|l| {
+                        let i = (b * MAX_LANES + l).min(points - 1);
+                        self.data[(set * points + i) * r + j]
+                    })));
+                }
+            }
         }
     }
 
@@ -156,6 +178,7 @@ impl PhasorTable {
             contacts: offsets.len(),
             points: frequencies.len(),
             data: Vec::with_capacity(speeds_mps.len() * frequencies.len() * offsets.len()),
+            lanes: Vec::new(),
         };
         for &v in speeds_mps {
             for &f in frequencies {
@@ -163,6 +186,7 @@ impl PhasorTable {
                 t.data.extend(offsets.iter().map(|&d| contact_phasor(w, d, v)));
             }
         }
+        t.extend_lanes();
         t
     }
 
@@ -174,6 +198,7 @@ impl PhasorTable {
             self.data
                 .extend((0..self.contacts).map(|j| Complex::new(if j == contact { 1.0 } else { 0.0 }, 0.0)));
         }
+        self.extend_lanes();
         set
     }
 
@@ -200,6 +225,14 @@ impl PhasorTable {
     pub fn block(&self, set: usize, i: usize, count: usize) -> &[Complex<f64>] {
         let at = (set * self.points + i) * self.contacts;
         &self.data[at..at + count * self.contacts]
+    }
+
+    /// The input vectors of `set` at the [`MAX_LANES`] frequencies from `i` (a multiple of
+    /// [`MAX_LANES`]), one [`C64x4`] per contact, as [`Backend::respond_lanes`] takes them.
+    pub fn lanes_block(&self, set: usize, i: usize) -> &[C64x4] {
+        let blocks = self.points.div_ceil(MAX_LANES);
+        let at = (set * blocks + i / MAX_LANES) * self.contacts;
+        &self.lanes[at..at + self.contacts]
     }
 }
 
@@ -242,7 +275,7 @@ pub fn frequency_blocks<B: Backend>(
     responses: &mut [Complex<f64>],
     mut visit: impl FnMut(usize, usize, &[Complex<f64>]),
 ) -> Result<(), Singular> {
-    let lanes = backend.lanes().clamp(1, MAX_LANES);
+    let lanes = if backend.lanes() > 1 { MAX_LANES } else { 1 };
     if lanes == 1 {
         return frequency_loop_with(backend, frequencies, phasors, sets, responses, |_, k, i, h| {
             visit(k, i, h)
@@ -265,7 +298,7 @@ pub fn frequency_blocks<B: Backend>(
             return Err(Singular { frequency_hz: *at });
         }
         for (k, &s) in sets.iter().enumerate() {
-            let h = backend.respond_lanes(omegas, phasors.block(s, start, block.len()));
+            let h = backend.respond_lanes(omegas, phasors.lanes_block(s, start));
             let Some(h) = h.get(..block.len() * t) else {
                 return Err(Singular {
                     frequency_hz: block[0],
@@ -489,22 +522,14 @@ impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Backend 
         }
     }
 
-    fn respond_lanes(&mut self, omegas: &[f64], inputs: &[Complex<f64>]) -> &[Complex<f64>] {
+    fn respond_lanes(&mut self, omegas: &[f64], inputs: &[C64x4]) -> &[Complex<f64>] {
         let Some(w) = Self::lanes_of(omegas) else {
             return &[];
         };
         let n = omegas.len();
-        if inputs.len() != n * R {
+        let Ok(u) = <[C64x4; R]>::try_from(inputs) else {
             return &[];
-        }
-        // Lane-major input vectors into one `C64x4` per contact, the last lane repeated.
-        let mut u = [C64x4::ZERO; R];
-        for l in 0..LANES {
-            let at = l.min(n - 1) * R;
-            for (uj, z) in u.iter_mut().zip(&inputs[at..at + R]) {
-                uj.set_lane(l, *z);
-            }
-        }
+        };
         T::respond_x4(
             &self.matrices,
             &self.maps,
@@ -715,11 +740,12 @@ mod tests {
         fn factor_lanes(&mut self, omegas: &[f64]) -> bool {
             omegas.iter().zip(&mut self.lanes).all(|(&w, b)| b.factor(w))
         }
-        fn respond_lanes(&mut self, omegas: &[f64], inputs: &[Complex<f64>]) -> &[Complex<f64>] {
-            let (t, r) = (self.tracked, inputs.len() / omegas.len());
+        fn respond_lanes(&mut self, omegas: &[f64], inputs: &[C64x4]) -> &[Complex<f64>] {
+            let t = self.tracked;
             self.out.resize(omegas.len() * t, Complex::new(0.0, 0.0));
             for (l, (&w, b)) in omegas.iter().zip(&mut self.lanes).enumerate() {
-                b.respond(w, &inputs[l * r..(l + 1) * r], &mut self.out[l * t..(l + 1) * t]);
+                let u: Vec<Complex<f64>> = inputs.iter().map(|z| z.lane(l)).collect();
+                b.respond(w, &u, &mut self.out[l * t..(l + 1) * t]);
             }
             &self.out
         }

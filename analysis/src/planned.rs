@@ -682,17 +682,13 @@ impl Planned {
     }
 
     /// The right-hand side, the solve and the outputs at the four frequencies of the last
-    /// factorisation, for the inputs `u` of `count` lanes (lane-major, `count` × R; the spare
-    /// lanes of a partial block solve the last lane's inputs again).
+    /// factorisation, for the inputs `u` (one [`C64x4`] per contact).
     #[inline(always)]
-    fn respond_x4(&mut self, u: &[C64], count: usize) {
+    fn respond_x4(&mut self, u: &[C64x4]) {
         let model = &*self.model;
-        let (n, r) = (model.n, model.r);
-        let (x, uz) = self.z4.split_at_mut(n);
+        let (x, uz) = self.z4.split_at_mut(model.n);
         x.fill(C64x4::ZERO);
-        for (j, uj) in uz.iter_mut().enumerate() {
-            *uj = C64x4::from_lanes(std::array::from_fn(|l| u[l.min(count - 1) * r + j]));
-        }
+        uz.copy_from_slice(u);
         let (rhs_coef, out_coef) = self.coef4.split_at(model.rhs.len());
         for (t, c) in model.rhs.iter().zip(rhs_coef) {
             x[t.at as usize] += *c * uz[t.from as usize];
@@ -867,9 +863,9 @@ impl Backend for Planned {
         )
     }
 
-    fn respond_lanes(&mut self, omegas: &[f64], inputs: &[C64]) -> &[C64] {
+    fn respond_lanes(&mut self, omegas: &[f64], inputs: &[C64x4]) -> &[C64] {
         let (r, count) = (self.model.r, omegas.len());
-        if !self.prepared || count == 0 || count > lanes::LANES || inputs.len() != count * r {
+        if !self.prepared || count == 0 || count > lanes::LANES || inputs.len() != r {
             return &[];
         }
         let isa = self.isa;
@@ -878,7 +874,6 @@ impl Backend for Planned {
             RespondX4 {
                 planned: self,
                 inputs,
-                count,
             },
         );
         self.out_lanes.clear();
@@ -906,14 +901,13 @@ impl Kernel for FactorX4<'_> {
 /// [`Planned::respond_x4`] as a [`Kernel`].
 struct RespondX4<'a> {
     planned: &'a mut Planned,
-    inputs: &'a [C64],
-    count: usize,
+    inputs: &'a [C64x4],
 }
 
 impl Kernel for RespondX4<'_> {
     type Output = ();
     #[inline(always)]
     fn run(self) {
-        self.planned.respond_x4(self.inputs, self.count)
+        self.planned.respond_x4(self.inputs)
     }
 }
