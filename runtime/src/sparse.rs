@@ -146,6 +146,47 @@ pub struct RealFactor {
     inv_d: Vec<f64>,
 }
 
+/// What the complex factorisation needs of an entry: one complex number ([`C64`]) or four
+/// lanes of them ([`C64x4`]), with the same arithmetic per lane.
+trait Entry: Copy + core::ops::Mul<Output = Self> + core::ops::SubAssign {
+    /// `ω` (one, or one per lane).
+    type Real: Copy;
+    /// `k − ω²m + iωc`, from `(ω, ω²)`.
+    fn dynamic(k: f64, m: f64, c: f64, omega: (Self::Real, Self::Real)) -> Self;
+    /// `1/a` as `ā/|a|²`, or `None` if `|a|²` is zero or not finite (in any lane).
+    fn pivot_inverse(self) -> Option<Self>;
+}
+
+impl Entry for C64 {
+    type Real = f64;
+    #[inline(always)]
+    fn dynamic(k: f64, m: f64, c: f64, (w, w2): (f64, f64)) -> Self {
+        C64::new(k - w2 * m, w * c)
+    }
+    #[inline(always)]
+    fn pivot_inverse(self) -> Option<Self> {
+        let s = self.re * self.re + self.im * self.im;
+        if s == 0.0 || !s.is_finite() {
+            return None;
+        }
+        let s = 1.0 / s;
+        Some(C64::new(self.re * s, -self.im * s))
+    }
+}
+
+impl Entry for C64x4 {
+    type Real = F64x4;
+    #[inline(always)]
+    fn dynamic(k: f64, m: f64, c: f64, (w, w2): (F64x4, F64x4)) -> Self {
+        C64x4::new(F64x4::splat(k) - w2 * F64x4::splat(m), w * F64x4::splat(c))
+    }
+    #[inline(always)]
+    fn pivot_inverse(self) -> Option<Self> {
+        let (inv, s) = self.recip_with_norm();
+        s.all_finite_nonzero().then_some(inv)
+    }
+}
+
 impl SparseLdl {
     /// The schedules for an `n × n` symmetric pattern.
     ///
@@ -334,34 +375,7 @@ impl SparseLdl {
     /// If a slice is not [`SparseLdl::slots`] long or `f` is another pattern's.
     #[inline]
     pub fn factor_dynamic(&self, m: &[f64], c: &[f64], k: &[f64], omega: f64, f: &mut ComplexFactor) -> bool {
-        let ns = self.slots();
-        assert!(m.len() == ns && c.len() == ns && k.len() == ns, "slot arrays");
-        assert!(f.a.len() == ns && f.inv_d.len() == self.n, "factor size");
-        let w2 = omega * omega;
-        let (m, c, k, a) = (&m[..ns], &c[..ns], &k[..ns], &mut f.a[..ns]);
-        for s in 0..ns {
-            a[s] = C64::new(k[s] - w2 * m[s], omega * c[s]);
-        }
-        let (a, l) = (&mut f.a[..ns], &mut f.l[..ns]);
-        for (c, inv_d) in self.cols.iter().zip(f.inv_d.iter_mut()) {
-            let d = c.diag as usize;
-            let akk = a[d];
-            let s = akk.re * akk.re + akk.im * akk.im;
-            if s == 0.0 || !s.is_finite() {
-                return false;
-            }
-            let s = 1.0 / s;
-            let inv = C64::new(akk.re * s, -akk.im * s);
-            *inv_d = inv;
-            for i in d + 1..c.end as usize {
-                l[i] = a[i] * inv;
-            }
-            for &[t, li, si] in &self.updates[c.upd as usize..c.upd_end as usize] {
-                let v = l[li as usize] * a[si as usize];
-                a[t as usize] -= v;
-            }
-        }
-        true
+        self.factor_entries(m, c, k, (omega, omega * omega), &mut f.a, &mut f.l, &mut f.inv_d)
     }
 
     /// [`SparseLdl::factor_dynamic`] at four frequencies at once, lane `l` at `omegas[l]`:
@@ -381,25 +395,40 @@ impl SparseLdl {
         omegas: [f64; 4],
         f: &mut ComplexFactorX4,
     ) -> bool {
+        let w = F64x4(omegas);
+        self.factor_entries(m, c, k, (w, w * w), &mut f.a, &mut f.l, &mut f.inv_d)
+    }
+
+    /// The factorisation of [`SparseLdl::factor_dynamic`], once for both entry types (one
+    /// complex number, or four lanes of them): form `A = K − ω²M + iωC` on the slots, then
+    /// eliminate column by column.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn factor_entries<T: Entry>(
+        &self,
+        m: &[f64],
+        c: &[f64],
+        k: &[f64],
+        omega: (T::Real, T::Real),
+        a: &mut [T],
+        l: &mut [T],
+        inv_d: &mut [T],
+    ) -> bool {
         let ns = self.slots();
         assert!(m.len() == ns && c.len() == ns && k.len() == ns, "slot arrays");
-        assert!(f.a.len() == ns && f.inv_d.len() == self.n, "factor size");
-        let w = F64x4(omegas);
-        let w2 = w * w;
-        let (m, c, k, a) = (&m[..ns], &c[..ns], &k[..ns], &mut f.a[..ns]);
+        assert!(
+            a.len() == ns && l.len() == ns && inv_d.len() == self.n,
+            "factor size"
+        );
+        let (m, c, k, a, l) = (&m[..ns], &c[..ns], &k[..ns], &mut a[..ns], &mut l[..ns]);
         for s in 0..ns {
-            a[s] = C64x4::new(
-                F64x4::splat(k[s]) - w2 * F64x4::splat(m[s]),
-                w * F64x4::splat(c[s]),
-            );
+            a[s] = T::dynamic(k[s], m[s], c[s], omega);
         }
-        let (a, l) = (&mut f.a[..ns], &mut f.l[..ns]);
-        for (c, inv_d) in self.cols.iter().zip(f.inv_d.iter_mut()) {
+        for (c, inv_d) in self.cols.iter().zip(inv_d.iter_mut()) {
             let d = c.diag as usize;
-            let (inv, s) = a[d].recip_with_norm();
-            if !s.all_finite_nonzero() {
+            let Some(inv) = a[d].pivot_inverse() else {
                 return false;
-            }
+            };
             *inv_d = inv;
             for i in d + 1..c.end as usize {
                 l[i] = a[i] * inv;
