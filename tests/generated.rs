@@ -20,17 +20,9 @@ ridegen::model!(
     yaml = "model: inline\nparameters:\n  m: {value: 1, unit: kg, source: test}\n  k: {value: 4, unit: N/m, source: test}\n  kt: {value: 40, unit: N/m, source: test}\n  mu: {value: 0.1, unit: kg, source: test}\nbodies:\n  b: {mass: m, motions: [bounce]}\naxles:\n  w: {body: b, x: 0, mass: mu, suspension: {stiffness: k}, tire: {stiffness: kt}}\n"
 );
 
-/// A small deterministic generator (no dependency needed for test randomness).
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+#[path = "common/lcg.rs"]
+mod lcg;
+use lcg::Lcg;
 
 fn assert_close(a: &[f64], b: &[f64], rel: f64, what: &str) {
     let scale = b.iter().fold(0.0_f64, |m, x| m.max(x.abs())).max(1e-300);

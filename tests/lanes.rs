@@ -22,17 +22,9 @@ fn close(a: Complex<f64>, b: Complex<f64>, scale: f64) -> bool {
     (a - b).norm() <= TOL * scale && a.re.is_finite() && a.im.is_finite()
 }
 
-/// A deterministic generator (no dependency needed for test randomness).
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+#[path = "common/lcg.rs"]
+mod lcg;
+use lcg::Lcg;
 
 /// Frequencies (rad/s) of a few blocks: a low one, around the body and axle modes, high.
 fn blocks() -> Vec<[f64; LANES]> {

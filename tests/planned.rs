@@ -23,17 +23,9 @@ ridegen::model!(TractorSuspendedCab, "models/tractor_suspended_cab.yaml");
 
 const TOL: f64 = 1e-12;
 
-/// A small deterministic generator.
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+#[path = "common/lcg.rs"]
+mod lcg;
+use lcg::Lcg;
 
 fn load(path: &Path) -> Derivation {
     derive(&load_file(path).expect("model loads")).expect("derives")

@@ -331,25 +331,25 @@ fn simulate_writes_time_histories_and_metrics() {
 fn simulate_writes_only_the_outputs_asked_for_and_without_out_only_the_summary() {
     let dir = scratch("simulate_only");
     let csv = dir.join("run.csv");
+    let base = [
+        "simulate",
+        QUARTER,
+        "--road",
+        "iso8608:C",
+        "--speed",
+        "50",
+        "--duration",
+        "4",
+        "--rate",
+        "500",
+        "--seed",
+        "3",
+        "--lead-in",
+        "2",
+    ];
     let run = |extra: &[&str]| {
-        let mut args = vec![
-            "simulate",
-            QUARTER,
-            "--road",
-            "iso8608:C",
-            "--speed",
-            "50",
-            "--duration",
-            "4",
-            "--rate",
-            "500",
-            "--seed",
-            "3",
-            "--lead-in",
-            "2",
-            "--format",
-            "json",
-        ];
+        let mut args = base.to_vec();
+        args.extend_from_slice(&["--format", "json"]);
         args.extend_from_slice(extra);
         json_ok(&args)
     };
@@ -381,20 +381,7 @@ fn simulate_writes_only_the_outputs_asked_for_and_without_out_only_the_summary()
         content.lines().next(),
         Some("time_s,r_road_m,body_vertical_m_s2,body_vertical_Wk_m_s2,tire_force_N")
     );
-    let message = fails(&[
-        "simulate",
-        QUARTER,
-        "--road",
-        "iso8608:C",
-        "--speed",
-        "50",
-        "--duration",
-        "4",
-        "--rate",
-        "500",
-        "--output",
-        "body_vertcal",
-    ]);
+    let message = fails(&[&base[..], &["--output", "body_vertcal"]].concat());
     assert!(
         message.contains("--output body_vertcal") && message.contains("did you mean 'body_vertical'"),
         "{message}"
