@@ -93,8 +93,17 @@
 //!
 //! **The slope is a transform too.** `d/dx Re(C e^{i2πnx}) = Re(i2πn C e^{i2πnx})`: the
 //! slope's spectrum is `i2πn_m X_m`, transformed by the same plan (the contact's `ṙ` is
-//! `V dz/dx`). Each contact costs two transforms of length `N`, independent of the number of
-//! harmonics (about `(n_max − n_min) N dx`).
+//! `V dz/dx`).
+//!
+//! **Band-limited, so transformed in phases.** A vehicle's sampling rate puts the Nyquist
+//! frequency far above the road's band (1 kHz at 50 km/h: 36 cycle/m against `n_max` ≈ 2.8):
+//! only the bins up to `K = n_max N dx` are non-zero. With `N = L·M` for a transform length `M`
+//! above `2K`, the samples `x_{r+Lp}` of one phase `r` are, since
+//! `e^{i2πm(r+Lp)/N} = e^{i2πmr/N} e^{i2πmp/M}`, the inverse real transform of length `M` of
+//! the bins shifted by `r dx` (exactly the start `x0 + r dx`). So a series costs `L` transforms
+//! of length `M` (`N log M` rather than `N log N`, each in cache) instead of one of length `N`;
+//! the identity is the same, so the result is too, to rounding. `M` is the shortest even
+//! divisor of `N` above `2K` ([`FftSynthesiser`] falls back to `M = N`).
 //!
 //! ```
 //! # #[cfg(feature = "std")] {
@@ -1075,8 +1084,13 @@ mod with_std {
 
         /// A synthesiser: the inverse-FFT plan and buffers, reused for every contact.
         pub fn synthesiser(&self) -> FftSynthesiser<'_> {
+            let len = self.grid.len;
+            let last = self.first_bin + self.realisation.harmonics.len().saturating_sub(1);
+            // The phase transform length M: the shortest even divisor of N whose half exceeds
+            // the last bin (so no bin is M's Nyquist bin and none aliases); N itself if none.
+            let phase_len = shortest_even_divisor_above(len, 2 * last + 1).unwrap_or(len);
             let mut planner = RealFftPlanner::<f64>::new();
-            let plan = planner.plan_fft_inverse(self.grid.len);
+            let plan = planner.plan_fft_inverse(phase_len);
             // C_m/2 = (A_m/2) e^{iφ_m}: half of each harmonic's phasor, as the inverse real
             // transform adds the conjugate bin N − m.
             let half_phasors = self
@@ -1093,25 +1107,48 @@ mod with_std {
                 elevation_spectrum: plan.make_input_vec(),
                 slope_spectrum: plan.make_input_vec(),
                 scratch: plan.make_scratch_vec(),
-                elevation: plan.make_output_vec(),
-                slope: plan.make_output_vec(),
+                phase_len,
+                elevation: Vec::new(),
+                slope: Vec::new(),
                 half_phasors,
                 plan,
             }
         }
     }
 
+    /// The shortest even divisor of `n` greater than `min`, if any.
+    fn shortest_even_divisor_above(n: usize, min: usize) -> Option<usize> {
+        let mut best: Option<usize> = None;
+        let mut d = 1;
+        while d * d <= n {
+            if n.is_multiple_of(d) {
+                for m in [d, n / d] {
+                    if m.is_multiple_of(2) && m > min && best.is_none_or(|b| m < b) {
+                        best = Some(m);
+                    }
+                }
+            }
+            d += 1;
+        }
+        best
+    }
+
     /// Samples a [`GridRealisation`] by inverse real FFT: elevation and slope at
-    /// `x0 + i dx` for any `x0` (a contact `d` behind the front one is `x0 = −d`), two
-    /// transforms of length `N` per call, whatever the number of harmonics. The plan and the
-    /// buffers are made once ([`GridRealisation::synthesiser`]) and reused.
+    /// `x0 + i dx` for any `x0` (a contact `d` behind the front one is `x0 = −d`), in `L`
+    /// phases of `M` samples (module documentation, "Band-limited, so transformed in phases"),
+    /// two transforms per phase, whatever the number of harmonics. The plan and the buffers
+    /// are made once ([`GridRealisation::synthesiser`]) and reused.
     pub struct FftSynthesiser<'a> {
         road: &'a GridRealisation,
+        /// The inverse real transform of length `M`.
         plan: std::sync::Arc<dyn ComplexToReal<f64>>,
         half_phasors: Vec<FftComplex<f64>>,
         elevation_spectrum: Vec<FftComplex<f64>>,
         slope_spectrum: Vec<FftComplex<f64>>,
         scratch: Vec<FftComplex<f64>>,
+        /// The phase transform length `M`.
+        phase_len: usize,
+        /// The staging buffers, `L` phases of `M` samples.
         elevation: Vec<f64>,
         slope: Vec<f64>,
     }
@@ -1121,6 +1158,7 @@ mod with_std {
             f.debug_struct("FftSynthesiser")
                 .field("grid", &self.road.grid)
                 .field("harmonics", &self.half_phasors.len())
+                .field("phase_len", &self.phase_len())
                 .finish_non_exhaustive()
         }
     }
@@ -1130,34 +1168,85 @@ mod with_std {
         /// in between).
         const REANCHOR: usize = 64;
 
+        /// The length `M` of each phase's transform (`N` when the band leaves no shorter one).
+        pub fn phase_len(&self) -> usize {
+            self.phase_len
+        }
+
         /// Elevations (m) and slopes `dz/dx` (m/m) at `x0 + i dx`, `i = 0 … count−1`: equal
         /// to [`Realisation::sample_with_slope`] of the grid realisation to rounding (the
         /// shift by `x0` is exact, not interpolated). Past one period (`count > N`) the
         /// samples repeat exactly. A non-finite `x0` gives NaN samples.
         pub fn sample(&mut self, x0: f64, count: usize) -> (Vec<f64>, Vec<f64>) {
-            if !x0.is_finite() {
-                return (vec![f64::NAN; count], vec![f64::NAN; count]);
-            }
-            self.transform(x0);
-            let take = |period: &[f64]| {
-                if period.is_empty() {
-                    return vec![f64::NAN; count];
-                }
-                let mut out = Vec::with_capacity(count);
-                while out.len() < count {
-                    let n = (count - out.len()).min(period.len());
-                    out.extend_from_slice(&period[..n]);
-                }
-                out
-            };
-            (take(&self.elevation), take(&self.slope))
+            let (mut elevation, mut slope) = (vec![0.0; count], vec![0.0; count]);
+            self.sample_into(x0, &mut elevation, &mut slope);
+            (elevation, slope)
         }
 
-        /// Fills the spectra for the shift `x0` and transforms them into `self.elevation` and
-        /// `self.slope` (one period, `N` samples).
-        fn transform(&mut self, x0: f64) {
+        /// [`FftSynthesiser::sample`] into the caller's buffers: `elevation.len()` samples
+        /// (`slope` as long; if it is not, both are filled with NaN).
+        pub fn sample_into(&mut self, x0: f64, elevation: &mut [f64], slope: &mut [f64]) {
+            let len = self.road.grid.len;
+            if !x0.is_finite() || elevation.len() != slope.len() || len == 0 {
+                elevation.fill(f64::NAN);
+                slope.fill(f64::NAN);
+                return;
+            }
+            if elevation.len() <= len {
+                self.period_into(x0, elevation, slope);
+                return;
+            }
+            let (mut e, mut s) = (vec![0.0; len], vec![0.0; len]);
+            self.period_into(x0, &mut e, &mut s);
+            for (out, period) in [(elevation, &e), (slope, &s)] {
+                for chunk in out.chunks_mut(len) {
+                    chunk.copy_from_slice(&period[..chunk.len()]);
+                }
+            }
+        }
+
+        /// The first `elevation.len()` (at most `N`) samples from `x0`: each phase `r`
+        /// transformed into its row of the staging buffers (`L` rows of `M`), then read out
+        /// column by column (`x_{r+Lp}` is row `r`, column `p`).
+        fn period_into(&mut self, x0: f64, elevation: &mut [f64], slope: &mut [f64]) {
+            let m = self.phase_len();
+            let phases = self.road.grid.len / m;
+            if phases == 1 && elevation.len() == m {
+                self.transform(x0, elevation, slope);
+                return;
+            }
+            let dx = self.road.grid.dx;
+            let (mut stage_e, mut stage_s) = (
+                std::mem::take(&mut self.elevation),
+                std::mem::take(&mut self.slope),
+            );
+            stage_e.resize(phases * m, 0.0);
+            stage_s.resize(phases * m, 0.0);
+            let rows = phases.min(elevation.len());
+            for (r, (e, s)) in stage_e
+                .chunks_exact_mut(m)
+                .zip(stage_s.chunks_exact_mut(m))
+                .take(rows)
+                .enumerate()
+            {
+                self.transform(x0 + r as f64 * dx, e, s);
+            }
+            for (out, stage) in [(elevation, &stage_e), (slope, &stage_s)] {
+                for (p, column) in out.chunks_mut(phases).enumerate() {
+                    for (r, v) in column.iter_mut().enumerate() {
+                        *v = stage[r * m + p];
+                    }
+                }
+            }
+            (self.elevation, self.slope) = (stage_e, stage_s);
+        }
+
+        /// Fills the spectra for the start `x0` and transforms them into one phase, `M`
+        /// samples `N/M · dx` apart, in `elevation` and `slope` (`M` each).
+        fn transform(&mut self, x0: f64, elevation: &mut [f64], slope: &mut [f64]) {
             let grid = self.road.grid;
-            let (len, dn) = (grid.len, grid.spacing());
+            let dn = grid.spacing();
+            let len = self.phase_len();
             let first = self.road.first_bin;
             // e^{i2π m Δn x0} = e^{i2π m f} with f = x0 Δn reduced to [−½, ½] (exact: m is an
             // integer), so the phase stays small however far x0 is.
@@ -1195,8 +1284,8 @@ mod with_std {
                 }
             }
             for (spectrum, out) in [
-                (&mut self.elevation_spectrum, &mut self.elevation),
-                (&mut self.slope_spectrum, &mut self.slope),
+                (&mut self.elevation_spectrum, elevation),
+                (&mut self.slope_spectrum, slope),
             ] {
                 // The lengths are the plan's own and the end bins are real, so this cannot
                 // fail; if it did, the samples are NaN rather than wrong.

@@ -47,6 +47,10 @@ fn fft_synthesis_equals_the_harmonic_sum_at_every_sample() {
     let r = road.realisation();
     let count = 10_000;
     let mut synth = road.synthesiser();
+    // The band's last bin is 472 of 6000: the series is synthesised in 12 phases of M = 1000
+    // (the shortest even divisor of 12 000 above 2 · 472), not in one transform of 12 000.
+    assert_eq!(road.first_bin() + r.harmonics().len() - 1, 472);
+    assert_eq!(synth.phase_len(), 1_000);
     for d in [0.0, 3.153, 4.5531, 9.512_345, 12.312, -0.777, 250.1] {
         let (z, s) = synth.sample(-d, count);
         let (z_ref, s_ref) = r.sample_with_slope(-d, DX, count);
@@ -72,6 +76,8 @@ fn the_nyquist_bin_matches_the_harmonic_sum() {
     assert_eq!(road.first_bin() + road.realisation().harmonics().len() - 1, 500);
     assert!((last.n - 4.0).abs() < 1e-12, "last harmonic at {}", last.n);
     let mut synth = road.synthesiser();
+    // The band reaches the Nyquist bin: one transform of the whole length.
+    assert_eq!(synth.phase_len(), 1000);
     for d in [0.0, 0.3, 7.77] {
         let (z, s) = synth.sample(-d, 1000);
         let (z_ref, s_ref) = road.realisation().sample_with_slope(-d, dx, 1000);
@@ -106,6 +112,13 @@ fn whole_sample_delays_are_shifts_and_the_period_repeats() {
     assert_eq!(&z2[..9_000], &z0[..]);
     assert_eq!(&z2[9_000..18_000], &z0[..]);
     assert_eq!(&z2[18_000..], &z0[..2_000]);
+    // Into the caller's buffers: the same samples; buffers of different lengths are NaN.
+    let (mut z3, mut s3) = (vec![0.0; 20_000], vec![0.0; 20_000]);
+    synth.sample_into(0.0, &mut z3, &mut s3);
+    assert_eq!(z3, z2);
+    let (mut z4, mut s4) = (vec![0.0; 5], vec![0.0; 4]);
+    synth.sample_into(0.0, &mut z4, &mut s4);
+    assert!(z4.iter().chain(&s4).all(|v| v.is_nan()));
 }
 
 /// The variance Σ A_m²/2 equals ∫Gd dn over the band (independent closed form for w = 2) to
