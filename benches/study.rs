@@ -7,12 +7,17 @@
 //! frequencies per step, and `planned_scalar`), and the interpreted reference. The study file
 //! is read before timing.
 //!
+//! `table5_kernel` is its frequency-domain part alone ([`analyse_loads`]: per load the modes,
+//! one factorisation per frequency and one solve per speed and for the front contact, the
+//! phasor table included), on the same backends: what the solver's lanes speed up, without the
+//! roads × loads × speeds cases.
+//!
 //! `cargo bench --bench study`
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use ridegen_analysis::engine::{Generated, Interpreted};
 use ridegen_analysis::planned::Planned;
-use ridegen_analysis::study::{load_study, run_with};
+use ridegen_analysis::study::{analyse_loads, load_study, run_with};
 use std::hint::black_box;
 
 ridegen::model!(TractorSemitrailer, "models/tractor_semitrailer.yaml");
@@ -42,13 +47,29 @@ fn bench(c: &mut Criterion) {
     g.bench_function("planned", |b| {
         b.iter(|| run_with(black_box(&study), &mut four).expect("runs"))
     });
-    let mut scalar = planned.scalar();
+    let mut scalar = planned.clone().scalar();
     g.bench_function("planned_scalar", |b| {
         b.iter(|| run_with(black_box(&study), &mut scalar).expect("runs"))
     });
     let mut interpreted = Interpreted::new(&study.derivation);
     g.bench_function("interpreted", |b| {
         b.iter(|| run_with(black_box(&study), &mut interpreted).expect("runs"))
+    });
+    g.finish();
+    let mut g = c.benchmark_group("table5_kernel");
+    g.bench_function("generated", |b| {
+        b.iter(|| analyse_loads(black_box(&study), &mut generated).expect("runs"))
+    });
+    let mut scalar = generated.clone().scalar();
+    g.bench_function("generated_scalar", |b| {
+        b.iter(|| analyse_loads(black_box(&study), &mut scalar).expect("runs"))
+    });
+    g.bench_function("planned", |b| {
+        b.iter(|| analyse_loads(black_box(&study), &mut four).expect("runs"))
+    });
+    let mut scalar = planned.scalar();
+    g.bench_function("planned_scalar", |b| {
+        b.iter(|| analyse_loads(black_box(&study), &mut scalar).expect("runs"))
     });
     g.finish();
 }

@@ -73,18 +73,27 @@ fn generated_study_equals_the_interpreted_study() {
             );
             count += 2;
         }
-        for (pa, pb) in a
-            .psd
-            .iter()
-            .flatten()
-            .flatten()
-            .flatten()
-            .zip(b.psd.iter().flatten().flatten().flatten())
-        {
-            for (x, y) in pa.iter().zip(pb) {
-                worst = max_nan(worst, if *x == 0.0 && *y == 0.0 { 0.0 } else { rel(*x, *y) });
+        let mut cases = 0;
+        for (ri, by_load) in b.values.iter().enumerate() {
+            for (li, by_speed) in by_load.iter().enumerate() {
+                for (si, by_output) in by_speed.iter().enumerate() {
+                    for (oi, v) in by_output.iter().enumerate() {
+                        let pa: Vec<f64> = interpreted.psd(a, ri, li, si, oi).collect();
+                        let pb: Vec<f64> = generated.psd(b, ri, li, si, oi).collect();
+                        assert_eq!((pa.len(), pb.len()), (study.points, study.points));
+                        for (x, y) in pa.iter().zip(&pb) {
+                            worst = max_nan(worst, if *x == 0.0 && *y == 0.0 { 0.0 } else { rel(*x, *y) });
+                        }
+                        // The case value is the integral of the case PSD (one fused pass in the
+                        // runner; here the PSD is summed on its own).
+                        let integral = generated.grid.integrate(&pb);
+                        worst = max_nan(worst, rel(v.rms * v.rms, integral));
+                        cases += 1;
+                    }
+                }
             }
         }
+        assert_eq!(cases, 27 * 3);
     }
     assert_eq!(count, 2 * 2 * 27 * 3);
     assert!(worst < 1e-9, "largest relative difference {worst}");

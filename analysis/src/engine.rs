@@ -131,83 +131,83 @@ pub fn all_parameters(params: &ParameterSet) -> Vec<(&str, f64)> {
 /// Contact phasor sets on a frequency grid: `at(set, i)` is the input vector `u` of set `set`
 /// at frequency `i`. A set is a speed (delayed contacts) or any fixed vector (one contact
 /// alone).
+///
+/// The table is stored once, in the layout the four-lane kernels read
+/// ([`PhasorTable::lanes_block`]): blocks of [`MAX_LANES`] frequencies, one [`C64x4`] per
+/// contact. A scalar backend gathers its one frequency from it ([`PhasorTable::at`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PhasorTable {
     contacts: usize,
     points: usize,
-    /// `data[(set · points + i) · contacts + j]`.
-    data: Vec<Complex<f64>>,
-    /// The same in blocks of [`MAX_LANES`] frequencies, one [`C64x4`] per contact (lane `l` at
-    /// frequency `4b + l`; a partial last block repeats its last frequency):
-    /// `lanes[(set · blocks + b) · contacts + j]`.
+    sets: usize,
+    /// `lanes[(set · blocks + b) · contacts + j]`: lane `l` is frequency `4b + l`; a partial
+    /// last block repeats its last frequency.
     lanes: Vec<C64x4>,
 }
 
 impl PhasorTable {
     /// No sets yet, for `points` frequencies and `contacts` contacts (add sets with
-    /// [`PhasorTable::push_single`]).
+    /// [`PhasorTable::push_delayed`] and [`PhasorTable::push_single`]).
     pub fn empty(points: usize, contacts: usize) -> Self {
         PhasorTable {
             contacts,
             points,
-            data: Vec::new(),
+            sets: 0,
             lanes: Vec::new(),
         }
     }
 
-    /// Appends the lane blocks of the sets in `data` that have none yet.
-    fn extend_lanes(&mut self) {
-        let blocks = self.points.div_ceil(MAX_LANES);
-        let (r, points) = (self.contacts, self.points);
-        for set in self.lanes.len() / (blocks * r).max(1)..self.sets() {
-            for b in 0..blocks {
-                for j in 0..r {
-                    self.lanes.push(C64x4::from_lanes(core::array::from_fn(|l| {
-                        let i = (b * MAX_LANES + l).min(points - 1);
-                        self.data[(set * points + i) * r + j]
-                    })));
-                }
+    fn blocks(&self) -> usize {
+        self.points.div_ceil(MAX_LANES)
+    }
+
+    /// Appends a set whose phasor at frequency `i` and contact `j` is `phasor(i, j)`.
+    fn push_with(&mut self, phasor: impl Fn(usize, usize) -> Complex<f64>) -> usize {
+        let (blocks, r, last) = (self.blocks(), self.contacts, self.points.saturating_sub(1));
+        self.lanes.reserve(blocks * r);
+        for b in 0..blocks {
+            for j in 0..r {
+                self.lanes.push(C64x4::from_lanes(core::array::from_fn(|l| {
+                    phasor((b * MAX_LANES + l).min(last), j)
+                })));
             }
         }
+        self.sets += 1;
+        self.sets - 1
     }
 
     /// One set per speed: `u_j = e^{−iω_i d_j / V}` for contacts `offsets` (m behind the front
     /// one) at `speeds_mps`.
     pub fn delayed(frequencies: &[f64], speeds_mps: &[f64], offsets: &[f64]) -> Self {
-        let mut t = PhasorTable {
-            contacts: offsets.len(),
-            points: frequencies.len(),
-            data: Vec::with_capacity(speeds_mps.len() * frequencies.len() * offsets.len()),
-            lanes: Vec::new(),
-        };
+        let mut t = PhasorTable::empty(frequencies.len(), offsets.len());
+        t.reserve_sets(speeds_mps.len());
         for &v in speeds_mps {
-            for &f in frequencies {
-                let w = 2.0 * PI * f;
-                t.data.extend(offsets.iter().map(|&d| contact_phasor(w, d, v)));
-            }
+            t.push_delayed(frequencies, v, offsets);
         }
-        t.extend_lanes();
         t
+    }
+
+    /// Room for `additional` more sets without moving the table.
+    pub fn reserve_sets(&mut self, additional: usize) {
+        self.lanes.reserve(additional * self.blocks() * self.contacts);
+    }
+
+    /// Appends the set of one speed (see [`PhasorTable::delayed`]) on `frequencies` (as many as
+    /// the table's points); returns its index.
+    pub fn push_delayed(&mut self, frequencies: &[f64], speed_mps: f64, offsets: &[f64]) -> usize {
+        debug_assert_eq!((frequencies.len(), offsets.len()), (self.points, self.contacts));
+        self.push_with(|i, j| contact_phasor(2.0 * PI * frequencies[i], offsets[j], speed_mps))
     }
 
     /// Appends a set in which only `contact` moves (unit amplitude, no delay); returns its
     /// index.
     pub fn push_single(&mut self, contact: usize) -> usize {
-        let set = self.sets();
-        for _ in 0..self.points {
-            self.data
-                .extend((0..self.contacts).map(|j| Complex::new(if j == contact { 1.0 } else { 0.0 }, 0.0)));
-        }
-        self.extend_lanes();
-        set
+        self.push_with(|_, j| Complex::new(if j == contact { 1.0 } else { 0.0 }, 0.0))
     }
 
     /// Number of sets.
     pub fn sets(&self) -> usize {
-        self.data
-            .len()
-            .checked_div(self.points * self.contacts)
-            .unwrap_or(0)
+        self.sets
     }
 
     /// Contacts per set.
@@ -215,23 +215,18 @@ impl PhasorTable {
         self.contacts
     }
 
-    /// The input vector of `set` at frequency `i`.
-    pub fn at(&self, set: usize, i: usize) -> &[Complex<f64>] {
-        let at = (set * self.points + i) * self.contacts;
-        &self.data[at..at + self.contacts]
-    }
-
-    /// The input vectors of `set` at the `count` frequencies from `i`, one after the other.
-    pub fn block(&self, set: usize, i: usize, count: usize) -> &[Complex<f64>] {
-        let at = (set * self.points + i) * self.contacts;
-        &self.data[at..at + count * self.contacts]
+    /// The input vector of `set` at frequency `i`, contact by contact.
+    pub fn at(&self, set: usize, i: usize) -> impl ExactSizeIterator<Item = Complex<f64>> + '_ {
+        let at = (set * self.blocks() + i / MAX_LANES) * self.contacts;
+        self.lanes[at..at + self.contacts]
+            .iter()
+            .map(move |z| z.lane(i % MAX_LANES))
     }
 
     /// The input vectors of `set` at the [`MAX_LANES`] frequencies from `i` (a multiple of
     /// [`MAX_LANES`]), one [`C64x4`] per contact, as [`Backend::respond_lanes`] takes them.
     pub fn lanes_block(&self, set: usize, i: usize) -> &[C64x4] {
-        let blocks = self.points.div_ceil(MAX_LANES);
-        let at = (set * blocks + i / MAX_LANES) * self.contacts;
+        let at = (set * self.blocks() + i / MAX_LANES) * self.contacts;
         &self.lanes[at..at + self.contacts]
     }
 }
@@ -339,13 +334,16 @@ pub fn frequency_loop_with<B: Backend>(
     responses: &mut [Complex<f64>],
     mut visit: impl FnMut(&mut B, usize, usize, &[Complex<f64>]),
 ) -> Result<(), Singular> {
+    let mut u = Vec::with_capacity(phasors.contacts());
     for (i, &f) in frequencies.iter().enumerate() {
         let omega = 2.0 * PI * f;
         if !backend.factor(omega) {
             return Err(Singular { frequency_hz: f });
         }
         for (k, &s) in sets.iter().enumerate() {
-            backend.respond(omega, phasors.at(s, i), responses);
+            u.clear();
+            u.extend(phasors.at(s, i));
+            backend.respond(omega, &u, responses);
             if !all_finite(responses) {
                 return Err(Singular { frequency_hz: f });
             }

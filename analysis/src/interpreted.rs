@@ -72,6 +72,23 @@ pub struct StaticEquilibrium {
     pub deflections: Vec<(String, f64)>,
 }
 
+/// Undamped and damped modes of `derivation` at `params`, sorted by undamped frequency: the
+/// same as [`InterpretedModel::modes`], evaluating only M, C and K.
+pub fn modes_at(derivation: &Derivation, params: &ParameterSet) -> Result<Vec<Mode>, AnalysisError> {
+    let n = derivation.coordinates.len();
+    let dense = |m: &ridegen_model_spec::derive::SymMatrix| {
+        m.eval(params)
+            .map(|v| DMatrix::from_row_slice(n, n, &v))
+            .map_err(AnalysisError::Eval)
+    };
+    let (mass, damping, stiffness) = (
+        dense(&derivation.mass)?,
+        dense(&derivation.damping)?,
+        dense(&derivation.stiffness)?,
+    );
+    modes::modes(&mass, &damping, &stiffness).map_err(AnalysisError::Modes)
+}
+
 impl<'d> InterpretedModel<'d> {
     /// Evaluates a derivation at a parameter set.
     pub fn new(derivation: &'d Derivation, params: &ParameterSet) -> Result<Self, AnalysisError> {

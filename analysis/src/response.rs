@@ -233,6 +233,18 @@ impl LogGrid {
         self.weights.iter().zip(samples).map(|(w, g)| w * g).sum()
     }
 
+    /// The mean squares of a response PSD `h2_i · g_i` over the band, unweighted and
+    /// weighted by `w2_i` (see [`LogGrid::integrate`]), in one pass without storing it.
+    pub fn integrate_psd(&self, h2: &[f64], g: &[f64], w2: &[f64]) -> (f64, f64) {
+        let mut sums = (0.0, 0.0);
+        for (((w, h), g), w2) in self.weights.iter().zip(h2).zip(g).zip(w2) {
+            let p = h * g;
+            sums.0 += w * p;
+            sums.1 += w * (p * w2);
+        }
+        sums
+    }
+
     /// `|W(f_i)|²` at every grid frequency (1 for no weighting).
     pub fn weighting_squared(&self, weighting: Option<Weighting>) -> Vec<f64> {
         self.frequencies
@@ -342,7 +354,6 @@ impl ContactTransfers {
             .map(|k| {
                 phasors
                     .at(0, k)
-                    .iter()
                     .zip(&self.h[o][k * r..(k + 1) * r])
                     .map(|(u, h)| h * u)
                     .sum()

@@ -405,10 +405,10 @@ fn spectra_figures(study: &Study, results: &StudyResults) -> Vec<(String, Figure
             let mut bands = Vec::new();
             let mut psds = Vec::new();
             for (si, v) in study.speeds_kmh.iter().enumerate() {
-                let psd = &mode.psd[ri][li][si][oi];
+                let psd: Vec<f64> = results.psd(mode, ri, li, si, oi).collect();
                 bands.push(Series {
                     label: format!("{v} km/h"),
-                    points: third_octave_rms(&results.grid, psd, shown_bands(study)),
+                    points: third_octave_rms(&results.grid, &psd, shown_bands(study)),
                     color: speed_colors(si),
                     stroke: Stroke::Markers,
                     width: 2,

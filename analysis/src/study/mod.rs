@@ -30,7 +30,7 @@
 
 pub mod run;
 
-pub use run::{StudyResults, run, run_with};
+pub use run::{StudyResults, analyse_loads, run, run_with};
 
 use ridegen_model_spec::derive::{Derivation, derive};
 use ridegen_model_spec::diagnostics::{Diagnostic, Diagnostics, Severity};

@@ -21,7 +21,7 @@ use nalgebra::Complex;
 use ridegen_runtime::float::max_nan;
 
 use crate::engine::{Backend, PhasorTable, all_parameters, frequency_loop};
-use crate::interpreted::InterpretedModel;
+use crate::interpreted::modes_at;
 use crate::response::{LogGrid, ResponseError, contact_offsets, road_psd, speed_mps};
 
 use super::{CaseTable, Quantity, Study};
@@ -79,7 +79,8 @@ pub struct OutputValue {
     pub weighted_rms: f64,
 }
 
-/// A mode's results: `values[road][load][speed][output]`, and the PSDs.
+/// A mode's results: `values[road][load][speed][output]`, and the road PSDs the case PSDs
+/// are made of ([`StudyResults::psd`]).
 #[derive(Debug, Clone)]
 pub struct ModeResults {
     /// "iso8608" or "calibrated".
@@ -88,8 +89,8 @@ pub struct ModeResults {
     pub roads: Vec<RoadProfile>,
     /// `values[road][load][speed][output]`.
     pub values: CaseTable<OutputValue>,
-    /// `psd[road][load][speed][output][k]`, unit²/Hz.
-    pub psd: CaseTable<Vec<f64>>,
+    /// `road_psd[road][speed][k]`: the temporal road PSD `G_r(f_k)` at the speed, m²/Hz.
+    pub road_psd: Vec<Vec<Vec<f64>>>,
 }
 
 impl ModeResults {
@@ -130,6 +131,24 @@ pub struct StudyResults {
     pub calibration: Vec<RoadCalibration>,
 }
 
+impl StudyResults {
+    /// One case's output PSD `|H_y(f_k)|² G_r(f_k)` (unit²/Hz) on the grid, in `mode`
+    /// ([`StudyResults::iso`] or [`StudyResults::calibrated`]): the product of the load's
+    /// wheelbase-filtered transfer and the road's PSD at the speed, which the results keep
+    /// instead of every case's PSD.
+    pub fn psd<'a>(
+        &'a self,
+        mode: &'a ModeResults,
+        road: usize,
+        load: usize,
+        speed: usize,
+        output: usize,
+    ) -> impl ExactSizeIterator<Item = f64> + 'a {
+        let h2 = &self.loads[load].transfer_squared[speed][output];
+        h2.iter().zip(&mode.road_psd[road][speed]).map(|(h, g)| h * g)
+    }
+}
+
 /// The parameter set of a load.
 pub fn load_params(study: &Study, load: usize) -> &ParameterSet {
     &study.loads[load].params
@@ -150,6 +169,72 @@ pub fn run(study: &Study) -> Result<StudyResults, RunError> {
 /// [`Generated`](crate::engine::Generated), the run-time plan, or the interpreted reference):
 /// per load one factorisation per frequency, per speed one solve ([`frequency_loop`]).
 pub fn run_with<B: Backend>(study: &Study, backend: &mut B) -> Result<StudyResults, RunError> {
+    let (grid, loads) = analyse_loads(study, backend)?;
+    let speeds: Vec<f64> = study
+        .speeds_kmh
+        .iter()
+        .map(|&v| speed_mps(v))
+        .collect::<Result<_, _>>()?;
+    let stated: Vec<RoadProfile> = study.roads.iter().map(|r| r.profile).collect();
+    let w2: Vec<Vec<f64>> = study
+        .outputs
+        .iter()
+        .map(|o| grid.weighting_squared(o.weighting))
+        .collect();
+    let iso = evaluate_mode(study, &grid, &w2, &loads, &speeds, "iso8608", stated.clone())?;
+    let (calibrated, calibration) = match &study.reference {
+        None => (None, Vec::new()),
+        Some(_) => {
+            let mut calibration = Vec::with_capacity(study.roads.len());
+            let mut fitted_roads = Vec::with_capacity(study.roads.len());
+            for (ri, road) in stated.iter().enumerate() {
+                let mut sum = 0.0;
+                let mut n = 0usize;
+                for li in 0..study.loads.len() {
+                    for si in 0..speeds.len() {
+                        let paper = study.reference.as_ref().and_then(|r| r.values[ri][li][si]);
+                        let model = iso.reference_value(study, ri, li, si);
+                        if let (Some(p), Some(m)) = (paper, model)
+                            && m > 0.0
+                        {
+                            sum += (p / m).ln();
+                            n += 1;
+                        }
+                    }
+                }
+                let gd = if n > 0 {
+                    road.gd_n0 * (2.0 * sum / n as f64).exp()
+                } else {
+                    road.gd_n0
+                };
+                calibration.push(RoadCalibration {
+                    gd_n0: gd,
+                    stated_gd_n0: road.gd_n0,
+                    fitted: n,
+                });
+                fitted_roads.push(RoadProfile { gd_n0: gd, ..*road });
+            }
+            let cal = evaluate_mode(study, &grid, &w2, &loads, &speeds, "calibrated", fitted_roads)?;
+            (Some(cal), calibration)
+        }
+    };
+    Ok(StudyResults {
+        grid,
+        loads,
+        iso,
+        calibrated,
+        calibration,
+    })
+}
+
+/// The frequency-domain part of a study, what depends on the load only: per load its modes,
+/// its contacts and the wheelbase-filtered transfer of every output at every speed (one
+/// factorisation per frequency, one solve per speed and one for the front contact alone,
+/// [`frequency_loop`]). [`run_with`] adds the cases (roads × loads × speeds) to it.
+pub fn analyse_loads<B: Backend>(
+    study: &Study,
+    backend: &mut B,
+) -> Result<(LogGrid, Vec<LoadAnalysis>), RunError> {
     let grid = LogGrid::new(study.band, study.points)?;
     let speeds: Vec<f64> = study
         .speeds_kmh
@@ -167,9 +252,7 @@ pub fn run_with<B: Backend>(study: &Study, backend: &mut B) -> Result<StudyResul
             load: load.name.clone(),
             reason,
         };
-        let model =
-            InterpretedModel::new(&study.derivation, &load.params).map_err(|e| model_err(e.to_string()))?;
-        let modes = model.modes().map_err(|e| model_err(e.to_string()))?;
+        let modes = modes_at(&study.derivation, &load.params).map_err(|e| model_err(e.to_string()))?;
         let contacts = contact_offsets(&study.model, &load.params)?;
         let offsets: Vec<f64> = contacts.iter().map(|c| c.1).collect();
         // The phasors depend on the contacts only: shared by every load that leaves them.
@@ -182,7 +265,11 @@ pub fn run_with<B: Backend>(study: &Study, backend: &mut B) -> Result<StudyResul
                     |best, (j, &d)| if d < best.1 { (j, d) } else { best },
                 )
                 .0;
-            let mut t = PhasorTable::delayed(grid.frequencies(), &speeds, &offsets);
+            let mut t = PhasorTable::empty(nf, offsets.len());
+            t.reserve_sets(ns + 1);
+            for &v in &speeds {
+                t.push_delayed(grid.frequencies(), v, &offsets);
+            }
             let front_set = t.push_single(front);
             table = Some((offsets.clone(), t, front_set));
         }
@@ -220,104 +307,60 @@ pub fn run_with<B: Backend>(study: &Study, backend: &mut B) -> Result<StudyResul
             front_only_squared,
         });
     }
-    let stated: Vec<RoadProfile> = study.roads.iter().map(|r| r.profile).collect();
-    let iso = evaluate_mode(study, &grid, &loads, &speeds, "iso8608", stated.clone())?;
-    let (calibrated, calibration) = match &study.reference {
-        None => (None, Vec::new()),
-        Some(_) => {
-            let mut calibration = Vec::with_capacity(study.roads.len());
-            let mut fitted_roads = Vec::with_capacity(study.roads.len());
-            for (ri, road) in stated.iter().enumerate() {
-                let mut sum = 0.0;
-                let mut n = 0usize;
-                for li in 0..study.loads.len() {
-                    for si in 0..speeds.len() {
-                        let paper = study.reference.as_ref().and_then(|r| r.values[ri][li][si]);
-                        let model = iso.reference_value(study, ri, li, si);
-                        if let (Some(p), Some(m)) = (paper, model)
-                            && m > 0.0
-                        {
-                            sum += (p / m).ln();
-                            n += 1;
-                        }
-                    }
-                }
-                let gd = if n > 0 {
-                    road.gd_n0 * (2.0 * sum / n as f64).exp()
-                } else {
-                    road.gd_n0
-                };
-                calibration.push(RoadCalibration {
-                    gd_n0: gd,
-                    stated_gd_n0: road.gd_n0,
-                    fitted: n,
-                });
-                fitted_roads.push(RoadProfile { gd_n0: gd, ..*road });
-            }
-            let cal = evaluate_mode(study, &grid, &loads, &speeds, "calibrated", fitted_roads)?;
-            (Some(cal), calibration)
-        }
-    };
-    Ok(StudyResults {
-        grid,
-        loads,
-        iso,
-        calibrated,
-        calibration,
-    })
+    Ok((grid, loads))
 }
 
 fn evaluate_mode(
     study: &Study,
     grid: &LogGrid,
+    weighting_squared: &[Vec<f64>],
     loads: &[LoadAnalysis],
     speeds: &[f64],
     name: &'static str,
     roads: Vec<RoadProfile>,
 ) -> Result<ModeResults, RunError> {
-    let w2: Vec<Vec<f64>> = study
-        .outputs
+    // The road PSD depends on the road and speed only, shared by every load; each case's
+    // mean squares are two dot products over the grid (no PSD is stored per case).
+    let road_psd: Vec<Vec<Vec<f64>>> = roads
         .iter()
-        .map(|o| grid.weighting_squared(o.weighting))
+        .map(|road| {
+            speeds
+                .iter()
+                .map(|&v| {
+                    road.at_speed(v)
+                        .map(|t| road_psd(&t, grid.frequencies()))
+                        .map_err(|e| RunError::Response(ResponseError::Road(e.to_string())))
+                })
+                .collect::<Result<Vec<_>, _>>()
+        })
+        .collect::<Result<_, _>>()?;
+    let values: CaseTable<OutputValue> = road_psd
+        .iter()
+        .map(|by_speed| {
+            loads
+                .iter()
+                .map(|load| {
+                    by_speed
+                        .iter()
+                        .zip(&load.transfer_squared)
+                        .map(|(g, by_output)| {
+                            by_output
+                                .iter()
+                                .zip(weighting_squared)
+                                .map(|(h2, w2)| {
+                                    let (rms2, weighted2) = grid.integrate_psd(h2, g, w2);
+                                    OutputValue {
+                                        rms: max_nan(rms2, 0.0).sqrt(),
+                                        weighted_rms: max_nan(weighted2, 0.0).sqrt(),
+                                    }
+                                })
+                                .collect()
+                        })
+                        .collect()
+                })
+                .collect()
+        })
         .collect();
-    let mut values = Vec::with_capacity(roads.len());
-    let mut psds = Vec::with_capacity(roads.len());
-    for road in &roads {
-        let mut v_road = Vec::with_capacity(loads.len());
-        let mut p_road = Vec::with_capacity(loads.len());
-        // The road PSD depends on the speed only: once per speed, shared by every load.
-        let gr: Vec<Vec<f64>> = speeds
-            .iter()
-            .map(|&v| {
-                road.at_speed(v)
-                    .map(|t| road_psd(&t, grid.frequencies()))
-                    .map_err(|e| RunError::Response(ResponseError::Road(e.to_string())))
-            })
-            .collect::<Result<_, _>>()?;
-        for load in loads {
-            let mut v_load = Vec::with_capacity(speeds.len());
-            let mut p_load = Vec::with_capacity(speeds.len());
-            for (si, g) in gr.iter().enumerate() {
-                let mut v_speed = Vec::with_capacity(study.outputs.len());
-                let mut p_speed = Vec::with_capacity(study.outputs.len());
-                for (oi, h2) in load.transfer_squared[si].iter().enumerate() {
-                    let psd: Vec<f64> = h2.iter().zip(g).map(|(h, g)| h * g).collect();
-                    let weighted: Vec<f64> = psd.iter().zip(&w2[oi]).map(|(p, w)| p * w).collect();
-                    v_speed.push(OutputValue {
-                        rms: max_nan(grid.integrate(&psd), 0.0).sqrt(),
-                        weighted_rms: max_nan(grid.integrate(&weighted), 0.0).sqrt(),
-                    });
-                    p_speed.push(psd);
-                }
-                v_load.push(v_speed);
-                p_load.push(p_speed);
-            }
-            v_road.push(v_load);
-            p_road.push(p_load);
-        }
-        values.push(v_road);
-        psds.push(p_road);
-    }
     for (ri, by_load) in values.iter().enumerate() {
         for (li, by_speed) in by_load.iter().enumerate() {
             for (si, by_output) in by_speed.iter().enumerate() {
@@ -341,6 +384,6 @@ fn evaluate_mode(
         name,
         roads,
         values,
-        psd: psds,
+        road_psd,
     })
 }

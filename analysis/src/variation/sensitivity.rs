@@ -245,7 +245,7 @@ pub fn exact(v: &VariationStudy, plan: &CasePlan, names: &[String]) -> Result<Ve
                 let y = h[0];
                 let g = plan.weights[i] * plan.shape[s * nf + i] * plan.objective_weighting[i];
                 sigma2[load * ns + s] += y.norm_sqr() * g;
-                let u = DVector::from_column_slice(plan.phasors.at(s, i));
+                let u = DVector::from_iterator(ri, plan.phasors.at(s, i));
                 let x = b.solution();
                 let v_ = plan.speeds_mps[s];
                 for (k, t) in terms.iter().enumerate() {

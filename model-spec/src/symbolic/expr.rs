@@ -636,23 +636,19 @@ impl Expr {
         self.num.depends_on(s) || self.den.iter().any(|(f, _)| f.depends_on(s))
     }
 
-    /// Numeric value; `lookup` gives each symbol's value (it is called once
-    /// per distinct symbol).
+    /// Numeric value; `lookup` gives each symbol's value (it is called for
+    /// every occurrence of a symbol in a term, so it should be cheap).
     ///
     /// Errors: [`SymError::UnknownSymbol`] if `lookup` returns `None`;
     /// [`SymError::NonFinite`] if the result is not finite (for example a
     /// denominator evaluates to zero).
     pub fn eval(&self, lookup: &dyn Fn(&Symbol) -> Option<f64>) -> Result<f64, SymError> {
-        let mut values = BTreeMap::new();
-        for s in self.symbols() {
-            let v = lookup(&s).ok_or_else(|| SymError::UnknownSymbol(s.name().to_string()))?;
-            values.insert(s, v);
-        }
-        let get = |s: &Symbol| values.get(s).copied();
-        let n = self.num.eval_raw(&get)?;
+        // Every symbol of the expression is in a term of the numerator or of a denominator
+        // factor, so evaluating them names the first unknown one.
+        let n = self.num.eval_raw(lookup)?;
         let mut d = 1.0_f64;
         for (f, p) in &self.den {
-            let v = f.eval_raw(&get)?;
+            let v = f.eval_raw(lookup)?;
             if v == 0.0 {
                 return Err(SymError::NonFinite(format!(
                     "denominator factor `{}` evaluates to zero",
