@@ -817,7 +817,6 @@ pub fn simulate_with<S: Stepper>(
 /// the shortest digits that read back as the same number ([`crate::number`]). Fields are quoted
 /// by the `csv` crate where RFC 4180 needs it (a name with a comma or quote).
 pub fn write_csv<W: std::io::Write>(sim: &Simulation, out: W) -> std::io::Result<()> {
-    use std::io::Write as _;
     let unit = |u: &str| u.replace("/s^2", "_s2").replace('/', "_per_").replace('^', "");
     let mut csv = csv::Writer::from_writer(out);
     csv.write_field("time_s")?;
@@ -832,28 +831,56 @@ pub fn write_csv<W: std::io::Write>(sim: &Simulation, out: W) -> std::io::Result
     }
     csv.write_record(None::<&[u8]>)?;
     csv.flush()?;
-    // The rows are numbers only (nothing to quote): written as bytes, a row at a time, with one
-    // formatter and one row buffer, so a long record allocates nothing per row.
-    let mut out = std::io::BufWriter::with_capacity(1 << 16, csv.into_inner().map_err(|e| e.into_error())?);
-    let mut f = crate::number::Formatter::new();
-    let mut row = Vec::with_capacity(32 * (1 + sim.contacts.len() + 2 * sim.outputs.len()));
-    for (i, t) in sim.time.iter().enumerate() {
-        row.clear();
-        f.plain_into(*t, &mut row);
-        for (_, _, z) in &sim.contacts {
-            row.push(b',');
-            f.shortest_into(z[i], &mut row);
-        }
-        for o in &sim.outputs {
-            row.push(b',');
-            f.shortest_into(o.raw[i], &mut row);
-            if o.weighting.is_some() {
-                row.push(b',');
-                f.shortest_into(o.weighted[i], &mut row);
+    // The rows are numbers only (nothing to quote): formatted as bytes, blocks of rows on every
+    // core at once (each thread its own formatter and buffer, reused from block to block), and
+    // the blocks written in order, so a long record allocates nothing per row.
+    let mut out = csv.into_inner().map_err(|e| e.into_error())?;
+    const BLOCK: usize = 4096;
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .clamp(1, 8);
+    let width = 32 * (1 + sim.contacts.len() + 2 * sim.outputs.len());
+    let mut buffers: Vec<Vec<u8>> = (0..threads).map(|_| Vec::with_capacity(BLOCK * width)).collect();
+    let format_rows = |rows: std::ops::Range<usize>, buf: &mut Vec<u8>| {
+        let mut f = crate::number::Formatter::new();
+        buf.clear();
+        for i in rows {
+            f.plain_into(sim.time[i], buf);
+            for (_, _, z) in &sim.contacts {
+                buf.push(b',');
+                f.shortest_into(z[i], buf);
             }
+            for o in &sim.outputs {
+                buf.push(b',');
+                f.shortest_into(o.raw[i], buf);
+                if o.weighting.is_some() {
+                    buf.push(b',');
+                    f.shortest_into(o.weighted[i], buf);
+                }
+            }
+            buf.push(b'\n');
         }
-        row.push(b'\n');
-        out.write_all(&row)?;
+    };
+    let rows = sim.time.len();
+    for round in (0..rows).step_by(BLOCK * threads) {
+        let ranges = (0..threads).map(|t| {
+            let start = (round + t * BLOCK).min(rows);
+            start..(start + BLOCK).min(rows)
+        });
+        if threads == 1 {
+            for (range, buf) in ranges.zip(&mut buffers) {
+                format_rows(range, buf);
+            }
+        } else {
+            std::thread::scope(|scope| {
+                for (range, buf) in ranges.zip(&mut buffers) {
+                    scope.spawn(move || format_rows(range, buf));
+                }
+            });
+        }
+        for buf in &buffers {
+            out.write_all(buf)?;
+        }
     }
     out.flush()?;
     Ok(())
