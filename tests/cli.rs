@@ -653,3 +653,30 @@ fn every_error_is_the_json_error_object_with_format_json() {
         );
     }
 }
+
+/// `ridegen card` prints the review card the snapshot keeps (`tests/snapshots.rs` renders the
+/// same function's text at the default parameters), a `--set` moves it, and it refuses
+/// `--format json` with the JSON error object.
+#[test]
+fn card_prints_the_review_card_and_follows_set() {
+    let out = ridegen(&["card", "models/tractor_semitrailer.yaml"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let snap = std::fs::read_to_string("tests/snapshots/tractor_semitrailer@card.snap").unwrap();
+    let body = snap.splitn(3, "---\n").nth(2).expect("an insta header");
+    assert_eq!(text.trim_end(), body.trim_end());
+    // Stiffer front tires raise the axle-1 hop mode (11.01 Hz at the defaults).
+    let stiff = ridegen(&["card", "models/tractor_semitrailer.yaml", "--set", "kt_1=2e6"]);
+    assert!(
+        stiff.status.success(),
+        "{}",
+        String::from_utf8_lossy(&stiff.stderr)
+    );
+    let stiff = String::from_utf8(stiff.stdout).unwrap();
+    assert_ne!(stiff, text);
+    assert!(text.contains("1.101e1 Hz") && !stiff.contains("1.101e1 Hz"));
+    let json = ridegen(&["card", "models/tractor_semitrailer.yaml", "--format", "json"]);
+    assert!(!json.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&json.stdout).expect("a JSON error object");
+    assert_eq!(v["ok"], false);
+}

@@ -1,5 +1,9 @@
 //! Snapshot tests of every bundled model: the exact symbolic matrices, the numeric matrices at
-//! the default parameters, the modes and the static equilibrium.
+//! the default parameters, the modes and the static equilibrium, and the model's **review
+//! card** (`<model>@card.snap`): its physical summary — modes with the coordinates that hold
+//! their kinetic energy, static tire loads, and every output's ISO 2631-1 weighted r.m.s. on the
+//! standard ride cases — so that a model edit shows its consequences in the same review as its
+//! matrices.
 //!
 //! The snapshots (`tests/snapshots/<model>@<artefact>.snap`) are review artefacts: a change to
 //! the derivation, the evaluation or the solvers shows up as a readable diff. Accept a reviewed
@@ -11,10 +15,13 @@
 //! - matrices, frequencies, damping ratios, loads, weights and deflections: **6 significant
 //!   digits**, `{:.5e}` (one digit before the point, five after), exact zeros as `0`;
 //! - mode shapes: **4 decimals** (`{:.4}`; the largest component is +1 by the runtime's sign
-//!   convention, so 4 decimals are 4 digits relative to it), `-0.0000` printed as `0.0000`.
+//!   convention, so 4 decimals are 4 digits relative to it), `-0.0000` printed as `0.0000`;
+//! - review cards (`ridegen card`, [`review_card`]): **4 significant digits** (`{:.3e}`),
+//!   kinetic-energy shares in whole percent.
 
 use ridegen::runtime::modes::Mode;
 use ridegen_analysis::interpreted::InterpretedModel;
+use ridegen_cli::report::card::review_card;
 use ridegen_model_spec::derive::Derivation;
 use ridegen_model_spec::derive::derive;
 use ridegen_model_spec::spec::load;
@@ -224,7 +231,7 @@ fn snapshot(name: &str, input: &str, artefact: &str, text: &str) {
     settings.bind(|| insta::assert_snapshot!(name, text));
 }
 
-/// Writes the four snapshots of one bundled model.
+/// Writes the five snapshots of one bundled model.
 fn check(path: &str) {
     let d = derived(path);
     let name = d.model.name.clone();
@@ -245,6 +252,9 @@ fn check(path: &str) {
     snapshot(&name, path, "numeric", &numeric_text(&m));
     snapshot(&name, path, "modes", &modes_text(&d, &modes));
     snapshot(&name, path, "statics", &statics_text(&m));
+    let card =
+        review_card(&m, &d.model.default_parameters(), &modes).unwrap_or_else(|e| panic!("{path}: {e}"));
+    snapshot(&name, path, "card", &card);
 }
 
 #[test]

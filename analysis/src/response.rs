@@ -45,6 +45,14 @@ pub const DEFAULT_POINTS: usize = 2000;
 /// The fewest grid points accepted.
 pub const MIN_POINTS: usize = 2;
 
+/// The road of the standard ride cases, which describe a model without a study (review
+/// cards, `ridegen diff`): ISO 8608 class B, at [`STANDARD_SPEEDS_KMH`], over the ISO 2631-1
+/// band with [`DEFAULT_POINTS`] frequencies.
+pub const STANDARD_ROAD: &str = "iso8608:B";
+
+/// The speeds of the standard ride cases, km/h.
+pub const STANDARD_SPEEDS_KMH: [f64; 3] = [40.0, 60.0, 80.0];
+
 /// The most grid points accepted (the per-contact transfers of a model hold
 /// `points × contacts × outputs` complex values).
 pub const MAX_POINTS: usize = 200_000;

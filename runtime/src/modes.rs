@@ -185,6 +185,26 @@ pub struct Mode {
     pub rigid_body: bool,
 }
 
+impl Mode {
+    /// How the mode's kinetic energy is distributed over the coordinates:
+    /// `M_ii φ_i² / Σ_j M_jj φ_j²`, each coordinate's own inertia times its squared amplitude.
+    /// The shares are positive, sum to 1 and, unlike the shape's components, do not depend on
+    /// the coordinates' units (m against rad). The coupling terms `M_ij φ_i φ_j` of a
+    /// non-diagonal `M` (a coordinate not at its body's centre of mass) belong to no single
+    /// coordinate and are left out. `mass` must be the `M` the mode was computed with; a zero
+    /// or non-finite total gives NaN shares.
+    pub fn kinetic_energy_shares(&self, mass: &DMatrix<f64>) -> DVector<f64> {
+        let own = DVector::from_fn(self.shape.len(), |i, _| {
+            mass[(i, i)] * self.shape[i] * self.shape[i]
+        });
+        let total = own.sum();
+        if !(total.is_finite() && total > 0.0) {
+            return DVector::from_element(self.shape.len(), f64::NAN);
+        }
+        own / total
+    }
+}
+
 /// Why a modal analysis could not be carried out.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ModesError {
@@ -852,6 +872,29 @@ mod tests {
 
     fn rel(a: f64, b: f64) -> f64 {
         (a - b).abs() / a.abs().max(b.abs())
+    }
+
+    /// Energy shares of a hand-made shape: `M = diag(2, 8, 1)` and `φ = (1, 0.5, 0)` hold
+    /// `2·1² = 8·0.5² = 2` each, so half and half and nothing; the coupling term of a full `M`
+    /// is left out; a zero shape is NaN, not a division by zero.
+    #[test]
+    fn kinetic_energy_shares_weigh_each_coordinate_by_its_own_inertia() {
+        let mode = |shape: &[f64]| Mode {
+            undamped_hz: 1.0,
+            damped_hz: 1.0,
+            damping_ratio: 0.0,
+            shape: DVector::from_column_slice(shape),
+            rigid_body: false,
+        };
+        let e = mode(&[1.0, 0.5, 0.0]).kinetic_energy_shares(&diag(&[2.0, 8.0, 1.0]));
+        assert_eq!(e.as_slice(), &[0.5, 0.5, 0.0]);
+        let mut coupled = diag(&[2.0, 8.0, 1.0]);
+        coupled[(0, 1)] = 3.0;
+        coupled[(1, 0)] = 3.0;
+        let e = mode(&[1.0, 0.5, 0.0]).kinetic_energy_shares(&coupled);
+        assert_eq!(e.as_slice(), &[0.5, 0.5, 0.0]);
+        let e = mode(&[0.0, 0.0, 0.0]).kinetic_energy_shares(&coupled);
+        assert!(e.iter().all(|v| v.is_nan()));
     }
 
     /// Stiffness (or damping) matrix of a chain ground–1–2–…–n: `ground` to coordinate 0,

@@ -65,6 +65,11 @@ enum Command {
     Modes(ModelArgs),
     /// Static equilibrium under gravity: tire contact loads and deflections.
     Static(ModelArgs),
+    /// The model's review card: modes with the coordinates that hold their energy, static tire
+    /// loads, and every output's a_w on the standard ride cases (ISO 8608 class B at 40, 60 and
+    /// 80 km/h). Text only; use it as a git textconv to review a model file's diff by its
+    /// consequences (docs/reviewing-changes.md).
+    Card(ModelArgs),
     /// Print the Rust code `ridegen::model!` generates for a model (formatted).
     Generate {
         /// The model file (YAML).
@@ -199,7 +204,9 @@ static ERROR_SINK: std::sync::OnceLock<ErrorSink> = std::sync::OnceLock::new();
 fn format_and_input(command: &Option<Command>) -> (Format, Option<&std::path::Path>) {
     match command {
         None => (Format::Text, None),
-        Some(Command::Check(a) | Command::Modes(a) | Command::Static(a)) => (a.format, Some(&a.model)),
+        Some(Command::Check(a) | Command::Modes(a) | Command::Static(a) | Command::Card(a)) => {
+            (a.format, Some(&a.model))
+        }
         Some(
             Command::Matrices { args, .. } | Command::Response { args, .. } | Command::Simulate { args, .. },
         ) => (args.format, Some(&args.model)),
@@ -249,6 +256,7 @@ pub fn run() -> ExitCode {
         Some(Command::Matrices { args, symbolic }) => matrices(args, *symbolic),
         Some(Command::Modes(a)) => modes(a),
         Some(Command::Static(a)) => statics(a),
+        Some(Command::Card(a)) => card(a),
         Some(Command::Generate { model, type_name }) => generate(model, type_name.as_deref()),
         Some(Command::Response {
             args,
@@ -465,6 +473,19 @@ fn statics(args: &ModelArgs) -> Result<(), Reported> {
         _ => emit(&render::static_text(&derivation, &eq))?,
     }
     Ok(())
+}
+
+fn card(args: &ModelArgs) -> Result<(), Reported> {
+    no_latex(args, "card")?;
+    if args.format == Format::Json {
+        return Err(fail(
+            "card is a text report; for JSON use `modes`, `static` and `response --format json`",
+        ));
+    }
+    let (_, derivation, params) = prepare(args)?;
+    let numeric = InterpretedModel::new(&derivation, &params).map_err(fail)?;
+    let modes = numeric.modes().map_err(fail)?;
+    emit(&ridegen_cli::report::card::review_card(&numeric, &params, &modes).map_err(fail)?)
 }
 
 fn generate(path: &std::path::Path, type_name: Option<&str>) -> Result<(), Reported> {

@@ -1,0 +1,132 @@
+//! The review card of a model: its physical summary at a parameter set, what a reviewer of a
+//! model change asks — the modes with the coordinates that hold their kinetic energy, the
+//! static tire loads, and every output's r.m.s. and ISO 2631-1 weighted r.m.s. on the standard
+//! ride cases ([`response::STANDARD_ROAD`] at [`response::STANDARD_SPEEDS_KMH`]).
+//!
+//! `ridegen card MODEL` prints it; `tests/snapshots/<model>@card.snap` keeps the bundled
+//! models' cards beside their matrices, so a model edit shows its consequences in the same
+//! review; as a git `textconv` it turns the diff of a model file into the diff of its card
+//! (`docs/reviewing-changes.md`).
+//!
+//! Numbers: **4 significant digits** (`{:.3e}`, exact zeros as `0`); energy shares in whole
+//! percent.
+
+use std::fmt::Write;
+
+use ridegen::runtime::metrics::Band;
+use ridegen::runtime::modes::Mode;
+use ridegen::runtime::road::RoadProfile;
+use ridegen_analysis::interpreted::InterpretedModel;
+use ridegen_analysis::response::{self, LogGrid};
+use ridegen_model_spec::spec::ParameterSet;
+
+/// Coordinates holding at least this share of a mode's kinetic energy are named.
+pub const NAMED_SHARE: f64 = 0.10;
+
+/// 4 significant digits; exact zeros as `0`.
+fn sig4(v: f64) -> String {
+    if v == 0.0 {
+        "0".to_string()
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
+/// The review card of `model` at `params` (the set `model` was evaluated at) with its `modes`.
+/// Errors: the static equilibrium or a standard case's response cannot be computed.
+pub fn review_card(
+    model: &InterpretedModel,
+    params: &ParameterSet,
+    modes: &[Mode],
+) -> Result<String, String> {
+    let d = model.derivation;
+    let q: Vec<&str> = d.coordinates.iter().map(|c| c.name.as_str()).collect();
+    let mut s = format!(
+        "{}: review card; frequencies, damping ratios, loads and r.m.s. values to 4 significant \
+         digits ({{:.3e}}), kinetic-energy shares in whole percent\n",
+        d.model.name
+    );
+    let _ = writeln!(
+        s,
+        "\nmodes (undamped Hz, damping ratio; coordinates holding at least {:.0} % of the mode's \
+         kinetic energy M_ii φ_i², largest first):",
+        100.0 * NAMED_SHARE
+    );
+    for (i, mode) in modes.iter().enumerate() {
+        let shares = mode.kinetic_energy_shares(&model.mass);
+        let mut held: Vec<(usize, f64)> = shares
+            .iter()
+            .copied()
+            .enumerate()
+            .filter(|(_, e)| *e >= NAMED_SHARE)
+            .collect();
+        // By the printed percentage, then in coordinate order: a share that moves in a digit
+        // the card does not print does not reorder the line.
+        let percent = |e: f64| (100.0 * e).round() as i64;
+        held.sort_by(|a, b| percent(b.1).cmp(&percent(a.1)).then(a.0.cmp(&b.0)));
+        let held: Vec<String> = held
+            .iter()
+            .map(|(j, e)| format!("{} {:.0} %", q[*j], 100.0 * e))
+            .collect();
+        let _ = writeln!(
+            s,
+            "  {:>2}  {:>10} Hz  zeta {:>10}  {}",
+            i + 1,
+            sig4(mode.undamped_hz),
+            sig4(mode.damping_ratio),
+            held.join(", ")
+        );
+    }
+    let eq = model.static_equilibrium().map_err(|e| e.to_string())?;
+    let _ = writeln!(s, "\nstatic tire loads [N, compression positive]:");
+    let w = eq
+        .contact_loads
+        .iter()
+        .map(|c| c.0.len())
+        .max()
+        .unwrap_or(0)
+        .max(8);
+    for (n, l) in &eq.contact_loads {
+        let _ = writeln!(s, "  {n:<w$}  {:>10}", sig4(*l));
+    }
+    let road = RoadProfile::parse(response::STANDARD_ROAD).map_err(|e| e.to_string())?;
+    let grid = LogGrid::new(Band::ISO_2631, response::DEFAULT_POINTS).map_err(|e| e.to_string())?;
+    let requests = response::default_requests(model);
+    let by_speed = response::STANDARD_SPEEDS_KMH
+        .iter()
+        .map(|&v| {
+            let v = response::speed_mps(v).map_err(|e| e.to_string())?;
+            response::ride_response(model, params, &requests, &road, v, &grid).map_err(|e| e.to_string())
+        })
+        .collect::<Result<Vec<_>, String>>()?;
+    let _ = writeln!(
+        s,
+        "\nride on the standard cases ({}, {}–{} Hz, {} points): r.m.s. and weighted r.m.s. a_w \
+         of every output",
+        response::STANDARD_ROAD,
+        Band::ISO_2631.lo_hz(),
+        Band::ISO_2631.hi_hz(),
+        response::DEFAULT_POINTS
+    );
+    let w = d.outputs.iter().map(|o| o.name.len()).max().unwrap_or(0).max(6);
+    let mut head = format!("  {:w$}  {:>6}", "output", "weight");
+    for v in response::STANDARD_SPEEDS_KMH {
+        let _ = write!(head, "  {:>10}  {:>10}", format!("rms {v}"), format!("a_w {v}"));
+    }
+    let _ = writeln!(s, "{head}  (km/h; unit of the output)");
+    for (o, out) in d.outputs.iter().enumerate() {
+        let weighting = by_speed[0].outputs[o].weighting.map_or("-", |w| w.name());
+        let mut line = format!("  {:w$}  {weighting:>6}", out.name);
+        for r in &by_speed {
+            let v = &r.outputs[o];
+            let a_w = if v.weighting.is_some() {
+                sig4(v.weighted_rms)
+            } else {
+                "-".into()
+            };
+            let _ = write!(line, "  {:>10}  {a_w:>10}", sig4(v.rms));
+        }
+        let _ = writeln!(s, "{line}  {}", out.unit);
+    }
+    Ok(s)
+}
