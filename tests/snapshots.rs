@@ -28,10 +28,11 @@ use ridegen_model_spec::spec::load;
 use std::fmt::Write;
 
 /// The bundled models, relative to the package root.
-const MODELS: [&str; 3] = [
+const MODELS: [&str; 4] = [
     "models/quarter_car.yaml",
     "models/tractor_semitrailer.yaml",
     "models/tractor_suspended_cab.yaml",
+    "models/tractor_semitrailer_best_comfort.yaml",
 ];
 
 /// Two neighbouring undamped frequencies closer than this (relative) form a degenerate cluster:
@@ -270,4 +271,9 @@ fn tractor_semitrailer() {
 #[test]
 fn tractor_suspended_cab() {
     check(MODELS[2]);
+}
+
+#[test]
+fn tractor_semitrailer_best_comfort() {
+    check(MODELS[3]);
 }
