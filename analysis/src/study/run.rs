@@ -170,11 +170,7 @@ pub fn run(study: &Study) -> Result<StudyResults, RunError> {
 /// per load one factorisation per frequency, per speed one solve ([`frequency_loop`]).
 pub fn run_with<B: Backend>(study: &Study, backend: &mut B) -> Result<StudyResults, RunError> {
     let (grid, loads) = analyse_loads(study, backend)?;
-    let speeds: Vec<f64> = study
-        .speeds_kmh
-        .iter()
-        .map(|&v| speed_mps(v))
-        .collect::<Result<_, _>>()?;
+    let speeds = speeds_mps(study)?;
     let stated: Vec<RoadProfile> = study.roads.iter().map(|r| r.profile).collect();
     let w2: Vec<Vec<f64>> = study
         .outputs
@@ -227,6 +223,15 @@ pub fn run_with<B: Backend>(study: &Study, backend: &mut B) -> Result<StudyResul
     })
 }
 
+/// The study's speeds, m/s.
+fn speeds_mps(study: &Study) -> Result<Vec<f64>, RunError> {
+    Ok(study
+        .speeds_kmh
+        .iter()
+        .map(|&v| speed_mps(v))
+        .collect::<Result<_, _>>()?)
+}
+
 /// The frequency-domain part of a study, what depends on the load only: per load its modes,
 /// its contacts and the wheelbase-filtered transfer of every output at every speed (one
 /// factorisation per frequency, one solve per speed and one for the front contact alone,
@@ -236,11 +241,7 @@ pub fn analyse_loads<B: Backend>(
     backend: &mut B,
 ) -> Result<(LogGrid, Vec<LoadAnalysis>), RunError> {
     let grid = LogGrid::new(study.band, study.points)?;
-    let speeds: Vec<f64> = study
-        .speeds_kmh
-        .iter()
-        .map(|&v| speed_mps(v))
-        .collect::<Result<_, _>>()?;
+    let speeds = speeds_mps(study)?;
     let indices: Vec<usize> = study.outputs.iter().map(|o| o.index).collect();
     let (nf, no, ns) = (grid.frequencies().len(), indices.len(), speeds.len());
     let speed_sets: Vec<usize> = (0..ns).collect();
