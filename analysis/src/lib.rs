@@ -15,6 +15,7 @@
 //! The crate has no command-line, plotting or terminal dependency; progress is reported
 //! through [`variation::Progress`], which the command line implements with a progress bar.
 
+pub mod diff;
 pub mod engine;
 pub mod interpreted;
 pub mod number;

@@ -2,8 +2,10 @@
 //!
 //! Text output is for people (aligned tables with units); JSON output is for programs and its
 //! field names are a stable contract. Exit status: 0 success, 1 the model or an input is
-//! invalid (diagnostics on stderr), 2 usage errors.
+//! invalid (diagnostics on stderr), 2 usage errors, 3 a `diff --fail-on`
+//! threshold exceeded.
 
+mod diff;
 mod render;
 mod ride;
 mod variation;
@@ -178,6 +180,14 @@ enum Command {
         #[arg(long, default_value_t = 1e-3, allow_hyphen_values = true)]
         step: f64,
     },
+    /// Compares two versions of a model by their consequences: parameters, structure, changed
+    /// equation entries, modes matched by MAC, static loads, ride a_w on a case set. OLD and NEW
+    /// are files or git revisions REV:PATH. Exit status: 0, 1 an input is invalid, 3 a
+    /// --fail-on threshold is exceeded.
+    #[command(
+        after_help = "Exit status: 0 compared; 1 an input (file, revision, study, rule) is invalid; 2 usage; 3 a --fail-on threshold was exceeded (the report is still printed)."
+    )]
+    Diff(diff::DiffArgs),
     /// Joins the shard files of a sweep (`sweep --shard K/N`) into one sweep.csv and summary.
     Merge {
         #[command(flatten)]
@@ -212,6 +222,14 @@ fn format_and_input(command: &Option<Command>) -> (Format, Option<&std::path::Pa
         ) => (args.format, Some(&args.model)),
         Some(Command::Generate { model, .. }) => (Format::Text, Some(model)),
         Some(Command::Weighting { format, .. }) => (*format, None),
+        Some(Command::Diff(a)) => (
+            if a.format == diff::DiffFormat::Json {
+                Format::Json
+            } else {
+                Format::Text
+            },
+            None,
+        ),
         Some(Command::Study { study, format, .. }) => (*format, Some(study)),
         Some(
             Command::Sweep { args, .. }
@@ -299,6 +317,7 @@ pub fn run() -> ExitCode {
         }) => variation::optimize_command(args, *confirm_seconds, *confirm_rate, *confirm_seed),
         Some(Command::Sensitivity { args, step }) => variation::sensitivity_command(args, *step),
         Some(Command::Merge { args, shards }) => variation::merge_command(args, shards),
+        Some(Command::Diff(a)) => diff::diff_command(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

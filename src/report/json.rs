@@ -714,3 +714,185 @@ mod tests {
         );
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// diff
+
+/// `ridegen diff OLD NEW --format json`: two versions of a model compared by their
+/// consequences.
+#[derive(Debug, Serialize)]
+pub struct Diff<'a> {
+    /// The old model as given (a path or `REV:PATH`).
+    pub old: &'a str,
+    /// The new model as given.
+    pub new: &'a str,
+    /// Whether the model changed (parameters, structure or equations); `false` for a pure
+    /// reformatting.
+    pub changed: bool,
+    /// Parameters added, removed or changed (values in SI).
+    pub parameters: Vec<DiffParameter<'a>>,
+    /// Names added and removed, by kind.
+    pub structure: DiffStructure<'a>,
+    /// Symbolic entries that changed, by row and column name.
+    pub equations: Vec<DiffEquation<'a>>,
+    /// Modes matched by MAC on the common coordinates; an unmatched mode has `null` on the
+    /// missing side.
+    pub modes: Vec<DiffMode>,
+    /// Static tire contact loads.
+    #[serde(rename = "static")]
+    pub statics: Vec<DiffStatic<'a>>,
+    /// Static deflections of the coordinates (m or rad).
+    pub deflections: Vec<DiffDeflection<'a>>,
+    /// The ride cases, in order.
+    pub cases: Vec<&'a str>,
+    /// Every common output's weighted r.m.s. in every case, worst change first.
+    pub outputs: Vec<DiffOutput<'a>>,
+    /// Outputs evaluated on one side only (not compared).
+    pub unpaired_outputs: DiffNames<'a>,
+    /// The `--fail-on` rules exceeded (empty without `--fail-on`).
+    pub failed_rules: Vec<DiffViolation<'a>>,
+}
+
+/// A parameter that differs.
+#[derive(Debug, Serialize)]
+pub struct DiffParameter<'a> {
+    /// Name.
+    pub name: &'a str,
+    /// `"added"`, `"removed"`, `"value"` or `"provenance"` (source or `assumed` only).
+    pub change: &'static str,
+    /// Old value in SI (`null` if added).
+    pub old: Option<f64>,
+    /// New value in SI (`null` if removed).
+    pub new: Option<f64>,
+    /// SI unit.
+    pub unit: &'a str,
+    /// `(new − old) / old` (`null` if added or removed).
+    pub relative_change: Option<f64>,
+    /// Old source.
+    pub old_source: Option<&'a str>,
+    /// New source.
+    pub new_source: Option<&'a str>,
+    /// Old `assumed` flag.
+    pub old_assumed: Option<bool>,
+    /// New `assumed` flag.
+    pub new_assumed: Option<bool>,
+}
+
+/// Names only in the new (`added`) or the old (`removed`) model.
+#[derive(Debug, Serialize)]
+pub struct DiffNames<'a> {
+    /// Only in the new model.
+    pub added: &'a [String],
+    /// Only in the old model.
+    pub removed: &'a [String],
+}
+
+/// The structure compared by name.
+#[derive(Debug, Serialize)]
+pub struct DiffStructure<'a> {
+    /// Whether the common coordinates come in another order.
+    pub coordinates_reordered: bool,
+    /// `coordinates`, `bodies`, `axles`, `springs`, `dampers`, `tires`, `joints`, `points`,
+    /// `inputs`, `outputs`.
+    #[serde(flatten)]
+    pub groups: Named<&'static str, DiffNames<'a>>,
+}
+
+/// A symbolic entry that changed.
+#[derive(Debug, Serialize)]
+pub struct DiffEquation<'a> {
+    /// `M`, `C`, `K`, `Kq`, `Cq`; `Y.q`, `Y.v`, `Y.a`, `Y.r`, `Y.rv` (output maps); `x` (a
+    /// contact's station).
+    pub matrix: &'static str,
+    /// Row: a coordinate (an output for `Y.*`, an input for `x`).
+    pub row: &'a str,
+    /// Column: a coordinate, or an input for `Kq`, `Cq`, `Y.r`, `Y.rv`.
+    pub col: &'a str,
+    /// Old entry (`null` when the old model lacks the row or column).
+    pub old: Option<&'a str>,
+    /// New entry (`null` when the new model lacks the row or column).
+    pub new: Option<&'a str>,
+}
+
+/// A mode pair.
+#[derive(Debug, Serialize)]
+pub struct DiffMode {
+    /// Index of the old mode in `ridegen modes` (sorted by frequency).
+    pub old_index: Option<usize>,
+    /// Index of the new mode.
+    pub new_index: Option<usize>,
+    /// Old undamped natural frequency, Hz.
+    pub old_hz: Option<f64>,
+    /// New undamped natural frequency, Hz.
+    pub new_hz: Option<f64>,
+    /// `(new_hz − old_hz) / old_hz`.
+    pub relative_change: Option<f64>,
+    /// Old damped natural frequency, Hz.
+    pub old_damped_hz: Option<f64>,
+    /// New damped natural frequency, Hz.
+    pub new_damped_hz: Option<f64>,
+    /// Old damping ratio.
+    pub old_damping_ratio: Option<f64>,
+    /// New damping ratio.
+    pub new_damping_ratio: Option<f64>,
+    /// Modal assurance criterion on the common coordinates (`null` if unmatched).
+    pub mac: Option<f64>,
+}
+
+/// A static contact load.
+#[derive(Debug, Serialize)]
+pub struct DiffStatic<'a> {
+    /// Contact name.
+    pub name: &'a str,
+    /// Old load, N.
+    pub old_n: Option<f64>,
+    /// New load, N.
+    pub new_n: Option<f64>,
+    /// `(new_n − old_n) / old_n`.
+    pub relative_change: Option<f64>,
+}
+
+/// A static deflection.
+#[derive(Debug, Serialize)]
+pub struct DiffDeflection<'a> {
+    /// Coordinate name.
+    pub name: &'a str,
+    /// Old value (m or rad).
+    pub old: Option<f64>,
+    /// New value.
+    pub new: Option<f64>,
+}
+
+/// An output's weighted r.m.s. in one case.
+#[derive(Debug, Serialize)]
+pub struct DiffOutput<'a> {
+    /// Output name.
+    pub name: &'a str,
+    /// The case's label.
+    pub case: &'a str,
+    /// Old weighted r.m.s. (a_w), SI.
+    pub old: f64,
+    /// New weighted r.m.s.
+    pub new: f64,
+    /// `(new − old) / old`.
+    pub relative_change: f64,
+    /// Old r.m.s.
+    pub old_rms: f64,
+    /// New r.m.s.
+    pub new_rms: f64,
+    /// SI unit.
+    pub unit: &'static str,
+    /// The new value's weighting (`none` when unweighted).
+    pub weighting: &'static str,
+}
+
+/// A `--fail-on` rule exceeded.
+#[derive(Debug, Serialize)]
+pub struct DiffViolation<'a> {
+    /// The rule as written.
+    pub rule: &'a str,
+    /// The largest |relative change| found (`null` if infinite: an unmatched mode).
+    pub worst: f64,
+    /// Where.
+    pub what: &'a str,
+}
