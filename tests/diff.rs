@@ -624,3 +624,52 @@ fn a_study_gives_its_cases_checked_against_response() {
         assert!(close(num(&row[key]), aw, 1e-9), "{key}: {row} vs {aw}");
     }
 }
+
+#[test]
+fn reordered_coordinates_are_a_structural_change_but_no_equation_change() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let t = tractor_text();
+    let order = "  - axle_1.bounce\n  - axle_2.bounce\n";
+    assert!(t.contains(order));
+    let new = write(
+        dir.path(),
+        "reordered.yaml",
+        &t.replace(order, "  - axle_2.bounce\n  - axle_1.bounce\n"),
+    );
+    let d = json_ok(&["diff", TRACTOR, &new, "--format", "json"]);
+    assert_eq!(d["structure"]["coordinates_reordered"], true);
+    assert_eq!(
+        d["structure"]["coordinates"]["added"].as_array().unwrap().len(),
+        0
+    );
+    // Entries compare by coordinate name: a reordering changes none.
+    assert_eq!(
+        d["equations"].as_array().unwrap().len(),
+        0,
+        "{:#}",
+        d["equations"]
+    );
+    assert_eq!(d["parameters"].as_array().unwrap().len(), 0);
+    // The same vehicle: every mode matched, the same frequencies and a_w.
+    let pairs = d["modes"].as_array().unwrap();
+    assert_eq!(pairs.len(), 9);
+    for p in pairs {
+        assert!(num(&p["mac"]) > 1.0 - 1e-9, "{p}");
+        assert!(num(&p["relative_change"]).abs() < 1e-12, "{p}");
+    }
+    for row in d["outputs"].as_array().unwrap() {
+        assert!(num(&row["relative_change"]).abs() < 1e-9, "{row}");
+    }
+}
+
+#[test]
+fn a_study_that_does_not_fit_a_model_is_an_error_naming_the_side() {
+    // The quarter car has m_s but no I_s, which table5's loads set.
+    let out = run(&["diff", QUARTER, QUARTER, "--study", "studies/table5.yaml"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(err.contains("I_s") && err.contains("old model"), "{err}");
+    let out = run(&["diff", QUARTER, QUARTER, "--study", "no/such/study.yaml"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).contains("--study"), "{}", text(&out.stderr));
+}

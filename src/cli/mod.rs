@@ -180,10 +180,13 @@ enum Command {
         #[arg(long, default_value_t = 1e-3, allow_hyphen_values = true)]
         step: f64,
     },
-    /// Compares two versions of a model by their consequences: parameters, structure, changed
-    /// equation entries, modes matched by MAC, static loads, ride a_w on a case set. OLD and NEW
-    /// are files or git revisions REV:PATH. Exit status: 0, 1 an input is invalid, 3 a
-    /// --fail-on threshold is exceeded.
+    /// Compares two versions of a model by their consequences (parameters, structure,
+    /// equations, modes, statics, ride).
+    ///
+    /// Parameters added, removed and changed; structure by name; the changed symbolic entries
+    /// of M, C, K, Kq, Cq and the output maps; modes matched by MAC, not by index; static
+    /// contact loads; every output's a_w on a case set. OLD and NEW are files or git
+    /// revisions REV:PATH.
     #[command(
         after_help = "Exit status: 0 compared; 1 an input (file, revision, study, rule) is invalid; 2 usage; 3 a --fail-on threshold was exceeded (the report is still printed)."
     )]
