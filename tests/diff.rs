@@ -673,3 +673,53 @@ fn a_study_that_does_not_fit_a_model_is_an_error_naming_the_side() {
     assert_eq!(out.status.code(), Some(1));
     assert!(text(&out.stderr).contains("--study"), "{}", text(&out.stderr));
 }
+
+#[test]
+fn quarter_car_body_mode_that_moves_above_another_is_paired_by_shape() {
+    // A light body on a heavy wheel: the body-on-suspension mode (1.2 Hz, below the 11 Hz
+    // wheel hop) becomes the upper one; the lower one is body and wheel together on the tire.
+    let dir = tempfile::tempdir().expect("temp dir");
+    let q = std::fs::read_to_string(Path::new(ROOT).join(QUARTER)).unwrap();
+    let (ms, mu) = ("m_s: {value: 250, unit: kg", "m_u: {value: 35, unit: kg");
+    assert!(q.contains(ms) && q.contains(mu));
+    let edited = q
+        .replace(ms, "m_s: {value: 20, unit: kg")
+        .replace(mu, "m_u: {value: 2000, unit: kg");
+    let new = write(dir.path(), "swapped.yaml", &edited);
+    let mo = json_ok(&["modes", QUARTER, "--format", "json"]);
+    let mn = json_ok(&["modes", &new, "--format", "json"]);
+    let c = coords(&mo);
+    let macs: Vec<Vec<f64>> = (0..2)
+        .map(|i| {
+            (0..2)
+                .map(|j| mac_of(&mo["modes"][i], &mn["modes"][j], &c))
+                .collect()
+        })
+        .collect();
+    // The old first mode looks most like the new second one.
+    assert!(macs[0][1] > 0.9 && macs[0][1] > macs[0][0], "{macs:?}");
+    let d = json_ok(&["diff", QUARTER, &new, "--format", "json"]);
+    let pairs = d["modes"].as_array().unwrap();
+    let first = pairs.iter().find(|p| p["old_index"] == 0).expect("old mode 0");
+    assert_eq!(first["new_index"], 1, "paired by index: {first}");
+    assert!((num(&first["mac"]) - macs[0][1]).abs() < 1e-9, "{first}");
+    assert_eq!(num(&first["new_hz"]), num(&mn["modes"][1]["undamped_hz"]));
+    // The old wheel hop and the new first mode: a pair when their MAC reaches 0.5, else both
+    // unmatched.
+    let second = pairs.iter().find(|p| p["old_index"] == 1).expect("old mode 1");
+    if macs[1][0] >= 0.5 {
+        assert_eq!(second["new_index"], 0);
+        assert_eq!(pairs.len(), 2);
+    } else {
+        assert!(
+            second["new_index"].is_null() && second["mac"].is_null(),
+            "{second}"
+        );
+        assert!(
+            pairs
+                .iter()
+                .any(|p| p["old_index"].is_null() && p["new_index"] == 0)
+        );
+        assert_eq!(pairs.len(), 3);
+    }
+}
