@@ -563,7 +563,7 @@ fn parameter_changes(old: &Model, new: &Model) -> Vec<ParameterChange> {
             }),
             Some(q) => {
                 // Values compare in SI: `400 N/mm` and `400000 N/m` are the same value.
-                let value = p.value.to_bits() != q.value.to_bits() || p.dimension != q.dimension;
+                let value = p.value != q.value || p.dimension != q.dimension;
                 let provenance = p.source != q.source || p.assumed != q.assumed;
                 if value || provenance {
                     out.push(ParameterChange {
@@ -1350,5 +1350,78 @@ mod tests {
         assert_eq!(relative(2.0, 2.2), (2.2 - 2.0) / 2.0);
         assert!(relative(f64::NAN, 1.0).is_nan());
         assert_eq!(relative(0.0, 1.0), f64::INFINITY);
+    }
+
+    fn comparison(new_aw: f64) -> Comparison {
+        let quarter = concat!(env!("CARGO_MANIFEST_DIR"), "/../models/quarter_car.yaml");
+        let model = load_file(Path::new(quarter)).unwrap_or_else(|e| panic!("{e}"));
+        let params = model.default_parameters();
+        let mode = |hz| ModeSummary {
+            index: 0,
+            undamped_hz: hz,
+            damped_hz: hz,
+            damping_ratio: 0.1,
+        };
+        Comparison {
+            parameters: Vec::new(),
+            structure: Structure::default(),
+            equations: Vec::new(),
+            modes: vec![
+                ModePair {
+                    old: Some(mode(1.0)),
+                    new: Some(mode(1.01)),
+                    mac: Some(1.0),
+                },
+                ModePair {
+                    old: None,
+                    new: Some(mode(5.0)),
+                    mac: None,
+                },
+            ],
+            contacts: vec![ValueChange {
+                name: "q".into(),
+                old: Some(100.0),
+                new: Some(100.0),
+            }],
+            deflections: Vec::new(),
+            cases: vec![Case {
+                label: "c".into(),
+                road: RoadProfile::parse("iso8608:B").unwrap_or_else(|_| unreachable!()),
+                speed_kmh: 40.0,
+                old_params: params.clone(),
+                new_params: params,
+            }],
+            outputs: vec![OutputChange {
+                name: "y".into(),
+                case: 0,
+                unit: "m/s^2",
+                weighting: (None, None),
+                old: 1.0,
+                new: new_aw,
+                old_rms: 1.0,
+                new_rms: 1.0,
+            }],
+            unpaired_outputs: NameChanges::default(),
+            grid: LogGrid::new(Band::ISO_2631, 10).unwrap_or_else(|e| panic!("{e}")),
+        }
+    }
+
+    #[test]
+    fn violations_count_nan_and_unmatched_modes() {
+        let rules = parse_rules("aw>1000%,static>0%,modes>50%").unwrap();
+        let v = comparison(f64::NAN).violations(&rules);
+        let names: Vec<&str> = v.iter().map(|x| x.rule.as_str()).collect();
+        assert_eq!(names, ["aw>1000%", "modes>50%"], "{v:?}");
+        assert!(v[0].worst.is_nan());
+        assert_eq!(v[1].worst, f64::INFINITY);
+        // A finite change under its limit passes; above it fails.
+        assert!(
+            comparison(1.04)
+                .violations(&parse_rules("aw>5%").unwrap())
+                .is_empty()
+        );
+        let over = comparison(1.06).violations(&parse_rules("aw>5%").unwrap());
+        assert_eq!(over.len(), 1);
+        assert!((over[0].worst - 0.06).abs() < 1e-12);
     }
 }
