@@ -199,13 +199,15 @@ pub enum CaseSet {
 }
 
 impl CaseSet {
-    /// ISO 8608 class B at 40, 60 and 80 km/h on `ridegen response`'s default band and grid.
+    /// The standard ride cases ([`response::STANDARD_ROAD`], ISO 8608 class B, at
+    /// [`response::STANDARD_SPEEDS_KMH`], 40, 60 and 80 km/h) on `ridegen response`'s default
+    /// band and grid: the cases of the review cards.
     pub fn standard() -> CaseSet {
-        let spec = "iso8608:B";
+        let spec = response::STANDARD_ROAD;
         let profile = RoadProfile::parse(spec).unwrap_or_else(|_| unreachable!("a valid road class"));
         CaseSet::Default {
             roads: vec![(spec.to_string(), profile)],
-            speeds_kmh: vec![40.0, 60.0, 80.0],
+            speeds_kmh: response::STANDARD_SPEEDS_KMH.to_vec(),
             band: Band::ISO_2631,
             points: response::DEFAULT_POINTS,
         }
