@@ -544,12 +544,17 @@ fn fail_on_sets_exit_status_3_and_names_the_rule() {
     let failed = v["failed_rules"].as_array().unwrap();
     assert_eq!(failed.len(), 1);
     assert_eq!(failed[0]["rule"], "aw>0%");
-    // The worst a_w change is the first output row's.
-    assert!(close(
-        num(&failed[0]["worst"]),
-        num(&v["outputs"][0]["relative_change"]).abs(),
-        1e-15
-    ));
+    // The worst is the largest rise of a weighted output's a_w (unweighted outputs, such as
+    // tire forces, and falls do not count).
+    let rise = v["outputs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|o| o["weighting"] != "none")
+        .map(|o| num(&o["relative_change"]))
+        .fold(f64::NEG_INFINITY, |a, b| if b > a || b.is_nan() { b } else { a });
+    assert!(rise > 0.0, "stiffer k_2 raises some a_w: {rise}");
+    assert!(close(num(&failed[0]["worst"]), rise, 1e-15));
     // Unmatched modes fail a modes rule whatever the threshold.
     let out = run(&["diff", TRACTOR, CAB, "--fail-on", "modes>1000%"]);
     assert_eq!(out.status.code(), Some(3));

@@ -1175,7 +1175,9 @@ pub fn weighted_psd(
 pub enum RuleKind {
     /// |Δf/f| of a matched mode pair, or any unmatched mode.
     Modes,
-    /// |relative change| of any output's weighted r.m.s. in any case.
+    /// The rise `(new − old)/old` of a comfort value: the weighted r.m.s. a_w of any output
+    /// with an ISO 2631-1 weighting (on either side), in any case. A fall (better comfort)
+    /// never fails the rule; a value that is not a number always does.
     Aw,
     /// |relative change| of any static contact load.
     Static,
@@ -1284,9 +1286,15 @@ impl Comparison {
                     }
                 }
                 RuleKind::Aw => {
-                    for o in &self.outputs {
+                    for o in self
+                        .outputs
+                        .iter()
+                        .filter(|o| o.weighting.0.is_some() || o.weighting.1.is_some())
+                    {
+                        // Only a rise counts (`max` would drop a NaN: kept by hand).
+                        let rise = o.relative_change();
                         consider(
-                            o.relative_change(),
+                            if rise.is_nan() { rise } else { rise.max(0.0) },
                             format!("{} a_w, {}", o.name, self.cases[o.case].label),
                         );
                     }
@@ -1397,7 +1405,7 @@ mod tests {
                 name: "y".into(),
                 case: 0,
                 unit: "m/s^2",
-                weighting: (None, None),
+                weighting: (Some(Weighting::Wk), Some(Weighting::Wk)),
                 old: 1.0,
                 new: new_aw,
                 old_rms: 1.0,
@@ -1425,5 +1433,11 @@ mod tests {
         let over = comparison(1.06).violations(&parse_rules("aw>5%").unwrap());
         assert_eq!(over.len(), 1);
         assert!((over[0].worst - 0.06).abs() < 1e-12);
+        // Better comfort never fails an a_w rule, however large the change.
+        assert!(
+            comparison(0.5)
+                .violations(&parse_rules("aw>0%").unwrap())
+                .is_empty()
+        );
     }
 }

@@ -39,8 +39,9 @@ pub struct DiffArgs {
     #[arg(long, value_enum, default_value_t = DiffFormat::Text)]
     pub format: DiffFormat,
     /// Thresholds, e.g. `modes>2%,aw>5%,static>1%`: exit status 3 when one is exceeded
-    /// (modes: |Δf/f| of a matched pair, or any unmatched mode; aw: |relative change| of any
-    /// output's a_w in any case; static: |relative change| of any contact load).
+    /// (modes: |Δf/f| of a matched pair, or any unmatched mode; aw: the rise of any weighted
+    /// output's a_w in any case, so better comfort never fails; static: |relative change| of
+    /// any contact load).
     #[arg(long = "fail-on", value_name = "RULES")]
     pub fail_on: Option<String>,
     /// Plot the first output's weighted PSD old vs new, in the case where its a_w changed
