@@ -177,10 +177,19 @@ fn command_for(rng: &mut Rng, seed: &Seed, file: &Path, work: &Path) -> (Vec<Str
         }
     } else {
         let road = ["--road", "iso8608:C", "--speed", "60"];
-        match rng.below(6) {
+        match rng.below(8) {
             0 | 1 => vec!["check".into(), f],
             2 => vec!["modes".into(), f],
             3 => vec!["static".into(), f],
+            6 => vec!["card".into(), f],
+            7 => {
+                // The mutant against the model it was made from, as a reviewer would run it.
+                let original = work.join("original.yaml");
+                if fs::write(&original, &seed.text).is_err() {
+                    usage(&format!("cannot write {}", original.display()));
+                }
+                vec!["diff".into(), original.display().to_string(), f]
+            }
             4 => {
                 let mut a = vec!["response".into(), f];
                 a.extend(road.iter().map(|s| s.to_string()));
@@ -215,6 +224,8 @@ fn command_for(rng: &mut Rng, seed: &Seed, file: &Path, work: &Path) -> (Vec<Str
         args[i + 1] = (*rng.pick(FLAG_VALUES)).to_string();
         flag = Some(args[i].clone());
     }
+    // `card` is a text report (it refuses `--format json` before it reads the file).
+    let json = json && args[0] != "card";
     if json {
         args.extend(["--format".into(), "json".into()]);
     }
