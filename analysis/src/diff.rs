@@ -613,44 +613,28 @@ fn structure(od: &Derivation, nd: &Derivation) -> Structure {
     let nq: Vec<&str> = nd.coordinates.iter().map(|c| c.name.as_str()).collect();
     let common_old: Vec<&str> = oq.iter().copied().filter(|n| nq.contains(n)).collect();
     let common_new: Vec<&str> = nq.iter().copied().filter(|n| oq.contains(n)).collect();
-    let names =
-        |v: &[ridegen_model_spec::spec::Element]| v.iter().map(|e| e.name.clone()).collect::<Vec<_>>();
-    let between = |a: Vec<String>, b: Vec<String>| {
-        NameChanges::between(a.iter().map(String::as_str), b.iter().map(String::as_str))
-    };
+    // The names of a list on both sides (every kind of item has a `name`).
+    macro_rules! by_name {
+        ($old:expr, $new:expr) => {
+            NameChanges::between(
+                $old.iter().map(|b| b.name.as_str()),
+                $new.iter().map(|b| b.name.as_str()),
+            )
+        };
+    }
     Structure {
         coordinates: NameChanges::between(oq.iter().copied(), nq.iter().copied()),
         coordinates_reordered: common_old != common_new,
-        bodies: NameChanges::between(
-            om.bodies.iter().map(|b| b.name.as_str()),
-            nm.bodies.iter().map(|b| b.name.as_str()),
-        ),
-        axles: NameChanges::between(
-            om.axles.iter().map(|b| b.name.as_str()),
-            nm.axles.iter().map(|b| b.name.as_str()),
-        ),
-        springs: between(names(&om.springs), names(&nm.springs)),
-        dampers: between(names(&om.dampers), names(&nm.dampers)),
-        tires: NameChanges::between(
-            om.axles.iter().map(|b| b.name.as_str()),
-            nm.axles.iter().map(|b| b.name.as_str()),
-        ),
-        joints: NameChanges::between(
-            om.joints.iter().map(|b| b.name.as_str()),
-            nm.joints.iter().map(|b| b.name.as_str()),
-        ),
-        points: NameChanges::between(
-            om.points.iter().map(|b| b.name.as_str()),
-            nm.points.iter().map(|b| b.name.as_str()),
-        ),
-        inputs: NameChanges::between(
-            od.inputs.iter().map(|b| b.name.as_str()),
-            nd.inputs.iter().map(|b| b.name.as_str()),
-        ),
-        outputs: NameChanges::between(
-            om.outputs.iter().map(|b| b.name.as_str()),
-            nm.outputs.iter().map(|b| b.name.as_str()),
-        ),
+        bodies: by_name!(om.bodies, nm.bodies),
+        axles: by_name!(om.axles, nm.axles),
+        springs: by_name!(om.springs, nm.springs),
+        dampers: by_name!(om.dampers, nm.dampers),
+        // Every axle has its tire: the tires are named by their axles.
+        tires: by_name!(om.axles, nm.axles),
+        joints: by_name!(om.joints, nm.joints),
+        points: by_name!(om.points, nm.points),
+        inputs: by_name!(od.inputs, nd.inputs),
+        outputs: by_name!(om.outputs, nm.outputs),
     }
 }
 
