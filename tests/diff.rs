@@ -728,3 +728,58 @@ fn quarter_car_body_mode_that_moves_above_another_is_paired_by_shape() {
         assert_eq!(pairs.len(), 3);
     }
 }
+
+/// The textconv recipe of `docs/reviewing-changes.md`: with `ridegen card` as a model file's
+/// git textconv, `git diff` of an edit shows the change of the card (a mode's frequency and the
+/// seat's a_w), not of the YAML line; `--no-textconv` shows the YAML.
+#[test]
+fn card_as_git_textconv_diffs_a_model_by_its_consequences() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let d = dir.path();
+    let q = std::fs::read_to_string(Path::new(ROOT).join(QUARTER)).unwrap();
+    write(d, "model.yaml", &q);
+    write(d, ".gitattributes", "*.yaml diff=ridegen\n");
+    git(d, &["init", "-q"]);
+    git(d, &["add", "model.yaml", ".gitattributes"]);
+    git(
+        d,
+        &[
+            "-c",
+            "user.name=t",
+            "-c",
+            "user.email=t@example.invalid",
+            "commit",
+            "-q",
+            "-m",
+            "model",
+        ],
+    );
+    let old = "k_s: {value: 16, unit: N/mm";
+    assert!(q.contains(old));
+    write(d, "model.yaml", &q.replace(old, "k_s: {value: 20, unit: N/mm"));
+    let textconv = format!("diff.ridegen.textconv={} card", env!("CARGO_BIN_EXE_ridegen"));
+    let diff = |extra: &[&str]| {
+        let out = Command::new("git")
+            .args(["-c", &textconv, "diff", "--no-color", "-U0"])
+            .args(extra)
+            .arg("model.yaml")
+            .current_dir(d)
+            .output()
+            .expect("git runs");
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let by_card = diff(&[]);
+    let changed: Vec<&str> = by_card
+        .lines()
+        .filter(|l| {
+            (l.starts_with('-') || l.starts_with('+')) && !l.starts_with("---") && !l.starts_with("+++")
+        })
+        .collect();
+    // The body mode and the body's a_w moved; the YAML line itself is not in the diff.
+    assert!(changed.iter().any(|l| l.contains("body.bounce")), "{by_card}");
+    assert!(changed.iter().any(|l| l.contains("body_vertical")), "{by_card}");
+    assert!(!by_card.contains("k_s:"), "{by_card}");
+    let by_yaml = diff(&["--no-textconv"]);
+    assert!(by_yaml.contains("+  k_s: {value: 20, unit: N/mm"), "{by_yaml}");
+}
