@@ -29,7 +29,7 @@
 
 use nalgebra::Complex;
 use ridegen_model_spec::derive::Derivation;
-use ridegen_model_spec::spec::{Model, ParameterSet};
+use ridegen_model_spec::spec::{Model, OutputQuantity, ParameterSet};
 use ridegen_runtime::float::max_nan;
 use ridegen_runtime::metrics::Band;
 use ridegen_runtime::road::{RoadProfile, TemporalRoad};
@@ -282,12 +282,15 @@ pub fn contact_offsets(model: &Model, params: &ParameterSet) -> Result<Vec<(Stri
 }
 
 /// The weighting ridegen applies by default to an output of the given kind: Wk for vertical
-/// acceleration, Wd for fore-aft acceleration (ISO 2631-1, seated), none otherwise.
-pub fn default_weighting(kind: &str) -> Option<Weighting> {
+/// acceleration, Wd for fore-aft acceleration (ISO 2631-1, seated), none for the others (they
+/// are not accelerations a person feels). Exhaustive: a new kind must say.
+pub fn default_weighting(kind: OutputQuantity) -> Option<Weighting> {
     match kind {
-        "vertical_acceleration" => Some(Weighting::Wk),
-        "fore_aft_acceleration" => Some(Weighting::Wd),
-        _ => None,
+        OutputQuantity::VerticalAcceleration => Some(Weighting::Wk),
+        OutputQuantity::ForeAftAcceleration => Some(Weighting::Wd),
+        OutputQuantity::VerticalDisplacement
+        | OutputQuantity::SuspensionDeflection
+        | OutputQuantity::DynamicTireForce => None,
     }
 }
 
@@ -590,4 +593,32 @@ pub fn third_octave_rms(
 pub fn nominal_band_hz(n: i32) -> f64 {
     let f = ridegen_runtime::weighting::nominal_centre(n);
     format!("{f:.2e}").parse().unwrap_or(f)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every output kind has its default weighting stated, and exactly the accelerations (what a
+    /// seated person feels, ISO 2631-1) are weighted: the vertical one by Wk, the fore-aft one
+    /// by Wd. Every kind is documented in the model format's table.
+    #[test]
+    fn accelerations_and_only_accelerations_are_weighted_by_default() {
+        let doc = include_str!("../../docs/model-format.md");
+        for q in OutputQuantity::ALL {
+            assert_eq!(default_weighting(q).is_some(), q.unit() == "m/s^2", "{q}");
+            assert!(
+                doc.contains(&format!("| `{}` |", q.name())),
+                "{q} is not in docs/model-format.md"
+            );
+        }
+        assert_eq!(
+            default_weighting(OutputQuantity::VerticalAcceleration),
+            Some(Weighting::Wk)
+        );
+        assert_eq!(
+            default_weighting(OutputQuantity::ForeAftAcceleration),
+            Some(Weighting::Wd)
+        );
+    }
 }

@@ -107,8 +107,8 @@ impl SymMatrix {
 pub struct OutputMap {
     /// Output name.
     pub name: String,
-    /// Kind (YAML name).
-    pub kind: &'static str,
+    /// What it measures.
+    pub kind: crate::spec::OutputQuantity,
     /// SI unit.
     pub unit: &'static str,
     /// Coefficients of q (N).
@@ -348,7 +348,7 @@ pub fn derive(model: &Model) -> Result<Derivation, Diagnostics> {
             let zero_r = vec![Expr::zero(); inputs.len()];
             let mut map = OutputMap {
                 name: o.name.clone(),
-                kind: o.kind.name(),
+                kind: o.kind.quantity(),
                 unit: o.kind.unit(),
                 displacement: zero_n.clone(),
                 velocity: zero_n.clone(),

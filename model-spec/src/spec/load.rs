@@ -1313,14 +1313,6 @@ const MOTIONS: [(&str, Motion); 3] = [
     ("fore_aft", Motion::ForeAft),
 ];
 
-const OUTPUT_KINDS: &[&str] = &[
-    "vertical_acceleration",
-    "fore_aft_acceleration",
-    "vertical_displacement",
-    "suspension_deflection",
-    "dynamic_tire_force",
-];
-
 fn read_outputs(cx: &mut Cx, node: &Node, refs: &Refs, springs: &[String]) -> Vec<Output> {
     let mut out = Vec::new();
     for (key, value) in cx.named(node, "outputs", "output") {
@@ -1386,17 +1378,18 @@ fn read_outputs(cx: &mut Cx, node: &Node, refs: &Refs, springs: &[String]) -> Ve
             );
             None
         };
-        let kind = match kind_text.as_str() {
-            "vertical_acceleration" => target(cx, "point")
+        let quantity = OutputQuantity::ALL.into_iter().find(|q| q.name() == kind_text);
+        let kind = match quantity {
+            Some(OutputQuantity::VerticalAcceleration) => target(cx, "point")
                 .and_then(|t| point_ref(cx, t))
                 .map(OutputKind::VerticalAcceleration),
-            "fore_aft_acceleration" => target(cx, "point")
+            Some(OutputQuantity::ForeAftAcceleration) => target(cx, "point")
                 .and_then(|t| point_ref(cx, t))
                 .map(OutputKind::ForeAftAcceleration),
-            "vertical_displacement" => target(cx, "point")
+            Some(OutputQuantity::VerticalDisplacement) => target(cx, "point")
                 .and_then(|t| point_ref(cx, t))
                 .map(OutputKind::VerticalDisplacement),
-            "suspension_deflection" => {
+            Some(OutputQuantity::SuspensionDeflection) => {
                 target(cx, "spring").and_then(|(name, pos)| match springs.iter().position(|s| *s == name) {
                     Some(i) => Some(OutputKind::SuspensionDeflection(i)),
                     None if cx.poisoned_springs.contains(&name) => None,
@@ -1413,7 +1406,7 @@ fn read_outputs(cx: &mut Cx, node: &Node, refs: &Refs, springs: &[String]) -> Ve
                     }
                 })
             }
-            "dynamic_tire_force" => {
+            Some(OutputQuantity::DynamicTireForce) => {
                 target(cx, "axle").and_then(|(name, pos)| match refs.axles.iter().position(|a| *a == name) {
                     Some(i) => Some(OutputKind::DynamicTireForce(i)),
                     None if cx.poisoned.contains(&name) => None,
@@ -1425,13 +1418,13 @@ fn read_outputs(cx: &mut Cx, node: &Node, refs: &Refs, springs: &[String]) -> Ve
                     }
                 })
             }
-            other => {
+            None => {
                 cx.unknown(
                     kind_node.pos,
                     &join(&path, "kind"),
                     "output kind",
-                    other,
-                    OUTPUT_KINDS,
+                    &kind_text,
+                    &OutputQuantity::ALL.map(OutputQuantity::name),
                 );
                 None
             }

@@ -321,25 +321,80 @@ pub struct Output {
     pub kind: OutputKind,
 }
 
-impl OutputKind {
-    /// The YAML name of the kind.
-    pub fn name(&self) -> &'static str {
+/// What an output measures, without what it refers to: an [`OutputKind`]'s type, which the
+/// derivation's outputs carry on to the analyses (the default ISO 2631-1 weighting of each is
+/// an exhaustive match on it, so a new kind cannot go without one).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum OutputQuantity {
+    /// Vertical acceleration of a point, m/s².
+    VerticalAcceleration,
+    /// Fore-aft acceleration of a point, m/s².
+    ForeAftAcceleration,
+    /// Vertical displacement of a point, m.
+    VerticalDisplacement,
+    /// Deflection of a spring, m.
+    SuspensionDeflection,
+    /// Dynamic tire force of an axle, N.
+    DynamicTireForce,
+}
+
+impl OutputQuantity {
+    /// Every quantity, in the order of the format documentation.
+    pub const ALL: [OutputQuantity; 5] = [
+        OutputQuantity::VerticalAcceleration,
+        OutputQuantity::ForeAftAcceleration,
+        OutputQuantity::VerticalDisplacement,
+        OutputQuantity::SuspensionDeflection,
+        OutputQuantity::DynamicTireForce,
+    ];
+
+    /// The YAML name (`kind:` in a model file).
+    pub fn name(self) -> &'static str {
         match self {
-            OutputKind::VerticalAcceleration(_) => "vertical_acceleration",
-            OutputKind::ForeAftAcceleration(_) => "fore_aft_acceleration",
-            OutputKind::VerticalDisplacement(_) => "vertical_displacement",
-            OutputKind::SuspensionDeflection(_) => "suspension_deflection",
-            OutputKind::DynamicTireForce(_) => "dynamic_tire_force",
+            OutputQuantity::VerticalAcceleration => "vertical_acceleration",
+            OutputQuantity::ForeAftAcceleration => "fore_aft_acceleration",
+            OutputQuantity::VerticalDisplacement => "vertical_displacement",
+            OutputQuantity::SuspensionDeflection => "suspension_deflection",
+            OutputQuantity::DynamicTireForce => "dynamic_tire_force",
         }
     }
 
     /// SI unit.
-    pub fn unit(&self) -> &'static str {
+    pub fn unit(self) -> &'static str {
         match self {
-            OutputKind::VerticalAcceleration(_) | OutputKind::ForeAftAcceleration(_) => "m/s^2",
-            OutputKind::VerticalDisplacement(_) | OutputKind::SuspensionDeflection(_) => "m",
-            OutputKind::DynamicTireForce(_) => "N",
+            OutputQuantity::VerticalAcceleration | OutputQuantity::ForeAftAcceleration => "m/s^2",
+            OutputQuantity::VerticalDisplacement | OutputQuantity::SuspensionDeflection => "m",
+            OutputQuantity::DynamicTireForce => "N",
         }
+    }
+}
+
+impl std::fmt::Display for OutputQuantity {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl OutputKind {
+    /// What it measures.
+    pub fn quantity(&self) -> OutputQuantity {
+        match self {
+            OutputKind::VerticalAcceleration(_) => OutputQuantity::VerticalAcceleration,
+            OutputKind::ForeAftAcceleration(_) => OutputQuantity::ForeAftAcceleration,
+            OutputKind::VerticalDisplacement(_) => OutputQuantity::VerticalDisplacement,
+            OutputKind::SuspensionDeflection(_) => OutputQuantity::SuspensionDeflection,
+            OutputKind::DynamicTireForce(_) => OutputQuantity::DynamicTireForce,
+        }
+    }
+
+    /// The YAML name of the kind.
+    pub fn name(&self) -> &'static str {
+        self.quantity().name()
+    }
+
+    /// SI unit.
+    pub fn unit(&self) -> &'static str {
+        self.quantity().unit()
     }
 }
 
