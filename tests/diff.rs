@@ -402,6 +402,25 @@ fn modes_that_swap_order_are_matched_by_shape_not_index() {
     assert!(pairs.iter().any(|p| p["old_index"] != p["new_index"]));
 }
 
+/// A git repository in `d` with everything in it committed.
+fn commit_all(d: &Path) {
+    git(d, &["init", "-q"]);
+    git(d, &["add", "-A"]);
+    git(
+        d,
+        &[
+            "-c",
+            "user.name=t",
+            "-c",
+            "user.email=t@example.invalid",
+            "commit",
+            "-q",
+            "-m",
+            "model",
+        ],
+    );
+}
+
 fn git(dir: &Path, args: &[&str]) {
     let out = Command::new("git")
         .args(args)
@@ -417,21 +436,7 @@ fn a_git_revision_is_read_with_git_show() {
     let d = dir.path();
     let q = std::fs::read_to_string(Path::new(ROOT).join(QUARTER)).unwrap();
     write(d, "model.yaml", &q);
-    git(d, &["init", "-q"]);
-    git(d, &["add", "model.yaml"]);
-    git(
-        d,
-        &[
-            "-c",
-            "user.name=t",
-            "-c",
-            "user.email=t@example.invalid",
-            "commit",
-            "-q",
-            "-m",
-            "model",
-        ],
-    );
+    commit_all(d);
     let old = "k_s: {value: 16, unit: N/mm";
     assert!(q.contains(old));
     write(d, "model.yaml", &q.replace(old, "k_s: {value: 20, unit: N/mm"));
@@ -739,21 +744,7 @@ fn card_as_git_textconv_diffs_a_model_by_its_consequences() {
     let q = std::fs::read_to_string(Path::new(ROOT).join(QUARTER)).unwrap();
     write(d, "model.yaml", &q);
     write(d, ".gitattributes", "*.yaml diff=ridegen\n");
-    git(d, &["init", "-q"]);
-    git(d, &["add", "model.yaml", ".gitattributes"]);
-    git(
-        d,
-        &[
-            "-c",
-            "user.name=t",
-            "-c",
-            "user.email=t@example.invalid",
-            "commit",
-            "-q",
-            "-m",
-            "model",
-        ],
-    );
+    commit_all(d);
     let old = "k_s: {value: 16, unit: N/mm";
     assert!(q.contains(old));
     write(d, "model.yaml", &q.replace(old, "k_s: {value: 20, unit: N/mm"));
