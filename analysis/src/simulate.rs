@@ -329,20 +329,92 @@ pub struct RoadInput {
     pub contacts: Vec<(String, f64)>,
     /// Per contact: elevation at each sample, m.
     elevation: Vec<Vec<f64>>,
-    /// Per contact: slope dz/dx at each sample.
-    slope: Vec<Vec<f64>>,
+    /// Per contact: elevation rate dz/dt at each sample (speed × slope for a road travelled),
+    /// m/s.
+    velocity: Vec<Vec<f64>>,
     /// Lead-in samples.
     lead: usize,
     /// Record samples.
     record: usize,
-    /// Speed, m/s.
-    speed_mps: f64,
     /// Rate, Hz.
     rate_hz: f64,
     /// Harmonics of the realisation.
     pub harmonics: usize,
     /// Whether the realisation repeats within the simulated distance.
     pub repeats: bool,
+}
+
+impl RoadInput {
+    /// A road input given as histories sampled at `rate_hz`: per contact (in the model's
+    /// contact order, `contacts` naming them with their distance behind the front contact), its
+    /// elevation `r` (m) and elevation rate `ṙ` (m/s) at every sample; the whole record is
+    /// reported (no lead-in). This is how a measured or externally generated input (a Python
+    /// array, an FMU's inputs) enters the one time-domain loop.
+    ///
+    /// Errors: a rate that is not positive and finite, a count of series other than the
+    /// contacts', series of unequal or zero length, a value that is not finite, or more samples
+    /// than the memory cap.
+    pub fn from_histories(
+        contacts: Vec<(String, f64)>,
+        elevation: Vec<Vec<f64>>,
+        velocity: Vec<Vec<f64>>,
+        rate_hz: f64,
+    ) -> Result<Self, SimulateError> {
+        let rate = positive("the sampling rate (Hz)", rate_hz)?;
+        let n = contacts.len();
+        if elevation.len() != n || velocity.len() != n {
+            return Err(SimulateError::Road(format!(
+                "{} elevation and {} rate series given for {n} contacts",
+                elevation.len(),
+                velocity.len()
+            )));
+        }
+        let record = elevation.first().map_or(0, Vec::len);
+        if record == 0 {
+            return Err(SimulateError::Road("the road input has no samples".into()));
+        }
+        if (record as f64) * (2 * n + 1) as f64 > MAX_VALUES {
+            return Err(SimulateError::TooLong {
+                samples: record as f64,
+            });
+        }
+        for (kind, series) in [("elevation", &elevation), ("rate", &velocity)] {
+            for ((name, _), s) in contacts.iter().zip(series.iter()) {
+                if s.len() != record {
+                    return Err(SimulateError::Road(format!(
+                        "the {kind} series of contact `{name}` has {} samples, the first {record}",
+                        s.len()
+                    )));
+                }
+                if let Some(i) = s.iter().position(|x| !x.is_finite()) {
+                    return Err(SimulateError::Road(format!(
+                        "the {kind} series of contact `{name}` is {} at sample {i}",
+                        s[i]
+                    )));
+                }
+            }
+        }
+        Ok(RoadInput {
+            contacts,
+            elevation,
+            velocity,
+            lead: 0,
+            record,
+            rate_hz: rate,
+            harmonics: 0,
+            repeats: false,
+        })
+    }
+
+    /// The sampling rate, Hz.
+    pub fn rate_hz(&self) -> f64 {
+        self.rate_hz
+    }
+
+    /// Samples in the record (after the lead-in).
+    pub fn record_len(&self) -> usize {
+        self.record
+    }
 }
 
 /// Synthesises the road input of a simulation (validating the settings).
@@ -400,17 +472,20 @@ pub fn road_input(
     let harmonics = realisation.realisation().harmonics().len();
     let repeats = grid.period_m() < distance;
     let mut synthesiser = realisation.synthesiser();
-    let (elevation, slope): (Vec<Vec<f64>>, Vec<Vec<f64>>) = contacts
+    let (elevation, velocity): (Vec<Vec<f64>>, Vec<Vec<f64>>) = contacts
         .iter()
-        .map(|(_, d)| synthesiser.sample(-d, total))
+        .map(|(_, d)| {
+            let (z, mut slope) = synthesiser.sample(-d, total);
+            slope.iter_mut().for_each(|s| *s *= v);
+            (z, slope)
+        })
         .unzip();
     Ok(RoadInput {
         contacts,
         elevation,
-        slope,
+        velocity,
         lead,
         record,
-        speed_mps: v,
         rate_hz: rate,
         harmonics,
         repeats,
@@ -687,7 +762,6 @@ pub fn simulate_with<S: Stepper>(
     road: &RoadInput,
 ) -> Result<Simulation, SimulateError> {
     let rate = road.rate_hz;
-    let v = road.speed_mps;
     positive("the sampling rate (Hz)", rate)?;
     let r_count = road.contacts.len();
     if r_count != stepper.inputs() {
@@ -711,7 +785,7 @@ pub fn simulate_with<S: Stepper>(
         });
     }
     let dt = 1.0 / rate;
-    let (elev, slope) = (&road.elevation, &road.slope);
+    let (elev, velocity) = (&road.elevation, &road.velocity);
     let (harmonics, repeats) = (road.harmonics, road.repeats);
     let mut filters: Vec<Option<DigitalWeighting>> = info
         .iter()
@@ -726,7 +800,7 @@ pub fn simulate_with<S: Stepper>(
     for i in 0..total {
         for j in 0..r_count {
             u[j] = elev[j][i];
-            u[r_count + j] = v * slope[j][i];
+            u[r_count + j] = velocity[j][i];
         }
         if i == 0 {
             stepper.start(&u);
@@ -1002,7 +1076,7 @@ mod stepping_tests {
         for i in 0..road.lead + road.record {
             for j in 0..nr {
                 r[j] = road.elevation[j][i];
-                rd[j] = road.speed_mps * road.slope[j][i];
+                rd[j] = road.velocity[j][i];
             }
             if i == 0 {
                 reference.set_state(DVector::zeros(n), DVector::zeros(n), &r, &rd);
@@ -1032,5 +1106,57 @@ mod stepping_tests {
                 );
             }
         }
+    }
+
+    /// A road input given as histories (the path of an array or an FMU's inputs) runs exactly
+    /// as the synthesised input it was copied from; bad histories are refused with the reason.
+    #[test]
+    fn histories_run_as_the_synthesised_input_they_copy() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../models/tractor_semitrailer.yaml");
+        let d = derive(&load_file(std::path::Path::new(path)).expect("loads")).expect("derives");
+        let params = d.model.default_parameters();
+        let model = InterpretedModel::new(&d, &params).expect("evaluates");
+        let requests = crate::response::default_requests(&model);
+        let settings = SimulationSettings {
+            road: RoadProfile::parse("iso8608:B").expect("road"),
+            speed_mps: 20.0,
+            duration_s: 2.0,
+            rate_hz: 400.0,
+            seed: 3,
+            lead_in_s: 0.0,
+        };
+        let road = road_input(&model, &params, &settings).expect("road");
+        assert_eq!(road.lead, 0);
+        let copy = RoadInput::from_histories(
+            road.contacts.clone(),
+            road.elevation.clone(),
+            road.velocity.clone(),
+            road.rate_hz,
+        )
+        .expect("valid histories");
+        let a = simulate_on(&model, &requests, &road).expect("simulates");
+        let b = simulate_on(&model, &requests, &copy).expect("simulates");
+        assert_eq!(a.outputs, b.outputs);
+        assert_eq!(copy.record_len(), road.record_len());
+
+        let c = road.contacts.clone();
+        let n = c.len();
+        let ok = vec![vec![0.0; 8]; n];
+        let bad = |e: Vec<Vec<f64>>, v: Vec<Vec<f64>>, rate: f64| {
+            RoadInput::from_histories(c.clone(), e, v, rate)
+                .unwrap_err()
+                .to_string()
+        };
+        assert!(bad(ok.clone(), ok.clone(), 0.0).contains("rate"));
+        assert!(bad(ok.clone(), ok.clone(), f64::NAN).contains("rate"));
+        assert!(bad(ok[1..].to_vec(), ok.clone(), 100.0).contains("contacts"));
+        let mut short = ok.clone();
+        short[2].pop();
+        assert!(bad(short, ok.clone(), 100.0).contains(&c[2].0));
+        let mut nan = ok.clone();
+        nan[1][5] = f64::NAN;
+        let e = bad(ok.clone(), nan, 100.0);
+        assert!(e.contains("NaN") && e.contains("sample 5"), "{e}");
+        assert!(bad(vec![vec![]; n], vec![vec![]; n], 100.0).contains("no samples"));
     }
 }
