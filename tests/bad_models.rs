@@ -506,7 +506,7 @@ fn unknown_output_kind_lists_the_kinds() {
         "error: unknown output kind 'vertical_jerk'
   --> demo.yaml:12:16
    = at: outputs.jerk.kind
-   = hint: one of: vertical_acceleration, fore_aft_acceleration, vertical_displacement, suspension_deflection, dynamic_tire_force
+   = hint: one of: vertical_acceleration, fore_aft_acceleration, vertical_displacement, suspension_deflection, dynamic_tire_force, pitch_acceleration, relative_displacement, suspension_velocity, articulation_angle, joint_force
 1 error in demo.yaml",
     );
 }
@@ -1185,7 +1185,7 @@ error: a bare number (0.1) has no unit; this field needs a length (m)
 error: unknown output kind 'vertical_jerk'
   --> {file}:21:16
    = at: outputs.jerk.kind
-   = hint: one of: vertical_acceleration, fore_aft_acceleration, vertical_displacement, suspension_deflection, dynamic_tire_force
+   = hint: one of: vertical_acceleration, fore_aft_acceleration, vertical_displacement, suspension_deflection, dynamic_tire_force, pitch_acceleration, relative_displacement, suspension_velocity, articulation_angle, joint_force
 error: unknown key 'descripton'
   --> {file}:22:1
    = at: descripton
@@ -1281,4 +1281,117 @@ fn mutated_models_never_panic() {
     assert!(invalid >= 50, "only {invalid} of 200 mutations were invalid");
     assert!(fine >= 20, "only {fine} of 200 mutations still derived");
     eprintln!("mutations: {invalid} invalid, {not_derived} not derivable, {fine} fine");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Output kinds of the rotational, relative and joint-force family
+// ---------------------------------------------------------------------------------------------
+
+/// One output (line 25) appended to ARTIC under `outputs:` (line 24).
+fn artic_with_output(line: &str) -> String {
+    format!("{ARTIC}outputs:\n  {line}\n")
+}
+
+#[test]
+fn joint_force_outputs_are_checked_where_written() {
+    assert_problems(
+        &artic_with_output("f: {kind: joint_force, joint: fifth_whel, component: vertical}"),
+        "error: unknown joint 'fifth_whel'
+  --> demo.yaml:25:33
+   = at: outputs.f.joint
+   = hint: did you mean 'fifth_wheel'?
+1 error in demo.yaml",
+    );
+    assert_problems(
+        &artic_with_output("f: {kind: joint_force, joint: fifth_wheel, component: lateral}"),
+        "error: unknown joint force component 'lateral'
+  --> demo.yaml:25:57
+   = at: outputs.f.component
+   = hint: one of: vertical, fore_aft
+1 error in demo.yaml",
+    );
+    assert_problems(
+        &artic_with_output("f: {kind: joint_force, joint: fifth_wheel}"),
+        "error: a joint_force output needs `component`
+  --> demo.yaml:25:6
+   = at: outputs.f
+   = hint: `component`: vertical or fore_aft
+1 error in demo.yaml",
+    );
+    // Without fore-aft motion the model has no fore-aft force at the pin.
+    let no_fore_aft = ARTIC.replace(", fore_aft]", "]");
+    assert_problems(
+        &format!(
+            "{no_fore_aft}outputs:\n  f: {{kind: joint_force, joint: fifth_wheel, component: fore_aft}}\n"
+        ),
+        "error: this joint's bodies have no fore_aft motion, so the model has no fore-aft force at it
+  --> demo.yaml:25:57
+   = at: outputs.f.component
+   = hint: give both bodies the fore_aft motion to model it
+1 error in demo.yaml",
+    );
+}
+
+#[test]
+fn guide_joints_transmit_no_vertical_force() {
+    let yaml = bundled("tractor_suspended_cab.yaml");
+    let yaml = yaml.replacen(
+        "\noutputs:",
+        "\noutputs:\n  cab_lift: {kind: joint_force, joint: cab_guide, component: vertical}",
+        1,
+    );
+    let (line, column) = locate(&yaml, "vertical}");
+    assert_problems(
+        &yaml.replace("tractor_suspended_cab.yaml", "demo.yaml"),
+        &format!(
+            "error: a guide joint slides freely in the vertical, so it transmits no vertical force
+  --> demo.yaml:{line}:{column}
+   = at: outputs.cab_lift.component
+   = hint: use `component: fore_aft`, or make the joint a pin
+1 error in demo.yaml"
+        ),
+    );
+}
+
+#[test]
+fn rotational_and_relative_outputs_are_checked_where_written() {
+    assert_problems(
+        &artic_with_output("a: {kind: articulation_angle, joint: fifth_wheel, point: tractor}"),
+        "error: an articulation_angle output takes `joint`, not `point`
+  --> demo.yaml:25:60
+   = at: outputs.a.point
+1 error in demo.yaml",
+    );
+    assert_problems(
+        &artic_with_output("r: {kind: relative_displacement, from: tractor, to: tractor}"),
+        "error: a relative displacement of a point to itself is zero
+  --> demo.yaml:25:55
+   = at: outputs.r.to
+   = hint: name two different points
+1 error in demo.yaml",
+    );
+    assert_problems(
+        &artic_with_output("v: {kind: suspension_velocity, spring: front, damper: front}"),
+        "error: give `spring` or `damper`, not both
+  --> demo.yaml:25:57
+   = at: outputs.v.damper
+   = hint: keep the one you mean
+1 error in demo.yaml",
+    );
+    assert_problems(
+        &artic_with_output("p: {kind: pitch_acceleration, body: tractr}"),
+        "error: unknown body 'tractr'
+  --> demo.yaml:25:39
+   = at: outputs.p.body
+   = hint: did you mean 'tractor'?
+1 error in demo.yaml",
+    );
+    assert_problems(
+        &format!("{QUARTER}outputs:\n  p: {{kind: pitch_acceleration, body: body}}\n"),
+        "error: this body does not pitch, so its pitch acceleration is zero
+  --> demo.yaml:12:39
+   = at: outputs.p.body
+   = hint: add pitch to the body's motions, or name a body that pitches
+1 error in demo.yaml",
+    );
 }

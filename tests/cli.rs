@@ -168,11 +168,34 @@ fn quarter_car_modes_match_the_closed_form() {
 #[test]
 fn static_json_has_the_documented_shape_and_balances_the_weight() {
     let v = json_ok(&["static", TRACTOR, "--format", "json"]);
-    assert_eq!(keys(&v), sorted(&["total_weight_n", "contacts", "deflections"]));
+    assert_eq!(
+        keys(&v),
+        sorted(&["total_weight_n", "contacts", "deflections", "joints"])
+    );
     // Table 3: tractor, loaded semi-trailer and the six axles.
     let mass = 3259.0 + 33_400.0 + 426.0 + 765.0 + 4.0 * 690.0;
     let weight = number(&v["total_weight_n"]);
     assert!(rel_close(weight, G * mass, 1e-12), "{weight} N vs {} N", G * mass);
+    // The fifth wheel: the documented fields; it carries the part of the trailer and its three
+    // axles (33 400 + 3 × 690 kg, Table 3) that the trailer's tires (q_4..q_6) do not.
+    let joints = v["joints"].as_array().expect("joints is a list");
+    assert_eq!(joints.len(), 1);
+    assert_eq!(keys(&joints[0]), sorted(&["name", "vertical_n", "fore_aft_n"]));
+    assert_eq!(joints[0]["name"], "fifth_wheel");
+    let pin = number(&joints[0]["vertical_n"]);
+    let trailer_tires: f64 = v["contacts"].as_array().unwrap()[3..]
+        .iter()
+        .map(|c| number(&c["load_n"]))
+        .sum();
+    let trailer_weight = G * (33_400.0 + 3.0 * 690.0);
+    assert!(
+        rel_close(pin + trailer_tires, trailer_weight, 1e-9),
+        "pin {pin} N + trailer tires {trailer_tires} N vs {trailer_weight} N"
+    );
+    assert!(
+        number(&joints[0]["fore_aft_n"]).abs() < 1e-6 * pin,
+        "no static fore-aft force"
+    );
 
     let contacts = v["contacts"].as_array().expect("contacts is a list");
     let names: Vec<&str> = contacts.iter().map(|c| c["name"].as_str().unwrap()).collect();

@@ -805,9 +805,9 @@ impl<'a> FullKinematics<'a> {
         }
         for (a, axle) in self.model.axles.iter().enumerate() {
             let tire = if stiffness {
-                Some(&axle.tire_stiffness)
+                Some(&axle.tire.stiffness)
             } else {
-                axle.tire_damping.as_ref()
+                axle.tire.damping.as_ref()
             };
             if let Some(t) = tire {
                 let i = self.axle_coordinate(a);
@@ -824,9 +824,9 @@ impl<'a> FullKinematics<'a> {
             let axle = &self.model.axles[r.axle];
             assert_eq!(axle.contact, r.name);
             let tire = if stiffness {
-                Some(&axle.tire_stiffness)
+                Some(&axle.tire.stiffness)
             } else {
-                axle.tire_damping.as_ref()
+                axle.tire.damping.as_ref()
             };
             if let Some(t) = tire {
                 k[(self.axle_coordinate(r.axle), j)] = eval(&t.expr, self.p);

@@ -7,7 +7,7 @@
 
 use nalgebra::{DMatrix, DVector};
 use ridegen_model_spec::derive::{Derivation, EvalError, NumericModel};
-use ridegen_model_spec::spec::ParameterSet;
+use ridegen_model_spec::spec::{JointComponent, ParameterSet};
 use ridegen_runtime::modes::{self, Mode, ModesError};
 use ridegen_runtime::statics::{self, StaticsError};
 use std::fmt;
@@ -70,6 +70,21 @@ pub struct StaticEquilibrium {
     pub contact_loads: Vec<(String, f64)>,
     /// Static displacement of each coordinate from the unloaded geometry (m or rad).
     pub deflections: Vec<(String, f64)>,
+    /// Every joint's static force on its second body, in joint order.
+    pub joints: Vec<JointLoad>,
+}
+
+/// A joint's static force on its second body (docs/model-format.md, "Joint forces"): vertical
+/// up and fore-aft forward positive; `None` for a component the joint does not constrain in
+/// the model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointLoad {
+    /// The joint's name.
+    pub name: String,
+    /// Vertical force, N.
+    pub vertical_n: Option<f64>,
+    /// Fore-aft force, N.
+    pub fore_aft_n: Option<f64>,
 }
 
 /// Undamped and damped modes of `derivation` at `params`, sorted by undamped frequency: the
@@ -132,8 +147,33 @@ impl<'d> InterpretedModel<'d> {
                 (c.name.clone(), -kt * z)
             })
             .collect();
+        let mut joints: Vec<JointLoad> = self
+            .derivation
+            .model
+            .joints
+            .iter()
+            .map(|j| JointLoad {
+                name: j.name.clone(),
+                vertical_n: None,
+                fore_aft_n: None,
+            })
+            .collect();
+        for (f, (gravity, row)) in self
+            .derivation
+            .joint_forces
+            .iter()
+            .zip(&self.numeric.joint_forces)
+        {
+            let value = gravity + row.iter().zip(q.iter()).map(|(a, b)| a * b).sum::<f64>();
+            let load = &mut joints[f.joint];
+            match f.component {
+                JointComponent::Vertical => load.vertical_n = Some(value),
+                JointComponent::ForeAft => load.fore_aft_n = Some(value),
+            }
+        }
         Ok(StaticEquilibrium {
             total_weight: self.numeric.total_weight,
+            joints,
             contact_loads,
             deflections: self
                 .derivation

@@ -281,16 +281,22 @@ pub fn contact_offsets(model: &Model, params: &ParameterSet) -> Result<Vec<(Stri
     Ok(stations.into_iter().map(|(n, x)| (n, front - x)).collect())
 }
 
-/// The weighting ridegen applies by default to an output of the given kind: Wk for vertical
-/// acceleration, Wd for fore-aft acceleration (ISO 2631-1, seated), none for the others (they
-/// are not accelerations a person feels). Exhaustive: a new kind must say.
+/// The weighting ridegen applies by default to an output of the given kind (ISO 2631-1:1997,
+/// seated, Table 1): Wk for vertical acceleration, Wd for fore-aft acceleration, We for pitch
+/// (rotational) acceleration; none for the others (they are not accelerations a person feels).
+/// Exhaustive: a new kind must say.
 pub fn default_weighting(kind: OutputQuantity) -> Option<Weighting> {
     match kind {
         OutputQuantity::VerticalAcceleration => Some(Weighting::Wk),
         OutputQuantity::ForeAftAcceleration => Some(Weighting::Wd),
+        OutputQuantity::PitchAcceleration => Some(Weighting::We),
         OutputQuantity::VerticalDisplacement
         | OutputQuantity::SuspensionDeflection
-        | OutputQuantity::DynamicTireForce => None,
+        | OutputQuantity::DynamicTireForce
+        | OutputQuantity::RelativeDisplacement
+        | OutputQuantity::SuspensionVelocity
+        | OutputQuantity::ArticulationAngle
+        | OutputQuantity::JointForce => None,
     }
 }
 
@@ -601,12 +607,13 @@ mod tests {
 
     /// Every output kind has its default weighting stated, and exactly the accelerations (what a
     /// seated person feels, ISO 2631-1) are weighted: the vertical one by Wk, the fore-aft one
-    /// by Wd. Every kind is documented in the model format's table.
+    /// by Wd, the pitch one by We. Every kind is documented in the model format's table.
     #[test]
     fn accelerations_and_only_accelerations_are_weighted_by_default() {
         let doc = include_str!("../../docs/model-format.md");
         for q in OutputQuantity::ALL {
-            assert_eq!(default_weighting(q).is_some(), q.unit() == "m/s^2", "{q}");
+            assert_eq!(default_weighting(q).is_some(), q.is_acceleration(), "{q}");
+            assert_eq!(q.is_acceleration(), q.unit().ends_with("/s^2"), "{q}");
             assert!(
                 doc.contains(&format!("| `{}` |", q.name())),
                 "{q} is not in docs/model-format.md"
@@ -619,6 +626,10 @@ mod tests {
         assert_eq!(
             default_weighting(OutputQuantity::ForeAftAcceleration),
             Some(Weighting::Wd)
+        );
+        assert_eq!(
+            default_weighting(OutputQuantity::PitchAcceleration),
+            Some(Weighting::We)
         );
     }
 }

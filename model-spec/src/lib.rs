@@ -26,6 +26,7 @@
 pub mod bench_models;
 pub mod derive;
 pub mod diagnostics;
+pub mod kinds;
 pub mod reader;
 pub mod source;
 pub mod spec;

@@ -360,6 +360,15 @@ pub fn static_json(eq: &StaticEquilibrium) -> String {
             })
             .collect(),
         deflections: named(eq.deflections.iter().map(|(n, v)| (n.as_str(), *v))),
+        joints: eq
+            .joints
+            .iter()
+            .map(|j| json::JointLoad {
+                name: &j.name,
+                vertical_n: j.vertical_n,
+                fore_aft_n: j.fore_aft_n,
+            })
+            .collect(),
     })
 }
 
@@ -387,6 +396,23 @@ pub fn static_text(d: &Derivation, eq: &StaticEquilibrium) -> String {
             (v * 1000.0, "mm")
         };
         let _ = writeln!(s, "{:<20} {:>10.3} {unit}", n, shown);
+    }
+    if !eq.joints.is_empty() {
+        let _ = writeln!(
+            s,
+            "\n{:<16} {:>14} {:>14}   (force on the joint's second body; up, forward positive)",
+            "joint", "vertical [N]", "fore-aft [N]"
+        );
+        let cell = |v: Option<f64>| v.map_or_else(|| "—".to_string(), |v| format!("{v:.1}"));
+        for j in &eq.joints {
+            let _ = writeln!(
+                s,
+                "{:<16} {:>14} {:>14}",
+                j.name,
+                cell(j.vertical_n),
+                cell(j.fore_aft_n)
+            );
+        }
     }
     s
 }

@@ -253,6 +253,20 @@ pub struct Static<'a> {
     pub contacts: Vec<ContactLoad<'a>>,
     /// Static deflection by coordinate (m or rad).
     pub deflections: Named<&'a str, f64>,
+    /// Every joint's static force on its second body (up and forward positive; `null` for a
+    /// component the joint does not constrain in the model).
+    pub joints: Vec<JointLoad<'a>>,
+}
+
+/// A joint's static force on its second body.
+#[derive(Debug, Serialize)]
+pub struct JointLoad<'a> {
+    /// The joint's name.
+    pub name: &'a str,
+    /// Vertical force, N, up positive.
+    pub vertical_n: Option<f64>,
+    /// Fore-aft force, N, forward positive.
+    pub fore_aft_n: Option<f64>,
 }
 
 /// A tire's static contact load.
@@ -692,10 +706,15 @@ mod tests {
                 load_n: f64::NAN,
             }],
             deflections: named([("z", -0.0), ("theta", 1e-7), ("z", 2.5)]),
+            joints: vec![JointLoad {
+                name: "pin",
+                vertical_n: Some(3.0),
+                fore_aft_n: None,
+            }],
         };
         assert_eq!(
             serde_json::to_string(&s).unwrap(),
-            r#"{"total_weight_n":1.0,"contacts":[{"name":"front","load_n":null}],"deflections":{"z":2.5,"theta":1e-7}}"#
+            r#"{"total_weight_n":1.0,"contacts":[{"name":"front","load_n":null}],"deflections":{"z":2.5,"theta":1e-7},"joints":[{"name":"pin","vertical_n":3.0,"fore_aft_n":null}]}"#
         );
         let m = Matrices {
             coordinates: vec!["z"],

@@ -3,7 +3,8 @@
 
 use super::kinematics::{Kinematics, Lin};
 use crate::diagnostics::{Diagnostic, Severity};
-use crate::spec::{CoordinateId, ForeAft, JointKind, Model, Motion};
+use crate::kinds::JointComponent;
+use crate::spec::{CoordinateId, ForeAft, Model, Motion};
 use crate::symbolic::Expr;
 use crate::yaml::Pos;
 
@@ -17,6 +18,16 @@ struct Origin {
 struct Row {
     lin: Lin,
     origin: Origin,
+    /// The joint component the row constrains (None: the fore-aft treatment).
+    joint: Option<(usize, JointComponent)>,
+}
+
+/// A constraint row as solved: the row of `A` over the full coordinates, what it constrains,
+/// and the full coordinate it was solved for (its pivot).
+pub(crate) struct SolvedRow {
+    pub lin: Lin,
+    pub joint: Option<(usize, JointComponent)>,
+    pub pivot: usize,
 }
 
 /// The solved constraints: `q_dep = Σ coefficient · q_indep`.
@@ -25,6 +36,8 @@ pub(crate) struct Solution {
     pub dependent: Vec<CoordinateId>,
     /// For every full coordinate, its expression in the independent ones.
     map: Vec<Vec<Expr>>,
+    /// The rows of `A q_full = 0`, in order, with their pivots.
+    pub rows: Vec<SolvedRow>,
 }
 
 impl Solution {
@@ -47,36 +60,21 @@ impl Solution {
 
 fn constraint_rows(model: &Model, kin: &Kinematics) -> Vec<Row> {
     let mut rows = Vec::new();
-    for (j, joint) in model.joints.iter().enumerate() {
-        let [a, b] = joint.bodies;
-        let path = format!("joints.{}", joint.name);
-        let both_fore_aft = model.bodies[a].has(Motion::ForeAft) && model.bodies[b].has(Motion::ForeAft);
-        if joint.kind == JointKind::Pin {
-            rows.push(Row {
-                lin: kin
-                    .body_vertical(a, &joint.x.expr)
-                    .sub(&kin.body_vertical(b, &joint.x.expr)),
-                origin: Origin {
-                    what: format!("the vertical component of joint '{}'", model.joints[j].name),
-                    pos: joint.pos,
-                    path: path.clone(),
-                },
-            });
-        }
-        // Without fore-aft motion on either body a pin transmits only vertical motion (the
-        // horizontal coincidence would wrongly tie the two pitch angles together).
-        if both_fore_aft {
-            rows.push(Row {
-                lin: kin
-                    .body_fore_aft(a, &joint.z.expr)
-                    .sub(&kin.body_fore_aft(b, &joint.z.expr)),
-                origin: Origin {
-                    what: format!("the fore-aft component of joint '{}'", joint.name),
-                    pos: joint.pos,
-                    path,
-                },
-            });
-        }
+    for row in crate::kinds::joint::constraint_rows(model, kin) {
+        let joint = &model.joints[row.joint];
+        rows.push(Row {
+            lin: row.lin,
+            origin: Origin {
+                what: format!(
+                    "the {} component of joint '{}'",
+                    row.component.name().replace('_', "-"),
+                    joint.name
+                ),
+                pos: joint.pos,
+                path: format!("joints.{}", joint.name),
+            },
+            joint: Some((row.joint, row.component)),
+        });
     }
     let fore_aft_bodies: Vec<usize> = (0..model.bodies.len())
         .filter(|&i| model.bodies[i].has(Motion::ForeAft))
@@ -105,6 +103,7 @@ fn constraint_rows(model: &Model, kin: &Kinematics) -> Vec<Row> {
                         pos: model.fore_aft_pos,
                         path: "fore_aft".into(),
                     },
+                    joint: None,
                 });
             }
             ForeAft::Locked => rows.push(Row {
@@ -114,6 +113,7 @@ fn constraint_rows(model: &Model, kin: &Kinematics) -> Vec<Row> {
                     pos: model.fore_aft_pos,
                     path: "fore_aft".into(),
                 },
+                joint: None,
             }),
             ForeAft::Free => {}
         }
@@ -184,6 +184,7 @@ pub(crate) fn solve(model: &Model, kin: &Kinematics, diags: &mut Vec<Diagnostic>
     // Gauss–Jordan: each accepted row is normalised so its pivot entry is 1 and the pivot is
     // eliminated from every other accepted row.
     let mut reduced: Vec<(usize, Vec<Expr>)> = Vec::new(); // (pivot column, row)
+    let mut solved_rows: Vec<SolvedRow> = Vec::new();
     let mut ok = true;
     for row in rows {
         let mut r = row.lin.0.clone();
@@ -264,6 +265,11 @@ pub(crate) fn solve(model: &Model, kin: &Kinematics, diags: &mut Vec<Diagnostic>
             }
         }
         reduced.push((p, r));
+        solved_rows.push(SolvedRow {
+            lin: row.lin,
+            joint: row.joint,
+            pivot: p,
+        });
     }
     if !ok {
         return None;
@@ -335,5 +341,6 @@ pub(crate) fn solve(model: &Model, kin: &Kinematics, diags: &mut Vec<Diagnostic>
         independent,
         dependent,
         map,
+        rows: solved_rows,
     })
 }

@@ -26,9 +26,10 @@
 
 mod constraints;
 mod energy;
-mod kinematics;
+pub(crate) mod kinematics;
 mod numeric;
 mod print;
+mod reactions;
 pub mod structure;
 
 pub use energy::{EnergyTerm, QuadraticForm};
@@ -37,7 +38,8 @@ pub use numeric::{
 };
 
 use crate::diagnostics::{Diagnostic, Diagnostics, Severity};
-use crate::spec::{CoordinateId, ForeAft, Model, Motion, OutputKind};
+use crate::kinds::{self, DeriveCx};
+use crate::spec::{CoordinateId, ForeAft, Model, Motion};
 use crate::symbolic::{Expr, Symbol};
 use kinematics::{Kinematics, Lin};
 
@@ -123,6 +125,31 @@ pub struct OutputMap {
     pub road_rate: Vec<Expr>,
 }
 
+impl OutputMap {
+    /// An output of `kind` that reads nothing yet, over `n` coordinates and `r` road inputs.
+    pub(crate) fn zero(name: &str, kind: crate::spec::OutputQuantity, n: usize, r: usize) -> OutputMap {
+        OutputMap {
+            name: name.to_string(),
+            kind,
+            unit: kind.unit(),
+            displacement: vec![Expr::zero(); n],
+            velocity: vec![Expr::zero(); n],
+            acceleration: vec![Expr::zero(); n],
+            road: vec![Expr::zero(); r],
+            road_rate: vec![Expr::zero(); r],
+        }
+    }
+}
+
+/// The potential energy V over `(q, r)` and the dissipation D over `(q̇, ṙ)` being assembled:
+/// variable `i < n` is a coordinate, `n + j` road input `j`.
+pub(crate) struct EnergyTerms {
+    /// V.
+    pub potential: QuadraticForm,
+    /// D.
+    pub dissipation: QuadraticForm,
+}
+
 /// A tire's contact, for static loads.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Contact {
@@ -182,6 +209,81 @@ pub struct Derivation {
     pub potential: QuadraticForm,
     /// D over (q̇, ṙ).
     pub dissipation: QuadraticForm,
+    /// Every joint's reaction, per component it constrains (see [`JointForce`]).
+    pub joint_forces: Vec<JointForce>,
+}
+
+/// The force a joint exerts on its **second** body (the trailer at a fifth wheel), in one
+/// component (vertical up, fore-aft forward positive), from the Lagrange multiplier of its
+/// constraint row (`reactions`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointForce {
+    /// Index into the model's joints.
+    pub joint: usize,
+    /// The component.
+    pub component: crate::kinds::JointComponent,
+    /// The dynamic force about the static equilibrium, linear in q, q̇, q̈, r, ṙ (named
+    /// `<joint>.<component>`).
+    pub dynamic: OutputMap,
+    /// The force in the unloaded geometry (q = 0) under gravity: the static force is
+    /// `gravity + dynamic.displacement · q_s`.
+    pub gravity: Expr,
+}
+
+/// The three energies of a model over the columns of a [`DeriveCx`].
+pub(crate) struct Energies {
+    /// T over q̇.
+    pub kinetic: QuadraticForm,
+    /// V over (q, r).
+    pub potential: QuadraticForm,
+    /// D over (q̇, ṙ).
+    pub dissipation: QuadraticForm,
+}
+
+/// Assembles T (bodies' and axles' masses and inertias; an axle moves fore-aft with its parent
+/// body's CG), and V and D from every element kind, over the columns of `cx` and `nr` road
+/// inputs.
+pub(crate) fn energies(cx: &DeriveCx, nr: usize) -> Energies {
+    let (model, kin, n) = (cx.model, cx.kin, cx.n);
+    let mut kinetic = QuadraticForm::new(n);
+    for (i, b) in model.bodies.iter().enumerate() {
+        for motion in [Motion::Bounce, Motion::ForeAft] {
+            if b.has(motion) {
+                kinetic.add(
+                    &b.mass.expr,
+                    cx.direction(&kin.coordinate(CoordinateId::Body(i, motion))),
+                );
+            }
+        }
+        if let (true, Some(inertia)) = (b.has(Motion::Pitch), &b.pitch_inertia) {
+            kinetic.add(
+                &inertia.expr,
+                cx.direction(&kin.coordinate(CoordinateId::Body(i, Motion::Pitch))),
+            );
+        }
+    }
+    for (a, axle) in model.axles.iter().enumerate() {
+        kinetic.add(
+            &axle.mass.expr,
+            cx.direction(&kin.coordinate(CoordinateId::Axle(a))),
+        );
+        if model.bodies[axle.body].has(Motion::ForeAft) {
+            kinetic.add(
+                &axle.mass.expr,
+                cx.direction(&kin.coordinate(CoordinateId::Body(axle.body, Motion::ForeAft))),
+            );
+        }
+    }
+    let mut terms = EnergyTerms {
+        potential: QuadraticForm::new(n + nr),
+        dissipation: QuadraticForm::new(n + nr),
+    };
+    kinds::add_energies(cx, &mut terms);
+    Energies {
+        kinetic,
+        potential: terms.potential,
+        dissipation: terms.dissipation,
+    }
 }
 
 /// Symbol for a generalised displacement.
@@ -249,67 +351,28 @@ pub fn derive(model: &Model) -> Result<Derivation, Diagnostics> {
     // Energies as structured quadratic forms (see `energy`): T over q̇, V over (q, r), D over
     // (q̇, ṙ); variable index i < n is a coordinate, n + j is road input j.
     let nr = inputs.len();
-    let dense = |coeffs: Vec<Expr>| coeffs.into_iter().enumerate();
-    let mut kinetic = QuadraticForm::new(n);
-    for (i, b) in model.bodies.iter().enumerate() {
-        for motion in [Motion::Bounce, Motion::ForeAft] {
-            if b.has(motion) {
-                kinetic.add(
-                    &b.mass.expr,
-                    dense(reduce(&kin.coordinate(CoordinateId::Body(i, motion)))),
-                );
-            }
-        }
-        if let (true, Some(inertia)) = (b.has(Motion::Pitch), &b.pitch_inertia) {
-            kinetic.add(
-                &inertia.expr,
-                dense(reduce(&kin.coordinate(CoordinateId::Body(i, Motion::Pitch)))),
-            );
-        }
-    }
-    for (a, axle) in model.axles.iter().enumerate() {
-        kinetic.add(
-            &axle.mass.expr,
-            dense(reduce(&kin.coordinate(CoordinateId::Axle(a)))),
-        );
-        if model.bodies[axle.body].has(Motion::ForeAft) {
-            kinetic.add(
-                &axle.mass.expr,
-                dense(reduce(
-                    &kin.coordinate(CoordinateId::Body(axle.body, Motion::ForeAft)),
-                )),
-            );
-        }
-    }
-    let mut potential = QuadraticForm::new(n + nr);
-    let mut dissipation = QuadraticForm::new(n + nr);
-    for s in &model.springs {
-        potential.add(
-            &s.coefficient.expr,
-            dense(reduce(&kin.anchor(&s.from).sub(&kin.anchor(&s.to)))),
-        );
-    }
-    for d in &model.dampers {
-        dissipation.add(
-            &d.coefficient.expr,
-            dense(reduce(&kin.anchor(&d.from).sub(&kin.anchor(&d.to)))),
-        );
-    }
-    let mut contacts = Vec::new();
-    for (a, axle) in model.axles.iter().enumerate() {
-        let za = reduce(&kin.coordinate(CoordinateId::Axle(a)));
-        // Tire deflection z_a − r_a.
-        let with_road = |za: &[Expr]| dense(za.to_vec()).chain(std::iter::once((n + a, Expr::int(-1))));
-        potential.add(&axle.tire_stiffness.expr, with_road(&za));
-        if let Some(ct) = &axle.tire_damping {
-            dissipation.add(&ct.expr, with_road(&za));
-        }
-        contacts.push(Contact {
+    let reduced = DeriveCx {
+        model,
+        kin: &kin,
+        reduce: &reduce,
+        n,
+        joint_forces: &[],
+    };
+    let Energies {
+        kinetic,
+        potential,
+        dissipation,
+    } = energies(&reduced, nr);
+    let contacts: Vec<Contact> = model
+        .axles
+        .iter()
+        .enumerate()
+        .map(|(a, axle)| Contact {
             name: axle.contact.clone(),
-            tire_stiffness: axle.tire_stiffness.expr.clone(),
-            axle_displacement: za,
-        });
-    }
+            tire_stiffness: axle.tire.stiffness.expr.clone(),
+            axle_displacement: reduce(&kin.coordinate(CoordinateId::Axle(a))),
+        })
+        .collect();
 
     // Lagrange's equations: the second derivatives of the energies.
     let mass = kinetic.hessian(0..n, 0..n, 1);
@@ -340,45 +403,6 @@ pub fn derive(model: &Model) -> Result<Derivation, Diagnostics> {
     let vg = &g * &vg;
     let gravity_force: Vec<Expr> = q.iter().map(|s| vg.diff(s).neg()).collect();
 
-    let outputs = model
-        .outputs
-        .iter()
-        .map(|o| {
-            let zero_n = vec![Expr::zero(); n];
-            let zero_r = vec![Expr::zero(); inputs.len()];
-            let mut map = OutputMap {
-                name: o.name.clone(),
-                kind: o.kind.quantity(),
-                unit: o.kind.unit(),
-                displacement: zero_n.clone(),
-                velocity: zero_n.clone(),
-                acceleration: zero_n,
-                road: zero_r.clone(),
-                road_rate: zero_r,
-            };
-            match &o.kind {
-                OutputKind::VerticalAcceleration(p) => map.acceleration = reduce(&kin.point_vertical(p)),
-                OutputKind::ForeAftAcceleration(p) => map.acceleration = reduce(&kin.point_fore_aft(p)),
-                OutputKind::VerticalDisplacement(p) => map.displacement = reduce(&kin.point_vertical(p)),
-                OutputKind::SuspensionDeflection(s) => {
-                    let s = &model.springs[*s];
-                    map.displacement = reduce(&kin.anchor(&s.from).sub(&kin.anchor(&s.to)));
-                }
-                OutputKind::DynamicTireForce(a) => {
-                    let axle = &model.axles[*a];
-                    let za = reduce(&kin.coordinate(CoordinateId::Axle(*a)));
-                    map.displacement = za.iter().map(|c| (&axle.tire_stiffness.expr * c).neg()).collect();
-                    map.road[*a] = axle.tire_stiffness.expr.clone();
-                    if let Some(ct) = &axle.tire_damping {
-                        map.velocity = za.iter().map(|c| (&ct.expr * c).neg()).collect();
-                        map.road_rate[*a] = ct.expr.clone();
-                    }
-                }
-            }
-            map
-        })
-        .collect();
-
     let full = model.all_coordinates();
     let mut jac = SymMatrix::zeros(full.len(), n);
     for (row, id) in full.iter().enumerate() {
@@ -386,6 +410,17 @@ pub fn derive(model: &Model) -> Result<Derivation, Diagnostics> {
             jac.set(row, col, e);
         }
     }
+    let joint_forces = reactions::joint_forces(model, &kin, &solution, &jac, nr);
+    let with_forces = DeriveCx {
+        joint_forces: &joint_forces,
+        ..reduced
+    };
+    let outputs = model
+        .outputs
+        .iter()
+        .map(|o| kinds::output_map(&with_forces, &o.name, &o.kind))
+        .collect();
+
     let eliminated = solution
         .dependent
         .iter()
@@ -414,6 +449,7 @@ pub fn derive(model: &Model) -> Result<Derivation, Diagnostics> {
         kinetic,
         potential,
         dissipation,
+        joint_forces,
     };
     numeric::check_numeric(&derivation, &mut diags);
     if diags.iter().any(|d| d.severity == Severity::Error) {

@@ -32,6 +32,10 @@ pub struct NumericModel {
     pub contacts: Vec<(f64, Vec<f64>)>,
     /// `g Σ m`, N.
     pub total_weight: f64,
+    /// Per joint force component ([`Derivation::joint_forces`], in order): its value in the
+    /// unloaded geometry under gravity and its row over q, so the static force is
+    /// `gravity + row · q_s`.
+    pub joint_forces: Vec<(f64, Vec<f64>)>,
 }
 
 /// One output row, evaluated.
@@ -123,6 +127,17 @@ impl Derivation {
             outputs,
             contacts,
             total_weight: eval_all(std::slice::from_ref(&self.total_weight), p, "total weight")?[0],
+            joint_forces: self
+                .joint_forces
+                .iter()
+                .map(|f| {
+                    let what = &f.dynamic.name;
+                    Ok((
+                        eval_all(std::slice::from_ref(&f.gravity), p, what)?[0],
+                        eval_all(&f.dynamic.displacement, p, what)?,
+                    ))
+                })
+                .collect::<Result<Vec<_>, EvalError>>()?,
         })
     }
 }

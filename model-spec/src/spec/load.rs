@@ -5,6 +5,8 @@
 
 use super::*;
 use crate::diagnostics::Diagnostics;
+use crate::kinds::suspension::{self, Section};
+use crate::kinds::{joint, tire};
 use crate::reader::{Map, Reader, is_identifier, join};
 use crate::suggest::did_you_mean;
 use crate::symbolic::{Ast, AstKind, Expr, Symbol, parse_expr};
@@ -70,13 +72,13 @@ pub fn load(source: &str, file: &str) -> Result<Model, LoadError> {
 }
 
 /// The model's reading context: the shared [`Reader`] plus what only models track.
-struct Cx<'a> {
+pub(crate) struct Cx<'a> {
     r: Reader<'a>,
     /// Bodies, axles and points that were declared but rejected: references to them are not
     /// reported again (one mistake, one error).
-    poisoned: HashSet<String>,
+    pub(crate) poisoned: HashSet<String>,
     /// Springs likewise (axle suspensions are named after their axle).
-    poisoned_springs: HashSet<String>,
+    pub(crate) poisoned_springs: HashSet<String>,
 }
 
 impl<'a> std::ops::Deref for Cx<'a> {
@@ -112,7 +114,7 @@ const TOP_KEYS: &[&str] = &[
 
 /// Parameter table while loading: base parameters are symbols; derived ones (`expr:`) are
 /// substituted by their definitions.
-struct Params {
+pub(crate) struct Params {
     list: Vec<Parameter>,
     dims: HashMap<String, Dimension>,
     /// Names in declaration order, for deterministic suggestions.
@@ -175,32 +177,14 @@ fn read_model(cx: &mut Cx, root: &Node) -> Option<Model> {
         points: &points,
     };
     if let Some(n) = top.get("springs") {
-        read_elements(
-            cx,
-            n,
-            "springs",
-            "stiffness",
-            Dimension::STIFFNESS,
-            &params,
-            &refs,
-            &mut springs,
-        );
+        suspension::read_section(cx, n, Section::Springs, &params, &refs, &mut springs);
     }
     if let Some(n) = top.get("dampers") {
-        read_elements(
-            cx,
-            n,
-            "dampers",
-            "damping",
-            Dimension::DAMPING,
-            &params,
-            &refs,
-            &mut dampers,
-        );
+        suspension::read_section(cx, n, Section::Dampers, &params, &refs, &mut dampers);
     }
     let joints = top
         .get("joints")
-        .map(|n| read_joints(cx, n, &params, &body_names, &bodies))
+        .map(|n| joint::read_section(cx, n, &params, &body_names, &bodies))
         .unwrap_or_default();
 
     let any_fore_aft = bodies.iter().any(|b| b.has(Motion::ForeAft));
@@ -229,10 +213,15 @@ fn read_model(cx: &mut Cx, root: &Node) -> Option<Model> {
         }
     };
 
-    let spring_names: Vec<String> = springs.iter().map(|s| s.name.clone()).collect();
+    let elements = Elements {
+        springs: springs.iter().map(|s| s.name.clone()).collect(),
+        dampers: dampers.iter().map(|s| s.name.clone()).collect(),
+        bodies: &bodies,
+        joints: &joints,
+    };
     let outputs = top
         .get("outputs")
-        .map(|n| read_outputs(cx, n, &refs, &spring_names))
+        .map(|n| read_outputs(cx, n, &refs, &elements))
         .unwrap_or_default();
 
     let mut model = Model {
@@ -325,10 +314,10 @@ impl NameTable {
     }
 }
 
-struct Refs<'a> {
-    bodies: &'a [String],
-    axles: Vec<String>,
-    points: &'a [Point],
+pub(crate) struct Refs<'a> {
+    pub(crate) bodies: &'a [String],
+    pub(crate) axles: Vec<String>,
+    pub(crate) points: &'a [Point],
 }
 
 fn read_parameters(cx: &mut Cx, node: Option<&Node>) -> Params {
@@ -715,7 +704,13 @@ fn typed_expr(
 
 /// A field given as an expression (string) or a number. A non-zero bare number in a
 /// dimensioned field is refused: numbers that enter the equations must be named parameters.
-fn field(cx: &mut Cx, node: &Node, path: &str, expected: Dimension, params: &Params) -> Option<Field> {
+pub(crate) fn field(
+    cx: &mut Cx,
+    node: &Node,
+    path: &str,
+    expected: Dimension,
+    params: &Params,
+) -> Option<Field> {
     let text = match &node.value {
         Value::Str(s) => s.clone(),
         Value::Number(f, t) => {
@@ -767,7 +762,7 @@ fn field(cx: &mut Cx, node: &Node, path: &str, expected: Dimension, params: &Par
     })
 }
 
-fn required_field(
+pub(crate) fn required_field(
     cx: &mut Cx,
     fields: &Map,
     key: &str,
@@ -780,7 +775,7 @@ fn required_field(
         .and_then(|n| field(cx, n, &join(path, key), expected, params))
 }
 
-fn resolve_body(cx: &mut Cx, node: &Node, path: &str, bodies: &[String]) -> Option<usize> {
+pub(crate) fn resolve_body(cx: &mut Cx, node: &Node, path: &str, bodies: &[String]) -> Option<usize> {
     let name = cx.string(node, path)?;
     match bodies.iter().position(|b| *b == name) {
         Some(i) => Some(i),
@@ -883,7 +878,12 @@ fn read_bodies(cx: &mut Cx, node: &Node, params: &Params, names: &mut NameTable)
     out
 }
 
-fn read_xz(cx: &mut Cx, node: &Node, path: &str, params: &Params) -> (Option<Field>, Option<Field>) {
+pub(crate) fn read_xz(
+    cx: &mut Cx,
+    node: &Node,
+    path: &str,
+    params: &Params,
+) -> (Option<Field>, Option<Field>) {
     let Some(f) = cx.mapping(node, path, &["x", "z"], &["x"]) else {
         return (None, None);
     };
@@ -974,16 +974,7 @@ fn read_axles(
             .and_then(|n| resolve_body(cx, n, &join(&path, "body"), bodies));
         let x = required_field(cx, &f, "x", &path, Dimension::LENGTH, params);
         let mass = required_field(cx, &f, "mass", &path, Dimension::MASS, params);
-        let mut tire = (None, None);
-        if let Some(t) = f.get("tire") {
-            let tpath = join(&path, "tire");
-            if let Some(tf) = cx.mapping(t, &tpath, &["stiffness", "damping"], &["stiffness"]) {
-                tire.0 = required_field(cx, &tf, "stiffness", &tpath, Dimension::STIFFNESS, params);
-                tire.1 = tf
-                    .get("damping")
-                    .and_then(|n| field(cx, n, &join(&tpath, "damping"), Dimension::DAMPING, params));
-            }
-        }
+        let tire = f.get("tire").and_then(|t| tire::read(cx, t, &path, params));
         let contact = match f.get("contact") {
             None => Some(key.name.clone()),
             Some(n) => {
@@ -1011,296 +1002,31 @@ fn read_axles(
             }
         };
         let index = out.len();
-        if f.get("suspension").is_some() {
-            cx.poisoned_springs.insert(key.name.clone());
-        }
         if let Some(s) = f.get("suspension") {
-            let spath = join(&path, "suspension");
-            if let (Some(sf), Some(body), Some(x)) = (
-                cx.mapping(s, &spath, &["stiffness", "damping"], &[]),
+            suspension::read_axle_suspension(
+                cx,
+                s,
+                key,
+                &path,
+                params,
                 body,
-                x.clone(),
-            ) {
-                if let Some(k) = sf
-                    .get("stiffness")
-                    .and_then(|n| field(cx, n, &join(&spath, "stiffness"), Dimension::STIFFNESS, params))
-                {
-                    cx.poisoned_springs.remove(&key.name);
-                    springs.push(Element {
-                        name: key.name.clone(),
-                        from: Anchor::Body { body, x: x.clone() },
-                        to: Anchor::Axle(index),
-                        coefficient: k,
-                        pos: key.pos,
-                    });
-                }
-                if let Some(c) = sf
-                    .get("damping")
-                    .and_then(|n| field(cx, n, &join(&spath, "damping"), Dimension::DAMPING, params))
-                {
-                    dampers.push(Element {
-                        name: key.name.clone(),
-                        from: Anchor::Body { body, x },
-                        to: Anchor::Axle(index),
-                        coefficient: c,
-                        pos: key.pos,
-                    });
-                }
-            }
+                x.as_ref(),
+                index,
+                springs,
+                dampers,
+            );
         }
-        if let (Some(body), Some(x), Some(mass), Some(tire_stiffness), Some(contact)) =
-            (body, x, mass, tire.0, contact)
-        {
+        if let (Some(body), Some(x), Some(mass), Some(tire), Some(contact)) = (body, x, mass, tire, contact) {
             cx.poisoned.remove(&key.name);
             out.push(Axle {
                 name: key.name.clone(),
                 body,
                 x,
                 mass,
-                tire_stiffness,
-                tire_damping: tire.1,
+                tire,
                 contact,
                 pos: key.pos,
             });
-        }
-    }
-    out
-}
-
-fn read_anchor(cx: &mut Cx, node: &Node, path: &str, params: &Params, refs: &Refs) -> Option<Anchor> {
-    match &node.value {
-        Value::Str(name) => {
-            if name == "ground" {
-                return Some(Anchor::Ground);
-            }
-            if let Some(a) = refs.axles.iter().position(|a| a == name) {
-                return Some(Anchor::Axle(a));
-            }
-            if let Some(p) = refs.points.iter().find(|p| p.name == *name) {
-                return Some(Anchor::Body {
-                    body: p.body,
-                    x: p.x.clone(),
-                });
-            }
-            if cx.poisoned.contains(name) {
-                return None;
-            }
-            if refs.bodies.contains(name) {
-                cx.error(
-                    node.pos,
-                    path,
-                    format!("'{name}' is a body: say where on it"),
-                    Some(format!("write {{body: {name}, x: ...}} or name a point")),
-                );
-                return None;
-            }
-            let candidates: Vec<&str> = std::iter::once("ground")
-                .chain(refs.axles.iter().map(String::as_str))
-                .chain(refs.points.iter().map(|p| p.name.as_str()))
-                .collect();
-            let hint = did_you_mean(name, candidates.iter().copied()).map(|s| format!("did you mean '{s}'?"));
-            cx.error(
-                node.pos,
-                path,
-                format!("unknown anchor '{name}'"),
-                hint.or(Some(
-                    "an end is `ground`, an axle, a point, or {body: NAME, x: ...}".into(),
-                )),
-            );
-            None
-        }
-        Value::Map(_) => {
-            let f = cx.mapping(node, path, &["body", "x"], &["body", "x"])?;
-            let body = f
-                .get("body")
-                .and_then(|n| resolve_body(cx, n, &join(path, "body"), refs.bodies));
-            let x = required_field(cx, &f, "x", path, Dimension::LENGTH, params);
-            Some(Anchor::Body { body: body?, x: x? })
-        }
-        other => {
-            cx.error(
-                node.pos,
-                path,
-                format!("expected an anchor, found {}", other.kind_name()),
-                Some("`ground`, an axle name, a point name, or {body: NAME, x: ...}".into()),
-            );
-            None
-        }
-    }
-}
-
-#[allow(clippy::too_many_arguments)]
-fn read_elements(
-    cx: &mut Cx,
-    node: &Node,
-    section: &str,
-    coefficient_key: &str,
-    dim: Dimension,
-    params: &Params,
-    refs: &Refs,
-    out: &mut Vec<Element>,
-) {
-    for (key, value) in cx.named(
-        node,
-        section,
-        if section == "springs" { "spring" } else { "damper" },
-    ) {
-        let path = join(section, &key.name);
-        if section == "springs" {
-            cx.poisoned_springs.insert(key.name.clone());
-        }
-        if let Some(existing) = out.iter().find(|e| e.name == key.name) {
-            let line = existing.pos.line;
-            cx.error(
-                key.pos,
-                &path,
-                format!(
-                    "'{}' is already defined (line {line}; axle suspensions are named after their axle)",
-                    key.name
-                ),
-                None,
-            );
-            continue;
-        }
-        let Some(f) = cx.mapping(
-            value,
-            &path,
-            &["from", "to", coefficient_key, "description"],
-            &["from", "to", coefficient_key],
-        ) else {
-            continue;
-        };
-        let from = f
-            .get("from")
-            .and_then(|n| read_anchor(cx, n, &join(&path, "from"), params, refs));
-        let to = f
-            .get("to")
-            .and_then(|n| read_anchor(cx, n, &join(&path, "to"), params, refs));
-        let coefficient = required_field(cx, &f, coefficient_key, &path, dim, params);
-        if let (Some(from), Some(to)) = (&from, &to)
-            && (from == to || matches!((from, to), (Anchor::Ground, Anchor::Ground)))
-        {
-            cx.error(
-                key.pos,
-                &path,
-                format!("'{}' connects a point to itself", key.name),
-                None,
-            );
-            continue;
-        }
-        if let (Some(from), Some(to), Some(coefficient)) = (from, to, coefficient) {
-            if section == "springs" {
-                cx.poisoned_springs.remove(&key.name);
-            }
-            out.push(Element {
-                name: key.name.clone(),
-                from,
-                to,
-                coefficient,
-                pos: key.pos,
-            });
-        }
-    }
-}
-
-fn read_joints(
-    cx: &mut Cx,
-    node: &Node,
-    params: &Params,
-    body_names: &[String],
-    bodies: &[Body],
-) -> Vec<Joint> {
-    let mut out = Vec::new();
-    for (key, value) in cx.named(node, "joints", "joint") {
-        let path = join("joints", &key.name);
-        let Some(f) = cx.mapping(
-            value,
-            &path,
-            &["type", "bodies", "at", "description"],
-            &["type", "bodies", "at"],
-        ) else {
-            continue;
-        };
-        let kind = f.get("type").and_then(|n| {
-            cx.choose(
-                n,
-                &join(&path, "type"),
-                "joint type",
-                &[("pin", JointKind::Pin), ("guide", JointKind::Guide)],
-            )
-        });
-        let pair = f.get("bodies").and_then(|n| {
-            let bpath = join(&path, "bodies");
-            let Value::Seq(items) = &n.value else {
-                cx.error(
-                    n.pos,
-                    &bpath,
-                    format!("expected a list of two bodies, found {}", n.value.kind_name()),
-                    Some("e.g. bodies: [tractor, trailer]".into()),
-                );
-                return None;
-            };
-            if items.len() != 2 {
-                cx.error(
-                    n.pos,
-                    &bpath,
-                    format!("a joint connects exactly two bodies, found {}", items.len()),
-                    None,
-                );
-                return None;
-            }
-            let a = resolve_body(cx, &items[0], &format!("{bpath}[0]"), body_names);
-            let b = resolve_body(cx, &items[1], &format!("{bpath}[1]"), body_names);
-            let (a, b) = (a?, b?);
-            if a == b {
-                cx.error(
-                    n.pos,
-                    &bpath,
-                    format!("joint '{}' references body '{}' twice", key.name, body_names[a]),
-                    Some("a joint connects two different bodies".into()),
-                );
-                return None;
-            }
-            Some([a, b])
-        });
-        let (x, z) = match f.get("at") {
-            Some(n) => read_xz(cx, n, &join(&path, "at"), params),
-            None => (None, None),
-        };
-        if let (Some(kind), Some([a, b])) = (kind, pair) {
-            let need_fore_aft = |body: &Body| !body.has(Motion::ForeAft);
-            if kind == JointKind::Guide && (need_fore_aft(&bodies[a]) || need_fore_aft(&bodies[b])) {
-                cx.error(
-                    key.pos,
-                    &path,
-                    format!(
-                        "guide joint '{}' couples fore-aft motion, but a body lacks the fore_aft motion",
-                        key.name
-                    ),
-                    Some("add fore_aft to both bodies' motions".into()),
-                );
-            }
-            if kind == JointKind::Pin && need_fore_aft(&bodies[a]) != need_fore_aft(&bodies[b]) {
-                cx.error(
-                    key.pos,
-                    &path,
-                    format!(
-                        "pin joint '{}' connects a body with fore_aft motion to one without",
-                        key.name
-                    ),
-                    Some("give both bodies fore_aft, or neither".into()),
-                );
-            }
-            if let (Some(x), Some(z)) = (x, z) {
-                out.push(Joint {
-                    name: key.name.clone(),
-                    kind,
-                    bodies: [a, b],
-                    x,
-                    z,
-                    pos: key.pos,
-                });
-            }
         }
     }
     out
@@ -1313,123 +1039,64 @@ const MOTIONS: [(&str, Motion); 3] = [
     ("fore_aft", Motion::ForeAft),
 ];
 
-fn read_outputs(cx: &mut Cx, node: &Node, refs: &Refs, springs: &[String]) -> Vec<Output> {
+/// What outputs may refer to besides the points, bodies and axles of [`Refs`].
+struct Elements<'a> {
+    springs: Vec<String>,
+    dampers: Vec<String>,
+    bodies: &'a [Body],
+    joints: &'a [Joint],
+}
+
+fn read_outputs(cx: &mut Cx, node: &Node, refs: &Refs, elements: &Elements) -> Vec<Output> {
     let mut out = Vec::new();
+    let allowed: Vec<&str> = ["kind", "description"]
+        .into_iter()
+        .chain(crate::kinds::TARGET_KEYS.iter().copied())
+        .collect();
     for (key, value) in cx.named(node, "outputs", "output") {
         let path = join("outputs", &key.name);
-        let Some(f) = cx.mapping(
-            value,
-            &path,
-            &["kind", "point", "spring", "axle", "description"],
-            &["kind"],
-        ) else {
+        let Some(f) = cx.mapping(value, &path, &allowed, &["kind"]) else {
             continue;
         };
         let Some(kind_node) = f.get("kind") else { continue };
         let Some(kind_text) = cx.string(kind_node, &join(&path, "kind")) else {
             continue;
         };
-        let target = |cx: &mut Cx, want: &str| -> Option<(String, Pos)> {
-            let others: Vec<&str> = ["point", "spring", "axle"]
-                .into_iter()
-                .filter(|k| *k != want)
-                .collect();
-            for o in others {
-                if let Some(n) = f.get(o) {
-                    cx.error(
-                        n.pos,
-                        &join(&path, o),
-                        format!("a {kind_text} output takes `{want}`, not `{o}`"),
-                        None,
-                    );
-                }
-            }
-            match f.get(want) {
-                Some(n) => cx.string(n, &join(&path, want)).map(|s| (s, n.pos)),
-                None => {
-                    cx.error(f.pos, &path, format!("a {kind_text} output needs `{want}`"), None);
-                    None
-                }
-            }
-        };
-        let point_ref = |cx: &mut Cx, (name, pos): (String, Pos)| -> Option<PointRef> {
-            if let Some(i) = refs.points.iter().position(|p| p.name == name) {
-                return Some(PointRef::Named(i));
-            }
-            if let Some(i) = refs.bodies.iter().position(|b| *b == name) {
-                return Some(PointRef::BodyCg(i));
-            }
-            if cx.poisoned.contains(&name) {
-                return None;
-            }
-            let candidates: Vec<&str> = refs
-                .points
-                .iter()
-                .map(|p| p.name.as_str())
-                .chain(refs.bodies.iter().map(String::as_str))
-                .collect();
-            let hint =
-                did_you_mean(&name, candidates.iter().copied()).map(|s| format!("did you mean '{s}'?"));
-            cx.error(
-                pos,
-                &join(&path, "point"),
-                format!("unknown point '{name}'"),
-                hint.or(Some("name a point under `points:` or a body (its CG)".into())),
+        let Some(quantity) = OutputQuantity::ALL.into_iter().find(|q| q.name() == kind_text) else {
+            cx.unknown(
+                kind_node.pos,
+                &join(&path, "kind"),
+                "output kind",
+                &kind_text,
+                &OutputQuantity::ALL.map(OutputQuantity::name),
             );
-            None
+            continue;
         };
-        let quantity = OutputQuantity::ALL.into_iter().find(|q| q.name() == kind_text);
-        let kind = match quantity {
-            Some(OutputQuantity::VerticalAcceleration) => target(cx, "point")
-                .and_then(|t| point_ref(cx, t))
-                .map(OutputKind::VerticalAcceleration),
-            Some(OutputQuantity::ForeAftAcceleration) => target(cx, "point")
-                .and_then(|t| point_ref(cx, t))
-                .map(OutputKind::ForeAftAcceleration),
-            Some(OutputQuantity::VerticalDisplacement) => target(cx, "point")
-                .and_then(|t| point_ref(cx, t))
-                .map(OutputKind::VerticalDisplacement),
-            Some(OutputQuantity::SuspensionDeflection) => {
-                target(cx, "spring").and_then(|(name, pos)| match springs.iter().position(|s| *s == name) {
-                    Some(i) => Some(OutputKind::SuspensionDeflection(i)),
-                    None if cx.poisoned_springs.contains(&name) => None,
-                    None => {
-                        let hint = did_you_mean(&name, springs.iter().map(String::as_str))
-                            .map(|s| format!("did you mean '{s}'?"));
-                        cx.error(
-                            pos,
-                            &join(&path, "spring"),
-                            format!("unknown spring '{name}'"),
-                            hint.or(Some("axle suspension springs are named after their axle".into())),
-                        );
-                        None
-                    }
-                })
-            }
-            Some(OutputQuantity::DynamicTireForce) => {
-                target(cx, "axle").and_then(|(name, pos)| match refs.axles.iter().position(|a| *a == name) {
-                    Some(i) => Some(OutputKind::DynamicTireForce(i)),
-                    None if cx.poisoned.contains(&name) => None,
-                    None => {
-                        let hint = did_you_mean(&name, refs.axles.iter().map(String::as_str))
-                            .map(|s| format!("did you mean '{s}'?"));
-                        cx.error(pos, &join(&path, "axle"), format!("unknown axle '{name}'"), hint);
-                        None
-                    }
-                })
-            }
-            None => {
-                cx.unknown(
-                    kind_node.pos,
-                    &join(&path, "kind"),
-                    "output kind",
-                    &kind_text,
-                    &OutputQuantity::ALL.map(OutputQuantity::name),
+        let takes = quantity.keys();
+        for o in crate::kinds::TARGET_KEYS.iter().filter(|k| !takes.contains(k)) {
+            if let Some(n) = f.get(o) {
+                let list: Vec<String> = takes.iter().map(|k| format!("`{k}`")).collect();
+                cx.error(
+                    n.pos,
+                    &join(&path, o),
+                    format!(
+                        "{} {kind_text} output takes {}, not `{o}`",
+                        article(&kind_text),
+                        list.join(" or ")
+                    ),
+                    None,
                 );
-                None
             }
+        }
+        let mut fx = OutputFields {
+            cx,
+            fields: &f,
+            path,
+            kind_text,
+            refs,
+            elements,
         };
-        if let Some(kind) = kind {
+        if let Some(kind) = crate::kinds::read_output(quantity, &mut fx) {
             out.push(Output {
                 name: key.name.clone(),
                 kind,
@@ -1437,6 +1104,205 @@ fn read_outputs(cx: &mut Cx, node: &Node, refs: &Refs, springs: &[String]) -> Ve
         }
     }
     out
+}
+
+/// "a" or "an" before a word (by its first letter).
+fn article(word: &str) -> &'static str {
+    if word.starts_with(['a', 'e', 'i', 'o', 'u']) {
+        "an"
+    } else {
+        "a"
+    }
+}
+
+/// An output's fields while its kind's module resolves its targets: name lookups with the
+/// loader's wording (unknown names with a did-you-mean hint; a rejected declaration not
+/// reported again).
+pub(crate) struct OutputFields<'c, 'a, 'm> {
+    cx: &'c mut Cx<'a>,
+    fields: &'c Map<'m>,
+    path: String,
+    kind_text: String,
+    refs: &'c Refs<'c>,
+    elements: &'c Elements<'c>,
+}
+
+impl OutputFields<'_, '_, '_> {
+    /// The string value of a required target key, with its position.
+    fn target(&mut self, key: &str) -> Option<(String, Pos)> {
+        match self.fields.get(key) {
+            Some(n) => self.cx.string(n, &join(&self.path, key)).map(|s| (s, n.pos)),
+            None => {
+                let msg = format!(
+                    "{} {} output needs `{key}`",
+                    article(&self.kind_text),
+                    self.kind_text
+                );
+                self.cx.error(self.fields.pos, &self.path, msg, None);
+                None
+            }
+        }
+    }
+
+    /// Whether the output gives `key`.
+    pub(crate) fn has(&self, key: &str) -> bool {
+        self.fields.get(key).is_some()
+    }
+
+    /// A point or a body (its CG).
+    pub(crate) fn point(&mut self, key: &str) -> Option<PointRef> {
+        let (name, pos) = self.target(key)?;
+        let refs = self.refs;
+        if let Some(i) = refs.points.iter().position(|p| p.name == name) {
+            return Some(PointRef::Named(i));
+        }
+        if let Some(i) = refs.bodies.iter().position(|b| *b == name) {
+            return Some(PointRef::BodyCg(i));
+        }
+        if self.cx.poisoned.contains(&name) {
+            return None;
+        }
+        let candidates: Vec<&str> = refs
+            .points
+            .iter()
+            .map(|p| p.name.as_str())
+            .chain(refs.bodies.iter().map(String::as_str))
+            .collect();
+        let hint = did_you_mean(&name, candidates.iter().copied()).map(|s| format!("did you mean '{s}'?"));
+        self.cx.error(
+            pos,
+            &join(&self.path, key),
+            format!("unknown point '{name}'"),
+            hint.or(Some("name a point under `points:` or a body (its CG)".into())),
+        );
+        None
+    }
+
+    /// An error at the output's `key` (or at the output when it lacks the key).
+    pub(crate) fn error(&mut self, key: &str, message: &str, hint: &str) {
+        let (pos, path) = match self.fields.get(key) {
+            Some(n) => (n.pos, join(&self.path, key)),
+            None => (self.fields.pos, self.path.clone()),
+        };
+        self.cx.error(pos, &path, message, Some(hint.to_string()));
+    }
+
+    /// One of a fixed set of words at a required key.
+    pub(crate) fn choose<T: Copy>(&mut self, key: &str, what: &str, choices: &[(&str, T)]) -> Option<T> {
+        match self.fields.get(key) {
+            Some(n) => self.cx.choose(n, &join(&self.path, key), what, choices),
+            None => {
+                let msg = format!(
+                    "{} {} output needs `{key}`",
+                    article(&self.kind_text),
+                    self.kind_text
+                );
+                let hint = choices.iter().map(|c| c.0).collect::<Vec<_>>().join(" or ");
+                self.cx
+                    .error(self.fields.pos, &self.path, msg, Some(format!("`{key}`: {hint}")));
+                None
+            }
+        }
+    }
+
+    /// A body.
+    pub(crate) fn body(&mut self, key: &str) -> Option<usize> {
+        let node = match self.fields.get(key) {
+            Some(n) => n,
+            None => {
+                self.target(key)?;
+                return None;
+            }
+        };
+        resolve_body(self.cx, node, &join(&self.path, key), self.refs.bodies)
+    }
+
+    /// Whether body `b` has the motion.
+    pub(crate) fn body_has(&self, b: usize, m: Motion) -> bool {
+        self.elements.bodies.get(b).is_some_and(|b| b.has(m))
+    }
+
+    /// A joint.
+    pub(crate) fn joint(&mut self, key: &str) -> Option<usize> {
+        let names: Vec<String> = self.elements.joints.iter().map(|j| j.name.clone()).collect();
+        self.named(key, "joint", &names, None)
+    }
+
+    /// The joint at index `j` (from [`OutputFields::joint`]).
+    pub(crate) fn joint_data(&self, j: usize) -> &Joint {
+        &self.elements.joints[j]
+    }
+
+    /// A damper (axle suspension dampers are named after their axle).
+    pub(crate) fn damper(&mut self, key: &str) -> Option<usize> {
+        let names = &self.elements.dampers;
+        self.named(
+            key,
+            "damper",
+            names,
+            Some("axle suspension dampers are named after their axle"),
+        )
+    }
+
+    /// A name from `names` at a required key.
+    fn named(&mut self, key: &str, what: &str, names: &[String], fallback: Option<&str>) -> Option<usize> {
+        let (name, pos) = self.target(key)?;
+        if let Some(i) = names.iter().position(|s| *s == name) {
+            return Some(i);
+        }
+        let hint = did_you_mean(&name, names.iter().map(String::as_str))
+            .map(|s| format!("did you mean '{s}'?"))
+            .or(fallback.map(str::to_string));
+        self.cx.error(
+            pos,
+            &join(&self.path, key),
+            format!("unknown {what} '{name}'"),
+            hint,
+        );
+        None
+    }
+
+    /// A spring (axle suspension springs are named after their axle).
+    pub(crate) fn spring(&mut self, key: &str) -> Option<usize> {
+        let (name, pos) = self.target(key)?;
+        let springs = &self.elements.springs;
+        match springs.iter().position(|s| *s == name) {
+            Some(i) => Some(i),
+            None if self.cx.poisoned_springs.contains(&name) => None,
+            None => {
+                let hint = did_you_mean(&name, springs.iter().map(String::as_str))
+                    .map(|s| format!("did you mean '{s}'?"));
+                self.cx.error(
+                    pos,
+                    &join(&self.path, key),
+                    format!("unknown spring '{name}'"),
+                    hint.or(Some("axle suspension springs are named after their axle".into())),
+                );
+                None
+            }
+        }
+    }
+
+    /// An axle.
+    pub(crate) fn axle(&mut self, key: &str) -> Option<usize> {
+        let (name, pos) = self.target(key)?;
+        let axles = &self.refs.axles;
+        match axles.iter().position(|a| *a == name) {
+            Some(i) => Some(i),
+            None if self.cx.poisoned.contains(&name) => None,
+            None => {
+                let hint = did_you_mean(&name, axles.iter().map(String::as_str))
+                    .map(|s| format!("did you mean '{s}'?"));
+                self.cx.error(
+                    pos,
+                    &join(&self.path, key),
+                    format!("unknown axle '{name}'"),
+                    hint,
+                );
+                None
+            }
+        }
+    }
 }
 
 fn read_coordinates(cx: &mut Cx, node: &Node, model: &Model) -> Option<Vec<Located<CoordinateId>>> {

@@ -18,10 +18,13 @@
 //!   unloaded geometry for [`static equilibrium`](crate::derive::Derivation::gravity_force).
 //! - Road inputs `r` are vertical displacements of the tire contact points, positive up.
 
-mod load;
+pub(crate) mod load;
 pub mod names;
 mod params;
 
+pub use crate::kinds::{
+    Anchor, Element, Joint, JointComponent, JointKind, Link, OutputKind, OutputQuantity, PointRef, Tire,
+};
 pub use load::{LoadError, load, load_file};
 pub use params::{ParameterSet, SetError};
 
@@ -206,70 +209,10 @@ pub struct Axle {
     pub x: Field,
     /// Mass, kg.
     pub mass: Field,
-    /// Tire vertical stiffness, N/m.
-    pub tire_stiffness: Field,
-    /// Tire vertical damping, N·s/m.
-    pub tire_damping: Option<Field>,
+    /// The tire between the axle and its road contact.
+    pub tire: Tire,
     /// Name of the road input (the tire's contact point).
     pub contact: String,
-    /// Where declared.
-    pub pos: Pos,
-}
-
-/// One end of a spring or damper.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Anchor {
-    /// A point on a body at station `x` (vehicle frame).
-    Body {
-        /// Body index.
-        body: usize,
-        /// Station.
-        x: Field,
-    },
-    /// An axle's mass centre.
-    Axle(usize),
-    /// The ground (fixed).
-    Ground,
-}
-
-/// A spring or damper with a vertical line of action.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Element {
-    /// Name.
-    pub name: String,
-    /// Upper end (deflection is `z_from − z_to`).
-    pub from: Anchor,
-    /// Lower end.
-    pub to: Anchor,
-    /// Stiffness (N/m) for springs, damping (N·s/m) for dampers.
-    pub coefficient: Field,
-    /// Where declared.
-    pub pos: Pos,
-}
-
-/// Kind of joint.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum JointKind {
-    /// Both displacement components of the joint point coincide (a fifth wheel).
-    Pin,
-    /// Only the fore-aft displacements coincide: vertical sliding is free (a cab or seat on a
-    /// vertical guide, or longitudinal links).
-    Guide,
-}
-
-/// A joint between two bodies at a point.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Joint {
-    /// Name.
-    pub name: String,
-    /// Kind.
-    pub kind: JointKind,
-    /// The two bodies (indices): the first is the parent.
-    pub bodies: [usize; 2],
-    /// Joint point, vehicle frame.
-    pub x: Field,
-    /// Joint point height, vehicle frame.
-    pub z: Field,
     /// Where declared.
     pub pos: Pos,
 }
@@ -287,31 +230,6 @@ pub struct Point {
     pub z: Field,
 }
 
-/// What an output measures.
-#[derive(Debug, Clone, PartialEq)]
-pub enum OutputKind {
-    /// Vertical acceleration of a point (m/s²).
-    VerticalAcceleration(PointRef),
-    /// Fore-aft acceleration of a point (m/s²).
-    ForeAftAcceleration(PointRef),
-    /// Vertical displacement of a point (m).
-    VerticalDisplacement(PointRef),
-    /// Deflection `z_from − z_to` of a spring (m, extension positive).
-    SuspensionDeflection(usize),
-    /// Dynamic tire force of an axle (N, positive = load increase):
-    /// `k_t (r − z) + c_t (ṙ − ż)`.
-    DynamicTireForce(usize),
-}
-
-/// A point an output refers to: a named point or a body's CG.
-#[derive(Debug, Clone, PartialEq)]
-pub enum PointRef {
-    /// Index into [`Model::points`].
-    Named(usize),
-    /// A body's CG.
-    BodyCg(usize),
-}
-
 /// A named output.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Output {
@@ -319,83 +237,6 @@ pub struct Output {
     pub name: String,
     /// What it measures.
     pub kind: OutputKind,
-}
-
-/// What an output measures, without what it refers to: an [`OutputKind`]'s type, which the
-/// derivation's outputs carry on to the analyses (the default ISO 2631-1 weighting of each is
-/// an exhaustive match on it, so a new kind cannot go without one).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum OutputQuantity {
-    /// Vertical acceleration of a point, m/s².
-    VerticalAcceleration,
-    /// Fore-aft acceleration of a point, m/s².
-    ForeAftAcceleration,
-    /// Vertical displacement of a point, m.
-    VerticalDisplacement,
-    /// Deflection of a spring, m.
-    SuspensionDeflection,
-    /// Dynamic tire force of an axle, N.
-    DynamicTireForce,
-}
-
-impl OutputQuantity {
-    /// Every quantity, in the order of the format documentation.
-    pub const ALL: [OutputQuantity; 5] = [
-        OutputQuantity::VerticalAcceleration,
-        OutputQuantity::ForeAftAcceleration,
-        OutputQuantity::VerticalDisplacement,
-        OutputQuantity::SuspensionDeflection,
-        OutputQuantity::DynamicTireForce,
-    ];
-
-    /// The YAML name (`kind:` in a model file).
-    pub fn name(self) -> &'static str {
-        match self {
-            OutputQuantity::VerticalAcceleration => "vertical_acceleration",
-            OutputQuantity::ForeAftAcceleration => "fore_aft_acceleration",
-            OutputQuantity::VerticalDisplacement => "vertical_displacement",
-            OutputQuantity::SuspensionDeflection => "suspension_deflection",
-            OutputQuantity::DynamicTireForce => "dynamic_tire_force",
-        }
-    }
-
-    /// SI unit.
-    pub fn unit(self) -> &'static str {
-        match self {
-            OutputQuantity::VerticalAcceleration | OutputQuantity::ForeAftAcceleration => "m/s^2",
-            OutputQuantity::VerticalDisplacement | OutputQuantity::SuspensionDeflection => "m",
-            OutputQuantity::DynamicTireForce => "N",
-        }
-    }
-}
-
-impl std::fmt::Display for OutputQuantity {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl OutputKind {
-    /// What it measures.
-    pub fn quantity(&self) -> OutputQuantity {
-        match self {
-            OutputKind::VerticalAcceleration(_) => OutputQuantity::VerticalAcceleration,
-            OutputKind::ForeAftAcceleration(_) => OutputQuantity::ForeAftAcceleration,
-            OutputKind::VerticalDisplacement(_) => OutputQuantity::VerticalDisplacement,
-            OutputKind::SuspensionDeflection(_) => OutputQuantity::SuspensionDeflection,
-            OutputKind::DynamicTireForce(_) => OutputQuantity::DynamicTireForce,
-        }
-    }
-
-    /// The YAML name of the kind.
-    pub fn name(&self) -> &'static str {
-        self.quantity().name()
-    }
-
-    /// SI unit.
-    pub fn unit(&self) -> &'static str {
-        self.quantity().unit()
-    }
 }
 
 /// A physical displacement that may become a generalised coordinate.
@@ -439,8 +280,8 @@ impl Model {
         }
         for a in &self.axles {
             fields.push((&a.mass, "mass"));
-            fields.push((&a.tire_stiffness, "tire stiffness"));
-            if let Some(c) = &a.tire_damping {
+            fields.push((&a.tire.stiffness, "tire stiffness"));
+            if let Some(c) = &a.tire.damping {
                 fields.push((c, "tire damping"));
             }
         }

@@ -1,0 +1,76 @@
+//! An axle's tire: a vertical spring (and damper) between the axle and its road contact, the
+//! only place the road enters the model.
+//!
+//! Deflection `z_a − r` (compression negative): `V ∋ ½ k_t (z_a − r)²`, `D ∋ ½ c_t (ż_a − ṙ)²`.
+//! The dynamic tire force is the load change `k_t (r − z_a) + c_t (ṙ − ż_a)`, positive when
+//! the tire is pressed harder onto the road.
+
+use super::{DeriveCx, OutputKind, OutputQuantity};
+use crate::derive::{EnergyTerms, OutputMap};
+use crate::reader::join;
+use crate::spec::CoordinateId;
+use crate::spec::Field;
+use crate::spec::load::{Cx, OutputFields, Params, field, required_field};
+use crate::symbolic::Expr;
+use crate::units::Dimension;
+use crate::yaml::Node;
+
+/// A tire's vertical properties.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tire {
+    /// Vertical stiffness, N/m.
+    pub stiffness: Field,
+    /// Vertical damping, N·s/m.
+    pub damping: Option<Field>,
+}
+
+/// `tire: {stiffness, damping?}` of the axle at `path`.
+pub(crate) fn read(cx: &mut Cx, node: &Node, path: &str, params: &Params) -> Option<Tire> {
+    let tpath = join(path, "tire");
+    let tf = cx.mapping(node, &tpath, &["stiffness", "damping"], &["stiffness"])?;
+    let stiffness = required_field(cx, &tf, "stiffness", &tpath, Dimension::STIFFNESS, params);
+    let damping = tf
+        .get("damping")
+        .and_then(|n| field(cx, n, &join(&tpath, "damping"), Dimension::DAMPING, params));
+    Some(Tire {
+        stiffness: stiffness?,
+        damping,
+    })
+}
+
+/// Every tire's terms over `(q, r)` and `(q̇, ṙ)`: input `a` is variable `n + a`.
+pub(crate) fn add_energies(cx: &DeriveCx, e: &mut EnergyTerms) {
+    for (a, axle) in cx.model.axles.iter().enumerate() {
+        let za = (cx.reduce)(&cx.kin.coordinate(CoordinateId::Axle(a)));
+        let deflection = || {
+            za.clone()
+                .into_iter()
+                .enumerate()
+                .chain(std::iter::once((cx.n + a, Expr::int(-1))))
+        };
+        e.potential.add(&axle.tire.stiffness.expr, deflection());
+        if let Some(ct) = &axle.tire.damping {
+            e.dissipation.add(&ct.expr, deflection());
+        }
+    }
+}
+
+/// `dynamic_tire_force`: `axle: NAME`.
+pub(crate) fn read_output(_q: OutputQuantity, fx: &mut OutputFields) -> Option<OutputKind> {
+    fx.axle("axle").map(OutputKind::DynamicTireForce)
+}
+
+/// `k_t (r − z_a) + c_t (ṙ − ż_a)`.
+pub(crate) fn output_map(cx: &DeriveCx, kind: &OutputKind, map: &mut OutputMap) {
+    let OutputKind::DynamicTireForce(a) = kind else {
+        return;
+    };
+    let tire = &cx.model.axles[*a].tire;
+    let za = (cx.reduce)(&cx.kin.coordinate(CoordinateId::Axle(*a)));
+    map.displacement = za.iter().map(|c| (&tire.stiffness.expr * c).neg()).collect();
+    map.road[*a] = tire.stiffness.expr.clone();
+    if let Some(ct) = &tire.damping {
+        map.velocity = za.iter().map(|c| (&ct.expr * c).neg()).collect();
+        map.road_rate[*a] = ct.expr.clone();
+    }
+}

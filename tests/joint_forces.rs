@@ -1,0 +1,499 @@
+//! Joint reactions checked against Newton–Euler, written here from the documented conventions
+//! (docs/model-format.md) and the model's data, not from the derivation's multipliers:
+//!
+//! - statics: the force and moment balance of the trailer (body plus its axles) with the static
+//!   contact loads;
+//! - dynamics, frequency domain: every body's vertical, fore-aft and pitch equation of motion
+//!   with the joint forces, the element forces and its inertia, at several frequencies and
+//!   inputs; the total vertical momentum rate against the sum of all tire forces;
+//! - dynamics, time domain: the `joint_force` output of a `simulate` run against the trailer's
+//!   Newton–Euler from other outputs (its CG's accelerations, its suspensions' deflections and
+//!   rates) at every sample.
+//!
+//! Conventions: x forward, z up, pitch nose-up positive; a body point at `(x_p, z_p)` moves
+//! vertically by `z + (x_p − x_g) θ` and fore-aft by `x − (z_p − z_g) θ`; a joint's force is the
+//! force on its second body.
+
+use nalgebra::{Complex, DMatrix, DVector};
+use ridegen_analysis::interpreted::InterpretedModel;
+use ridegen_analysis::response::default_requests;
+use ridegen_analysis::simulate::{SimulationSettings, road_input, simulate_on};
+use ridegen_model_spec::derive::{Derivation, derive};
+use ridegen_model_spec::spec::{Anchor, Field, JointComponent, Model, Motion, ParameterSet, load};
+use ridegen_runtime::road::RoadProfile;
+use std::path::Path;
+
+type C = Complex<f64>;
+
+fn model_text(name: &str) -> String {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("models").join(name);
+    std::fs::read_to_string(p).expect("bundled model is readable")
+}
+
+fn value(f: &Field, p: &ParameterSet) -> f64 {
+    f.expr.eval(&|s| p.lookup(s)).expect("evaluates")
+}
+
+/// Relative agreement that fails on NaN.
+fn close(a: f64, b: f64, scale: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * scale
+}
+
+/// The full coordinates' complex amplitudes (name → value) at `ω` for a unit input at contact
+/// `j`, from the reduced solution and J.
+struct Motion1<'a> {
+    d: &'a Derivation,
+    full: Vec<C>,
+    omega: f64,
+    r: Vec<C>,
+    rd: Vec<C>,
+    q: DVector<C>,
+}
+
+impl<'a> Motion1<'a> {
+    fn solve(
+        d: &'a Derivation,
+        im: &InterpretedModel,
+        p: &ParameterSet,
+        omega: f64,
+        j: usize,
+    ) -> Motion1<'a> {
+        let n = d.coordinates.len();
+        let w = C::new(0.0, omega);
+        let a = DMatrix::from_fn(n, n, |r, c| {
+            C::new(im.stiffness[(r, c)] - omega * omega * im.mass[(r, c)], 0.0) + w * im.damping[(r, c)]
+        });
+        let b = DVector::from_fn(n, |r, _| {
+            C::new(im.input_stiffness[(r, j)], 0.0) + w * im.input_damping[(r, j)]
+        });
+        let q = a.lu().solve(&b).expect("regular");
+        let jac = d.constraint_jacobian.eval(p).expect("evaluates");
+        let nf = d.full_coordinates.len();
+        let full = (0..nf)
+            .map(|i| (0..n).map(|c| q[c] * jac[i * n + c]).sum())
+            .collect();
+        let nr = d.inputs.len();
+        let mut r = vec![C::new(0.0, 0.0); nr];
+        r[j] = C::new(1.0, 0.0);
+        let rd = r.iter().map(|x| w * x).collect();
+        Motion1 {
+            d,
+            full,
+            omega,
+            r,
+            rd,
+            q,
+        }
+    }
+
+    fn coord(&self, name: &str) -> C {
+        self.d
+            .full_coordinates
+            .iter()
+            .position(|c| c == name)
+            .map_or(C::new(0.0, 0.0), |i| self.full[i])
+    }
+
+    fn accel(&self, x: C) -> C {
+        x * (-self.omega * self.omega)
+    }
+
+    fn rate(&self, x: C) -> C {
+        x * C::new(0.0, self.omega)
+    }
+
+    /// Vertical displacement of an anchor (the test's own kinematics).
+    fn anchor(&self, m: &Model, p: &ParameterSet, a: &Anchor) -> C {
+        match a {
+            Anchor::Ground => C::new(0.0, 0.0),
+            Anchor::Axle(i) => self.coord(&format!("{}.bounce", m.axles[*i].name)),
+            Anchor::Body { body, x } => {
+                let b = &m.bodies[*body];
+                self.coord(&format!("{}.bounce", b.name))
+                    + self.coord(&format!("{}.pitch", b.name)) * (value(x, p) - value(&b.cg_x, p))
+            }
+        }
+    }
+
+    /// A linear output map of the derivation evaluated on this motion.
+    fn output(&self, row: &ridegen_model_spec::derive::OutputMap, p: &ParameterSet) -> C {
+        let ev = |e: &ridegen_model_spec::symbolic::Expr| e.eval(&|s| p.lookup(s)).expect("evaluates");
+        let mut y = C::new(0.0, 0.0);
+        for (c, q) in self.q.iter().enumerate() {
+            y += *q
+                * (ev(&row.displacement[c]) + C::new(0.0, self.omega) * ev(&row.velocity[c])
+                    - self.omega * self.omega * ev(&row.acceleration[c]));
+        }
+        for j in 0..self.r.len() {
+            y += self.r[j] * ev(&row.road[j]) + self.rd[j] * ev(&row.road_rate[j]);
+        }
+        y
+    }
+}
+
+/// The joint forces (vertical, fore-aft) on each body, from the derivation's joint forces:
+/// `+F` on the joint's second body, `−F` on its first, applied at the joint point.
+fn joint_loads(d: &Derivation, mo: &Motion1, p: &ParameterSet) -> Vec<(usize, JointComponent, C, f64, f64)> {
+    let m = &d.model;
+    let mut out = Vec::new();
+    for f in &d.joint_forces {
+        let joint = &m.joints[f.joint];
+        let value_c = mo.output(&f.dynamic, p);
+        let (x, z) = (value(&joint.x, p), value(&joint.z, p));
+        out.push((joint.bodies[1], f.component, value_c, x, z));
+        out.push((joint.bodies[0], f.component, -value_c, x, z));
+    }
+    out
+}
+
+/// Every body's three Newton–Euler equations, every contact alone, at several frequencies.
+fn check_newton_euler(file: &str) {
+    let m = load(&model_text(file), file).expect("loads");
+    let d = derive(&m).expect("derives");
+    let p = m.default_parameters();
+    let im = InterpretedModel::new(&d, &p).expect("evaluates");
+    assert!(!d.joint_forces.is_empty(), "{file} has joint forces");
+    for &f_hz in &[0.3, 1.1, 2.7, 6.0, 13.0] {
+        let omega = 2.0 * std::f64::consts::PI * f_hz;
+        for j in 0..d.inputs.len() {
+            let mo = Motion1::solve(&d, &im, &p, omega, j);
+            let loads = joint_loads(&d, &mo, &p);
+            let mut total_tire = C::new(0.0, 0.0);
+            let mut momentum_rate = C::new(0.0, 0.0);
+            for (bi, b) in m.bodies.iter().enumerate() {
+                let (xg, zg) = (value(&b.cg_x, &p), value(&b.cg_z, &p));
+                let mass = value(&b.mass, &p);
+                let z = mo.coord(&format!("{}.bounce", b.name));
+                let th = mo.coord(&format!("{}.pitch", b.name));
+                let x = mo.coord(&format!("{}.fore_aft", b.name));
+                momentum_rate += mo.accel(z) * mass;
+                let axle_mass: f64 = m
+                    .axles
+                    .iter()
+                    .filter(|a| a.body == bi)
+                    .map(|a| value(&a.mass, &p))
+                    .sum();
+                // Forces and moments about the CG on the body.
+                let (mut fz, mut fx, mut my) = (C::new(0.0, 0.0), C::new(0.0, 0.0), C::new(0.0, 0.0));
+                for &(body, comp, f, px, pz) in &loads {
+                    if body != bi {
+                        continue;
+                    }
+                    match comp {
+                        JointComponent::Vertical => {
+                            fz += f;
+                            my += f * (px - xg);
+                        }
+                        JointComponent::ForeAft => {
+                            fx += f;
+                            my -= f * (pz - zg);
+                        }
+                    }
+                }
+                for (list, is_spring) in [(&m.springs, true), (&m.dampers, false)] {
+                    for e in list.iter() {
+                        let k = value(&e.coefficient, &p);
+                        let delta = mo.anchor(&m, &p, &e.from) - mo.anchor(&m, &p, &e.to);
+                        let tension = if is_spring { delta * k } else { mo.rate(delta) * k };
+                        for (end, sign) in [(&e.from, -1.0), (&e.to, 1.0)] {
+                            if let Anchor::Body { body, x } = end
+                                && *body == bi
+                            {
+                                fz += tension * sign;
+                                my += tension * sign * (value(x, &p) - xg);
+                            }
+                        }
+                    }
+                }
+                let scale = (mo.accel(z) * mass).norm() + fz.norm() + 1.0;
+                let what = format!("{file} {f_hz} Hz input {j} body {}", b.name);
+                if b.has(Motion::Bounce) {
+                    let res = mo.accel(z) * mass - fz;
+                    assert!(
+                        close(res.norm(), 0.0, scale, 1e-9),
+                        "{what} vertical: residual {res}"
+                    );
+                }
+                if b.has(Motion::Pitch) {
+                    let inertia = value(b.pitch_inertia.as_ref().expect("pitches"), &p);
+                    let res = mo.accel(th) * inertia - my;
+                    let scale = (mo.accel(th) * inertia).norm() + my.norm() + 1.0;
+                    assert!(
+                        close(res.norm(), 0.0, scale, 1e-9),
+                        "{what} pitch: residual {res}"
+                    );
+                }
+                if b.has(Motion::ForeAft) {
+                    // The axles ride fore-aft with the body's CG.
+                    let res = mo.accel(x) * (mass + axle_mass) - fx;
+                    let scale = (mo.accel(x) * (mass + axle_mass)).norm() + fx.norm() + 1.0;
+                    assert!(
+                        close(res.norm(), 0.0, scale, 1e-9),
+                        "{what} fore-aft: residual {res}"
+                    );
+                }
+            }
+            for (ai, a) in m.axles.iter().enumerate() {
+                let za = mo.coord(&format!("{}.bounce", a.name));
+                let kt = value(&a.tire.stiffness, &p);
+                let ct = a.tire.damping.as_ref().map_or(0.0, |c| value(c, &p));
+                total_tire += (mo.r[ai] - za) * kt + (mo.rd[ai] - mo.rate(za)) * ct;
+                momentum_rate += mo.accel(za) * value(&a.mass, &p);
+            }
+            let scale = total_tire.norm() + momentum_rate.norm();
+            assert!(
+                close(total_tire.re, momentum_rate.re, scale, 1e-9)
+                    && close(total_tire.im, momentum_rate.im, scale, 1e-9),
+                "{file} {f_hz} Hz input {j}: Σ tire forces {total_tire} vs momentum rate {momentum_rate}"
+            );
+        }
+    }
+}
+
+#[test]
+fn joint_forces_satisfy_every_bodys_newton_euler_equations() {
+    check_newton_euler("tractor_semitrailer.yaml");
+    check_newton_euler("tractor_suspended_cab.yaml");
+}
+
+/// `ridegen static`'s joint loads: the trailer with its axles is held by the fifth wheel and
+/// its tires, so the pin's vertical force plus the trailer's contact loads carry its weight,
+/// and their moments about the pin balance the weights'.
+#[test]
+fn static_fifth_wheel_load_balances_the_trailer() {
+    let file = "tractor_semitrailer.yaml";
+    let m = load(&model_text(file), file).expect("loads");
+    let d = derive(&m).expect("derives");
+    let p = m.default_parameters();
+    let im = InterpretedModel::new(&d, &p).expect("evaluates");
+    let eq = im.static_equilibrium().expect("static");
+    let g = p.get("g").expect("g");
+    let joint = m
+        .joints
+        .iter()
+        .find(|j| j.name == "fifth_wheel")
+        .expect("fifth wheel");
+    let load = eq
+        .joints
+        .iter()
+        .find(|j| j.name == "fifth_wheel")
+        .expect("reported");
+    let pin = load.vertical_n.expect("a pin carries vertical load");
+    // No fore-aft force acts statically (all elements are vertical).
+    let fx = load.fore_aft_n.expect("both bodies have fore_aft");
+    assert!(fx.abs() <= 1e-9 * pin, "static fore-aft force {fx}");
+    let trailer = joint.bodies[1];
+    let xp = value(&joint.x, &p);
+    let body = &m.bodies[trailer];
+    let mut weight = value(&body.mass, &p) * g;
+    let mut weight_moment = weight * (value(&body.cg_x, &p) - xp);
+    let mut support = pin;
+    let mut support_moment = 0.0;
+    for (a, axle) in m.axles.iter().enumerate().filter(|(_, a)| a.body == trailer) {
+        let w = value(&axle.mass, &p) * g;
+        let xa = value(&axle.x, &p) - xp;
+        weight += w;
+        weight_moment += w * xa;
+        let contact = eq.contact_loads[a].1;
+        support += contact;
+        support_moment += contact * xa;
+    }
+    assert!(
+        pin > 0.1 * weight && pin < weight,
+        "the pin carries part of the trailer: {pin} of {weight}"
+    );
+    assert!(
+        close(support, weight, weight, 1e-9),
+        "vertical: {support} vs weight {weight}"
+    );
+    assert!(
+        close(support_moment, weight_moment, weight_moment.abs(), 1e-9),
+        "moment about the pin: {support_moment} vs {weight_moment}"
+    );
+    // The tractor carries the rest: Σ its contacts − pin = its weight with its axles.
+    let tractor = joint.bodies[0];
+    let mut tw = value(&m.bodies[tractor].mass, &p) * g;
+    let mut tc = -pin;
+    for (a, axle) in m.axles.iter().enumerate().filter(|(_, a)| a.body == tractor) {
+        tw += value(&axle.mass, &p) * g;
+        tc += eq.contact_loads[a].1;
+    }
+    assert!(close(tc, tw, tw, 1e-9), "tractor: {tc} vs {tw}");
+}
+
+/// A guide transmits no vertical force, and a joint's components that the model does not
+/// constrain are reported as absent, not zero.
+#[test]
+fn unconstrained_components_are_absent() {
+    let file = "tractor_suspended_cab.yaml";
+    let m = load(&model_text(file), file).expect("loads");
+    let d = derive(&m).expect("derives");
+    let p = m.default_parameters();
+    let eq = InterpretedModel::new(&d, &p)
+        .expect("evaluates")
+        .static_equilibrium()
+        .expect("static");
+    for (j, load) in m.joints.iter().zip(&eq.joints) {
+        assert_eq!(j.name, load.name);
+        let comps = j.components(&m);
+        assert_eq!(
+            load.vertical_n.is_some(),
+            comps.contains(&JointComponent::Vertical),
+            "{}",
+            j.name
+        );
+        assert_eq!(
+            load.fore_aft_n.is_some(),
+            comps.contains(&JointComponent::ForeAft),
+            "{}",
+            j.name
+        );
+    }
+}
+
+/// In a time-domain run, the `joint_force` outputs equal the trailer's Newton–Euler assembled
+/// from other outputs at every sample: `F_z = m_s z̈_g + Σ (k Δ + c Δ̇)` over its suspensions and
+/// `I_s θ̈ = F_z (x_p − x_g) − F_x (z_p − z_g) − Σ (k Δ + c Δ̇)(x_a − x_g)`.
+#[test]
+fn simulated_fifth_wheel_force_is_the_trailers_newton_euler() {
+    let file = "tractor_semitrailer.yaml";
+    let mut text = model_text(file);
+    let mut extra = String::from("\n  fw_z: {kind: joint_force, joint: fifth_wheel, component: vertical}\n");
+    extra += "  fw_x: {kind: joint_force, joint: fifth_wheel, component: fore_aft}\n";
+    extra += "  trailer_az: {kind: vertical_acceleration, point: trailer}\n";
+    extra += "  trailer_pitch: {kind: pitch_acceleration, body: trailer}\n";
+    for a in ["axle_4", "axle_5", "axle_6"] {
+        extra += &format!("  {a}_defl: {{kind: suspension_deflection, spring: {a}}}\n");
+        extra += &format!("  {a}_rate: {{kind: suspension_velocity, damper: {a}}}\n");
+    }
+    let at = text.find("\noutputs:").expect("outputs section") + "\noutputs:".len();
+    text.insert_str(at, &extra);
+    let m = load(&text, file).expect("loads");
+    let d = derive(&m).expect("derives");
+    let p = m.default_parameters();
+    let im = InterpretedModel::new(&d, &p).expect("evaluates");
+    let requests = default_requests(&im);
+    let settings = SimulationSettings {
+        road: RoadProfile::parse("iso8608:C").expect("road"),
+        speed_mps: 20.0,
+        duration_s: 3.0,
+        rate_hz: 500.0,
+        seed: 5,
+        lead_in_s: 0.5,
+    };
+    let road = road_input(&im, &p, &settings).expect("road");
+    let sim = simulate_on(&im, &requests, &road).expect("simulates");
+    let series = |name: &str| &sim.outputs.iter().find(|o| o.name == name).expect(name).raw;
+    let trailer = &m.bodies[1];
+    let (ms, is) = (
+        value(&trailer.mass, &p),
+        value(trailer.pitch_inertia.as_ref().expect("pitches"), &p),
+    );
+    let (xg, zg) = (value(&trailer.cg_x, &p), value(&trailer.cg_z, &p));
+    let joint = &m.joints[0];
+    let (xp, zp) = (value(&joint.x, &p), value(&joint.z, &p));
+    let (fz, fx) = (series("fw_z"), series("fw_x"));
+    let (az, ath) = (series("trailer_az"), series("trailer_pitch"));
+    let peak = fz.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+    assert!(
+        peak > 100.0,
+        "the fifth wheel's dynamic force is exercised: {peak} N"
+    );
+    for i in 0..fz.len() {
+        let (mut susp, mut susp_moment) = (0.0, 0.0);
+        for a in ["axle_4", "axle_5", "axle_6"] {
+            let ai = m.axles.iter().position(|x| x.name == a).expect("axle");
+            let k = value(
+                &m.springs
+                    .iter()
+                    .find(|s| s.name == a)
+                    .expect("spring")
+                    .coefficient,
+                &p,
+            );
+            let c = value(
+                &m.dampers
+                    .iter()
+                    .find(|s| s.name == a)
+                    .expect("damper")
+                    .coefficient,
+                &p,
+            );
+            let f = k * series(&format!("{a}_defl"))[i] + c * series(&format!("{a}_rate"))[i];
+            susp += f;
+            susp_moment += f * (value(&m.axles[ai].x, &p) - xg);
+        }
+        let vertical = ms * az[i] + susp;
+        assert!(
+            close(fz[i], vertical, peak, 1e-9),
+            "sample {i}: F_z {} vs Newton {vertical}",
+            fz[i]
+        );
+        let moment = fz[i] * (xp - xg) - fx[i] * (zp - zg) - susp_moment;
+        let scale = peak * (xp - xg).abs();
+        assert!(
+            close(is * ath[i], moment, scale, 1e-9),
+            "sample {i}: I θ̈ {} vs moments {moment}",
+            is * ath[i]
+        );
+    }
+}
+
+/// `pitch_acceleration` of a rigid body is the difference of two points' vertical
+/// accelerations over their distance; `relative_displacement` is the difference of the two
+/// points' displacements; `articulation_angle` is the difference of the pitch angles.
+#[test]
+fn rotational_and_relative_outputs_follow_rigid_body_kinematics() {
+    let file = "tractor_semitrailer.yaml";
+    let mut text = model_text(file);
+    let extra = "
+  nose_az: {kind: vertical_acceleration, point: nose}
+  tail_az: {kind: vertical_acceleration, point: tail}
+  nose_z: {kind: vertical_displacement, point: nose}
+  tail_z: {kind: vertical_displacement, point: tail}
+  nose_tail: {kind: relative_displacement, from: nose, to: tail}
+  tractor_pitch_acc: {kind: pitch_acceleration, body: tractor}
+  trailer_pitch_acc: {kind: pitch_acceleration, body: trailer}
+  articulation: {kind: articulation_angle, joint: fifth_wheel}
+";
+    let at = text.find("\noutputs:").expect("outputs section") + "\noutputs:".len();
+    text.insert_str(at, extra);
+    let at = text.find("\npoints:").expect("points section") + "\npoints:".len();
+    text.insert_str(
+        at,
+        "\n  nose: {body: trailer, x: -b_6, z: a_1}\n  tail: {body: trailer, x: -(b_6 + b_5 + b_8), z: 0}",
+    );
+    let m = load(&text, file).expect("loads");
+    let d = derive(&m).expect("derives");
+    let p = m.default_parameters();
+    let im = InterpretedModel::new(&d, &p).expect("evaluates");
+    let out = |name: &str| &d.outputs[d.outputs.iter().position(|o| o.name == name).expect(name)];
+    let span = p.get("b_5").expect("b_5") + p.get("b_8").expect("b_8");
+    for &f_hz in &[0.7, 2.0, 9.0] {
+        let omega = 2.0 * std::f64::consts::PI * f_hz;
+        for j in 0..d.inputs.len() {
+            let mo = Motion1::solve(&d, &im, &p, omega, j);
+            let y = |n: &str| mo.output(out(n), &p);
+            let pitch = (y("nose_az") - y("tail_az")) / span;
+            let got = y("trailer_pitch_acc");
+            assert!(
+                (got - pitch).norm() <= 1e-9 * (pitch.norm() + 1e-12),
+                "{f_hz} Hz {j}: {got} vs {pitch}"
+            );
+            let rel = y("nose_z") - y("tail_z");
+            assert!(
+                (y("nose_tail") - rel).norm() <= 1e-12 * (rel.norm() + 1e-15),
+                "relative displacement"
+            );
+            let art = mo.coord("trailer.pitch") - mo.coord("tractor.pitch");
+            assert!(
+                (y("articulation") - art).norm() <= 1e-12 * (art.norm() + 1e-15),
+                "articulation"
+            );
+            let tractor_pitch = mo.accel(mo.coord("tractor.pitch"));
+            assert!(
+                (y("tractor_pitch_acc") - tractor_pitch).norm() <= 1e-12 * (tractor_pitch.norm() + 1e-15)
+            );
+        }
+    }
+}
