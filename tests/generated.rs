@@ -15,6 +15,7 @@ use ridegen_model_spec::spec::{ParameterSet, load_file};
 ridegen::model!(QuarterCar, "models/quarter_car.yaml");
 ridegen::model!(TractorSemitrailer, "models/tractor_semitrailer.yaml");
 ridegen::model!(TractorSuspendedCab, "models/tractor_suspended_cab.yaml");
+ridegen::model!(ArticulatedOutputs, "tests/models/articulated_outputs.yaml");
 ridegen::model!(
     Inline,
     yaml = "model: inline\nparameters:\n  m: {value: 1, unit: kg, source: test}\n  k: {value: 4, unit: N/m, source: test}\n  kt: {value: 40, unit: N/m, source: test}\n  mu: {value: 0.1, unit: kg, source: test}\nbodies:\n  b: {mass: m, motions: [bounce]}\naxles:\n  w: {body: b, x: 0, mass: mu, suspension: {stiffness: k}, tire: {stiffness: kt}}\n"
@@ -213,6 +214,17 @@ fn tractor_semitrailer_generated_matches_interpreted() {
 fn suspended_cab_generated_matches_interpreted() {
     check_model::<TractorSuspendedCab, 12, 6, 19>(
         "models/tractor_suspended_cab.yaml",
+        |p, n, v| p.set(n, v).expect("known"),
+        |p, n| p.get(n).expect("known"),
+    );
+}
+
+/// Joint forces, pitch acceleration, articulation, relative displacement and suspension
+/// velocities (by damper and by spring) through the generated solver.
+#[test]
+fn joint_force_and_rotational_outputs_generated_match_interpreted() {
+    check_model::<ArticulatedOutputs, 6, 3, 7>(
+        "tests/models/articulated_outputs.yaml",
         |p, n, v| p.set(n, v).expect("known"),
         |p, n| p.get(n).expect("known"),
     );

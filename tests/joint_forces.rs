@@ -497,3 +497,81 @@ fn rotational_and_relative_outputs_follow_rigid_body_kinematics() {
         }
     }
 }
+
+/// A variation study limits the dynamic fifth-wheel load through a `joint_force` output with
+/// the `rms` measure: the limit decides feasibility on the side of the value it reports. The
+/// static measures are refused for joint forces, located, with the alternative in the hint.
+#[test]
+fn a_study_limits_the_dynamic_fifth_wheel_load() {
+    use ridegen_analysis::study::StudyError;
+    use ridegen_analysis::variation::engine::{CasePlan, Interpreted, Workspace, evaluate};
+    use ridegen_analysis::variation::spec::load_variation_str;
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut model = model_text("tractor_semitrailer.yaml");
+    let at = model.find("\noutputs:").expect("outputs") + "\noutputs:".len();
+    model.insert_str(
+        at,
+        "\n  fw_z: {kind: joint_force, joint: fifth_wheel, component: vertical}",
+    );
+    std::fs::write(dir.path().join("model.yaml"), &model).expect("writes");
+    let base =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/best_comfort.yaml"))
+            .expect("study")
+            .replace("model: ../models/tractor_semitrailer.yaml", "model: model.yaml");
+    let study_path = dir.path().join("study.yaml");
+    assert_eq!(
+        base.matches("constraints:\n").count(),
+        1,
+        "one constraints section"
+    );
+    let with = |constraint: &str| base.replace("constraints:\n", &format!("constraints:\n{constraint}\n"));
+    let v = load_variation_str(
+        &with("  fifth_wheel: {measure: rms, outputs: fw_z, max: 1000 kN}"),
+        &study_path,
+    )
+    .expect("loads");
+    let plan = CasePlan::new(&v).expect("plan");
+    let mut backend = Interpreted::new(&v.study.derivation);
+    let mut work = Workspace::default();
+    let k = v
+        .constraints
+        .iter()
+        .position(|c| c.name == "fifth_wheel")
+        .expect("constraint");
+    let e = evaluate(&plan, &v.study, &mut backend, &[], &mut work).expect("evaluates");
+    let worst = e.constraint_values[k].0;
+    assert!(
+        worst.is_finite() && worst > 100.0,
+        "r.m.s. dynamic fifth-wheel force {worst} N"
+    );
+    // The violation is the other constraints' (`e.violation` at the generous limit) plus this
+    // one's `v/max − 1` when its limit is below the value.
+    for (limit, extra) in [(worst * 1.01, 0.0), (worst * 0.99, 1.0 / 0.99 - 1.0)] {
+        let text = with(&format!(
+            "  fifth_wheel: {{measure: rms, outputs: fw_z, max: {limit}}}"
+        ));
+        let v = load_variation_str(&text, &study_path).expect("loads");
+        let plan = CasePlan::new(&v).expect("plan");
+        let mut backend = Interpreted::new(&v.study.derivation);
+        let got = evaluate(&plan, &v.study, &mut backend, &[], &mut work).expect("evaluates");
+        assert!(
+            (got.violation - (e.violation + extra)).abs() <= 1e-9,
+            "limit {limit} N against {worst} N: violation {} vs {} + {extra}",
+            got.violation,
+            e.violation
+        );
+    }
+    let bad = with("  fifth_wheel: {measure: static, outputs: fw_z, max: 200 kN}");
+    let err = match load_variation_str(&bad, &study_path) {
+        Err(StudyError::Invalid(d)) => d.to_string(),
+        other => panic!("expected a located error, got {:?}", other.map(|_| ())),
+    };
+    assert!(
+        err.contains("'fw_z' is a joint_force output: the static measure is not available"),
+        "{err}"
+    );
+    assert!(
+        err.contains("constraints.fifth_wheel.outputs") && err.contains("measure: rms"),
+        "{err}"
+    );
+}

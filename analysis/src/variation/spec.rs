@@ -1115,6 +1115,24 @@ fn read_constraints(r: &mut Reader, derivation: &Derivation, node: &Node) -> Vec
             }
             continue;
         }
+        // A joint force output is the dynamic force about the static one; its static value
+        // (gravity included) is reported by `ridegen static`, not through the output's map.
+        if measure != Measure::Rms
+            && let Some((name, _)) = chosen
+                .iter()
+                .find(|(_, i)| outputs[*i].kind == ridegen_model_spec::spec::OutputQuantity::JointForce)
+        {
+            r.error(
+                on.pos,
+                &op,
+                format!(
+                    "'{name}' is a joint_force output: the {} measure is not available for joint forces",
+                    measure.name()
+                ),
+                Some("limit the dynamic joint force with `measure: rms` and `max` in N; `ridegen static` reports the static one".into()),
+            );
+            continue;
+        }
         let units: Vec<&str> = chosen.iter().map(|(_, i)| outputs[*i].unit).collect();
         if units.iter().any(|u| *u != units[0]) {
             r.error(
