@@ -1395,3 +1395,73 @@ fn rotational_and_relative_outputs_are_checked_where_written() {
 1 error in demo.yaml",
     );
 }
+
+#[test]
+fn vibration_totals_are_checked_where_written() {
+    let outputs = "outputs:\n  seat_z: {kind: vertical_acceleration, point: tractor}\n  seat_x: {kind: fore_aft_acceleration, point: tractor}\n  pitch: {kind: pitch_acceleration, body: tractor}\n";
+    // Lines 24–27 are the outputs; the totals start on line 28.
+    let with = |totals: &str| format!("{ARTIC}{outputs}vibration_totals:\n  {totals}\n");
+    assert_problems(
+        &with("seat: {axes: {z: seat_zz}}"),
+        "error: unknown output 'seat_zz'
+  --> demo.yaml:29:20
+   = at: vibration_totals.seat.axes.z
+   = hint: did you mean 'seat_z'?
+1 error in demo.yaml",
+    );
+    assert_problems(
+        &with("seat: {axes: {z: seat_x}}"),
+        "error: the z axis takes a vertical_acceleration output; 'seat_x' is a fore_aft_acceleration
+  --> demo.yaml:29:20
+   = at: vibration_totals.seat.axes.z
+1 error in demo.yaml",
+    );
+    assert_problems(
+        &with("seat: {factors: health, axes: {z: seat_z, ry: pitch}}"),
+        "error: the health factors have no ry axis (ISO 2631-1 7.2.3: translational axes only)
+  --> demo.yaml:29:49
+   = at: vibration_totals.seat.axes.ry
+   = hint: use `factors: comfort`, or leave the rotational axis out
+1 error in demo.yaml",
+    );
+    assert_problems(
+        &with("seat: {axes: {y: seat_x}}"),
+        "error: no output kind measures the y axis of a pitch-plane model
+  --> demo.yaml:29:20
+   = at: vibration_totals.seat.axes.y
+   = hint: use x (fore_aft_acceleration), z (vertical_acceleration) or ry (pitch_acceleration)
+1 error in demo.yaml",
+    );
+    assert_problems(
+        &with("seat: {factors: confort, axes: {z: seat_z}}"),
+        "error: unknown factor set 'confort'
+  --> demo.yaml:29:19
+   = at: vibration_totals.seat.factors
+   = hint: did you mean 'comfort'?
+1 error in demo.yaml",
+    );
+}
+
+/// ridegen reads YAML 1.2: `y` is a name (an axis, later a coordinate), not the boolean true,
+/// and a YAML 1.1 boolean spelling gets a hint.
+#[test]
+fn yaml_1_1_boolean_spellings_are_text() {
+    let yaml = edit(
+        QUARTER,
+        3,
+        "  m_b: {value: 300, unit: kg, source: test}",
+        "  m_b: {value: 300, unit: kg, assumed: yes, note: test}",
+    );
+    assert_problems(
+        &yaml,
+        "error: parameter 'm_b' has neither a source nor `assumed: true`
+  --> demo.yaml:3:3
+   = at: parameters.m_b
+   = hint: say where the value comes from (`source: \"Table 3\"`) or mark it `assumed: true` with a `note` saying why
+error: expected true or false, found a string
+  --> demo.yaml:3:40
+   = at: parameters.m_b.assumed
+   = hint: 'yes' is text in YAML 1.2: write true or false
+2 errors in demo.yaml",
+    );
+}

@@ -223,7 +223,7 @@ fn suspended_cab_generated_matches_interpreted() {
 /// velocities (by damper and by spring) through the generated solver.
 #[test]
 fn joint_force_and_rotational_outputs_generated_match_interpreted() {
-    check_model::<ArticulatedOutputs, 6, 3, 7>(
+    check_model::<ArticulatedOutputs, 6, 3, 10>(
         "tests/models/articulated_outputs.yaml",
         |p, n, v| p.set(n, v).expect("known"),
         |p, n| p.get(n).expect("known"),

@@ -82,7 +82,7 @@ fn response_json_is_the_documented_shape() {
         "--format",
         "json",
     ]);
-    assert_eq!(keys(&v), ["outputs", "road", "speed_kmh"]);
+    assert_eq!(keys(&v), ["outputs", "road", "speed_kmh", "vibration_totals"]);
     assert_eq!(v["speed_kmh"], 60.0);
     assert_eq!(v["road"]["class"], "B");
     assert_eq!(v["road"]["gd_n0_m3"], 64e-6);
@@ -648,4 +648,107 @@ fn study_json_summary_lists_both_modes_and_the_files() {
     assert_eq!(case["reference"], 1.269);
     assert_eq!(case["outputs"]["driver_seat_vertical"]["weighting"], "Wk");
     assert_eq!(v["files"].as_array().unwrap().len(), 18);
+}
+
+/// ISO 2631-1:1997's multiplying factors, written here from the standard (7.2.3 health, 8.2.2
+/// and 8.2.3 comfort, seated, seat surface), not read from ridegen.
+fn iso_factor(set: &str, axis: &str) -> f64 {
+    match (set, axis) {
+        ("comfort", "x" | "y" | "z") => 1.0,
+        ("comfort", "rx") => 0.63,
+        ("comfort", "ry") => 0.4,
+        ("comfort", "rz") => 0.2,
+        ("health", "x" | "y") => 1.4,
+        ("health", "z") => 1.0,
+        other => panic!("no factor for {other:?}"),
+    }
+}
+
+/// `a_v = √(Σ (k a_w)²)` over each total's axes, from the document's own outputs.
+fn check_totals(v: &Value, a_w_key: &str) -> Vec<(String, f64)> {
+    let totals = v["vibration_totals"]
+        .as_object()
+        .expect("vibration_totals object");
+    let mut out = Vec::new();
+    for (name, t) in totals {
+        let set = t["factors"].as_str().expect("factors");
+        let mut sum = 0.0;
+        for (axis, a) in t["axes"].as_object().expect("axes") {
+            let output = a["output"].as_str().expect("output");
+            let a_w = v["outputs"][output][a_w_key]
+                .as_f64()
+                .expect("the axis output is reported");
+            assert_eq!(a["a_w"].as_f64(), Some(a_w), "{name}.{axis}");
+            assert_eq!(
+                a["k"].as_f64(),
+                Some(iso_factor(set, axis)),
+                "{name}.{axis} factor"
+            );
+            sum += (iso_factor(set, axis) * a_w).powi(2);
+        }
+        let a_v = t["a_v"].as_f64().expect("a_v");
+        assert!(
+            (a_v - sum.sqrt()).abs() <= 1e-12 * a_v,
+            "{name}: a_v {a_v} vs {}",
+            sum.sqrt()
+        );
+        out.push((name.clone(), a_v));
+    }
+    out
+}
+
+/// The seat's overall vibration total value over x, z and pitch (comfort factors) and over x,
+/// z (health factors), in `response` and in `simulate`: each the root-sum-of-squares of its
+/// axes' a_w times the standard's factors, and the time-domain value (digital weighting
+/// filters on a road realisation) within 3 % of the frequency-domain one (analog weighting on
+/// the PSD).
+#[test]
+fn vibration_totals_combine_the_axes_with_the_iso_factors() {
+    let model = "tests/models/articulated_outputs.yaml";
+    let road = ["--road", "iso8608:B", "--speed", "60"];
+    let mut args = vec!["response", model, "--format", "json"];
+    args.extend(road);
+    let freq = check_totals(&json_ok(&args), "weighted_rms");
+    assert_eq!(
+        freq.iter().map(|t| t.0.as_str()).collect::<Vec<_>>(),
+        ["seat", "seat_health"]
+    );
+    let mut args = vec![
+        "simulate",
+        model,
+        "--format",
+        "json",
+        "--duration",
+        "120",
+        "--rate",
+        "400",
+        "--seed",
+        "2",
+    ];
+    args.extend(road);
+    let time = check_totals(&json_ok(&args), "a_w");
+    for ((name, f), (_, t)) in freq.iter().zip(&time) {
+        assert!(
+            (t / f - 1.0).abs() < 0.03,
+            "{name}: simulate a_v {t} vs response {f}"
+        );
+    }
+    // An axis left out of the simulation leaves its totals out.
+    let mut args = vec![
+        "simulate",
+        model,
+        "--format",
+        "json",
+        "--duration",
+        "5",
+        "--rate",
+        "400",
+        "--seed",
+        "2",
+    ];
+    args.extend(road);
+    args.extend(["--output", "seat_vertical", "--output", "seat_fore_aft"]);
+    let v = json_ok(&args);
+    let names: Vec<&String> = v["vibration_totals"].as_object().unwrap().keys().collect();
+    assert_eq!(names, ["seat_health"]);
 }

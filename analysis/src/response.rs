@@ -300,6 +300,63 @@ pub fn default_weighting(kind: OutputQuantity) -> Option<Weighting> {
     }
 }
 
+/// One axis of an evaluated vibration total.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AxisValue {
+    /// The axis (`x`, `z`, `ry`, …).
+    pub axis: &'static str,
+    /// The output measuring it.
+    pub output: String,
+    /// Its multiplying factor (m/rad for a rotation).
+    pub k: f64,
+    /// Its weighted r.m.s.
+    pub a_w: f64,
+}
+
+/// A model's vibration total (`vibration_totals:`, ISO 2631-1:1997 6.5) evaluated:
+/// `a_v = √(Σ (k a_w)²)` over its axes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TotalValue {
+    /// Its name.
+    pub name: String,
+    /// The factor set (`comfort` or `health`).
+    pub factors: &'static str,
+    /// The overall vibration total value, m/s².
+    pub a_v: f64,
+    /// The axes, in the standard's order.
+    pub axes: Vec<AxisValue>,
+}
+
+/// The model's vibration totals whose every axis an analysis evaluated: `a_w(name)` is the
+/// weighted r.m.s. of the output of that name (`None` if it was not evaluated, e.g. left out of
+/// `simulate --output`).
+pub fn vibration_totals(d: &Derivation, a_w: &dyn Fn(&str) -> Option<f64>) -> Vec<TotalValue> {
+    let m = &d.model;
+    m.vibration_totals
+        .iter()
+        .filter_map(|t| {
+            let value = |o: usize| a_w(&m.outputs[o].name);
+            let a_v = t.combine(value)?;
+            let axes = t
+                .axes
+                .iter()
+                .map(|&(axis, o)| AxisValue {
+                    axis: axis.name(),
+                    output: m.outputs[o].name.clone(),
+                    k: t.factors.factor(axis).unwrap_or(f64::NAN),
+                    a_w: value(o).unwrap_or(f64::NAN),
+                })
+                .collect();
+            Some(TotalValue {
+                name: t.name.clone(),
+                factors: t.factors.name(),
+                a_v,
+                axes,
+            })
+        })
+        .collect()
+}
+
 /// Per-contact transfer functions `H_yj(f)` of selected outputs on a frequency grid.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ContactTransfers {

@@ -352,8 +352,7 @@ impl<'s> Reader<'s> {
             Value::Str(s) => Some(s.clone()),
             Value::Number(_, text) => Some(text.clone()),
             other => {
-                // `no`, `off`, `yes`, `on` are booleans to the parser (YAML 1.1); as text they
-                // must be quoted.
+                // Only `true` and `false` are booleans (YAML 1.2); as text they must be quoted.
                 let hint = matches!(other, Value::Bool(_)).then(|| {
                     let written = self.written_at(node.pos).unwrap_or("true");
                     format!("YAML reads `{written}` as a boolean; quote it to mean the text: \"{written}\"")
@@ -385,11 +384,21 @@ impl<'s> Reader<'s> {
         match &node.value {
             Value::Bool(b) => Some(*b),
             other => {
+                // YAML 1.1 spelled booleans `yes`, `on`, `y`…; ridegen reads YAML 1.2.
+                let hint = match other {
+                    Value::Str(s)
+                        if ["y", "yes", "on", "n", "no", "off"]
+                            .contains(&s.to_ascii_lowercase().as_str()) =>
+                    {
+                        Some(format!("'{s}' is text in YAML 1.2: write true or false"))
+                    }
+                    _ => None,
+                };
                 self.error(
                     node.pos,
                     path,
                     format!("expected true or false, found {}", other.kind_name()),
-                    None,
+                    hint,
                 );
                 None
             }
@@ -620,21 +629,34 @@ mod tests {
         (&d.message, &d.path, (d.pos.line, d.pos.column), d.hint.as_deref())
     }
 
+    /// YAML 1.2: `no`, `off`, `y` are text; a boolean where text is expected is hinted to be
+    /// quoted.
     #[test]
-    fn a_yaml_1_1_boolean_where_text_is_expected_is_hinted_to_be_quoted() {
-        let d = read("note: no\nother: off # c\n", |r, root| {
+    fn yaml_1_1_boolean_spellings_are_text_and_a_boolean_is_hinted_to_be_quoted() {
+        let mut texts = Vec::new();
+        let d = read("note: no\nother: off # c\ny: y\nflag: true\n", |r, root| {
             let Value::Map(m) = &root.value else { panic!() };
             for (k, v) in m {
-                r.string(v, &k.name);
+                texts.push((k.name.clone(), r.string(v, &k.name)));
             }
         });
-        assert_eq!(d.len(), 2, "{d:?}");
-        assert_eq!(d[0].message, "expected text, found a boolean");
-        assert_eq!((d[0].pos.line, d[0].pos.column), (1, 7));
-        let hint = d[0].hint.as_deref().unwrap_or("");
-        assert!(hint.contains("`no`") && hint.contains("\"no\""), "{hint}");
-        let hint = d[1].hint.as_deref().unwrap_or("");
-        assert!(hint.contains("\"off\""), "{hint}");
+        let some = |a: &str, b: &str| (a.to_string(), Some(b.to_string()));
+        assert_eq!(
+            texts,
+            [
+                some("note", "no"),
+                some("other", "off"),
+                some("y", "y"),
+                ("flag".into(), None)
+            ]
+        );
+        let (message, path, at, hint) = one(&d);
+        assert_eq!(
+            (message, path, at),
+            ("expected text, found a boolean", "flag", (4, 7))
+        );
+        let hint = hint.unwrap_or("");
+        assert!(hint.contains("`true`") && hint.contains("\"true\""), "{hint}");
     }
 
     #[test]

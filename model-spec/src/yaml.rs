@@ -100,6 +100,9 @@ pub struct SyntaxError {
 pub fn parse(source: &str) -> Result<Node, SyntaxError> {
     let mut options = serde_saphyr::options::Options::default();
     options.duplicate_keys = serde_saphyr::options::DuplicateKeyPolicy::PassThrough;
+    // YAML 1.2 booleans (`true`, `false`) only: `y`, `n`, `yes`, `on` stay text, so an axis or
+    // coordinate named `y` is not the boolean true (YAML 1.1's "Norway problem").
+    options.strict_booleans = true;
     match serde_saphyr::from_str_with_options::<Spanned<RawValue>>(source, options) {
         Ok(spanned) => Ok(spanned_to_node(spanned)),
         Err(err) => {

@@ -111,6 +111,12 @@ pub fn response(
     let mut backend = Planned::from_derivation(&derivation).map_err(fail)?;
     let resp = response::ride_response_with(&mut backend, &derivation, &params, &reqs, &profile, v, &grid)
         .map_err(fail)?;
+    let totals = response::vibration_totals(&derivation, &|name| {
+        resp.outputs
+            .iter()
+            .find(|o| o.name == name)
+            .map(|o| o.weighted_rms)
+    });
     if let Some(path) = plot_path {
         plot::write_figure_to(&response_figure(&derivation, &resp, road), path).map_err(fail)?;
     }
@@ -127,12 +133,65 @@ pub fn response(
                     };
                     (o.name.as_str(), rms)
                 })),
+                vibration_totals: totals_json(&totals),
             };
             emit(&format!("{}\n", pretty(&v)))?;
         }
-        _ => emit(&response_text(&derivation, &resp, road))?,
+        _ => emit(&format!(
+            "{}{}",
+            response_text(&derivation, &resp, road),
+            totals_text(&totals)
+        ))?,
     }
     Ok(())
+}
+
+/// The vibration totals as JSON.
+fn totals_json(totals: &[response::TotalValue]) -> json::Named<&str, json::VibrationTotal<'_>> {
+    named(totals.iter().map(|t| {
+        let axes = named(t.axes.iter().map(|a| {
+            (
+                a.axis,
+                json::TotalAxis {
+                    output: &a.output,
+                    k: a.k,
+                    a_w: a.a_w,
+                },
+            )
+        }));
+        (
+            t.name.as_str(),
+            json::VibrationTotal {
+                a_v: t.a_v,
+                factors: t.factors,
+                axes,
+            },
+        )
+    }))
+}
+
+/// The vibration totals as text: a line each, with its axes' terms.
+fn totals_text(totals: &[response::TotalValue]) -> String {
+    let mut s = String::new();
+    if !totals.is_empty() {
+        s.push_str("\nvibration total values (ISO 2631-1 6.5: a_v = √Σ (k a_w)²)\n");
+    }
+    for t in totals {
+        let terms: Vec<String> = t
+            .axes
+            .iter()
+            .map(|a| format!("{} {} = {:.4} × {:.4e}", a.axis, a.output, a.k, a.a_w))
+            .collect();
+        let _ = writeln!(
+            s,
+            "{}: a_v = {:.4} m/s² ({}; {})",
+            t.name,
+            t.a_v,
+            t.factors,
+            terms.join(", ")
+        );
+    }
+    s
 }
 
 fn response_text(d: &Derivation, r: &RideResponse, args: &RoadArgs) -> String {
@@ -327,6 +386,9 @@ pub fn simulate(
         }
         e => fail(e),
     })?;
+    let totals = response::vibration_totals(&derivation, &|name| {
+        sim.outputs.iter().find(|o| o.name == name).map(|o| o.metrics.a_w)
+    });
     if let Some(out) = out {
         ridegen_analysis::output::write_atomic_to(out, |w| simulate::write_csv(&sim, w))
             .map_err(|e| fail(format!("cannot write {}: {e}", out.display())))?;
@@ -355,10 +417,15 @@ pub fn simulate(
                     };
                     (o.name.as_str(), metrics)
                 })),
+                vibration_totals: totals_json(&totals),
             };
             emit(&format!("{}\n", pretty(&v)))?;
         }
-        _ => emit(&simulate_text(&derivation, &sim, road, duration, rate, seed, out))?,
+        _ => emit(&format!(
+            "{}{}",
+            simulate_text(&derivation, &sim, road, duration, rate, seed, out),
+            totals_text(&totals)
+        ))?,
     }
     Ok(())
 }

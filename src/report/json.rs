@@ -309,6 +309,30 @@ pub struct Response<'a> {
     pub road: Road<'a>,
     /// Every output's r.m.s. values, by output name.
     pub outputs: Named<&'a str, OutputRms>,
+    /// The model's vibration totals, by name (ISO 2631-1 a_v).
+    pub vibration_totals: Named<&'a str, VibrationTotal<'a>>,
+}
+
+/// An overall vibration total value `a_v = √(Σ (k a_w)²)` (ISO 2631-1:1997 6.5).
+#[derive(Debug, Serialize)]
+pub struct VibrationTotal<'a> {
+    /// a_v, m/s².
+    pub a_v: f64,
+    /// The multiplying factors' set: `comfort` or `health`.
+    pub factors: &'static str,
+    /// Each axis (`x`, `z`, `ry`, …): its output, factor and weighted r.m.s.
+    pub axes: Named<&'static str, TotalAxis<'a>>,
+}
+
+/// One axis of a vibration total.
+#[derive(Debug, Serialize)]
+pub struct TotalAxis<'a> {
+    /// The output measuring the axis.
+    pub output: &'a str,
+    /// The multiplying factor (m/rad for a rotation).
+    pub k: f64,
+    /// The output's weighted r.m.s.
+    pub a_w: f64,
 }
 
 /// The frequency-domain r.m.s. values of one output.
@@ -345,6 +369,9 @@ pub struct Simulation<'a> {
     pub csv: Option<String>,
     /// Every output's metrics, by output name.
     pub outputs: Named<&'a str, SimulatedOutput>,
+    /// The model's vibration totals over the simulated outputs, by name (from the weighted
+    /// histories' a_w).
+    pub vibration_totals: Named<&'a str, VibrationTotal<'a>>,
 }
 
 /// The time-domain metrics of one output (of its weighted history).
@@ -428,6 +455,9 @@ pub struct StudyCase<'a> {
     pub reference: Option<f64>,
     /// Every output's r.m.s. values, by output name.
     pub outputs: Named<&'a str, OutputRms>,
+    /// The model's vibration totals whose axes are all among the study's outputs: a_v (m/s²)
+    /// by name.
+    pub vibration_totals: Named<String, f64>,
 }
 
 // ---------------------------------------------------------------------------------------------

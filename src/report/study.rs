@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use super::boundary::{self, FDP_8H_VERTICAL, REDUCED_COMFORT_DIVISOR};
 use crate::plot::{self, Figure, Legend, Panel, Series, Stroke};
 use ridegen_analysis::output;
-use ridegen_analysis::response::third_octave_rms;
+use ridegen_analysis::response::{TotalValue, third_octave_rms, vibration_totals};
 use ridegen_analysis::study::run::{ModeResults, StudyResults};
 use ridegen_analysis::study::{Quantity, Study};
 
@@ -926,6 +926,10 @@ pub fn report_markdown(study: &Study, results: &StudyResults, figures: &[String]
     // All outputs.
     let _ = writeln!(s, "## All outputs ({} mode)\n", cal.map_or("iso8608", |m| m.name));
     let mode = cal.unwrap_or(&results.iso);
+    let total_names: Vec<String> = case_totals(study, mode, 0, 0, 0)
+        .into_iter()
+        .map(|t| t.name)
+        .collect();
     let _ = write!(s, "| road | load | speed [km/h]");
     for o in &study.outputs {
         let _ = write!(
@@ -936,14 +940,25 @@ pub fn report_markdown(study: &Study, results: &StudyResults, figures: &[String]
             weighting_name(o.weighting)
         );
     }
+    for t in &total_names {
+        let _ = write!(s, " | `{t}` a_v");
+    }
     let _ = writeln!(s, " |");
-    let _ = writeln!(s, "|---|---|---{}|", "|---|---".repeat(study.outputs.len()));
+    let _ = writeln!(
+        s,
+        "|---|---|---{}{}|",
+        "|---|---".repeat(study.outputs.len()),
+        "|---".repeat(total_names.len())
+    );
     for (ri, road) in study.roads.iter().enumerate() {
         for (li, load) in study.loads.iter().enumerate() {
             for (si, v) in study.speeds_kmh.iter().enumerate() {
                 let _ = write!(s, "| {} | {} | {v}", road.name, load.name);
                 for val in &mode.values[ri][li][si] {
                     let _ = write!(s, " | {} | {}", sig(val.rms), sig(val.weighted_rms));
+                }
+                for t in case_totals(study, mode, ri, li, si) {
+                    let _ = write!(s, " | {}", sig(t.a_v));
                 }
                 let _ = writeln!(s, " |");
             }
@@ -1088,6 +1103,20 @@ pub fn write_all(study: &Study, results: &StudyResults, dir: &Path) -> Result<Ve
 }
 
 /// The study's JSON summary.
+/// The model's vibration totals (ISO 2631-1 a_v) of one case, over the study's outputs of
+/// those names (with the study's weightings); a total with an axis the study does not report is
+/// left out.
+fn case_totals(study: &Study, mode: &ModeResults, road: usize, load: usize, speed: usize) -> Vec<TotalValue> {
+    let values = &mode.values[road][load][speed];
+    vibration_totals(&study.derivation, &|name| {
+        study
+            .outputs
+            .iter()
+            .position(|o| o.name == name)
+            .map(|i| values[i].weighted_rms)
+    })
+}
+
 pub fn results_json<'a>(study: &'a Study, results: &'a StudyResults, written: &[PathBuf]) -> json::Study<'a> {
     let mode_json = |m: &'a ModeResults| {
         let mut cases = Vec::new();
@@ -1103,12 +1132,14 @@ pub fn results_json<'a>(study: &'a Study, results: &'a StudyResults, written: &[
                         };
                         (o.name.as_str(), rms)
                     }));
+                    let totals = case_totals(study, m, ri, li, si);
                     cases.push(json::StudyCase {
                         road: &road.name,
                         load: &load.name,
                         speed_kmh,
                         reference: study.reference.as_ref().and_then(|r| r.values[ri][li][si]),
                         outputs,
+                        vibration_totals: named(totals.into_iter().map(|t| (t.name, t.a_v))),
                     });
                 }
             }

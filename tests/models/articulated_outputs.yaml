@@ -28,6 +28,7 @@ axles:
 points:
   nose: {body: trailer, x: -p, z: h}
   tandem_point: {body: trailer, x: "-(s + b)"}
+  seat: {body: tractor, x: b, z: h}
 outputs:
   fifth_wheel_vertical: {kind: joint_force, joint: fifth_wheel, component: vertical}
   fifth_wheel_fore_aft: {kind: joint_force, joint: fifth_wheel, component: fore_aft}
@@ -36,3 +37,9 @@ outputs:
   nose_over_tandem: {kind: relative_displacement, from: nose, to: tandem_point}
   rear_damper_rate: {kind: suspension_velocity, damper: rear}
   tandem_spring_rate: {kind: suspension_velocity, spring: tandem}
+  seat_vertical: {kind: vertical_acceleration, point: seat}
+  seat_fore_aft: {kind: fore_aft_acceleration, point: seat}
+  tractor_pitch: {kind: pitch_acceleration, body: tractor}
+vibration_totals:
+  seat: {axes: {x: seat_fore_aft, z: seat_vertical, ry: tractor_pitch}}
+  seat_health: {factors: health, axes: {z: seat_vertical, x: seat_fore_aft}}

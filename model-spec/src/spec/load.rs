@@ -109,6 +109,7 @@ const TOP_KEYS: &[&str] = &[
     "joints",
     "points",
     "outputs",
+    "vibration_totals",
     "coordinates",
 ];
 
@@ -237,6 +238,7 @@ fn read_model(cx: &mut Cx, root: &Node) -> Option<Model> {
         joints,
         points,
         outputs,
+        vibration_totals: Vec::new(),
         coordinates: None,
         fore_aft_pos: top.get("fore_aft").map_or(root.pos, |n| n.pos),
         derived_parameters: {
@@ -248,6 +250,9 @@ fn read_model(cx: &mut Cx, root: &Node) -> Option<Model> {
     };
     if let Some(node) = top.get("coordinates") {
         model.coordinates = read_coordinates(cx, node, &model);
+    }
+    if let Some(node) = top.get("vibration_totals") {
+        model.vibration_totals = super::totals::read_section(cx, node, &model);
     }
     check_positive(cx, &model);
     Some(model)

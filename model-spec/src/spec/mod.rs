@@ -21,12 +21,14 @@
 pub(crate) mod load;
 pub mod names;
 mod params;
+mod totals;
 
 pub use crate::kinds::{
     Anchor, Element, Joint, JointComponent, JointKind, Link, OutputKind, OutputQuantity, PointRef, Tire,
 };
 pub use load::{LoadError, load, load_file};
 pub use params::{ParameterSet, SetError};
+pub use totals::{Axis, FactorSet, VibrationTotal};
 
 use crate::symbolic::Expr;
 use crate::units::Dimension;
@@ -61,6 +63,8 @@ pub struct Model {
     pub points: Vec<Point>,
     /// Outputs in declared order.
     pub outputs: Vec<Output>,
+    /// Overall vibration total values over outputs (`vibration_totals:`).
+    pub vibration_totals: Vec<VibrationTotal>,
     /// Declared generalised coordinates, in the declared order, if given.
     pub coordinates: Option<Vec<Located<CoordinateId>>>,
     /// Where `fore_aft:` was given (or the file start).
