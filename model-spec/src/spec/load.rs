@@ -1111,6 +1111,14 @@ fn read_outputs(cx: &mut Cx, node: &Node, refs: &Refs, elements: &Elements) -> V
     out
 }
 
+/// Which of the model's name lists an output target is looked up in.
+enum Names<'n> {
+    Joints(&'n [String]),
+    Dampers,
+    Springs,
+    Axles,
+}
+
 /// "a" or "an" before a word (by its first letter).
 fn article(word: &str) -> &'static str {
     if word.starts_with(['a', 'e', 'i', 'o', 'u']) {
@@ -1230,7 +1238,7 @@ impl OutputFields<'_, '_, '_> {
     /// A joint.
     pub(crate) fn joint(&mut self, key: &str) -> Option<usize> {
         let names: Vec<String> = self.elements.joints.iter().map(|j| j.name.clone()).collect();
-        self.named(key, "joint", &names, None)
+        self.named(key, Names::Joints(&names))
     }
 
     /// The joint at index `j` (from [`OutputFields::joint`]).
@@ -1240,20 +1248,45 @@ impl OutputFields<'_, '_, '_> {
 
     /// A damper (axle suspension dampers are named after their axle).
     pub(crate) fn damper(&mut self, key: &str) -> Option<usize> {
-        let names = &self.elements.dampers;
-        self.named(
-            key,
-            "damper",
-            names,
-            Some("axle suspension dampers are named after their axle"),
-        )
+        self.named(key, Names::Dampers)
     }
 
-    /// A name from `names` at a required key.
-    fn named(&mut self, key: &str, what: &str, names: &[String], fallback: Option<&str>) -> Option<usize> {
+    /// A spring (axle suspension springs are named after their axle).
+    pub(crate) fn spring(&mut self, key: &str) -> Option<usize> {
+        self.named(key, Names::Springs)
+    }
+
+    /// An axle.
+    pub(crate) fn axle(&mut self, key: &str) -> Option<usize> {
+        self.named(key, Names::Axles)
+    }
+
+    /// A name from one of the model's lists at a required key: its index, or an error with a
+    /// did-you-mean hint (none for a declaration that was itself rejected).
+    fn named(&mut self, key: &str, list: Names) -> Option<usize> {
         let (name, pos) = self.target(key)?;
+        let (what, names, poisoned, fallback): (&str, &[String], Option<&HashSet<String>>, Option<&str>) =
+            match list {
+                Names::Joints(names) => ("joint", names, None, None),
+                Names::Dampers => (
+                    "damper",
+                    &self.elements.dampers,
+                    None,
+                    Some("axle suspension dampers are named after their axle"),
+                ),
+                Names::Springs => (
+                    "spring",
+                    &self.elements.springs,
+                    Some(&self.cx.poisoned_springs),
+                    Some("axle suspension springs are named after their axle"),
+                ),
+                Names::Axles => ("axle", &self.refs.axles, Some(&self.cx.poisoned), None),
+            };
         if let Some(i) = names.iter().position(|s| *s == name) {
             return Some(i);
+        }
+        if poisoned.is_some_and(|p| p.contains(&name)) {
+            return None;
         }
         let hint = did_you_mean(&name, names.iter().map(String::as_str))
             .map(|s| format!("did you mean '{s}'?"))
@@ -1265,48 +1298,6 @@ impl OutputFields<'_, '_, '_> {
             hint,
         );
         None
-    }
-
-    /// A spring (axle suspension springs are named after their axle).
-    pub(crate) fn spring(&mut self, key: &str) -> Option<usize> {
-        let (name, pos) = self.target(key)?;
-        let springs = &self.elements.springs;
-        match springs.iter().position(|s| *s == name) {
-            Some(i) => Some(i),
-            None if self.cx.poisoned_springs.contains(&name) => None,
-            None => {
-                let hint = did_you_mean(&name, springs.iter().map(String::as_str))
-                    .map(|s| format!("did you mean '{s}'?"));
-                self.cx.error(
-                    pos,
-                    &join(&self.path, key),
-                    format!("unknown spring '{name}'"),
-                    hint.or(Some("axle suspension springs are named after their axle".into())),
-                );
-                None
-            }
-        }
-    }
-
-    /// An axle.
-    pub(crate) fn axle(&mut self, key: &str) -> Option<usize> {
-        let (name, pos) = self.target(key)?;
-        let axles = &self.refs.axles;
-        match axles.iter().position(|a| *a == name) {
-            Some(i) => Some(i),
-            None if self.cx.poisoned.contains(&name) => None,
-            None => {
-                let hint = did_you_mean(&name, axles.iter().map(String::as_str))
-                    .map(|s| format!("did you mean '{s}'?"));
-                self.cx.error(
-                    pos,
-                    &join(&self.path, key),
-                    format!("unknown axle '{name}'"),
-                    hint,
-                );
-                None
-            }
-        }
     }
 }
 
