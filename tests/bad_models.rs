@@ -1465,3 +1465,20 @@ error: expected true or false, found a string
 2 errors in demo.yaml",
     );
 }
+
+#[test]
+fn lift_off_is_a_boolean() {
+    let yaml = edit(
+        QUARTER,
+        10,
+        "  wheel: {body: body, x: 0, mass: m_w, suspension: {stiffness: k_s}, tire: {stiffness: k_t}}",
+        "  wheel: {body: body, x: 0, mass: m_w, suspension: {stiffness: k_s}, tire: {stiffness: k_t, lift_off: 1}}",
+    );
+    assert_problems(
+        &yaml,
+        "error: expected true or false, found a number
+  --> demo.yaml:10:103
+   = at: axles.wheel.tire.lift_off
+1 error in demo.yaml",
+    );
+}

@@ -300,6 +300,20 @@ pub struct Simulation {
     pub harmonics: usize,
     /// Whether the realisation repeats within the simulated distance.
     pub repeats: bool,
+    /// Every element that can leave its linear law (a tire with `lift_off`): the fraction of
+    /// the record it spent in its nonlinear state.
+    pub nonlinear: Vec<NonlinearActivity>,
+}
+
+/// How much of a record an element spent outside its linear law.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NonlinearActivity {
+    /// The element (an axle, for its tire).
+    pub element: String,
+    /// The state (`airborne`).
+    pub state: &'static str,
+    /// The fraction of the record's samples in that state.
+    pub fraction: f64,
 }
 
 fn positive(what: &'static str, value: f64) -> Result<f64, SimulateError> {
@@ -572,11 +586,27 @@ pub trait Stepper {
     fn advance(&mut self, u: &[f64]);
     /// The tracked outputs at the current state and input `u`, into `y`.
     fn output(&mut self, u: &[f64], y: &mut [f64]);
+    /// Elements that can leave their linear law (tires with `lift_off`); none for a linear
+    /// stepper.
+    fn nonlinear_elements(&self) -> usize {
+        0
+    }
+    /// Element `i`'s name and the name of its nonlinear state.
+    fn nonlinear_name(&self, _i: usize) -> (&str, &'static str) {
+        ("", "")
+    }
+    /// Whether element `i` is in its nonlinear state now.
+    fn nonlinear_state(&self, _i: usize) -> bool {
+        false
+    }
 }
 
 /// [`Stepper`] of any model: [`DenseNewmark`] and the tracked outputs as one operator over
 /// `[q | q̇ | q̈ | r | ṙ]`, stored column by column in four-output vectors
 /// ([`lanes::add_columns`]: every output updated four at a time per state or input value).
+///
+/// Tires with `lift_off: true` make the stepping nonlinear ([`LiftOff`]); without them it is
+/// the linear recurrence alone.
 #[derive(Debug, Clone)]
 pub struct DenseStepper {
     newmark: DenseNewmark,
@@ -584,6 +614,210 @@ pub struct DenseStepper {
     state_input: Vec<f64>,
     y4: Vec<lanes::F64x4>,
     outputs: usize,
+    lift_off: Option<LiftOff>,
+    /// Per tracked output: the lift-off tire (index into `LiftOff::tires`) whose dynamic force
+    /// it is.
+    tire_outputs: Vec<Option<usize>>,
+}
+
+/// The tires that may leave the road, in the dense stepping.
+///
+/// A tire's total force is its static load `P` plus the linear dynamic force
+/// `f = k_t (r − J q) + c_t (ṙ − J q̇)` (`J` its axle's displacement row); with `lift_off` it
+/// is `max(P + f, 0)`. Airborne, the linear operators still apply `f`, so the step adds the
+/// generalised force `λ J` with `λ = −(P + f)`, evaluated at the new state: the same
+/// average-acceleration step with that force in its effective equation, solved exactly
+/// (Newton's method on a piecewise-linear force is an active-set iteration). With the linear
+/// prediction `q_lin` and `w = K_eff⁻¹ J`, `q⁺ = q_lin + Σ λ_b w_b`; the new velocity is
+/// `c0 q⁺` plus old-state terms (the corrector), so each airborne tire's force is linear in the
+/// others' `λ` and the airborne set `A` solves `(I − D G_AA) λ_A = −F_lin,A` with
+/// `G_ab = J_a · w_b`, `D = k_t + c0 c_t`. The set starts from the last step's and is updated
+/// from the new forces until it repeats (a tire in contact whose force would pull leaves; an
+/// airborne one whose virtual force pushes lands).
+///
+/// Why this scheme: the force is continuous at lift-off and touch-down (it passes through
+/// zero), so only its slope jumps and the step stays consistent; the switch is resolved at the
+/// step's end, an error of at most one step in the contact time, which a drop test bounds
+/// (`tests/lift_off.rs`).
+#[derive(Debug, Clone)]
+pub struct LiftOff {
+    tires: Vec<LiftTire>,
+    /// `G`, m × m row-major.
+    g: Vec<f64>,
+    airborne: Vec<bool>,
+    trial: Vec<bool>,
+    lambda: Vec<f64>,
+    /// Workspace: the active system and the per-tire step quantities.
+    system: Vec<f64>,
+    rhs: Vec<f64>,
+    f_lin: Vec<f64>,
+    scheme: Scheme,
+    n: usize,
+    r: usize,
+}
+
+#[derive(Debug, Clone)]
+struct LiftTire {
+    name: String,
+    contact: usize,
+    k: f64,
+    c: f64,
+    load: f64,
+    j: Vec<f64>,
+    w: Vec<f64>,
+}
+
+impl LiftOff {
+    /// The lift-off tires of `model` at step `h`; `None` if it has none. `Err` if the static
+    /// equilibrium (their loads) or the effective stiffness cannot be had.
+    fn new(model: &InterpretedModel, h: f64) -> Result<Option<LiftOff>, ()> {
+        let d = model.derivation;
+        let lifting: Vec<usize> = (0..d.model.axles.len())
+            .filter(|&a| d.model.axles[a].tire.lift_off)
+            .collect();
+        if lifting.is_empty() {
+            return Ok(None);
+        }
+        let scheme = Scheme::new(h).ok_or(())?;
+        let (wc, wm) = scheme.effective_weights();
+        let effective = (&model.stiffness + &model.damping * wc + &model.mass * wm)
+            .cholesky()
+            .ok_or(())?;
+        let statics = model.static_equilibrium().map_err(|_| ())?;
+        let mut tires = Vec::new();
+        for a in lifting {
+            let axle = &d.model.axles[a];
+            let (k, row) = &model.numeric.contacts[a];
+            // The tire's damping from its road-rate column, `Cq[:, a] = c_t J`.
+            let jj: f64 = row.iter().map(|x| x * x).sum();
+            let c = (0..row.len())
+                .map(|i| model.input_damping[(i, a)] * row[i])
+                .sum::<f64>()
+                / jj;
+            let w = effective.solve(&DVector::from_column_slice(row));
+            tires.push(LiftTire {
+                name: axle.name.clone(),
+                contact: a,
+                k: *k,
+                c,
+                load: statics.contact_loads[a].1,
+                j: row.clone(),
+                w: w.iter().copied().collect(),
+            });
+        }
+        let m = tires.len();
+        let dot = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(a, b)| a * b).sum::<f64>();
+        let g = (0..m * m)
+            .map(|i| dot(&tires[i / m].j, &tires[i % m].w))
+            .collect();
+        Ok(Some(LiftOff {
+            g,
+            airborne: vec![false; m],
+            trial: vec![false; m],
+            lambda: vec![0.0; m],
+            system: vec![0.0; m * m],
+            rhs: vec![0.0; m],
+            f_lin: vec![0.0; m],
+            scheme,
+            n: model.mass.nrows(),
+            r: model.input_stiffness.ncols(),
+            tires,
+        }))
+    }
+
+    /// Adjusts the linear prediction `next` (q⁺, four rows per vector) of the step from
+    /// `state = [q | q̇ | q̈]` to the input `u = [r | ṙ]`.
+    fn adjust(&mut self, state: &[f64], u: &[f64], next: &mut [lanes::F64x4]) {
+        let (n, m) = (self.n, self.tires.len());
+        let (q, v, a) = (&state[..n], &state[n..2 * n], &state[2 * n..3 * n]);
+        let at = |next: &[lanes::F64x4], i: usize| next[i / lanes::LANES].0[i % lanes::LANES];
+        let h = self.scheme.h;
+        let (c0, [_, a1, a2]) = (self.scheme.damping[0], self.scheme.mass);
+        let gamma = ridegen_runtime::time::GAMMA;
+        // Each tire's total force at the linear prediction, and its slope D in J·q⁺.
+        for (t, f) in self.tires.iter().zip(self.f_lin.iter_mut()) {
+            let dot = |x: &[f64]| t.j.iter().zip(x).map(|(j, x)| j * x).sum::<f64>();
+            let (jq, jv, ja) = (dot(q), dot(v), dot(a));
+            let x_lin: f64 = (0..n).map(|i| t.j[i] * at(next, i)).sum();
+            // J·q̇⁺ = c0 x + e (the corrector).
+            let e = jv - c0 * jq - h * gamma * a1 * jv + h * (1.0 - gamma - gamma * a2) * ja;
+            let (r, rd) = (u[t.contact], u[self.r + t.contact]);
+            *f = t.load + t.k * (r - x_lin) + t.c * (rd - c0 * x_lin - e);
+        }
+        self.trial.copy_from_slice(&self.airborne);
+        for _ in 0..2 * m + 4 {
+            // λ on the trial set.
+            let active: Vec<usize> = (0..m).filter(|&i| self.trial[i]).collect();
+            let k = active.len();
+            for (ri, &i) in active.iter().enumerate() {
+                let d = self.tires[i].k + c0 * self.tires[i].c;
+                for (ci, &j) in active.iter().enumerate() {
+                    let identity = if ri == ci { 1.0 } else { 0.0 };
+                    self.system[ri * k + ci] = identity - d * self.g[i * m + j];
+                }
+                self.rhs[ri] = -self.f_lin[i];
+            }
+            if !solve_small(&mut self.system[..k * k], &mut self.rhs[..k], k) {
+                break;
+            }
+            self.lambda.fill(0.0);
+            for (ri, &i) in active.iter().enumerate() {
+                self.lambda[i] = self.rhs[ri];
+            }
+            // The forces at the corrected state: F_a = F_lin,a − D_a Σ_b G_ab λ_b.
+            let mut changed = false;
+            for i in 0..m {
+                let d = self.tires[i].k + c0 * self.tires[i].c;
+                let shift: f64 = (0..m).map(|j| self.g[i * m + j] * self.lambda[j]).sum();
+                let force = self.f_lin[i] - d * shift;
+                let airborne = force < 0.0;
+                changed |= airborne != self.trial[i];
+                self.trial[i] = airborne;
+            }
+            if !changed {
+                break;
+            }
+        }
+        self.airborne.copy_from_slice(&self.trial);
+        for (t, &l) in self.tires.iter().zip(&self.lambda) {
+            if l != 0.0 {
+                for (i, w) in t.w.iter().enumerate() {
+                    next[i / lanes::LANES].0[i % lanes::LANES] += l * w;
+                }
+            }
+        }
+    }
+}
+
+/// Solves the `k × k` system `a x = b` in place (`b` becomes `x`) by Gaussian elimination with
+/// partial pivoting; false if it is singular.
+fn solve_small(a: &mut [f64], b: &mut [f64], k: usize) -> bool {
+    for col in 0..k {
+        let Some(p) = (col..k).max_by(|&i, &j| a[i * k + col].abs().total_cmp(&a[j * k + col].abs())) else {
+            return false;
+        };
+        if a[p * k + col] == 0.0 || !a[p * k + col].is_finite() {
+            return false;
+        }
+        if p != col {
+            for j in 0..k {
+                a.swap(p * k + j, col * k + j);
+            }
+            b.swap(p, col);
+        }
+        for i in col + 1..k {
+            let f = a[i * k + col] / a[col * k + col];
+            for j in col..k {
+                a[i * k + j] -= f * a[col * k + j];
+            }
+            b[i] -= f * b[col];
+        }
+    }
+    for col in (0..k).rev() {
+        let s: f64 = (col + 1..k).map(|j| a[col * k + j] * b[j]).sum();
+        b[col] = (b[col] - s) / a[col * k + col];
+    }
+    true
 }
 
 impl DenseStepper {
@@ -622,12 +856,27 @@ impl DenseStepper {
         let vectors = outputs.len().div_ceil(lanes::LANES);
         let mut ops = vec![lanes::F64x4::ZERO; width * vectors];
         lanes::fill_columns(outputs.len(), width, coefficient, &mut ops);
+        let lift_off = LiftOff::new(model, h).ok()?;
+        let tire_outputs = outputs
+            .iter()
+            .map(|&o| {
+                let lift = lift_off.as_ref()?;
+                match &model.derivation.model.outputs.get(o)?.kind {
+                    ridegen_model_spec::spec::OutputKind::DynamicTireForce(a) => {
+                        lift.tires.iter().position(|t| t.contact == *a)
+                    }
+                    _ => None,
+                }
+            })
+            .collect();
         Some(DenseStepper {
             newmark,
             rows: ops,
             state_input: vec![0.0; width],
             y4: vec![lanes::F64x4::ZERO; vectors],
             outputs: outputs.len(),
+            lift_off,
+            tire_outputs,
         })
     }
 }
@@ -641,9 +890,17 @@ impl Stepper for DenseStepper {
     }
     fn start(&mut self, u: &[f64]) {
         self.newmark.start(u);
+        if let Some(l) = &mut self.lift_off {
+            l.airborne.fill(false);
+        }
     }
     fn advance(&mut self, u: &[f64]) {
-        self.newmark.advance(u);
+        match &mut self.lift_off {
+            None => self.newmark.advance(u),
+            Some(l) => self
+                .newmark
+                .advance_with(u, |state, next| l.adjust(state, u, next)),
+        }
     }
     fn output(&mut self, u: &[f64], y: &mut [f64]) {
         let s = self.newmark.state();
@@ -654,6 +911,27 @@ impl Stepper for DenseStepper {
         for (k, y) in y.iter_mut().enumerate().take(self.outputs) {
             *y = self.y4[k / lanes::LANES].0[k % lanes::LANES];
         }
+        // An airborne tire's dynamic force is minus its static load (no force at all).
+        if let Some(l) = &self.lift_off {
+            for (y, t) in y.iter_mut().zip(&self.tire_outputs) {
+                if let Some(t) = *t
+                    && l.airborne[t]
+                {
+                    *y = -l.tires[t].load;
+                }
+            }
+        }
+    }
+    fn nonlinear_elements(&self) -> usize {
+        self.lift_off.as_ref().map_or(0, |l| l.tires.len())
+    }
+    fn nonlinear_name(&self, i: usize) -> (&str, &'static str) {
+        self.lift_off
+            .as_ref()
+            .map_or(("", ""), |l| (l.tires[i].name.as_str(), "airborne"))
+    }
+    fn nonlinear_state(&self, i: usize) -> bool {
+        self.lift_off.as_ref().is_some_and(|l| l.airborne[i])
     }
 }
 
@@ -797,6 +1075,7 @@ pub fn simulate_with<S: Stepper>(
     let mut raw = vec![Vec::with_capacity(record); no];
     let mut weighted = vec![Vec::with_capacity(record); no];
     let mut u = vec![0.0; 2 * r_count];
+    let mut in_state = vec![0usize; stepper.nonlinear_elements()];
     for i in 0..total {
         for j in 0..r_count {
             u[j] = elev[j][i];
@@ -808,6 +1087,11 @@ pub fn simulate_with<S: Stepper>(
             stepper.advance(&u);
         }
         stepper.output(&u, &mut y);
+        if i >= lead {
+            for (e, count) in in_state.iter_mut().enumerate() {
+                *count += usize::from(stepper.nonlinear_state(e));
+            }
+        }
         for (k, &y) in y.iter().enumerate() {
             let yw = filters[k].as_mut().map(|f| f.process(y));
             if i >= lead {
@@ -871,7 +1155,20 @@ pub fn simulate_with<S: Stepper>(
             metrics: m,
         });
     }
+    let nonlinear = in_state
+        .iter()
+        .enumerate()
+        .map(|(e, &count)| {
+            let (element, state) = stepper.nonlinear_name(e);
+            NonlinearActivity {
+                element: element.to_string(),
+                state,
+                fraction: count as f64 / record as f64,
+            }
+        })
+        .collect();
     Ok(Simulation {
+        nonlinear,
         time: (0..record).map(|i| i as f64 * dt).collect(),
         contacts: road
             .contacts
@@ -974,6 +1271,7 @@ mod tests {
             crest_factor: 0.0,
         };
         let sim = Simulation {
+            nonlinear: Vec::new(),
             time: vec![0.0, 0.0025],
             contacts: vec![("front".into(), 0.0, vec![0.0, -1.25e-3])],
             outputs: vec![

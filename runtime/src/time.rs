@@ -292,12 +292,25 @@ impl DenseNewmark {
     /// If `u` is not 2R long.
     #[inline]
     pub fn advance(&mut self, u: &[f64]) {
+        self.advance_with(u, |_, _| {});
+    }
+
+    /// One step to the input `u`, with `adjust(old_state, q⁺)` changing the new displacement
+    /// the linear recurrence predicts before the corrector derives the velocity and the
+    /// acceleration from it: how a force the linear operators do not hold (a tire leaving the
+    /// road) enters the same scheme. `q⁺` is N long, four rows per vector.
+    ///
+    /// # Panics
+    /// If `u` is not 2R long.
+    #[inline]
+    pub fn advance_with(&mut self, u: &[f64], adjust: impl FnOnce(&[f64], &mut [F64x4])) {
         assert_eq!(u.len(), 2 * self.r, "input [r | ṙ]");
         let n = self.n;
         self.state_input[..3 * n].copy_from_slice(&self.s);
         self.state_input[3 * n..].copy_from_slice(u);
         self.next.fill(F64x4::ZERO);
         add_columns_fastest(&self.step_op, &self.state_input, &mut self.next);
+        adjust(&self.s, &mut self.next);
         let (q, rest) = self.s.split_at_mut(n);
         let (v, a) = rest.split_at_mut(n);
         for i in 0..n {
@@ -307,6 +320,11 @@ impl DenseNewmark {
             v[i] = v_new;
             a[i] = a_new;
         }
+    }
+
+    /// The scheme's coefficients.
+    pub fn scheme(&self) -> Scheme {
+        self.scheme
     }
 
     /// The state `[q | q̇ | q̈]`.

@@ -418,6 +418,15 @@ pub fn simulate(
                     (o.name.as_str(), metrics)
                 })),
                 vibration_totals: totals_json(&totals),
+                nonlinear: sim
+                    .nonlinear
+                    .iter()
+                    .map(|n| json::NonlinearElement {
+                        element: &n.element,
+                        state: n.state,
+                        fraction: n.fraction,
+                    })
+                    .collect(),
             };
             emit(&format!("{}\n", pretty(&v)))?;
         }
@@ -479,6 +488,18 @@ fn simulate_text(
         );
     }
     s.push_str("(a_w, VDV, MTVV and crest factor of the weighted history; VDV in unit·s^0.25)\n");
+    if !sim.nonlinear.is_empty() {
+        s.push_str("\nnonlinear elements (time domain only; the frequency domain is linear):\n");
+        for n in &sim.nonlinear {
+            let _ = writeln!(
+                s,
+                "  {} {} {:.1} % of the time",
+                n.element,
+                n.state,
+                100.0 * n.fraction
+            );
+        }
+    }
     s
 }
 

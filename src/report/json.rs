@@ -372,6 +372,20 @@ pub struct Simulation<'a> {
     /// The model's vibration totals over the simulated outputs, by name (from the weighted
     /// histories' a_w).
     pub vibration_totals: Named<&'a str, VibrationTotal<'a>>,
+    /// Elements that can leave their linear law (tires with `lift_off`), with the fraction of
+    /// the record spent in the nonlinear state.
+    pub nonlinear: Vec<NonlinearElement<'a>>,
+}
+
+/// An element's time outside its linear law in a simulation.
+#[derive(Debug, Serialize)]
+pub struct NonlinearElement<'a> {
+    /// The element (an axle, for its tire).
+    pub element: &'a str,
+    /// The state: `airborne`.
+    pub state: &'static str,
+    /// Fraction of the record's samples in it.
+    pub fraction: f64,
 }
 
 /// The time-domain metrics of one output (of its weighted history).

@@ -22,12 +22,25 @@ pub struct Tire {
     pub stiffness: Field,
     /// Vertical damping, N·s/m.
     pub damping: Option<Field>,
+    /// `lift_off: true`: the tire's total force (static load plus dynamic force) never pulls;
+    /// the wheel leaves the road instead (the time domain's nonlinear stepping; the frequency
+    /// domain stays linear).
+    pub lift_off: bool,
 }
 
 /// `tire: {stiffness, damping?}` of the axle at `path`.
 pub(crate) fn read(cx: &mut Cx, node: &Node, path: &str, params: &Params) -> Option<Tire> {
     let tpath = join(path, "tire");
-    let tf = cx.mapping(node, &tpath, &["stiffness", "damping"], &["stiffness"])?;
+    let tf = cx.mapping(
+        node,
+        &tpath,
+        &["stiffness", "damping", "lift_off"],
+        &["stiffness"],
+    )?;
+    let lift_off = tf
+        .get("lift_off")
+        .and_then(|n| cx.boolean(n, &join(&tpath, "lift_off")))
+        .unwrap_or(false);
     let stiffness = required_field(cx, &tf, "stiffness", &tpath, Dimension::STIFFNESS, params);
     let damping = tf
         .get("damping")
@@ -35,6 +48,7 @@ pub(crate) fn read(cx: &mut Cx, node: &Node, path: &str, params: &Params) -> Opt
     Some(Tire {
         stiffness: stiffness?,
         damping,
+        lift_off,
     })
 }
 
