@@ -173,3 +173,8 @@ outputs:
   tire_force_4: {kind: dynamic_tire_force, axle: axle_4}
   tire_force_5: {kind: dynamic_tire_force, axle: axle_5}
   tire_force_6: {kind: dynamic_tire_force, axle: axle_6}
+
+# ISO 2631-1:1997 6.5: the seat's overall vibration total value over the axes the pitch-plane
+# model has (comfort factors: k = 1 for x and z).
+vibration_totals:
+  driver_seat: {factors: comfort, axes: {x: driver_seat_fore_aft, z: driver_seat_vertical}}

@@ -89,6 +89,23 @@ pub fn review_card(
     for (n, l) in &eq.contact_loads {
         let _ = writeln!(s, "  {n:<w$}  {:>10}", sig4(*l));
     }
+    if !eq.joints.is_empty() {
+        let _ = writeln!(
+            s,
+            "\nstatic joint forces [N, on the joint's second body; up, forward positive; - not constrained]:"
+        );
+        let w = eq.joints.iter().map(|j| j.name.len()).max().unwrap_or(0).max(8);
+        let cell = |v: Option<f64>| v.map_or_else(|| "-".to_string(), sig4);
+        for j in &eq.joints {
+            let _ = writeln!(
+                s,
+                "  {:<w$}  vertical {:>10}  fore-aft {:>10}",
+                j.name,
+                cell(j.vertical_n),
+                cell(j.fore_aft_n)
+            );
+        }
+    }
     let road = RoadProfile::parse(response::STANDARD_ROAD).map_err(|e| e.to_string())?;
     let grid = LogGrid::new(Band::ISO_2631, response::DEFAULT_POINTS).map_err(|e| e.to_string())?;
     let requests = response::default_requests(model);
@@ -127,6 +144,32 @@ pub fn review_card(
             let _ = write!(line, "  {:>10}  {a_w:>10}", sig4(v.rms));
         }
         let _ = writeln!(s, "{line}  {}", out.unit);
+    }
+    let totals: Vec<Vec<response::TotalValue>> = by_speed
+        .iter()
+        .map(|r| {
+            response::vibration_totals(d, &|name| {
+                r.outputs.iter().find(|o| o.name == name).map(|o| o.weighted_rms)
+            })
+        })
+        .collect();
+    if let Some(first) = totals.first().filter(|t| !t.is_empty()) {
+        let _ = writeln!(
+            s,
+            "\nvibration total values a_v [m/s^2] (ISO 2631-1 6.5) at 40, 60, 80 km/h:"
+        );
+        for (i, t) in first.iter().enumerate() {
+            let axes: Vec<&str> = t.axes.iter().map(|a| a.axis).collect();
+            let values: Vec<String> = totals.iter().map(|ts| sig4(ts[i].a_v)).collect();
+            let _ = writeln!(
+                s,
+                "  {} ({}; {}): {}",
+                t.name,
+                t.factors,
+                axes.join(", "),
+                values.join(", ")
+            );
+        }
     }
     Ok(s)
 }
