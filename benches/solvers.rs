@@ -15,6 +15,7 @@ use ridegen::runtime::road::UniformPhasors;
 use ridegen::runtime::time::Newmark;
 use ridegen::runtime::{Matrices, Model, OutputMaps};
 use ridegen_analysis::interpreted::InterpretedModel;
+use ridegen_analysis::simulate::{DenseStepper, Stepper};
 use ridegen_model_spec::derive::derive;
 use ridegen_model_spec::spec::load_file;
 use std::hint::black_box;
@@ -239,6 +240,51 @@ fn benches(c: &mut Criterion) {
             }
             acc
         })
+    });
+    // The model file's stepper (what `simulate` runs), linear and with every tire allowed to
+    // lift: on this road no wheel lifts (the cost of watching the contacts), and on a road 8×
+    // as rough at a higher frequency they do (the cost of the active-set solves).
+    let text = std::fs::read_to_string("models/tractor_semitrailer.yaml").expect("model");
+    let lifting_text: String = text
+        .lines()
+        .map(|l| {
+            if l.trim_start().starts_with("tire: {") {
+                format!("{}, lift_off: true}}\n", &l[..l.len() - 1])
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    let lifting_model = ridegen_model_spec::spec::load(&lifting_text, "lifting.yaml").expect("model");
+    let lifting_d = derive(&lifting_model).expect("derives");
+    let lifting = InterpretedModel::new(&lifting_d, &lifting_model.default_parameters()).expect("evaluates");
+    let rough: Vec<[f64; 6]> = (0..60_000)
+        .map(|n| {
+            let t = n as f64 * 1e-3;
+            core::array::from_fn(|j| 0.08 * (60.0 * (t - BEHIND[j] / SPEED)).sin())
+        })
+        .collect();
+    let step = |m: &InterpretedModel, road: &[[f64; 6]]| {
+        let mut s = DenseStepper::new(m, &[0], 1e-3).expect("stepper");
+        let (mut u, mut y, mut acc) = ([0.0; 12], [0.0; 1], 0.0);
+        for (i, r) in road.iter().enumerate() {
+            u[..6].copy_from_slice(r);
+            if i == 0 {
+                s.start(&u);
+            } else {
+                s.advance(&u);
+            }
+            s.output(&u, &mut y);
+            acc += y[0];
+        }
+        acc
+    };
+    g.bench_function("dense_stepper_linear", |b| b.iter(|| step(&interp, &road)));
+    g.bench_function("dense_stepper_lift_off_in_contact", |b| {
+        b.iter(|| step(&lifting, &road))
+    });
+    g.bench_function("dense_stepper_lift_off_lifting", |b| {
+        b.iter(|| step(&lifting, &rough))
     });
     g.finish();
 }

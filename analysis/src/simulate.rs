@@ -646,6 +646,8 @@ pub struct LiftOff {
     g: Vec<f64>,
     airborne: Vec<bool>,
     trial: Vec<bool>,
+    /// The trial set's tires, in order.
+    active: Vec<usize>,
     lambda: Vec<f64>,
     /// Workspace: the active system and the per-tire step quantities.
     system: Vec<f64>,
@@ -714,6 +716,7 @@ impl LiftOff {
             g,
             airborne: vec![false; m],
             trial: vec![false; m],
+            active: Vec::with_capacity(m),
             lambda: vec![0.0; m],
             system: vec![0.0; m * m],
             rhs: vec![0.0; m],
@@ -746,9 +749,14 @@ impl LiftOff {
         }
         self.trial.copy_from_slice(&self.airborne);
         for _ in 0..2 * m + 4 {
-            // λ on the trial set.
-            let active: Vec<usize> = (0..m).filter(|&i| self.trial[i]).collect();
-            let k = active.len();
+            // λ on the trial set (none: the linear step stands, if every force pushes).
+            self.active.clear();
+            self.active.extend((0..m).filter(|&i| self.trial[i]));
+            let (active, k) = (&self.active, self.active.len());
+            if k == 0 && self.f_lin.iter().all(|&f| f >= 0.0) {
+                self.lambda.fill(0.0);
+                break;
+            }
             for (ri, &i) in active.iter().enumerate() {
                 let d = self.tires[i].k + c0 * self.tires[i].c;
                 for (ci, &j) in active.iter().enumerate() {
