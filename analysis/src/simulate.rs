@@ -889,6 +889,22 @@ impl DenseStepper {
     }
 }
 
+impl DenseStepper {
+    /// The state `[q | q̇ | q̈]` of the recurrence.
+    pub fn state(&self) -> &[f64] {
+        self.newmark.state()
+    }
+
+    /// Sets the state `[q | q̇ | q̈]` to step on from ([`DenseNewmark::set_state`]): what a
+    /// co-simulation step needs to be taken again when its input changes.
+    ///
+    /// # Panics
+    /// If `s` is not 3N long.
+    pub fn set_state(&mut self, s: &[f64]) {
+        self.newmark.set_state(s);
+    }
+}
+
 impl Stepper for DenseStepper {
     fn inputs(&self) -> usize {
         self.newmark.inputs()

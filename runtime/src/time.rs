@@ -331,6 +331,17 @@ impl DenseNewmark {
     pub fn state(&self) -> &[f64] {
         &self.s
     }
+
+    /// Sets the state `[q | q̇ | q̈]` (3N values) to continue stepping from, e.g. one saved by
+    /// [`DenseNewmark::state`] (a co-simulation step retried with another input) or carried over
+    /// to the recurrence of changed matrices (then with the acceleration consistent with them).
+    ///
+    /// # Panics
+    /// If `s` is not 3N long.
+    pub fn set_state(&mut self, s: &[f64]) {
+        assert_eq!(s.len(), 3 * self.n, "state [q | q̇ | q̈]");
+        self.s.copy_from_slice(s);
+    }
 }
 
 #[cfg(test)]
