@@ -6,6 +6,7 @@
 //! threshold exceeded.
 
 mod diff;
+mod fmu;
 mod render;
 mod ride;
 mod variation;
@@ -124,6 +125,28 @@ enum Command {
         #[arg(long = "output", value_name = "OUTPUT")]
         outputs: Vec<String>,
     },
+    /// Writes the model as an FMI 3.0 co-simulation FMU: tunable parameters (with units and
+    /// descriptions), the road elevation and its rate at each contact as inputs, the model's
+    /// outputs; inside, the ridegen-fmu library steps the simulate command's Newmark
+    /// recurrence (docs/fmi.md).
+    Fmu {
+        #[command(flatten)]
+        args: ModelArgs,
+        /// The FMU file to write (.fmu, atomically).
+        #[arg(long)]
+        out: PathBuf,
+        /// The ridegen-fmu shared library to pack (default: $RIDEGEN_FMU_LIBRARY, else
+        /// libridegen_fmu.so beside the ridegen executable).
+        #[arg(long, value_name = "PATH")]
+        binary: Option<PathBuf>,
+        /// The default experiment's communication step, s (each doStep is one Newmark step of
+        /// the communication step size; any size is accepted).
+        #[arg(long, default_value_t = 1e-3, allow_hyphen_values = true)]
+        step: f64,
+        /// The default experiment's stop time, s.
+        #[arg(long = "stop-time", default_value_t = 10.0, allow_hyphen_values = true)]
+        stop_time: f64,
+    },
     /// |W(f)| of an ISO 2631-1 weighting (Wk, Wd, Wf, Wc, We, Wj) at the one-third-octave
     /// band frequencies.
     Weighting {
@@ -221,7 +244,10 @@ fn format_and_input(command: &Option<Command>) -> (Format, Option<&std::path::Pa
             (a.format, Some(&a.model))
         }
         Some(
-            Command::Matrices { args, .. } | Command::Response { args, .. } | Command::Simulate { args, .. },
+            Command::Matrices { args, .. }
+            | Command::Response { args, .. }
+            | Command::Simulate { args, .. }
+            | Command::Fmu { args, .. },
         ) => (args.format, Some(&args.model)),
         Some(Command::Generate { model, .. }) => (Format::Text, Some(model)),
         Some(Command::Weighting { format, .. }) => (*format, None),
@@ -306,6 +332,21 @@ pub fn run() -> ExitCode {
             },
             outputs,
             out.as_deref(),
+        ),
+        Some(Command::Fmu {
+            args,
+            out,
+            binary,
+            step,
+            stop_time,
+        }) => fmu::fmu_command(
+            args,
+            out,
+            binary.as_deref(),
+            &fmu::Experiment {
+                step: *step,
+                stop_time: *stop_time,
+            },
         ),
         Some(Command::Weighting { name, format }) => ride::weighting(name, *format),
         Some(Command::Study { study, out, format }) => ride::study(study, out, *format),

@@ -388,6 +388,50 @@ pub struct NonlinearElement<'a> {
     pub fraction: f64,
 }
 
+/// `ridegen simulate --road-input FILE --format json`: a simulation on a given road input.
+#[derive(Debug, Serialize)]
+pub struct SimulationOnInput<'a> {
+    /// The road input file as given.
+    pub road_input: &'a str,
+    /// Samples in the file (the record; there is no lead-in).
+    pub samples: usize,
+    /// Record length `samples / rate_hz`, s.
+    pub duration_s: f64,
+    /// Sampling and time-step rate, Hz.
+    pub rate_hz: f64,
+    /// The CSV file written with the time histories; `null` without `--out`.
+    pub csv: Option<String>,
+    /// Every output's metrics, by output name.
+    pub outputs: Named<&'a str, SimulatedOutput>,
+}
+
+/// `ridegen fmu --format json`: the FMU written.
+#[derive(Debug, Serialize)]
+pub struct Fmu<'a> {
+    /// The FMU file.
+    pub fmu: String,
+    /// `"3.0"`.
+    pub fmi_version: &'static str,
+    /// `"co-simulation"`.
+    pub interface: &'static str,
+    /// The model identifier (the shared library's name in `binaries/`).
+    pub model_identifier: &'a str,
+    /// The instantiation token.
+    pub instantiation_token: &'a str,
+    /// The platform tuple of the binary, e.g. `x86_64-linux`.
+    pub platform: &'a str,
+    /// The shared library packed.
+    pub library: String,
+    /// The default experiment's communication step, s.
+    pub step_size_s: f64,
+    /// Parameters (causality parameter, tunable) with their start values, SI.
+    pub parameters: Named<&'a str, f64>,
+    /// Inputs `r_<contact>` (m) and `rd_<contact>` (m/s), by name: their value references.
+    pub inputs: Named<&'a str, u32>,
+    /// Outputs by name: their value references.
+    pub outputs: Named<&'a str, u32>,
+}
+
 /// The time-domain metrics of one output (of its weighted history).
 #[derive(Debug, Serialize)]
 pub struct SimulatedOutput {
