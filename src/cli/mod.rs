@@ -104,18 +104,28 @@ enum Command {
         #[command(flatten)]
         args: ModelArgs,
         #[command(flatten)]
-        road: ride::RoadArgs,
-        /// Record length, s.
-        #[arg(long, allow_hyphen_values = true)]
-        duration: f64,
+        road: ride::SimulateRoadArgs,
+        /// Record length, s (with --road-input: the file's length).
+        #[arg(
+            long,
+            allow_hyphen_values = true,
+            required_unless_present = "road_input",
+            conflicts_with = "road_input"
+        )]
+        duration: Option<f64>,
         /// Sampling and time-step rate, Hz (must suit the digital weighting filters).
         #[arg(long, allow_hyphen_values = true)]
         rate: f64,
         /// Seed of the road realisation.
-        #[arg(long, default_value_t = 1, allow_hyphen_values = true)]
+        #[arg(
+            long,
+            default_value_t = 1,
+            allow_hyphen_values = true,
+            conflicts_with = "road_input"
+        )]
         seed: u64,
         /// Lead-in simulated and discarded before the record, s.
-        #[arg(long = "lead-in", default_value_t = ridegen_analysis::simulate::DEFAULT_LEAD_IN_S, allow_hyphen_values = true)]
+        #[arg(long = "lead-in", default_value_t = ridegen_analysis::simulate::DEFAULT_LEAD_IN_S, allow_hyphen_values = true, conflicts_with = "road_input")]
         lead_in: f64,
         /// The CSV file for the time histories (written atomically). Without it only the
         /// metrics are reported.
@@ -321,18 +331,31 @@ pub fn run() -> ExitCode {
             lead_in,
             out,
             outputs,
-        }) => ride::simulate(
-            args,
-            road,
-            &ride::Record {
-                duration: *duration,
-                rate: *rate,
-                seed: *seed,
-                lead_in: *lead_in,
-            },
-            outputs,
-            out.as_deref(),
-        ),
+        }) => match (&road.road_input, &road.road, road.speed, *duration) {
+            (Some(input), ..) => {
+                ride::simulate_on_input(args, &road.weighting, input, *rate, outputs, out.as_deref())
+            }
+            (None, Some(spec), Some(speed), Some(duration)) => ride::simulate(
+                args,
+                &ride::RoadArgs {
+                    road: spec.clone(),
+                    speed,
+                    weighting: road.weighting.clone(),
+                },
+                &ride::Record {
+                    duration,
+                    rate: *rate,
+                    seed: *seed,
+                    lead_in: *lead_in,
+                },
+                outputs,
+                out.as_deref(),
+            ),
+            // clap requires --road, --speed and --duration without --road-input.
+            _ => Err(fail(
+                "simulate needs --road, --speed and --duration, or --road-input FILE.csv",
+            )),
+        },
         Some(Command::Fmu {
             args,
             out,

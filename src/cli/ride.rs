@@ -432,7 +432,7 @@ pub fn simulate(
         }
         _ => emit(&format!(
             "{}{}",
-            simulate_text(&derivation, &sim, road, duration, rate, seed, out),
+            simulate_text(&derivation, &sim, Some(road), duration, rate, seed, out),
             totals_text(&totals)
         ))?,
     }
@@ -442,17 +442,16 @@ pub fn simulate(
 fn simulate_text(
     d: &Derivation,
     sim: &Simulation,
-    road: &RoadArgs,
+    road: Option<&RoadArgs>,
     duration: f64,
     rate: f64,
     seed: u64,
     out: Option<&Path>,
 ) -> String {
+    let (speed, road) = road.map_or((0.0, ""), |r| (r.speed, r.road.as_str()));
     let mut s = format!(
-        "model: {} — {duration} s at {rate} Hz, {} km/h on {}, seed {seed} ({} harmonics{})\n",
+        "model: {} — {duration} s at {rate} Hz, {speed} km/h on {road}, seed {seed} ({} harmonics{})\n",
         d.model.name,
-        road.speed,
-        road.road,
         sim.harmonics,
         if sim.repeats {
             "; the realisation repeats within the record"
@@ -647,4 +646,298 @@ pub fn default_study() -> Result<(), Reported> {
         ));
     }
     study(&path, Path::new("results"), Format::Text)
+}
+
+/// `simulate`'s road: a synthesised realisation (`--road`, `--speed`) or a given input
+/// (`--road-input`).
+#[derive(clap::Args, Debug)]
+pub struct SimulateRoadArgs {
+    /// The road: `iso8608:A` … `iso8608:H`, or `gd0=VALUE[,w=W][,n0=N0][,nmin=NMIN][,nmax=NMAX]`
+    /// (Gd(n0) in m³, spatial frequencies in cycle/m). Not with --road-input.
+    #[arg(long, required_unless_present = "road_input", conflicts_with = "road_input")]
+    pub road: Option<String>,
+    /// Speed, km/h. Not with --road-input.
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        required_unless_present = "road_input",
+        conflicts_with = "road_input"
+    )]
+    pub speed: Option<f64>,
+    /// Weighting of an output, `OUTPUT=Wk|Wd|Wf|Wc|We|Wj|none` (default: Wk for vertical,
+    /// Wd for fore-aft accelerations, none otherwise). Repeatable.
+    #[arg(long = "weighting", value_name = "OUTPUT=W")]
+    pub weighting: Vec<String>,
+    /// A given road input instead of a realisation: a CSV with, per contact, the elevation
+    /// `r_<contact>_m` (m) and its rate `rd_<contact>_m_per_s` (m/s), one row per sample at
+    /// --rate from t = 0 (an optional `time_s` column is checked against it); the whole file
+    /// is the record, without lead-in.
+    #[arg(long = "road-input", value_name = "FILE.csv")]
+    pub road_input: Option<PathBuf>,
+}
+
+/// A located problem in a road input file: line, column (the field's 1-based number), the
+/// column's name as the path.
+fn csv_problem(
+    file: &Path,
+    line: u64,
+    column: u64,
+    path: &str,
+    message: String,
+    hint: Option<String>,
+) -> ridegen_model_spec::diagnostics::Diagnostics {
+    use ridegen_model_spec::diagnostics::{Diagnostic, Diagnostics, Severity};
+    Diagnostics {
+        items: vec![Diagnostic {
+            severity: Severity::Error,
+            file: file.display().to_string().into(),
+            pos: ridegen_model_spec::yaml::Pos {
+                line,
+                column,
+                byte: None,
+            },
+            path: path.to_string(),
+            message,
+            hint,
+        }],
+    }
+}
+
+/// Why a road input file was refused.
+pub enum RoadInputError {
+    /// A problem at a place in the file.
+    Located(ridegen_model_spec::diagnostics::Diagnostics),
+    /// The file cannot be read.
+    Io(String),
+}
+
+/// Reads a road input file for the model's `contacts` (in the model's order): the elevation
+/// and rate series, or a located problem.
+pub fn read_road_input(
+    file: &Path,
+    contacts: &[(String, f64)],
+    rate: f64,
+) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>), RoadInputError> {
+    let located = |line: u64, column: u64, path: &str, message: String, hint: Option<String>| {
+        Err(RoadInputError::Located(csv_problem(
+            file, line, column, path, message, hint,
+        )))
+    };
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .from_path(file)
+        .map_err(|e| RoadInputError::Io(format!("cannot read {}: {e}", file.display())))?;
+    let headers = match reader.headers() {
+        Ok(h) => h.clone(),
+        Err(e) => return located(1, 0, "", format!("cannot read the header row: {e}"), None),
+    };
+    // What each column is: time, or (contact, rate?).
+    let mut expected: Vec<String> = vec!["time_s".into()];
+    for (c, _) in contacts {
+        expected.push(format!("r_{c}_m"));
+        expected.push(format!("rd_{c}_m_per_s"));
+    }
+    let mut time_column = None;
+    let mut columns: Vec<(usize, usize, bool)> = Vec::new(); // (field, contact, is_rate)
+    for (k, name) in headers.iter().enumerate() {
+        let name = name.trim();
+        let col = k as u64 + 1;
+        let role = if name == "time_s" {
+            None
+        } else if let Some(j) = contacts.iter().position(|(c, _)| name == format!("r_{c}_m")) {
+            Some((j, false))
+        } else if let Some(j) = contacts
+            .iter()
+            .position(|(c, _)| name == format!("rd_{c}_m_per_s"))
+        {
+            Some((j, true))
+        } else {
+            let hint = did_you_mean(name, expected.iter().map(String::as_str))
+                .map(|s| format!("did you mean '{s}'?"))
+                .unwrap_or_else(|| format!("the columns are {}", expected.join(", ")));
+            return located(1, col, name, format!("unknown column '{name}'"), Some(hint));
+        };
+        let duplicate = match role {
+            None => time_column.replace(k).is_some(),
+            Some((j, r)) => {
+                let d = columns.iter().any(|&(_, jj, rr)| jj == j && rr == r);
+                columns.push((k, j, r));
+                d
+            }
+        };
+        if duplicate {
+            return located(1, col, name, format!("column '{name}' appears twice"), None);
+        }
+    }
+    for (j, (c, _)) in contacts.iter().enumerate() {
+        for (is_rate, name, what) in [
+            (
+                false,
+                format!("r_{c}_m"),
+                "the road elevation under the contact, m",
+            ),
+            (true, format!("rd_{c}_m_per_s"), "its rate dr/dt, m/s"),
+        ] {
+            if !columns.iter().any(|&(_, jj, r)| jj == j && r == is_rate) {
+                return located(
+                    1,
+                    0,
+                    &name,
+                    format!("no column '{name}' for contact {c}"),
+                    Some(format!(
+                        "add a column '{name}' ({what}); every contact needs r_<contact>_m and rd_<contact>_m_per_s"
+                    )),
+                );
+            }
+        }
+    }
+    let (mut elevation, mut velocity) = (vec![Vec::new(); contacts.len()], vec![Vec::new(); contacts.len()]);
+    let dt = 1.0 / rate;
+    for (i, record) in reader.records().enumerate() {
+        let record = match record {
+            Ok(r) => r,
+            Err(e) => {
+                let line = e.position().map_or(0, |p| p.line());
+                return located(
+                    line,
+                    0,
+                    "",
+                    format!("unreadable row: {e}"),
+                    Some("every row has one value per column".into()),
+                );
+            }
+        };
+        let line = record.position().map_or(i as u64 + 2, |p| p.line());
+        let value = |k: usize| -> Result<f64, RoadInputError> {
+            let text = record.get(k).unwrap_or("").trim();
+            match text.parse::<f64>() {
+                Ok(v) if v.is_finite() => Ok(v),
+                _ => Err(RoadInputError::Located(csv_problem(
+                    file,
+                    line,
+                    k as u64 + 1,
+                    headers.get(k).unwrap_or("").trim(),
+                    format!("'{text}' is not a finite number"),
+                    Some("values are numbers in SI: m for r_<contact>_m, m/s for rd_<contact>_m_per_s, s for time_s".into()),
+                ))),
+            }
+        };
+        if let Some(k) = time_column {
+            let t = value(k)?;
+            let want = i as f64 * dt;
+            if (t - want).abs() > 1e-6 * dt.max(want.abs() * 1e-6) {
+                return located(
+                    line,
+                    k as u64 + 1,
+                    "time_s",
+                    format!("time_s is {t} at sample {i}, but --rate {rate} puts sample {i} at {want} s"),
+                    Some(
+                        "rows are samples at --rate from t = 0; give the file's sampling rate as --rate"
+                            .into(),
+                    ),
+                );
+            }
+        }
+        for &(k, j, is_rate) in &columns {
+            let v = value(k)?;
+            if is_rate {
+                velocity[j].push(v);
+            } else {
+                elevation[j].push(v);
+            }
+        }
+    }
+    if elevation.first().is_none_or(Vec::is_empty) {
+        return located(
+            2,
+            0,
+            "",
+            "the road input has no samples (only a header row)".into(),
+            None,
+        );
+    }
+    Ok((elevation, velocity))
+}
+
+/// `simulate --road-input`: the model on a given road input.
+pub fn simulate_on_input(
+    args: &ModelArgs,
+    weighting: &[String],
+    input: &Path,
+    rate: f64,
+    only: &[String],
+    out: Option<&Path>,
+) -> Result<(), Reported> {
+    super::no_latex(args, "simulate")?;
+    if let Some(out) = out {
+        ridegen_analysis::output::check_output(out, &[&args.model, input])
+            .map_err(|e| fail(format!("--out: {e}")))?;
+    }
+    let (_, derivation, params) = prepare(args)?;
+    let model = InterpretedModel::new(&derivation, &params).map_err(fail)?;
+    let mut reqs = requests(&model, weighting)?;
+    if !only.is_empty() {
+        let names: Vec<&str> = derivation.outputs.iter().map(|o| o.name.as_str()).collect();
+        for name in only {
+            if !names.contains(&name.as_str()) {
+                let hint = did_you_mean(name, names.iter().copied())
+                    .map(|s| format!(" — did you mean '{s}'?"))
+                    .unwrap_or_default();
+                return Err(fail(format!("--output {name}: unknown output '{name}'{hint}")));
+            }
+        }
+        reqs.retain(|r| only.iter().any(|n| *n == names[r.index]));
+    }
+    simulate::check_rate(&reqs, rate).map_err(|e| fail(format!("--rate: {e}")))?;
+    let contacts = response::contact_offsets(&derivation.model, &params).map_err(fail)?;
+    let (elevation, velocity) = read_road_input(input, &contacts, rate).map_err(|e| match e {
+        RoadInputError::Located(d) => super::report_diagnostics(&d, args.format),
+        RoadInputError::Io(message) => fail(message),
+    })?;
+    let road = simulate::RoadInput::from_histories(contacts, elevation, velocity, rate)
+        .map_err(|e| fail(format!("--road-input {}: {e}", input.display())))?;
+    let sim = simulate::simulate_on(&model, &reqs, &road)
+        .map_err(|e| fail(format!("{e} (on the road input {})", input.display())))?;
+    if let Some(out) = out {
+        ridegen_analysis::output::write_atomic_to(out, |w| simulate::write_csv(&sim, w))
+            .map_err(|e| fail(format!("cannot write {}: {e}", out.display())))?;
+    }
+    let samples = road.record_len();
+    let duration = samples as f64 / rate;
+    match args.format {
+        Format::Json => {
+            let input_text = input.display().to_string();
+            let v = json::SimulationOnInput {
+                road_input: &input_text,
+                samples,
+                duration_s: duration,
+                rate_hz: rate,
+                csv: out.map(|o| o.display().to_string()),
+                outputs: named(sim.outputs.iter().map(|o| {
+                    let m = &o.metrics;
+                    let metrics = json::SimulatedOutput {
+                        weighting: weighting_name(o.weighting),
+                        rms: m.rms,
+                        a_w: m.a_w,
+                        vdv: m.vdv,
+                        mtvv: m.mtvv,
+                        crest_factor: m.crest_factor,
+                    };
+                    (o.name.as_str(), metrics)
+                })),
+            };
+            emit(&format!("{}\n", pretty(&v)))?;
+        }
+        _ => {
+            let text = simulate_text(&derivation, &sim, None, duration, rate, 0, out);
+            // The first line names the input instead of a realisation.
+            let rest = text.split_once('\n').map_or("", |(_, r)| r);
+            emit(&format!(
+                "model: {} — given road input {}: {samples} samples at {rate} Hz ({duration} s)\n{rest}",
+                derivation.model.name,
+                input.display()
+            ))?;
+        }
+    }
+    Ok(())
 }
