@@ -203,7 +203,9 @@ fn fmu_errors_name_the_fix_and_write_nothing() {
     let foreign = dir.path().join("foreign.so");
     std::fs::write(&foreign, b"not a library").unwrap();
     let lib = fake_library(dir.path());
-    let cases: Vec<(Vec<&str>, Vec<(&str, &str)>, &str)> = vec![
+    // (extra arguments, environment, what the message must contain)
+    type Case<'a> = (Vec<&'a str>, Vec<(&'a str, &'a str)>, &'a str);
+    let cases: Vec<Case> = vec![
         (
             vec!["--binary", missing.to_str().unwrap()],
             vec![],

@@ -703,6 +703,9 @@ fn csv_problem(
     }
 }
 
+/// Per contact: the elevation series and the rate series.
+pub type Histories = (Vec<Vec<f64>>, Vec<Vec<f64>>);
+
 /// Why a road input file was refused.
 pub enum RoadInputError {
     /// A problem at a place in the file.
@@ -717,7 +720,7 @@ pub fn read_road_input(
     file: &Path,
     contacts: &[(String, f64)],
     rate: f64,
-) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>), RoadInputError> {
+) -> Result<Histories, RoadInputError> {
     let located = |line: u64, column: u64, path: &str, message: String, hint: Option<String>| {
         Err(RoadInputError::Located(csv_problem(
             file, line, column, path, message, hint,
