@@ -195,7 +195,7 @@ pub fn fmu_command(
             let count = |pick: fn(Role) -> bool| variables.list.iter().filter(|v| pick(v.role)).count();
             emit(&format!(
                 "wrote {}: FMI 3.0 co-simulation FMU '{identifier}' for {platform} — {} tunable \
-                 parameters, {} inputs (r_<contact> m, rd_<contact> m/s for {} contacts), {} outputs; \
+                 parameters, {} inputs (r_<contact> m, rd_<contact> m/s at {} contact(s)), {} outputs; \
                  default step {} s; library {}\n",
                 out.display(),
                 count(|r| matches!(r, Role::Parameter(_))),
