@@ -533,3 +533,77 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
 ) -> *mut c_void {
     std::ptr::null_mut()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::description::{instantiation_token, start_values};
+    use crate::instance::{MODEL_FILE, STARTS_FILE};
+    use std::sync::Mutex;
+
+    unsafe extern "C" fn logger(
+        env: *mut c_void,
+        status: Status,
+        _category: *const c_char,
+        message: *const c_char,
+    ) {
+        // SAFETY: the test passes a Mutex<Vec<String>> as the environment, and C strings.
+        let (log, text) = unsafe { (&*(env as *const Mutex<Vec<String>>), CStr::from_ptr(message)) };
+        log.lock()
+            .unwrap()
+            .push(format!("[{status}] {}", text.to_string_lossy()));
+    }
+
+    /// A panic inside an entry point's body is caught: the call returns fmi3Error with the
+    /// panic's message logged, and the instance refuses every later call.
+    #[test]
+    fn a_panic_is_caught_logged_and_disables_the_instance() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../models/quarter_car.yaml");
+        let model = ridegen_model_spec::spec::load_file(std::path::Path::new(path)).unwrap();
+        let dir = std::env::temp_dir().join(format!("ridegen-fmu-abi-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let yaml = std::fs::read(path).unwrap();
+        let starts = start_values(&model.default_parameters());
+        std::fs::write(dir.join(MODEL_FILE), &yaml).unwrap();
+        std::fs::write(dir.join(STARTS_FILE), &starts).unwrap();
+        let token = cstring(&instantiation_token(&yaml, starts.as_bytes()));
+        let resources = cstring(&format!("{}/", dir.display()));
+        let log: Mutex<Vec<String>> = Mutex::default();
+        let env = &log as *const Mutex<Vec<String>> as *mut c_void;
+        // SAFETY: valid strings, a valid callback and environment.
+        let instance = unsafe {
+            fmi3InstantiateCoSimulation(
+                c"panics".as_ptr(),
+                token.as_ptr(),
+                resources.as_ptr(),
+                false,
+                false,
+                false,
+                false,
+                std::ptr::null(),
+                0,
+                env,
+                Some(logger),
+                std::ptr::null(),
+            )
+        };
+        assert!(!instance.is_null(), "{:?}", log.lock().unwrap());
+        // SAFETY: a live instance.
+        let status = unsafe { with(instance, |_| panic!("deliberate test panic")) };
+        assert_eq!(status, ERROR);
+        let last = log.lock().unwrap().last().cloned().unwrap();
+        assert!(
+            last.contains("deliberate test panic") && last.starts_with("[3]"),
+            "{last}"
+        );
+        // SAFETY: a live instance.
+        assert_eq!(
+            unsafe { fmi3EnterInitializationMode(instance, false, 0.0, 0.0, false, 0.0) },
+            ERROR
+        );
+        assert!(log.lock().unwrap().last().unwrap().contains("unusable"));
+        // SAFETY: a live instance, freed once.
+        unsafe { fmi3FreeInstance(instance) };
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

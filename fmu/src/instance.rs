@@ -277,7 +277,8 @@ impl Instance {
         if !(h > 0.0 && h.is_finite()) {
             return Err(format!("communication step size {h} is not positive and finite"));
         }
-        let tol = 1e-9 * h.max(self.time.abs() * f64::EPSILON * 1e6);
+        // The importer's own time arithmetic may differ from ours by rounding.
+        let tol = 1e-9 * h + 8.0 * f64::EPSILON * self.time.abs();
         if (t - self.time).abs() > tol {
             return Err(format!(
                 "doStep from t = {t} s, but the FMU is at t = {} s",
