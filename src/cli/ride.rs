@@ -20,7 +20,7 @@ use std::path::{Path, PathBuf};
 pub struct RoadArgs {
     /// The road: `iso8608:A` … `iso8608:H`, or `gd0=VALUE[,w=W][,n0=N0][,nmin=NMIN][,nmax=NMAX]`
     /// (Gd(n0) in m³, spatial frequencies in cycle/m).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub road: String,
     /// Speed, km/h.
     #[arg(long, allow_hyphen_values = true)]
@@ -654,7 +654,12 @@ pub fn default_study() -> Result<(), Reported> {
 pub struct SimulateRoadArgs {
     /// The road: `iso8608:A` … `iso8608:H`, or `gd0=VALUE[,w=W][,n0=N0][,nmin=NMIN][,nmax=NMAX]`
     /// (Gd(n0) in m³, spatial frequencies in cycle/m). Not with --road-input.
-    #[arg(long, required_unless_present = "road_input", conflicts_with = "road_input")]
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        required_unless_present = "road_input",
+        conflicts_with = "road_input"
+    )]
     pub road: Option<String>,
     /// Speed, km/h. Not with --road-input.
     #[arg(
