@@ -1,0 +1,155 @@
+"""modes, static, response, simulate and study: against the command line and against
+independent computations on the matrices."""
+
+import numpy as np
+import pytest
+
+import ridegen
+from conftest import MODELS
+
+TRACTOR = "models/tractor_semitrailer.yaml"
+
+
+def close(a, b, rtol):
+    """Elementwise |a − b| ≤ rtol·|b| (and finite: NaN fails)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return a.shape == b.shape and bool(np.all(np.abs(a - b) <= rtol * np.abs(b)))
+
+
+def log_trapezoid_weights(f):
+    """Quadrature weights of the trapezoidal rule in ln f on a log-spaced grid."""
+    w = np.log(f[-1] / f[0]) / (len(f) - 1) * f
+    w[[0, -1]] *= 0.5
+    return w
+
+
+@pytest.mark.parametrize("path", MODELS)
+def test_modes_equal_the_command_line_and_the_eigenvalues_of_the_matrices(cli, path):
+    m = ridegen.load(path)
+    got = m.modes()
+    want = cli.json("modes", path)
+    assert got["coordinates"] == want["coordinates"] == m.coordinates
+    assert len(got["modes"]) == len(want["modes"]) == len(m.coordinates)
+    for g, w in zip(got["modes"], want["modes"]):
+        for key in ("undamped_hz", "damped_hz", "damping_ratio", "rigid_body"):
+            assert g[key] == w[key], key
+        assert np.array_equal(g["shape"], [w["shape"][c] for c in m.coordinates])
+    # Independently: the undamped frequencies are the eigenvalues of M⁻¹K.
+    mats = m.matrices()
+    lam = np.sort(np.linalg.eigvals(np.linalg.solve(mats["M"], mats["K"])).real)
+    f = np.sqrt(np.clip(lam, 0, None)) / (2 * np.pi)
+    assert close([x["undamped_hz"] for x in got["modes"]], f, 1e-8)
+
+
+@pytest.mark.parametrize("path", MODELS)
+def test_static_loads_sum_to_the_weight_and_equal_the_command_line(cli, path):
+    m = ridegen.load(path)
+    got = m.static()
+    want = cli.json("static", path)
+    assert got == want
+    total = sum(c["load_n"] for c in got["contacts"])
+    assert abs(total - got["total_weight_n"]) <= 1e-9 * got["total_weight_n"]
+    assert got["total_weight_n"] > 0
+    assert list(got["deflections"]) == m.coordinates
+
+
+def test_static_weight_follows_a_set_mass():
+    a = ridegen.load(TRACTOR).static()["total_weight_n"]
+    b = ridegen.load(TRACTOR, set={"m_s": 17790}).static()["total_weight_n"]
+    assert close(a - b, 9.80665 * (33400 - 17790), 1e-9)
+
+
+def test_response_equals_the_command_line_and_the_frequency_response(cli):
+    m = ridegen.load(TRACTOR, set={"m_s": 17790})
+    got = m.response(road="iso8608:B", speed_kmh=50)
+    want = cli.json("response", TRACTOR, "--set", "m_s=17790", "--road", "iso8608:B", "--speed", "50")
+    assert got["speed_kmh"] == want["speed_kmh"]
+    assert got["road"] == want["road"]
+    assert list(got["outputs"]) == list(want["outputs"]) == m.outputs
+    for name, w in want["outputs"].items():
+        g = got["outputs"][name]
+        assert (g["rms"], g["weighted_rms"], g["weighting"]) == (w["rms"], w["weighted_rms"], w["weighting"])
+    # Independently: each output's PSD is |Σ_j H_j e^{−iω d_j/V}|² G_r on the grid.
+    f = got["frequencies_hz"]
+    h = m.frequency_response(f)
+    delay = np.exp(-2j * np.pi * f[:, None] * m.input_offsets_m[None, :] / (50 / 3.6))
+    filtered = np.einsum("koj,kj->ko", h, delay)
+    for o, name in enumerate(m.outputs):
+        psd = np.abs(filtered[:, o]) ** 2 * got["road_psd"]
+        assert close(got["outputs"][name]["psd"], psd, 1e-9), name
+        # and its integral is the r.m.s.: the trapezoidal rule in ln f on the grid
+        assert close(np.sqrt(np.sum(log_trapezoid_weights(f) * psd)), got["outputs"][name]["rms"], 1e-9)
+        # against the plain trapezoidal rule in f, as a user would integrate it (to 1e-3)
+        assert close(np.sqrt(np.sum(np.diff(f) * (psd[1:] + psd[:-1]) / 2)), got["outputs"][name]["rms"], 1e-3)
+
+
+def test_simulate_on_a_zero_road_is_at_rest():
+    m = ridegen.load(TRACTOR)
+    sim = m.simulate(np.zeros((2000, len(m.inputs))), 1000.0)
+    assert sim["time"][0] == 0.0 and close(sim["time"][1:], np.arange(1, 2000) / 1000.0, 1e-14)
+    assert list(sim["outputs"]) == m.outputs
+    for name, o in sim["outputs"].items():
+        assert o["history"].shape == (2000,)
+        assert np.array_equal(o["history"], np.zeros(2000)), name
+        assert o["rms"] == 0.0 and o["a_w"] == 0.0 and o["vdv"] == 0.0
+        assert (o["weighted"] is None) == (o["weighting"] == "none")
+
+
+def test_simulate_of_a_sinusoid_settles_to_the_frequency_response():
+    m = ridegen.load(TRACTOR)
+    rate, f0, seconds, amp = 2000.0, 2.0, 40.0, 0.01
+    t = np.arange(int(seconds * rate)) / rate
+    contact = 2
+    r = np.zeros((t.size, len(m.inputs)))
+    rd = np.zeros_like(r)
+    w = 2 * np.pi * f0
+    r[:, contact] = amp * np.sin(w * t)
+    rd[:, contact] = amp * w * np.cos(w * t)
+    sim = m.simulate(r, rate, elevation_rate=rd)
+    h = m.frequency_response(np.array([f0]))[0, :, contact]
+    last = t >= seconds - 5.0  # ten periods, after the transient has died out
+    basis = np.column_stack([np.sin(w * t[last]), np.cos(w * t[last])])
+    for o, name in enumerate(m.outputs):
+        y = sim["outputs"][name]["history"][last]
+        (s, c), *_ = np.linalg.lstsq(basis, y, rcond=None)
+        # y = Im(amp H e^{iωt}) = amp (Re H sin + Im H cos)
+        got = complex(s, c) / amp
+        assert abs(got - h[o]) <= 2e-3 * abs(h[o]), (name, got, h[o])
+
+
+def test_simulate_computes_the_rate_by_numpy_gradient():
+    m = ridegen.load("models/quarter_car.yaml")
+    rng = np.random.default_rng(3)
+    r = np.cumsum(rng.normal(scale=1e-4, size=(3000, 1)), axis=0)
+    a = m.simulate(r, 1000.0)
+    b = m.simulate(r, 1000.0, elevation_rate=np.gradient(r, 1 / 1000.0, axis=0))
+    for name in m.outputs:
+        assert np.array_equal(a["outputs"][name]["history"], b["outputs"][name]["history"])
+    c = m.simulate(r, 1000.0, elevation_rate=np.zeros_like(r))
+    assert not np.array_equal(a["outputs"]["body_vertical"]["history"], c["outputs"]["body_vertical"]["history"])
+    only = m.simulate(r, 1000.0, outputs=["tire_force"])
+    assert list(only["outputs"]) == ["tire_force"]
+    assert np.array_equal(only["outputs"]["tire_force"]["history"], a["outputs"]["tire_force"]["history"])
+
+
+def test_study_equals_the_command_line(cli, tmp_path):
+    got = ridegen.study("studies/table5.yaml")
+    want = cli.json("study", "studies/table5.yaml", "--out", tmp_path / "results")
+    assert got["study"] == want["study"]
+    shape = (len(got["roads"]), len(got["loads"]), len(got["speeds_kmh"]), len(got["outputs"]))
+    assert shape == (3, 3, 3, 3)
+    assert list(got["modes"]) == list(want["modes"])
+    for mode, w in want["modes"].items():
+        g = got["modes"][mode]
+        assert g["rms"].shape == g["weighted_rms"].shape == shape
+        assert [x["gd_n0_m3"] for x in w["roads"]] == list(g["gd_n0_m3"])
+        assert len(w["cases"]) == 27
+        for case in w["cases"]:
+            ri, li = got["roads"].index(case["road"]), got["loads"].index(case["load"])
+            si = list(got["speeds_kmh"]).index(case["speed_kmh"])
+            ref = got["reference"]["values"][ri, li, si]
+            assert (case["reference"] is None and np.isnan(ref)) or case["reference"] == ref
+            for oi, name in enumerate(got["outputs"]):
+                assert g["rms"][ri, li, si, oi] == case["outputs"][name]["rms"]
+                assert g["weighted_rms"][ri, li, si, oi] == case["outputs"][name]["weighted_rms"]
+                assert got["weightings"][oi] == case["outputs"][name]["weighting"]

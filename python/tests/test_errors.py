@@ -1,0 +1,101 @@
+"""A bad model raises ridegen.ModelError with the location the command line reports."""
+
+import re
+
+import numpy as np
+import pytest
+
+import ridegen
+from conftest import ROOT
+
+
+def bad_quarter_car(tmp_path):
+    """The quarter car with its axle on an unknown body; returns the file and that line."""
+    lines = (ROOT / "models" / "quarter_car.yaml").read_text().splitlines()
+    at = next(i for i, line in enumerate(lines) if line.strip() == "body: body" and lines[i - 1].strip() == "wheel:")
+    lines[at] = lines[at].replace("body: body", "body: bodyy")
+    path = tmp_path / "bad.yaml"
+    path.write_text("\n".join(lines) + "\n")
+    return path, at + 1, lines[at].index("bodyy") + 1
+
+
+def test_a_bad_model_raises_with_file_line_column_path_and_hint(tmp_path, cli):
+    path, line, column = bad_quarter_car(tmp_path)
+    with pytest.raises(ridegen.ModelError) as caught:
+        ridegen.load(str(path))
+    e = caught.value
+    assert isinstance(e, ValueError)
+    errors = [d for d in e.diagnostics if d.severity == "error"]
+    assert len(errors) == 1
+    d = errors[0]
+    assert isinstance(d, ridegen.Diagnostic)
+    assert d.file == str(path)
+    assert d.line == line
+    assert d.column == column
+    assert d.path == "axles.wheel.body"
+    assert "bodyy" in d.message
+    assert d.hint is not None and "'body'" in d.hint
+    assert f"{path}:{line}:{column}" in str(e)
+    assert "axles.wheel.body" in str(e) and d.hint in str(e)
+    # The same diagnostics, field for field, as the command line's JSON error object.
+    done = cli.run("check", path, "--format", "json", check=False)
+    assert done.returncode == 1
+    import json
+
+    expected = json.loads(done.stdout)
+    assert expected["ok"] is False
+    got = [
+        {k: getattr(x, k) for k in ("severity", "file", "line", "column", "path", "message", "hint")}
+        for x in e.diagnostics
+    ]
+    assert got == expected["diagnostics"]
+
+
+def test_a_bad_study_raises_located(tmp_path):
+    text = (ROOT / "studies" / "table5.yaml").read_text()
+    text = text.replace("../models/tractor_semitrailer.yaml", str(ROOT / "models" / "tractor_semitrailer.yaml"))
+    assert "speeds_kmh: [40, 50, 60]" in text
+    text = text.replace("speeds_kmh: [40, 50, 60]", "speeds_kmh: [40, fast, 60]")
+    path = tmp_path / "study.yaml"
+    path.write_text(text)
+    line = text.splitlines().index("speeds_kmh: [40, fast, 60]") + 1
+    with pytest.raises(ridegen.ModelError) as caught:
+        ridegen.study(path)
+    located = [d for d in caught.value.diagnostics if d.line == line]
+    assert located, caught.value.diagnostics
+    assert located[0].file == str(path) and located[0].path.startswith("speeds_kmh")
+
+
+def test_a_missing_file_and_a_bad_set_value_are_model_errors_without_a_line(tmp_path):
+    missing = tmp_path / "none.yaml"
+    with pytest.raises(ridegen.ModelError) as caught:
+        ridegen.load(missing)
+    (d,) = caught.value.diagnostics
+    assert d.file == str(missing) and d.line is None and d.column is None and d.path is None
+    with pytest.raises(ridegen.ModelError, match=re.escape("m_ss")) as caught:
+        ridegen.load("models/tractor_semitrailer.yaml", set={"m_ss": 1.0})
+    assert "m_s" in str(caught.value), "the suggestion"
+    with pytest.raises(ridegen.ModelError, match="must be positive"):
+        ridegen.load("models/tractor_semitrailer.yaml", set={"m_s": -1.0})
+    with pytest.raises(ValueError, match="set="):
+        ridegen.load("models/tractor_semitrailer.yaml", set={"m_s": [1]})
+
+
+def test_bad_arguments_raise_value_errors_not_panics():
+    m = ridegen.load("models/quarter_car.yaml")
+    with pytest.raises(ValueError, match="road"):
+        m.response(road="iso8608:Z", speed_kmh=50)
+    with pytest.raises(ValueError, match="speed"):
+        m.response(road="iso8608:B", speed_kmh=-5)
+    with pytest.raises(ValueError, match="unknown output"):
+        m.response(weighting={"body_vertcal": "Wk"})
+    with pytest.raises(ValueError, match="shape"):
+        m.simulate(np.zeros((100, 3)), 1000.0)
+    with pytest.raises(ValueError, match="rate_hz"):
+        m.simulate(np.zeros((100, 1)), -1.0)
+    with pytest.raises(ValueError, match="rate_hz"):
+        m.simulate(np.zeros((100, 1)), 50.0)  # too low for the Wk filter
+    with pytest.raises(ValueError):
+        m.simulate(np.full((100, 1), np.nan), 1000.0)
+    with pytest.raises(ValueError):
+        m.simulate(np.zeros((0, 1)), 1000.0)
