@@ -166,26 +166,25 @@ impl Failure {
     }
 }
 
+fn located(x: &ridegen_model_spec::diagnostics::Diagnostic) -> Diagnostic {
+    Diagnostic {
+        severity: if x.severity == Severity::Error {
+            "error"
+        } else {
+            "warning"
+        }
+        .into(),
+        file: Some(x.file.to_string()),
+        line: Some(x.pos.line),
+        column: Some(x.pos.column),
+        path: Some(x.path.clone()),
+        message: x.message.clone(),
+        hint: x.hint.clone(),
+    }
+}
+
 fn diagnostics(d: &Diagnostics) -> Failure {
-    Failure::Model(
-        d.items
-            .iter()
-            .map(|x| Diagnostic {
-                severity: if x.severity == Severity::Error {
-                    "error"
-                } else {
-                    "warning"
-                }
-                .into(),
-                file: Some(x.file.to_string()),
-                line: Some(x.pos.line),
-                column: Some(x.pos.column),
-                path: Some(x.path.clone()),
-                message: x.message.clone(),
-                hint: x.hint.clone(),
-            })
-            .collect(),
-    )
+    Failure::Model(d.items.iter().map(located).collect())
 }
 
 type Outcome<T> = Result<T, Failure>;
@@ -234,13 +233,14 @@ fn read_set(set: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<(String, SetValue)>
 }
 
 /// Load, derive, apply `set`, check the values as the command line's `--set` does.
-fn prepare(path: &Path, set: &[(String, SetValue)]) -> Outcome<(Derivation, ParameterSet)> {
+fn prepare(path: &Path, set: &[(String, SetValue)]) -> Outcome<(Derivation, ParameterSet, Vec<Diagnostic>)> {
     let file = path.display().to_string();
     let model = match load_file(path) {
         Ok(m) => m,
         Err(LoadError::Invalid(d)) => return Err(diagnostics(&d)),
         Err(e) => return Err(Failure::model(&file, e.to_string().trim_start_matches("error: "))),
     };
+    let warnings = model.warnings.iter().map(located).collect();
     let derivation = derive(&model).map_err(|d| diagnostics(&d))?;
     let mut params = model.default_parameters();
     for (name, value) in set {
@@ -281,13 +281,14 @@ fn prepare(path: &Path, set: &[(String, SetValue)]) -> Outcome<(Derivation, Para
             ));
         }
     }
-    Ok((derivation, params))
+    Ok((derivation, params, warnings))
 }
 
 /// A derived model at one parameter set (`ridegen.load`).
 #[pyclass(frozen, module = "ridegen", name = "Model")]
 struct PyModel {
     file: String,
+    warnings: Vec<Diagnostic>,
     derivation: Derivation,
     params: ParameterSet,
     plan: Arc<PlannedModel>,
@@ -456,6 +457,12 @@ impl PyModel {
     #[getter]
     fn file(&self) -> &str {
         &self.file
+    }
+
+    /// The model file's warnings (each also issued as a Python `UserWarning` by `load`).
+    #[getter]
+    fn warnings(&self) -> Vec<Diagnostic> {
+        self.warnings.clone()
     }
 
     /// Generalised coordinates, in declared order (the rows of M, C, K).
@@ -799,18 +806,26 @@ impl PyModel {
 #[pyo3(signature = (path, set = None))]
 fn load(py: Python<'_>, path: PathBuf, set: Option<&Bound<'_, PyDict>>) -> PyResult<PyModel> {
     let set = read_set(set)?;
-    detached(py, || {
-        let (derivation, params) = prepare(&path, &set)?;
+    let model = detached(py, || {
+        let (derivation, params, warnings) = prepare(&path, &set)?;
         let file = path.display().to_string();
         let plan = PlannedModel::new(&derivation)
             .map_err(|e| Failure::model(&file, format!("the model's solver plan cannot be built: {e}")))?;
         Ok(PyModel {
             file,
+            warnings,
             derivation,
             params,
             plan: Arc::new(plan),
         })
-    })
+    })?;
+    // The model's warnings (usable, but suspicious), as the command line prints them.
+    for w in &model.warnings {
+        let text = std::ffi::CString::new(w.text().replace('\0', " "))
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        PyErr::warn(py, &py.get_type::<pyo3::exceptions::PyUserWarning>(), &text, 1)?;
+    }
+    Ok(model)
 }
 
 /// Runs a study file (`ridegen study`) without writing anything: a dict of names and arrays.

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import ridegen
-from conftest import MODELS
+from conftest import MODELS, ROOT
 
 TRACTOR = "models/tractor_semitrailer.yaml"
 
@@ -153,3 +153,38 @@ def test_study_equals_the_command_line(cli, tmp_path):
                 assert g["rms"][ri, li, si, oi] == case["outputs"][name]["rms"]
                 assert g["weighted_rms"][ri, li, si, oi] == case["outputs"][name]["weighted_rms"]
                 assert got["weightings"][oi] == case["outputs"][name]["weighting"]
+
+
+def test_the_gil_is_released_while_a_study_runs(tmp_path):
+    import threading
+    import time
+
+    # Table 5 on a 20 times finer grid: long enough to see the GIL held or not.
+    text = (ROOT / "studies" / "table5.yaml").read_text()
+    assert "grid: {points: 2000}" in text
+    text = text.replace("grid: {points: 2000}", "grid: {points: 40000}")
+    text = text.replace("../models/tractor_semitrailer.yaml", str(ROOT / "models" / "tractor_semitrailer.yaml"))
+    study = tmp_path / "fine.yaml"
+    study.write_text(text)
+    done = threading.Event()
+    spans = {}
+
+    def work():
+        t = time.perf_counter()
+        ridegen.study(study)
+        spans["study"] = time.perf_counter() - t
+        done.set()
+
+    worker = threading.Thread(target=work)
+    last, gap = None, 0.0
+    worker.start()
+    while not done.is_set():
+        now = time.perf_counter()
+        if last is not None:
+            gap = max(gap, now - last)
+        last = now
+    worker.join()
+    # Held, the GIL would stop this loop for the whole study; released, the loop runs on
+    # (the longest pause is a scheduling quantum, far below the study's duration).
+    assert spans["study"] > 0.1
+    assert gap < 0.5 * spans["study"], (gap, spans["study"])
