@@ -188,3 +188,29 @@ def test_the_gil_is_released_while_a_study_runs(tmp_path):
     # (the longest pause is a scheduling quantum, far below the study's duration).
     assert spans["study"] > 0.1
     assert gap < 0.5 * spans["study"], (gap, spans["study"])
+
+
+def test_simulate_on_the_command_lines_road_matches_ridegen_simulate(cli, tmp_path):
+    # `ridegen simulate` without a lead-in writes the elevations it fed the model; fed back
+    # with rates by numpy.gradient (the command line uses the exact V·slope), the histories
+    # agree to the finite difference's error, (ω/rate)²/6 ≤ 3e-3 at the road band's top and
+    # far less where the response is (measured: 2e-4 of the peak, a_w to 1e-6).
+    csv = tmp_path / "sim.csv"
+    want = cli.json("simulate", TRACTOR, "--road", "iso8608:B", "--speed", "50", "--duration", "5",
+                    "--rate", "2000", "--lead-in", "0", "--out", csv)
+    header = csv.read_text().split("\n", 1)[0].split(",")
+    data = np.loadtxt(csv, delimiter=",", skiprows=1)
+    m = ridegen.load(TRACTOR)
+    road = data[:, [header.index(f"r_{name}_m") for name in m.inputs]]
+    got = m.simulate(road, 2000.0)
+    assert close(got["time"], data[:, 0], 1e-12)
+    units = {"m/s^2": "m_s2", "m": "m", "N": "N"}
+    checked = 0
+    for name, w in want["outputs"].items():
+        column = next(c for c in header if c.startswith(name + "_") and c[len(name) + 1:] in units.values())
+        y_cli = data[:, header.index(column)]
+        y = got["outputs"][name]["history"]
+        assert np.max(np.abs(y - y_cli)) <= 2e-3 * np.max(np.abs(y_cli)), name
+        assert close(got["outputs"][name]["a_w"], w["a_w"], 1e-5), name
+        checked += 1
+    assert checked == len(m.outputs)
