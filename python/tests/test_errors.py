@@ -89,8 +89,24 @@ def test_bad_arguments_raise_value_errors_not_panics():
         m.response(road="iso8608:B", speed_kmh=-5)
     with pytest.raises(ValueError, match="unknown output"):
         m.response(weighting={"body_vertcal": "Wk"})
+    with pytest.raises(ValueError, match="points"):
+        m.response(points=1)
+    with pytest.raises(ValueError, match="band"):
+        m.response(band=(80.0, 0.5))
+    with pytest.raises(ValueError, match="weighting"):
+        m.response(weighting={"body_vertical": "Wz"})
+    with pytest.raises(ValueError, match="f_hz"):
+        m.frequency_response(np.zeros((2, 2)))
+    with pytest.raises(ValueError, match="f_hz"):
+        m.frequency_response(["a"])
     with pytest.raises(ValueError, match="shape"):
         m.simulate(np.zeros((100, 3)), 1000.0)
+    with pytest.raises(ValueError, match="elevation_rate"):
+        m.simulate(np.zeros((100, 1)), 1000.0, elevation_rate=np.zeros((99, 1)))
+    with pytest.raises(ValueError, match="elevation"):
+        m.simulate(np.zeros(100), 1000.0)
+    with pytest.raises(ValueError, match="unknown output"):
+        m.simulate(np.zeros((100, 1)), 1000.0, outputs=["tyre_force"])
     with pytest.raises(ValueError, match="rate_hz"):
         m.simulate(np.zeros((100, 1)), -1.0)
     with pytest.raises(ValueError, match="rate_hz"):
