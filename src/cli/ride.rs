@@ -146,6 +146,53 @@ pub fn response(
     Ok(())
 }
 
+/// `--output NAME ...`: keeps only the requests of the outputs named (an unknown name is an
+/// error with a suggestion); none named keeps them all.
+fn select_outputs(d: &Derivation, only: &[String], reqs: &mut Vec<OutputRequest>) -> Result<(), Reported> {
+    if only.is_empty() {
+        return Ok(());
+    }
+    let names: Vec<&str> = d.outputs.iter().map(|o| o.name.as_str()).collect();
+    for name in only {
+        if !names.contains(&name.as_str()) {
+            let hint = did_you_mean(name, names.iter().copied())
+                .map(|s| format!(" — did you mean '{s}'?"))
+                .unwrap_or_default();
+            return Err(fail(format!("--output {name}: unknown output '{name}'{hint}")));
+        }
+    }
+    reqs.retain(|r| only.iter().any(|n| *n == names[r.index]));
+    Ok(())
+}
+
+/// A simulation's output metrics as JSON.
+fn simulated_json(sim: &Simulation) -> json::Named<&str, json::SimulatedOutput> {
+    named(sim.outputs.iter().map(|o| {
+        let m = &o.metrics;
+        let metrics = json::SimulatedOutput {
+            weighting: weighting_name(o.weighting),
+            rms: m.rms,
+            a_w: m.a_w,
+            vdv: m.vdv,
+            mtvv: m.mtvv,
+            crest_factor: m.crest_factor,
+        };
+        (o.name.as_str(), metrics)
+    }))
+}
+
+/// A simulation's nonlinear elements as JSON.
+fn nonlinear_json(sim: &Simulation) -> Vec<json::NonlinearElement<'_>> {
+    sim.nonlinear
+        .iter()
+        .map(|n| json::NonlinearElement {
+            element: &n.element,
+            state: n.state,
+            fraction: n.fraction,
+        })
+        .collect()
+}
+
 /// The vibration totals as JSON.
 fn totals_json(totals: &[response::TotalValue]) -> json::Named<&str, json::VibrationTotal<'_>> {
     named(totals.iter().map(|t| {
@@ -324,18 +371,7 @@ pub fn simulate(
     let (spec, derivation, params) = prepare(args)?;
     let model = InterpretedModel::new(&derivation, &params).map_err(fail)?;
     let mut reqs = requests(&model, &road.weighting)?;
-    if !only.is_empty() {
-        let names: Vec<&str> = derivation.outputs.iter().map(|o| o.name.as_str()).collect();
-        for name in only {
-            if !names.contains(&name.as_str()) {
-                let hint = did_you_mean(name, names.iter().copied())
-                    .map(|s| format!(" — did you mean '{s}'?"))
-                    .unwrap_or_default();
-                return Err(fail(format!("--output {name}: unknown output '{name}'{hint}")));
-            }
-        }
-        reqs.retain(|r| only.iter().any(|n| *n == names[r.index]));
-    }
+    select_outputs(&derivation, only, &mut reqs)?;
     simulate::check_rate(&reqs, rate).map_err(|e| fail(format!("--rate: {e}")))?;
     let settings = SimulationSettings {
         road: profile,
@@ -405,28 +441,9 @@ pub fn simulate(
                 harmonics: sim.harmonics,
                 repeats: sim.repeats,
                 csv: out.map(|o| o.display().to_string()),
-                outputs: named(sim.outputs.iter().map(|o| {
-                    let m = &o.metrics;
-                    let metrics = json::SimulatedOutput {
-                        weighting: weighting_name(o.weighting),
-                        rms: m.rms,
-                        a_w: m.a_w,
-                        vdv: m.vdv,
-                        mtvv: m.mtvv,
-                        crest_factor: m.crest_factor,
-                    };
-                    (o.name.as_str(), metrics)
-                })),
+                outputs: simulated_json(&sim),
                 vibration_totals: totals_json(&totals),
-                nonlinear: sim
-                    .nonlinear
-                    .iter()
-                    .map(|n| json::NonlinearElement {
-                        element: &n.element,
-                        state: n.state,
-                        fraction: n.fraction,
-                    })
-                    .collect(),
+                nonlinear: nonlinear_json(&sim),
             };
             emit(&format!("{}\n", pretty(&v)))?;
         }
@@ -884,18 +901,7 @@ pub fn simulate_on_input(
     let (_, derivation, params) = prepare(args)?;
     let model = InterpretedModel::new(&derivation, &params).map_err(fail)?;
     let mut reqs = requests(&model, weighting)?;
-    if !only.is_empty() {
-        let names: Vec<&str> = derivation.outputs.iter().map(|o| o.name.as_str()).collect();
-        for name in only {
-            if !names.contains(&name.as_str()) {
-                let hint = did_you_mean(name, names.iter().copied())
-                    .map(|s| format!(" — did you mean '{s}'?"))
-                    .unwrap_or_default();
-                return Err(fail(format!("--output {name}: unknown output '{name}'{hint}")));
-            }
-        }
-        reqs.retain(|r| only.iter().any(|n| *n == names[r.index]));
-    }
+    select_outputs(&derivation, only, &mut reqs)?;
     simulate::check_rate(&reqs, rate).map_err(|e| fail(format!("--rate: {e}")))?;
     let contacts = response::contact_offsets(&derivation.model, &params).map_err(fail)?;
     let (elevation, velocity) = read_road_input(input, &contacts, rate).map_err(|e| match e {
@@ -910,6 +916,9 @@ pub fn simulate_on_input(
         ridegen_analysis::output::write_atomic_to(out, |w| simulate::write_csv(&sim, w))
             .map_err(|e| fail(format!("cannot write {}: {e}", out.display())))?;
     }
+    let totals = response::vibration_totals(&derivation, &|name| {
+        sim.outputs.iter().find(|o| o.name == name).map(|o| o.metrics.a_w)
+    });
     let samples = road.record_len();
     let duration = samples as f64 / rate;
     match args.format {
@@ -921,18 +930,9 @@ pub fn simulate_on_input(
                 duration_s: duration,
                 rate_hz: rate,
                 csv: out.map(|o| o.display().to_string()),
-                outputs: named(sim.outputs.iter().map(|o| {
-                    let m = &o.metrics;
-                    let metrics = json::SimulatedOutput {
-                        weighting: weighting_name(o.weighting),
-                        rms: m.rms,
-                        a_w: m.a_w,
-                        vdv: m.vdv,
-                        mtvv: m.mtvv,
-                        crest_factor: m.crest_factor,
-                    };
-                    (o.name.as_str(), metrics)
-                })),
+                outputs: simulated_json(&sim),
+                vibration_totals: totals_json(&totals),
+                nonlinear: nonlinear_json(&sim),
             };
             emit(&format!("{}\n", pretty(&v)))?;
         }
@@ -941,9 +941,10 @@ pub fn simulate_on_input(
             // The first line names the input instead of a realisation.
             let rest = text.split_once('\n').map_or("", |(_, r)| r);
             emit(&format!(
-                "model: {} — given road input {}: {samples} samples at {rate} Hz ({duration} s)\n{rest}",
+                "model: {} — given road input {}: {samples} samples at {rate} Hz ({duration} s)\n{rest}{}",
                 derivation.model.name,
-                input.display()
+                input.display(),
+                totals_text(&totals)
             ))?;
         }
     }

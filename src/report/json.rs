@@ -403,6 +403,10 @@ pub struct SimulationOnInput<'a> {
     pub csv: Option<String>,
     /// Every output's metrics, by output name.
     pub outputs: Named<&'a str, SimulatedOutput>,
+    /// As in [`Simulation`].
+    pub vibration_totals: Named<&'a str, VibrationTotal<'a>>,
+    /// As in [`Simulation`].
+    pub nonlinear: Vec<NonlinearElement<'a>>,
 }
 
 /// `ridegen fmu --format json`: the FMU written.
