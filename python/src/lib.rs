@@ -572,7 +572,8 @@ impl PyModel {
     }
 
     /// Static equilibrium under gravity, as `ridegen static --format json`:
-    /// `{"total_weight_n", "contacts": [{"name", "load_n"}], "deflections": {coordinate: value}}`.
+    /// `{"total_weight_n", "contacts": [{"name", "load_n"}], "deflections": {coordinate: value},
+    /// "joints": [{"name", "vertical_n", "fore_aft_n"}]}`.
     #[pyo3(name = "static")]
     fn statics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let eq = self
@@ -590,10 +591,19 @@ impl PyModel {
         for (name, v) in &eq.deflections {
             deflections.set_item(name, v)?;
         }
+        let joints = PyList::empty(py);
+        for j in &eq.joints {
+            let item = PyDict::new(py);
+            item.set_item("name", &j.name)?;
+            item.set_item("vertical_n", j.vertical_n)?;
+            item.set_item("fore_aft_n", j.fore_aft_n)?;
+            joints.append(item)?;
+        }
         let d = PyDict::new(py);
         d.set_item("total_weight_n", eq.total_weight)?;
         d.set_item("contacts", contacts)?;
         d.set_item("deflections", deflections)?;
+        d.set_item("joints", joints)?;
         Ok(d)
     }
 
