@@ -738,7 +738,7 @@ fn a_load_whose_values_overflow_the_matrices_is_located_at_the_load() {
     assert!(err.contains("load.yaml:"), "{err}");
     assert!(err.contains("loads.low.set"), "{err}");
     assert!(
-        err.contains("not a finite number") && err.contains("m_s = 1e300"),
+        (err.contains("not a finite number") || err.contains("is too large")) && err.contains("m_s = 1e300"),
         "{err}"
     );
 }
@@ -807,7 +807,7 @@ fn a_damping_that_swamps_the_dynamic_stiffness_fails_check_at_the_parameter() {
         &dir,
         "damped.yaml",
         QUARTER,
-        &[("c_s: {value: 1000,", "c_s: {value: 1e300,")],
+        &[("c_s: {value: 1000,", "c_s: {value: 1e140,")],
     );
     let err = fails(&["check", &m]);
     assert!(
@@ -843,4 +843,30 @@ fn a_band_beyond_the_analysis_limit_is_a_located_error() {
         "0.5-1e300",
     ]);
     assert!(err.contains("--band") && err.contains("above 1e5 Hz"), "{err}");
+}
+
+/// A finite but huge matrix entry (a 1e300 kg axle) overflows when the solvers square it; every
+/// command refuses it at the parameter instead of reporting a singular dynamic stiffness (the
+/// CI fuzz run's seed 1 case 394, through `diff`).
+#[test]
+fn a_matrix_entry_whose_square_overflows_is_refused_at_the_parameter() {
+    let dir = scratch("huge_entry");
+    let m = mutated(
+        &dir,
+        "huge.yaml",
+        "models/tractor_semitrailer.yaml",
+        &[("m_2: {value: 765, unit: kg", "m_2: {value: 1e300, unit: kg")],
+    );
+    for args in [
+        vec!["check", m.as_str()],
+        vec!["response", m.as_str(), "--road", "iso8608:B", "--speed", "40"],
+        vec!["card", m.as_str()],
+        vec!["diff", "models/tractor_semitrailer.yaml", m.as_str()],
+    ] {
+        let err = fails(&args);
+        assert!(
+            err.contains("is too large") && err.contains("parameters.m_2") && err.contains("huge.yaml:"),
+            "{args:?}: {err}"
+        );
+    }
 }

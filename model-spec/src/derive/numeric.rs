@@ -495,6 +495,10 @@ impl Derivation {
     }
 }
 
+/// The largest magnitude of a matrix entry an analysis accepts: the solvers square entries
+/// (complex pivot magnitudes), and `f64` overflows beyond about 1.3e154.
+const MAX_MATRIX_ENTRY: f64 = 1e150;
+
 fn check_values(d: &Derivation, params: ParameterSet, values: &str, diags: &mut Vec<Diagnostic>) {
     let coord = |i: usize| d.coordinates[i].name.as_str();
     let input = |j: usize| d.inputs[j].name.as_str();
@@ -571,9 +575,17 @@ fn check_values(d: &Derivation, params: ParameterSet, values: &str, diags: &mut 
         quantities.push((c.name.clone(), entries));
     }
     let mut failed = false;
-    for (_, entries) in &quantities {
-        let Some((what, expr, reason)) = entries.iter().find_map(|(what, e)| {
-            e.eval(&|s| params.lookup(s)).err().map(|err| {
+    for (name, entries) in &quantities {
+        let is_matrix = ["M", "C", "K", "Kq", "Cq"].contains(&name.as_str());
+        let Some((what, expr, reason)) = entries.iter().find_map(|(what, e)| match e.eval(&|s| params.lookup(s)) {
+            // A matrix entry beyond 1e150 is finite, but the solvers' pivot tests square it.
+            Ok(v) if is_matrix && v.abs() > MAX_MATRIX_ENTRY => Some((
+                what,
+                *e,
+                format!("is too large at {values}: {v:e}, beyond {MAX_MATRIX_ENTRY:e}, whose square overflows in the solvers"),
+            )),
+            Ok(_) => None,
+            Err(err) => {
                 // The symbolic engine names the whole (long) polynomial; the value is enough.
                 let text = err.to_string();
                 let reason = match text.rsplit_once("` is ") {
@@ -582,8 +594,8 @@ fn check_values(d: &Derivation, params: ParameterSet, values: &str, diags: &mut 
                     }
                     _ => text,
                 };
-                (what, *e, reason)
-            })
+                Some((what, *e, format!("is not a finite number at {values} ({reason})")))
+            }
         }) else {
             continue;
         };
@@ -592,7 +604,7 @@ fn check_values(d: &Derivation, params: ParameterSet, values: &str, diags: &mut 
             d,
             &params,
             &expr.symbols().iter().map(|s| s.name().to_string()).collect::<Vec<_>>(),
-            format!("{what} is not a finite number at {values} ({reason})"),
+            format!("{what} {reason}"),
             "no analysis can use this model: a value this large or small overflows in the equations of motion; check the value and unit of the parameters named",
         ));
     }
