@@ -70,3 +70,9 @@ constraints:
 
 # Six starts (the baseline and five Halton points), each to a simplex of 1e-4 of the ranges.
 optimizer: {starts: 6, max_evaluations: 3000, tolerance: 1e-4, seed: 1}
+
+# The optimum re-checked in the nonlinear time domain: `ridegen optimize`'s confirmation steps
+# the baseline and the best set with every tire allowed to leave the road (the lightly laden
+# trailer's dynamic load coefficient of 0.63 on the paved road means its wheels lift for a few
+# per cent of the time), and reports the largest airborne fraction of each record.
+time_domain: {lift_off: all}

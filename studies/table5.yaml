@@ -91,3 +91,9 @@ assumptions:
   - "Both wheel tracks carry the same profile (pitch-plane model): no roll input."
   - "Table 5's 'cabin vertical acceleration' is read as the Wk-weighted r.m.s. vertical acceleration at the driver's seat point (the cab is rigid on the tractor), over 0.5-80 Hz."
   - "Loads: gross vehicle weights 15, 25, 49 t set through the trailer mass only, its pitch inertia at constant radius of gyration, its CG position unchanged."
+
+# Time domain, linear against nonlinear: every case simulated on the calibrated roads (the
+# levels the published a_w imply) with the linear tires and with every tire allowed to leave
+# the road (`lift_off: all`), on one shared seeded realisation per road and speed; the report's
+# "Time domain" section gives both a_w and each axle's airborne fraction.
+time_domain: {duration_s: 60, rate_hz: 1000, seed: 1, lift_off: all}

@@ -830,7 +830,7 @@ fn gravity_must_be_an_acceleration() {
     );
     assert_problems(
         &yaml,
-        "error: 'g' is gravity and must be an acceleration, but it is m*s^-1
+        "error: 'g' is gravity and must be an acceleration, but it is a velocity (m*s^-1)
   --> demo.yaml:7:3
    = at: parameters.g
    = hint: use unit m/s^2
@@ -1479,6 +1479,109 @@ fn lift_off_is_a_boolean() {
         "error: expected true or false, found a number
   --> demo.yaml:10:103
    = at: axles.wheel.tire.lift_off
+1 error in demo.yaml",
+    );
+}
+
+/// [`QUARTER`] with the parameters the nonlinear-element cases use (lines 7–13), its axle on
+/// line 17 replaced by `axle`.
+fn nonlinear_quarter(axle: &str) -> String {
+    let m_w = "  m_w: {value: 40, unit: kg, source: test}";
+    let with = edit(
+        QUARTER,
+        6,
+        m_w,
+        &format!(
+            "{m_w}
+  v_1: {{value: 0.2, unit: m/s, source: test}}
+  v_2: {{value: 0.5, unit: m/s, source: test}}
+  f_1: {{value: 100, unit: N, source: test}}
+  f_2: {{value: 300, unit: N, source: test}}
+  g_0: {{value: 0, unit: mm, source: test}}
+  c_1: {{value: 500, unit: N*s/m, source: test}}
+  c_2: {{value: -100, unit: N*s/m, source: test}}"
+        ),
+    );
+    edit(
+        &with,
+        17,
+        "  wheel: {body: body, x: 0, mass: m_w, suspension: {stiffness: k_s}, tire: {stiffness: k_t}}",
+        &format!(
+            "  wheel: {{body: body, x: 0, mass: m_w, suspension: {{stiffness: k_s, {axle}}}, tire: {{stiffness: k_t}}}}"
+        ),
+    )
+}
+
+#[test]
+fn asymmetric_dampers_and_stops_are_read_where_written() {
+    assert_problems(
+        &nonlinear_quarter("damping: {}"),
+        "error: an asymmetric damper needs `bound` and `rebound`, or a `table`
+  --> demo.yaml:17:78
+   = at: axles.wheel.suspension.damping
+   = hint: or write the linear coefficient as an expression: `damping: c_s`
+1 error in demo.yaml",
+    );
+    assert_problems(
+        &nonlinear_quarter("damping: {bound: k_s}"),
+        "error: missing `rebound`
+  --> demo.yaml:17:78
+   = at: axles.wheel.suspension.damping
+   = hint: an asymmetric damper gives both `bound` and `rebound`
+error: expected a damping coefficient (kg*s^-1), but this expression is a stiffness (kg*s^-2)
+  --> demo.yaml:17:86
+   = at: axles.wheel.suspension.damping.bound
+   = hint: check the parameters' units (this field is in N*s/m)
+2 errors in demo.yaml",
+    );
+    assert_problems(
+        &nonlinear_quarter("damping: {table: [[0, 0], [v_1]]}"),
+        "error: a table row is [velocity, force], found 1 value
+  --> demo.yaml:17:95
+   = at: axles.wheel.suspension.damping.table[1]
+1 error in demo.yaml",
+    );
+    assert_problems(
+        &nonlinear_quarter("damping: {table: [[v_1, f_1], [0, 0]]}"),
+        "error: a damper table passes through [0, 0] with rows in bound (below) and rebound (above) it
+  --> demo.yaml:17:86
+   = at: axles.wheel.suspension.damping.table
+   = hint: write the row [0, 0] between the negative and the positive velocities
+1 error in demo.yaml",
+    );
+    assert_problems(
+        &nonlinear_quarter("bump_stop: {gap: g_0}"),
+        "error: missing required key 'stiffness'
+  --> demo.yaml:17:80
+   = at: axles.wheel.suspension.bump_stop
+1 error in demo.yaml",
+    );
+}
+
+#[test]
+fn nonlinear_laws_are_checked_at_the_values() {
+    assert_problems(
+        &nonlinear_quarter("damping: {table: [[v_1, f_1], [0, 0], [v_2, f_2]]}"),
+        "error: the table's velocities do not increase at the file's parameter values: row 1 has 0 m/s after 0.2 m/s
+  --> demo.yaml:17:100
+   = at: axles.wheel.suspension.damping.table[1][0]
+   = hint: order the rows by velocity, bound (negative) first
+1 error in demo.yaml",
+    );
+    assert_problems(
+        &nonlinear_quarter("bump_stop: {gap: g_0, stiffness: k_s}"),
+        "error: the stop's gap is 0 m at the file's parameter values; it is the travel from the static position to contact
+  --> demo.yaml:17:86
+   = at: axles.wheel.suspension.bump_stop.gap
+   = hint: give a positive gap (a stop in contact at rest is part of the spring)
+1 error in demo.yaml",
+    );
+    assert_problems(
+        &nonlinear_quarter("damping: {bound: c_1, rebound: c_2}"),
+        "error: 'c_2' is -100 at the file's parameter values: a damper dissipates, its coefficient is not negative
+  --> demo.yaml:17:100
+   = at: axles.wheel.suspension.damping.rebound
+   = hint: check the value and sign of the coefficient
 1 error in demo.yaml",
     );
 }

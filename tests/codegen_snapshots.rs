@@ -20,6 +20,10 @@ fn generated_code_of_bundled_models() {
             let code = generated(&format!("models/{model}.yaml"));
             insta::assert_snapshot!(format!("generated_{model}"), code);
         }
+        // The nonlinear elements' generated rows and laws (lift-off, bound/rebound and table
+        // dampers, stops).
+        let code = generated("tests/models/nonlinear_truck.yaml");
+        insta::assert_snapshot!("generated_nonlinear_truck", code);
     });
 }
 

@@ -105,7 +105,8 @@ fn on_a_rough_road_tires_never_pull() {
         let (nl, lin) = (force(&lifting), force(&linear));
         let min = nl.iter().copied().fold(f64::INFINITY, f64::min);
         assert!(min >= -p * (1.0 + 1e-12), "{name}: {min} N below −P = {} N", -p);
-        let at_minus_p = nl.iter().filter(|&&f| f == -p).count() as f64 / nl.len() as f64;
+        // Airborne, no force at all: the dynamic force is −P (to rounding of the correction).
+        let at_minus_p = nl.iter().filter(|&&f| (f + p).abs() <= 1e-9 * p).count() as f64 / nl.len() as f64;
         let fraction = lifting.nonlinear[a].fraction;
         assert!(
             (at_minus_p - fraction).abs() < 1e-12,
@@ -189,7 +190,10 @@ outputs:
     .expect("road");
     let sim = simulate_on(&im, &default_requests(&im), &road).expect("simulates");
     let tire = &sim.outputs[0].raw;
-    let first = tire.iter().position(|&f| f == -p).expect("the wheel lifts");
+    let first = tire
+        .iter()
+        .position(|&f| (f + p).abs() <= 1e-9 * p)
+        .expect("the wheel lifts");
     let t_sim = first as f64 * h;
     assert!(
         t_sim >= t_lift - h && t_sim <= t_lift + 2.0 * h,
@@ -202,7 +206,10 @@ outputs:
     let cg: Vec<f64> = (0..samples)
         .map(|i| (mb * zb[i] + mw * (zb[i] - defl[i])) / (mb + mw))
         .collect();
-    assert!(tire[first..].iter().all(|&f| f == -p), "the wheel stays airborne");
+    assert!(
+        tire[first..].iter().all(|&f| (f + p).abs() <= 1e-9 * p),
+        "the wheel stays airborne"
+    );
     for i in first + 2..samples - 1 {
         let second = cg[i + 1] - 2.0 * cg[i] + cg[i - 1];
         assert!(

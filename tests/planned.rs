@@ -482,3 +482,77 @@ fn a_compiled_model_simulates_as_its_model_file() {
         );
     }
 }
+
+ridegen::model!(NonlinearTruck, "tests/models/nonlinear_truck.yaml");
+
+/// The nonlinear time domain on a compiled model: the generated elements (rows and laws
+/// evaluated by the generated code, stepped by the runtime's fixed-size active set) against
+/// the model file's dense stepping, on a road rough enough that every element leaves its
+/// linear law: the same histories to 1e-9 of each output's r.m.s. and the same fraction of
+/// time in each nonlinear state.
+#[test]
+fn a_compiled_nonlinear_model_steps_as_its_model_file() {
+    use ridegen::runtime::road::RoadProfile;
+    use ridegen_analysis::response::default_requests;
+    use ridegen_analysis::simulate::{
+        GeneratedStepper, OutputInfo, SimulationSettings, road_input, simulate_on, simulate_with,
+    };
+    let d = load(Path::new("tests/models/nonlinear_truck.yaml"));
+    assert_eq!(d.nonlinear.len(), 7);
+    let params = d.model.default_parameters();
+    let model = InterpretedModel::new(&d, &params).expect("evaluates");
+    let requests = default_requests(&model);
+    let settings = SimulationSettings {
+        road: RoadProfile::parse("iso8608:D").expect("road"),
+        speed_mps: 60.0 / 3.6,
+        duration_s: 10.0,
+        rate_hz: 1000.0,
+        seed: 3,
+        lead_in_s: 1.0,
+    };
+    let road = road_input(&model, &params, &settings).expect("road");
+    let file = simulate_on(&model, &requests, &road).expect("simulates");
+    let indices: Vec<usize> = requests.iter().map(|r| r.index).collect();
+    let mut stepper = GeneratedStepper::<NonlinearTruck, 4, 2, 6, 7>::new(
+        &NonlinearTruckParams::default(),
+        &indices,
+        1.0 / settings.rate_hz,
+    )
+    .expect("steps");
+    let info: Vec<OutputInfo> = file
+        .outputs
+        .iter()
+        .map(|o| OutputInfo {
+            name: o.name.clone(),
+            unit: o.unit,
+            weighting: o.weighting,
+        })
+        .collect();
+    let compiled = simulate_with(&mut stepper, &info, &road).expect("simulates");
+    for (a, b) in compiled.outputs.iter().zip(&file.outputs) {
+        let tol = 1e-9 * b.metrics.rms;
+        assert!(tol > 0.0, "{}", b.name);
+        for (i, (x, y)) in a.raw.iter().zip(&b.raw).enumerate() {
+            assert!((x - y).abs() <= tol, "{} at {i}: {x} vs {y}", a.name);
+        }
+    }
+    assert_eq!(compiled.nonlinear.len(), 7);
+    for (a, b) in compiled.nonlinear.iter().zip(&file.nonlinear) {
+        assert_eq!((a.element.as_str(), a.state), (b.element.as_str(), b.state));
+        // At most one sample apart (a value within rounding of a breakpoint).
+        let samples = compiled.outputs[0].raw.len() as f64;
+        assert!(
+            (a.fraction - b.fraction).abs() <= 1.0 / samples,
+            "{} {}",
+            a.element,
+            a.state
+        );
+        assert!(
+            a.fraction > 0.0 && a.fraction < 1.0,
+            "{} {}: {}",
+            a.element,
+            a.state,
+            a.fraction
+        );
+    }
+}

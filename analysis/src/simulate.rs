@@ -36,9 +36,11 @@
 //!   record.
 
 use nalgebra::{DMatrix, DVector};
+use ridegen_model_spec::derive::NonlinearKind;
 use ridegen_model_spec::spec::ParameterSet;
 use ridegen_runtime::lanes;
 use ridegen_runtime::metrics;
+use ridegen_runtime::nonlinear;
 use ridegen_runtime::road::{FftGrid, Realisation, RoadProfile};
 use ridegen_runtime::time::{DenseNewmark, Scheme};
 use ridegen_runtime::weighting::{DigitalWeighting, Weighting};
@@ -111,6 +113,12 @@ pub enum SimulateError {
         /// What is not finite, e.g. `inf at t = 0.25 s` or `its r.m.s. overflows`.
         detail: String,
     },
+    /// A joint force is asked of a model with time-domain nonlinear elements: its map is the
+    /// linear model's, which the elements' corrections would falsify.
+    NonlinearJointForce {
+        /// The output.
+        output: String,
+    },
     /// A metric failed.
     Metric {
         /// The output.
@@ -155,6 +163,12 @@ impl fmt::Display for SimulateError {
                 f,
                 "the simulated '{output}' is not finite ({detail}): the parameters, road or \
                  speed make the response overflow"
+            ),
+            SimulateError::NonlinearJointForce { output } => write!(
+                f,
+                "'{output}' is a joint force, and this model has nonlinear elements (lift-off, \
+                 asymmetric dampers or stops): its time-domain value would miss their forces; \
+                 analyse it in the frequency domain (response) or without those elements"
             ),
             SimulateError::Metric { output, reason } => {
                 write!(f, "cannot evaluate the metrics of '{output}': {reason}")
@@ -605,7 +619,8 @@ pub trait Stepper {
 /// `[q | q̇ | q̈ | r | ṙ]`, stored column by column in four-output vectors
 /// ([`lanes::add_columns`]: every output updated four at a time per state or input value).
 ///
-/// Tires with `lift_off: true` make the stepping nonlinear ([`LiftOff`]); without them it is
+/// Nonlinear elements (lift-off tires, asymmetric dampers, stops) make the stepping nonlinear
+/// ([`Corrections`]); without them it is
 /// the linear recurrence alone.
 #[derive(Debug, Clone)]
 pub struct DenseStepper {
@@ -614,70 +629,67 @@ pub struct DenseStepper {
     state_input: Vec<f64>,
     y4: Vec<lanes::F64x4>,
     outputs: usize,
-    lift_off: Option<LiftOff>,
-    /// Per tracked output: the lift-off tire (index into `LiftOff::tires`) whose dynamic force
-    /// it is.
-    tire_outputs: Vec<Option<usize>>,
+    corrections: Option<Corrections>,
+    /// Per tracked output: the element (a lift-off tire) whose correction adds to it (its
+    /// dynamic force).
+    corrected_outputs: Vec<Option<usize>>,
 }
 
-/// The tires that may leave the road, in the dense stepping.
-///
-/// A tire's total force is its static load `P` plus the linear dynamic force
-/// `f = k_t (r − J q) + c_t (ṙ − J q̇)` (`J` its axle's displacement row); with `lift_off` it
-/// is `max(P + f, 0)`. Airborne, the linear operators still apply `f`, so the step adds the
-/// generalised force `λ J` with `λ = −(P + f)`, evaluated at the new state: the same
-/// average-acceleration step with that force in its effective equation, solved exactly
-/// (Newton's method on a piecewise-linear force is an active-set iteration). With the linear
-/// prediction `q_lin` and `w = K_eff⁻¹ J`, `q⁺ = q_lin + Σ λ_b w_b`; the new velocity is
-/// `c0 q⁺` plus old-state terms (the corrector), so each airborne tire's force is linear in the
-/// others' `λ` and the airborne set `A` solves `(I − D G_AA) λ_A = −F_lin,A` with
-/// `G_ab = J_a · w_b`, `D = k_t + c0 c_t`. The set starts from the last step's and is updated
-/// from the new forces until it repeats (a tire in contact whose force would pull leaves; an
-/// airborne one whose virtual force pushes lands).
-///
-/// Why this scheme: the force is continuous at lift-off and touch-down (it passes through
-/// zero), so only its slope jumps and the step stays consistent; the switch is resolved at the
-/// step's end, an error of at most one step in the contact time, which a drop test bounds
-/// (`tests/lift_off.rs`).
+/// The time domain's piecewise-linear elements ([`ridegen_runtime::nonlinear`]: tires that
+/// leave the road, asymmetric or tabulated dampers, travel stops) in the dense stepping: their
+/// rows over q, the step's `w = K_eff⁻¹ F` and `S`, and the active-set state. The laws and the
+/// solve are the runtime's, shared with the generated stepping.
 #[derive(Debug, Clone)]
-pub struct LiftOff {
-    tires: Vec<LiftTire>,
-    /// `G`, m × m row-major.
-    g: Vec<f64>,
-    airborne: Vec<bool>,
-    trial: Vec<bool>,
-    /// The trial set's tires, in order.
-    active: Vec<usize>,
+pub struct Corrections {
+    names: Vec<(String, &'static str)>,
+    /// Per element, the index of the tire output it corrects: its axle.
+    lift_off_axle: Vec<Option<usize>>,
+    elements: Vec<nonlinear::Element>,
+    /// `R` per element.
+    reading: Vec<Vec<f64>>,
+    /// `K_eff⁻¹ F` per element.
+    w: Vec<Vec<f64>>,
+    /// `S`, m × m row-major.
+    s: Vec<f64>,
+    segments: Vec<usize>,
     lambda: Vec<f64>,
-    /// Workspace: the active system and the per-tire step quantities.
+    y: Vec<f64>,
+    y_lin: Vec<f64>,
     system: Vec<f64>,
     rhs: Vec<f64>,
-    f_lin: Vec<f64>,
+    active: Vec<usize>,
     scheme: Scheme,
     n: usize,
     r: usize,
 }
 
-#[derive(Debug, Clone)]
-struct LiftTire {
-    name: String,
-    contact: usize,
-    k: f64,
-    c: f64,
-    load: f64,
-    j: Vec<f64>,
-    w: Vec<f64>,
+/// The runtime's element of an evaluated one, with its offset `y₀`; `None` if its law is not
+/// one (`check` refuses such values before).
+pub fn element(
+    num: &ridegen_model_spec::derive::NumericNonlinear,
+    offset: f64,
+) -> Option<nonlinear::Element> {
+    Some(nonlinear::Element {
+        gain_x: num.gain_x,
+        gain_v: num.gain_v,
+        offset,
+        input: num.input,
+        law: nonlinear::Law::new(&num.points, num.below, num.above)?,
+        state_above: num.state_above,
+        threshold: num.threshold,
+    })
 }
 
-impl LiftOff {
-    /// The lift-off tires of `model` at step `h`; `None` if it has none. `Err` if the static
-    /// equilibrium (their loads) or the effective stiffness cannot be had.
-    fn new(model: &InterpretedModel, h: f64) -> Result<Option<LiftOff>, ()> {
+fn dot(x: &[f64], y: &[f64]) -> f64 {
+    x.iter().zip(y).map(|(a, b)| a * b).sum()
+}
+
+impl Corrections {
+    /// The elements of `model` at step `h`; `None` if it has none. `Err` if the static
+    /// equilibrium (a lift-off tire's load), a law, or the effective stiffness cannot be had.
+    fn new(model: &InterpretedModel, h: f64) -> Result<Option<Corrections>, ()> {
         let d = model.derivation;
-        let lifting: Vec<usize> = (0..d.model.axles.len())
-            .filter(|&a| d.model.axles[a].tire.lift_off)
-            .collect();
-        if lifting.is_empty() {
+        if d.nonlinear.is_empty() {
             return Ok(None);
         }
         let scheme = Scheme::new(h).ok_or(())?;
@@ -685,147 +697,106 @@ impl LiftOff {
         let effective = (&model.stiffness + &model.damping * wc + &model.mass * wm)
             .cholesky()
             .ok_or(())?;
-        let statics = model.static_equilibrium().map_err(|_| ())?;
-        let mut tires = Vec::new();
-        for a in lifting {
-            let axle = &d.model.axles[a];
-            let (k, row) = &model.numeric.contacts[a];
-            // The tire's damping from its road-rate column, `Cq[:, a] = c_t J`.
-            let jj: f64 = row.iter().map(|x| x * x).sum();
-            let c = (0..row.len())
-                .map(|i| model.input_damping[(i, a)] * row[i])
-                .sum::<f64>()
-                / jj;
-            let w = effective.solve(&DVector::from_column_slice(row));
-            tires.push(LiftTire {
-                name: axle.name.clone(),
-                contact: a,
-                k: *k,
-                c,
-                load: statics.contact_loads[a].1,
-                j: row.clone(),
-                w: w.iter().copied().collect(),
-            });
-        }
-        let m = tires.len();
-        let dot = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(a, b)| a * b).sum::<f64>();
-        let g = (0..m * m)
-            .map(|i| dot(&tires[i / m].j, &tires[i % m].w))
-            .collect();
-        Ok(Some(LiftOff {
-            g,
-            airborne: vec![false; m],
-            trial: vec![false; m],
-            active: Vec::with_capacity(m),
+        let needs_statics = d
+            .nonlinear
+            .iter()
+            .any(|e| matches!(e.kind, NonlinearKind::LiftOff(_)));
+        let statics = match needs_statics {
+            true => Some(model.static_equilibrium().map_err(|_| ())?),
+            false => None,
+        };
+        let m = d.nonlinear.len();
+        let mut c = Corrections {
+            names: Vec::with_capacity(m),
+            lift_off_axle: Vec::with_capacity(m),
+            elements: Vec::with_capacity(m),
+            reading: Vec::with_capacity(m),
+            w: Vec::with_capacity(m),
+            s: vec![0.0; m * m],
+            segments: vec![0; m],
             lambda: vec![0.0; m],
+            y: vec![0.0; m],
+            y_lin: vec![0.0; m],
             system: vec![0.0; m * m],
             rhs: vec![0.0; m],
-            f_lin: vec![0.0; m],
+            active: vec![0; m],
             scheme,
             n: model.mass.nrows(),
             r: model.input_stiffness.ncols(),
-            tires,
-        }))
+        };
+        for (e, num) in d.nonlinear.iter().zip(&model.numeric.nonlinear) {
+            let offset = match (e.kind, &statics) {
+                (NonlinearKind::LiftOff(a), Some(st)) => st.contact_loads[a].1,
+                _ => 0.0,
+            };
+            c.elements.push(element(num, offset).ok_or(())?);
+            c.names.push((e.name.clone(), e.kind.state()));
+            c.lift_off_axle.push(match e.kind {
+                NonlinearKind::LiftOff(a) => Some(a),
+                _ => None,
+            });
+            c.reading.push(num.reading.clone());
+            let w = effective.solve(&DVector::from_column_slice(&num.force));
+            c.w.push(w.iter().copied().collect());
+        }
+        for i in 0..m {
+            let gain = c.elements[i].step_gain(&scheme);
+            for j in 0..m {
+                c.s[i * m + j] = gain * dot(&c.reading[i], &c.w[j]);
+            }
+        }
+        Ok(Some(c))
+    }
+
+    /// At rest at the input `u`: every element's segment and correction there.
+    fn start(&mut self, u: &[f64]) {
+        for (i, e) in self.elements.iter().enumerate() {
+            let y = e.value(0.0, 0.0, &u[..self.r], &u[self.r..]);
+            self.y[i] = y;
+            self.segments[i] = e.law.segment(y);
+            self.lambda[i] = e.law.eval(y);
+        }
     }
 
     /// Adjusts the linear prediction `next` (q⁺, four rows per vector) of the step from
     /// `state = [q | q̇ | q̈]` to the input `u = [r | ṙ]`.
     fn adjust(&mut self, state: &[f64], u: &[f64], next: &mut [lanes::F64x4]) {
-        let (n, m) = (self.n, self.tires.len());
+        let n = self.n;
         let (q, v, a) = (&state[..n], &state[n..2 * n], &state[2 * n..3 * n]);
-        let at = |next: &[lanes::F64x4], i: usize| next[i / lanes::LANES].0[i % lanes::LANES];
-        let h = self.scheme.h;
-        let (c0, [_, a1, a2]) = (self.scheme.damping[0], self.scheme.mass);
-        let gamma = ridegen_runtime::time::GAMMA;
-        // Each tire's total force at the linear prediction, and its slope D in J·q⁺.
-        for (t, f) in self.tires.iter().zip(self.f_lin.iter_mut()) {
-            let dot = |x: &[f64]| t.j.iter().zip(x).map(|(j, x)| j * x).sum::<f64>();
-            let (jq, jv, ja) = (dot(q), dot(v), dot(a));
-            let x_lin: f64 = (0..n).map(|i| t.j[i] * at(next, i)).sum();
-            // J·q̇⁺ = c0 x + e (the corrector).
-            let e = jv - c0 * jq - h * gamma * a1 * jv + h * (1.0 - gamma - gamma * a2) * ja;
-            let (r, rd) = (u[t.contact], u[self.r + t.contact]);
-            *f = t.load + t.k * (r - x_lin) + t.c * (rd - c0 * x_lin - e);
+        let at = |i: usize| next[i / lanes::LANES].0[i % lanes::LANES];
+        for (i, e) in self.elements.iter().enumerate() {
+            let row = &self.reading[i];
+            let readings = nonlinear::Readings {
+                q: dot(row, q),
+                v: dot(row, v),
+                a: dot(row, a),
+                predicted: (0..n).map(|k| row[k] * at(k)).sum(),
+            };
+            self.y_lin[i] = e.predicted(&self.scheme, &readings, &u[..self.r], &u[self.r..]);
         }
-        self.trial.copy_from_slice(&self.airborne);
-        for _ in 0..2 * m + 4 {
-            // λ on the trial set (none: the linear step stands, if every force pushes).
-            self.active.clear();
-            self.active.extend((0..m).filter(|&i| self.trial[i]));
-            let (active, k) = (&self.active, self.active.len());
-            if k == 0 && self.f_lin.iter().all(|&f| f >= 0.0) {
-                self.lambda.fill(0.0);
-                break;
-            }
-            for (ri, &i) in active.iter().enumerate() {
-                let d = self.tires[i].k + c0 * self.tires[i].c;
-                for (ci, &j) in active.iter().enumerate() {
-                    let identity = if ri == ci { 1.0 } else { 0.0 };
-                    self.system[ri * k + ci] = identity - d * self.g[i * m + j];
-                }
-                self.rhs[ri] = -self.f_lin[i];
-            }
-            if !solve_small(&mut self.system[..k * k], &mut self.rhs[..k], k) {
-                break;
-            }
-            self.lambda.fill(0.0);
-            for (ri, &i) in active.iter().enumerate() {
-                self.lambda[i] = self.rhs[ri];
-            }
-            // The forces at the corrected state: F_a = F_lin,a − D_a Σ_b G_ab λ_b.
-            let mut changed = false;
-            for i in 0..m {
-                let d = self.tires[i].k + c0 * self.tires[i].c;
-                let shift: f64 = (0..m).map(|j| self.g[i * m + j] * self.lambda[j]).sum();
-                let force = self.f_lin[i] - d * shift;
-                let airborne = force < 0.0;
-                changed |= airborne != self.trial[i];
-                self.trial[i] = airborne;
-            }
-            if !changed {
-                break;
-            }
-        }
-        self.airborne.copy_from_slice(&self.trial);
-        for (t, &l) in self.tires.iter().zip(&self.lambda) {
+        // A singular system or unsettled segments leave the last iterate: the step stands as
+        // the best available (the laws are monotone, so this does not arise in practice).
+        let _settled = nonlinear::solve(
+            &self.elements,
+            &self.s,
+            &self.y_lin,
+            &mut self.segments,
+            &mut self.lambda,
+            &mut self.y,
+            nonlinear::Workspace {
+                system: &mut self.system,
+                rhs: &mut self.rhs,
+                active: &mut self.active,
+            },
+        );
+        for (w, &l) in self.w.iter().zip(&self.lambda) {
             if l != 0.0 {
-                for (i, w) in t.w.iter().enumerate() {
+                for (i, w) in w.iter().enumerate() {
                     next[i / lanes::LANES].0[i % lanes::LANES] += l * w;
                 }
             }
         }
     }
-}
-
-/// Solves the `k × k` system `a x = b` in place (`b` becomes `x`) by Gaussian elimination with
-/// partial pivoting; false if it is singular.
-fn solve_small(a: &mut [f64], b: &mut [f64], k: usize) -> bool {
-    for col in 0..k {
-        let Some(p) = (col..k).max_by(|&i, &j| a[i * k + col].abs().total_cmp(&a[j * k + col].abs())) else {
-            return false;
-        };
-        if a[p * k + col] == 0.0 || !a[p * k + col].is_finite() {
-            return false;
-        }
-        if p != col {
-            for j in 0..k {
-                a.swap(p * k + j, col * k + j);
-            }
-            b.swap(p, col);
-        }
-        for i in col + 1..k {
-            let f = a[i * k + col] / a[col * k + col];
-            for j in col..k {
-                a[i * k + j] -= f * a[col * k + j];
-            }
-            b[i] -= f * b[col];
-        }
-    }
-    for col in (0..k).rev() {
-        let s: f64 = (col + 1..k).map(|j| a[col * k + j] * b[j]).sum();
-        b[col] = (b[col] - s) / a[col * k + col];
-    }
-    true
 }
 
 impl DenseStepper {
@@ -864,14 +835,14 @@ impl DenseStepper {
         let vectors = outputs.len().div_ceil(lanes::LANES);
         let mut ops = vec![lanes::F64x4::ZERO; width * vectors];
         lanes::fill_columns(outputs.len(), width, coefficient, &mut ops);
-        let lift_off = LiftOff::new(model, h).ok()?;
-        let tire_outputs = outputs
+        let corrections = Corrections::new(model, h).ok()?;
+        let corrected_outputs = outputs
             .iter()
             .map(|&o| {
-                let lift = lift_off.as_ref()?;
+                let c = corrections.as_ref()?;
                 match &model.derivation.model.outputs.get(o)?.kind {
                     ridegen_model_spec::spec::OutputKind::DynamicTireForce(a) => {
-                        lift.tires.iter().position(|t| t.contact == *a)
+                        c.lift_off_axle.iter().position(|t| *t == Some(*a))
                     }
                     _ => None,
                 }
@@ -883,8 +854,8 @@ impl DenseStepper {
             state_input: vec![0.0; width],
             y4: vec![lanes::F64x4::ZERO; vectors],
             outputs: outputs.len(),
-            lift_off,
-            tire_outputs,
+            corrections,
+            corrected_outputs,
         })
     }
 }
@@ -914,16 +885,16 @@ impl Stepper for DenseStepper {
     }
     fn start(&mut self, u: &[f64]) {
         self.newmark.start(u);
-        if let Some(l) = &mut self.lift_off {
-            l.airborne.fill(false);
+        if let Some(c) = &mut self.corrections {
+            c.start(u);
         }
     }
     fn advance(&mut self, u: &[f64]) {
-        match &mut self.lift_off {
+        match &mut self.corrections {
             None => self.newmark.advance(u),
-            Some(l) => self
+            Some(c) => self
                 .newmark
-                .advance_with(u, |state, next| l.adjust(state, u, next)),
+                .advance_with(u, |state, next| c.adjust(state, u, next)),
         }
     }
     fn output(&mut self, u: &[f64], y: &mut [f64]) {
@@ -935,45 +906,58 @@ impl Stepper for DenseStepper {
         for (k, y) in y.iter_mut().enumerate().take(self.outputs) {
             *y = self.y4[k / lanes::LANES].0[k % lanes::LANES];
         }
-        // An airborne tire's dynamic force is minus its static load (no force at all).
-        if let Some(l) = &self.lift_off {
-            for (y, t) in y.iter_mut().zip(&self.tire_outputs) {
-                if let Some(t) = *t
-                    && l.airborne[t]
-                {
-                    *y = -l.tires[t].load;
+        // A lift-off tire's dynamic force is the linear one plus its correction (airborne:
+        // minus its static load, no force at all).
+        if let Some(c) = &self.corrections {
+            for (y, e) in y.iter_mut().zip(&self.corrected_outputs) {
+                if let Some(e) = *e {
+                    *y += c.lambda[e];
                 }
             }
         }
     }
     fn nonlinear_elements(&self) -> usize {
-        self.lift_off.as_ref().map_or(0, |l| l.tires.len())
+        self.corrections.as_ref().map_or(0, |c| c.elements.len())
     }
     fn nonlinear_name(&self, i: usize) -> (&str, &'static str) {
-        self.lift_off
+        self.corrections
             .as_ref()
-            .map_or(("", ""), |l| (l.tires[i].name.as_str(), "airborne"))
+            .map_or(("", ""), |c| (c.names[i].0.as_str(), c.names[i].1))
     }
     fn nonlinear_state(&self, i: usize) -> bool {
-        self.lift_off.as_ref().is_some_and(|l| l.airborne[i])
+        self.corrections
+            .as_ref()
+            .is_some_and(|c| c.elements[i].in_state(c.y[i]))
     }
 }
 
 /// [`Stepper`] of a compile-time generated model (`ridegen::model!`): the runtime's
-/// fixed-size Newmark with the model's own (structure-specialised) operators and output rows.
+/// fixed-size Newmark with the model's own (structure-specialised) operators and output rows,
+/// and its `E` nonlinear elements ([`ridegen_runtime::Nonlinear`], generated; the active-set
+/// step of [`ridegen_runtime::nonlinear::Fixed`], on the stack). `E` is the model type's
+/// `NONLINEAR` length (0, the default, for a linear model).
 pub struct GeneratedStepper<
-    T: ridegen_runtime::Model<N, R, O>,
+    T: ridegen_runtime::Nonlinear<N, R, O, E>,
     const N: usize,
     const R: usize,
     const O: usize,
+    const E: usize = 0,
 > {
     newmark: ridegen_runtime::time::Newmark<T, N, R, O>,
     maps: ridegen_runtime::OutputMaps<N, R, O>,
+    corrections: nonlinear::Fixed<N, E>,
     tracked: Vec<usize>,
+    /// Per tracked output, the element whose correction adds to it.
+    corrected: Vec<Option<usize>>,
 }
 
-impl<T: ridegen_runtime::Model<N, R, O>, const N: usize, const R: usize, const O: usize>
-    GeneratedStepper<T, N, R, O>
+impl<
+    T: ridegen_runtime::Nonlinear<N, R, O, E>,
+    const N: usize,
+    const R: usize,
+    const O: usize,
+    const E: usize,
+> GeneratedStepper<T, N, R, O, E>
 {
     /// The stepper of `T` at `params` and step `h` (s), tracking the outputs `outputs`
     /// (indices); `None` as [`DenseStepper::new`].
@@ -981,10 +965,24 @@ impl<T: ridegen_runtime::Model<N, R, O>, const N: usize, const R: usize, const O
         if outputs.iter().any(|&o| o >= O) {
             return None;
         }
+        let newmark = ridegen_runtime::time::Newmark::<T, N, R, O>::new(&T::matrices(params), h)?;
+        let elements = T::nonlinear_elements(params)?;
+        let corrections = nonlinear::Fixed::new(elements, newmark.scheme(), |f| newmark.effective_solve(f));
+        let corrected = outputs
+            .iter()
+            .map(|&o| {
+                T::CORRECTED_OUTPUTS
+                    .iter()
+                    .find(|(out, _)| *out == o)
+                    .map(|(_, e)| *e)
+            })
+            .collect();
         Some(GeneratedStepper {
-            newmark: ridegen_runtime::time::Newmark::new(&T::matrices(params), h)?,
+            newmark,
             maps: T::output_maps(params),
+            corrections,
             tracked: outputs.to_vec(),
+            corrected,
         })
     }
 
@@ -993,8 +991,13 @@ impl<T: ridegen_runtime::Model<N, R, O>, const N: usize, const R: usize, const O
     }
 }
 
-impl<T: ridegen_runtime::Model<N, R, O>, const N: usize, const R: usize, const O: usize> Stepper
-    for GeneratedStepper<T, N, R, O>
+impl<
+    T: ridegen_runtime::Nonlinear<N, R, O, E>,
+    const N: usize,
+    const R: usize,
+    const O: usize,
+    const E: usize,
+> Stepper for GeneratedStepper<T, N, R, O, E>
 {
     fn inputs(&self) -> usize {
         R
@@ -1006,16 +1009,35 @@ impl<T: ridegen_runtime::Model<N, R, O>, const N: usize, const R: usize, const O
         let (r, rd) = Self::split(u);
         self.newmark
             .set_state(nalgebra::SVector::zeros(), nalgebra::SVector::zeros(), &r, &rd);
+        self.corrections.start(&r, &rd);
     }
     fn advance(&mut self, u: &[f64]) {
         let (r, rd) = Self::split(u);
-        self.newmark.advance(&r, &rd);
+        if E == 0 {
+            self.newmark.advance(&r, &rd);
+        } else {
+            let c = &mut self.corrections;
+            self.newmark
+                .advance_with(&r, &rd, |q, v, a, next| c.adjust((q, v, a), &r, &rd, next));
+        }
     }
     fn output(&mut self, u: &[f64], y: &mut [f64]) {
         let (r, rd) = Self::split(u);
-        for (y, &o) in y.iter_mut().zip(&self.tracked) {
+        for ((y, &o), e) in y.iter_mut().zip(&self.tracked).zip(&self.corrected) {
             *y = self.newmark.output(&self.maps, o, &r, &rd);
+            if let Some(e) = *e {
+                *y += self.corrections.lambda[e];
+            }
         }
+    }
+    fn nonlinear_elements(&self) -> usize {
+        E
+    }
+    fn nonlinear_name(&self, i: usize) -> (&str, &'static str) {
+        T::NONLINEAR[i]
+    }
+    fn nonlinear_state(&self, i: usize) -> bool {
+        self.corrections.elements()[i].in_state(self.corrections.y[i])
     }
 }
 
@@ -1038,6 +1060,18 @@ pub fn simulate_on(
     road: &RoadInput,
 ) -> Result<Simulation, SimulateError> {
     check_rate(requests, road.rate_hz)?;
+    if !model.derivation.nonlinear.is_empty()
+        && let Some(r) = requests.iter().find(|r| {
+            matches!(
+                model.derivation.model.outputs[r.index].kind,
+                ridegen_model_spec::spec::OutputKind::JointForce(..)
+            )
+        })
+    {
+        return Err(SimulateError::NonlinearJointForce {
+            output: model.derivation.outputs[r.index].name.clone(),
+        });
+    }
     let indices: Vec<usize> = requests.iter().map(|r| r.index).collect();
     let mut stepper =
         DenseStepper::new(model, &indices, 1.0 / road.rate_hz).ok_or(SimulateError::Integrator)?;

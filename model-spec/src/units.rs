@@ -42,6 +42,8 @@ impl Dimension {
     pub const ACCELERATION: Dimension = Dimension::new(0, 1, -2);
     /// N.
     pub const FORCE: Dimension = Dimension::new(1, 1, -2);
+    /// m/s (a damper table's velocities).
+    pub const VELOCITY: Dimension = Dimension::new(0, 1, -1);
 
     /// A dimension from its exponents.
     pub const fn new(mass: i8, length: i8, time: i8) -> Dimension {
@@ -84,6 +86,7 @@ impl Dimension {
             Dimension::DAMPING => Some("a damping coefficient"),
             Dimension::ACCELERATION => Some("an acceleration"),
             Dimension::FORCE => Some("a force"),
+            Dimension::VELOCITY => Some("a velocity"),
             _ => None,
         };
         match named {
@@ -101,6 +104,7 @@ impl Dimension {
             Dimension::INERTIA => "kg*m^2".into(),
             Dimension::FORCE => "N".into(),
             Dimension::ACCELERATION => "m/s^2".into(),
+            Dimension::VELOCITY => "m/s".into(),
             Dimension::NONE => "1".into(),
             _ => self.to_string(),
         }

@@ -19,6 +19,7 @@ pub mod modal_response;
 pub mod model;
 #[cfg(feature = "std")]
 pub mod modes;
+pub mod nonlinear;
 pub mod road;
 #[cfg(feature = "std")]
 pub mod sparse;
@@ -29,6 +30,6 @@ pub mod tape;
 pub mod time;
 pub mod weighting;
 
-pub use model::{Matrices, Model, OutputMaps};
+pub use model::{Matrices, Model, Nonlinear, OutputMaps};
 /// Re-exported so generated code names one nalgebra version.
 pub use nalgebra;

@@ -401,6 +401,20 @@ pub trait Model<const N: usize, const R: usize, const O: usize> {
     }
 }
 
+/// The time domain's piecewise-linear elements of a generated model
+/// ([`crate::nonlinear`]: lift-off tires, asymmetric or tabulated dampers, travel stops), `E`
+/// of them (0 for a linear model); the generated code evaluates their rows and laws.
+pub trait Nonlinear<const N: usize, const R: usize, const O: usize, const E: usize>: Model<N, R, O> {
+    /// Each element's name and the name of its reported state ("airborne").
+    const NONLINEAR: [(&'static str, &'static str); E];
+    /// `(output, element)`: the outputs an element's correction adds to (a lift-off tire's
+    /// dynamic force).
+    const CORRECTED_OUTPUTS: &'static [(usize, usize)];
+    /// The elements at `params`; `None` if a law is not one at these values or a static load
+    /// cannot be had.
+    fn nonlinear_elements(params: &Self::Params) -> Option<crate::nonlinear::Elements<N, E>>;
+}
+
 /// A parameter name that the model does not have (from a generated `Params::set`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct UnknownParameter;

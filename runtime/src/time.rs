@@ -128,7 +128,21 @@ impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Newmark<
     }
 
     /// Advances one step to the road input `r`, `ṙ` at the new time.
+    #[inline]
     pub fn advance(&mut self, r: &[f64; R], rd: &[f64; R]) {
+        self.advance_with(r, rd, |_, _, _, _| {});
+    }
+
+    /// One step with `adjust(q, q̇, q̈, q⁺)` changing the new displacement the linear step
+    /// predicts before the corrector: how the corrections of [`crate::nonlinear`] enter (as
+    /// the dense recurrence's `advance_with`).
+    #[inline]
+    pub fn advance_with(
+        &mut self,
+        r: &[f64; R],
+        rd: &[f64; R],
+        adjust: impl FnOnce(&SVector<f64, N>, &SVector<f64, N>, &SVector<f64, N>, &mut SVector<f64, N>),
+    ) {
         let mut rhs = T::effective_force(
             &self.matrices,
             &self.scheme.mass,
@@ -140,12 +154,25 @@ impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Newmark<
             rd,
         );
         T::solve_symmetric(&self.effective, &mut rhs);
+        adjust(&self.q, &self.v, &self.a, &mut rhs);
         for i in 0..N {
             let (a_new, v_new) = self.scheme.correct(rhs[i], self.q[i], self.v[i], self.a[i]);
             self.a[i] = a_new;
             self.v[i] = v_new;
         }
         self.q = rhs;
+    }
+
+    /// The scheme's coefficients.
+    pub fn scheme(&self) -> Scheme {
+        self.scheme
+    }
+
+    /// `K_eff⁻¹ f`: what a unit generalised force `f` at the step's end adds to `q⁺`.
+    pub fn effective_solve(&self, f: &SVector<f64, N>) -> SVector<f64, N> {
+        let mut x = *f;
+        T::solve_symmetric(&self.effective, &mut x);
+        x
     }
 
     /// Output `index` at the current state for road input `r`, `ṙ`.

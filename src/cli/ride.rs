@@ -611,7 +611,8 @@ pub fn study(path: &Path, out: &Path, format: Format) -> Result<(), Reported> {
         other => fail(other),
     })?;
     let previous = results_manifest(out, &spec.name)?;
-    let results = study::run(&spec).map_err(fail)?;
+    let mut results = study::run(&spec).map_err(fail)?;
+    results.time_domain = study::time_domain::run(&spec, &results).map_err(fail)?;
     let written = ridegen_cli::report::study::write_all(&spec, &results, out).map_err(fail)?;
     // Files of this study's previous run that this run did not write again are stale: remove
     // them, so the folder holds one run; then record what this run wrote.

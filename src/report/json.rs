@@ -382,7 +382,8 @@ pub struct Simulation<'a> {
 pub struct NonlinearElement<'a> {
     /// The element (an axle, for its tire).
     pub element: &'a str,
-    /// The state: `airborne`.
+    /// The state: `airborne` (a tire), `in rebound` (an asymmetric or tabulated damper), `on the
+    /// bump stop`, `on the rebound stop` (a spring's stops).
     pub state: &'static str,
     /// Fraction of the record's samples in it.
     pub fraction: f64,
@@ -484,6 +485,44 @@ pub struct Study<'a> {
     pub modes: Named<&'static str, StudyMode<'a>>,
     /// The files written.
     pub files: Vec<String>,
+    /// The time-domain comparison (`time_domain:` in the study file), linear against nonlinear.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_domain: Option<StudyTimeDomain<'a>>,
+}
+
+/// A study's time-domain comparison: every case simulated with the linear model and with the
+/// nonlinear elements, on one shared road realisation.
+#[derive(Debug, Serialize)]
+pub struct StudyTimeDomain<'a> {
+    /// Record per case, s.
+    pub duration_s: f64,
+    /// Rate, Hz.
+    pub rate_hz: f64,
+    /// Road seed.
+    pub seed: u64,
+    /// `all` (every tire may lift) or `model` (the elements as declared).
+    pub lift_off: &'static str,
+    /// `calibrated` or `iso8608`: which road spectra.
+    pub roads: &'static str,
+    /// One entry per road, load and speed.
+    pub cases: Vec<StudyTimeDomainCase<'a>>,
+}
+
+/// One case of a [`StudyTimeDomain`].
+#[derive(Debug, Serialize)]
+pub struct StudyTimeDomainCase<'a> {
+    /// Road name.
+    pub road: &'a str,
+    /// Load name.
+    pub load: &'a str,
+    /// Speed, km/h.
+    pub speed_kmh: f64,
+    /// Per output: a_w (weighted) or r.m.s., linear model.
+    pub linear: Named<&'a str, f64>,
+    /// Per output: the same, with the nonlinear elements.
+    pub nonlinear: Named<&'a str, f64>,
+    /// The nonlinear run's elements and their fractions of time in their nonlinear states.
+    pub elements: Vec<NonlinearElement<'a>>,
 }
 
 /// A study's results under one road-spectrum mode.
@@ -726,6 +765,10 @@ pub struct TimeDomain<'a> {
     pub rate_hz: f64,
     /// Seed of the road realisations.
     pub seed: u64,
+    /// The study's `time_domain.lift_off` (`all`, `model`) when the records were stepped with
+    /// its nonlinear elements; absent for the linear model.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lift_off: Option<&'static str>,
     /// Every case of the objective.
     pub cases: Vec<TimeDomainCase<'a>>,
     /// Relative change of the case mean from the baseline to the best set, % (negative:
@@ -742,6 +785,19 @@ pub struct TimeDomainCase<'a> {
     pub baseline: Domains,
     /// The objective's quantity at the best set.
     pub best: Domains,
+    /// With `lift_off`: the largest fraction of the record any nonlinear element spent in its
+    /// nonlinear state (a wheel airborne).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nonlinear_max: Option<BaselineBest>,
+}
+
+/// A value at the baseline and at the best set.
+#[derive(Debug, Serialize)]
+pub struct BaselineBest {
+    /// At the baseline.
+    pub baseline: f64,
+    /// At the best set.
+    pub best: f64,
 }
 
 /// A value computed in the frequency domain and in the time domain.

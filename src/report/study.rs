@@ -2,6 +2,7 @@
 //! atomically; the text table the CLI prints; the JSON summary.
 
 use super::json::{self, named};
+use ridegen_analysis::study::time_domain::TimeDomainResults;
 use ridegen_runtime::metrics::comfort_reactions;
 use ridegen_runtime::road::RoadClass;
 use ridegen_runtime::weighting::Weighting;
@@ -975,6 +976,9 @@ pub fn report_markdown(study: &Study, results: &StudyResults, figures: &[String]
             .join(", ")
     );
     // Modes.
+    if let Some(td) = &results.time_domain {
+        time_domain_markdown(&mut s, study, td);
+    }
     let _ = writeln!(s, "## Modes\n");
     let coords: Vec<&str> = study
         .derivation
@@ -1165,5 +1169,100 @@ pub fn results_json<'a>(study: &'a Study, results: &'a StudyResults, written: &[
                 .map(|m| (m.name, mode_json(m))),
         ),
         files: written.iter().map(|p| p.display().to_string()).collect(),
+        time_domain: results.time_domain.as_ref().map(|td| time_domain_json(study, td)),
     }
+}
+
+fn time_domain_json<'a>(study: &'a Study, td: &'a TimeDomainResults) -> json::StudyTimeDomain<'a> {
+    let mut cases = Vec::new();
+    for (ri, road) in study.roads.iter().enumerate() {
+        for (li, load) in study.loads.iter().enumerate() {
+            for (si, &speed_kmh) in study.speeds_kmh.iter().enumerate() {
+                let c = td.case(ri, li, si);
+                let values =
+                    |v: &'a [f64]| named(study.outputs.iter().zip(v).map(|(o, &x)| (o.name.as_str(), x)));
+                cases.push(json::StudyTimeDomainCase {
+                    road: &road.name,
+                    load: &load.name,
+                    speed_kmh,
+                    linear: values(&c.linear),
+                    nonlinear: values(&c.nonlinear),
+                    elements: c
+                        .elements
+                        .iter()
+                        .map(|e| json::NonlinearElement {
+                            element: &e.element,
+                            state: e.state,
+                            fraction: e.fraction,
+                        })
+                        .collect(),
+                });
+            }
+        }
+    }
+    json::StudyTimeDomain {
+        duration_s: td.duration_s,
+        rate_hz: td.rate_hz,
+        seed: td.seed,
+        lift_off: td.lift_off.name(),
+        roads: td.roads,
+        cases,
+    }
+}
+
+/// The time-domain comparison as a Markdown section: per case the compared output's value
+/// linear and nonlinear, and each element's fraction of time in its nonlinear state.
+fn time_domain_markdown(s: &mut String, study: &Study, td: &TimeDomainResults) {
+    let oi = study.reference.as_ref().map_or(0, |r| r.output);
+    let out = &study.outputs[oi];
+    let quantity = if out.weighting.is_some() { "a_w" } else { "r.m.s." };
+    let _ = writeln!(
+        s,
+        "## Time domain: linear against nonlinear
+"
+    );
+    let lifting = match td.lift_off {
+        ridegen_analysis::study::time_domain::LiftOff::All => {
+            "every tire allowed to leave the road (`lift_off: all`)"
+        }
+        ridegen_analysis::study::time_domain::LiftOff::Model => "the model's nonlinear elements as declared",
+    };
+    let _ = writeln!(
+        s,
+        "Every case simulated twice on the same seeded realisation of its road ({} spectra; {} s at \
+         {} Hz, seed {}): with the linear model, and with {lifting}. `{}` {quantity} in {}; the \
+         fraction of the record each element spent in its nonlinear state.\n",
+        td.roads, td.duration_s, td.rate_hz, td.seed, out.name, out.unit
+    );
+    let first = td.case(0, 0, 0);
+    let mut header = "| road | load | km/h | linear | nonlinear | change |".to_string();
+    let mut rule = "|---|---|---:|---:|---:|---:|".to_string();
+    for e in &first.elements {
+        let _ = write!(header, " {} {} |", e.element, e.state);
+        rule.push_str("---:|");
+    }
+    let _ = writeln!(s, "{header}\n{rule}");
+    for (ri, road) in study.roads.iter().enumerate() {
+        for (li, load) in study.loads.iter().enumerate() {
+            for (si, &speed) in study.speeds_kmh.iter().enumerate() {
+                let c = td.case(ri, li, si);
+                let (a, b) = (c.linear[oi], c.nonlinear[oi]);
+                let _ = write!(
+                    s,
+                    "| {} | {} | {} | {} | {} | {:+.2} % |",
+                    road.name,
+                    load.name,
+                    speed,
+                    sig(a),
+                    sig(b),
+                    100.0 * (b / a - 1.0)
+                );
+                for e in &c.elements {
+                    let _ = write!(s, " {:.1} % |", 100.0 * e.fraction);
+                }
+                s.push('\n');
+            }
+        }
+    }
+    s.push('\n');
 }

@@ -181,6 +181,7 @@ pub fn optimize_json<'a>(
             duration_s: c.duration_s,
             rate_hz: c.rate_hz,
             seed: c.seed,
+            lift_off: c.lift_off,
             cases: c
                 .cases
                 .iter()
@@ -188,6 +189,10 @@ pub fn optimize_json<'a>(
                     case: &k.case,
                     baseline: pair((k.baseline_frequency, k.baseline_time)),
                     best: pair((k.best_frequency, k.best_time)),
+                    nonlinear_max: c.lift_off.map(|_| json::BaselineBest {
+                        baseline: k.nonlinear_max.0,
+                        best: k.nonlinear_max.1,
+                    }),
                 })
                 .collect(),
             improvement_percent: pair(c.improvement_percent()),
@@ -297,11 +302,27 @@ pub fn optimize_markdown(
         let _ = writeln!(
             s,
             "\n## Time-domain confirmation\n\n{} s records at {} Hz (seed {}), the output's digital ISO 2631-1 weighting\
-             , every case of the objective:\n\n| case | baseline (freq.) | baseline (time) | best (freq.) | best (time) |\n|---|---:|---:|---:|---:|",
+             , every case of the objective.",
             c.duration_s, c.rate_hz, c.seed
         );
+        let (extra, rule) = match c.lift_off {
+            Some(mode) => {
+                let _ = writeln!(
+                    s,
+                    "The records are stepped in the nonlinear time domain (the study's \
+                     `time_domain: {{lift_off: {mode}}}`); the last column is the largest fraction of \
+                     a record any element spent in its nonlinear state (a wheel airborne), baseline / best."
+                );
+                (" nonlinear |", "---:|")
+            }
+            None => ("", ""),
+        };
+        let _ = writeln!(
+            s,
+            "\n| case | baseline (freq.) | baseline (time) | best (freq.) | best (time) |{extra}\n|---|---:|---:|---:|---:|{rule}"
+        );
         for k in &c.cases {
-            let _ = writeln!(
+            let _ = write!(
                 s,
                 "| {} | {} | {} | {} | {} |",
                 k.case,
@@ -310,6 +331,15 @@ pub fn optimize_markdown(
                 sig(k.best_frequency),
                 sig(k.best_time)
             );
+            if c.lift_off.is_some() {
+                let _ = write!(
+                    s,
+                    " {:.1} % / {:.1} % |",
+                    100.0 * k.nonlinear_max.0,
+                    100.0 * k.nonlinear_max.1
+                );
+            }
+            s.push('\n');
         }
         let _ = writeln!(
             s,

@@ -26,9 +26,15 @@
 //!   values:                          # road → load → one value per speed, in the output's SI unit
 //!     paved: {low: [1.269, 1.346, 1.518]}
 //! assumptions: ["..."]               # optional: the study's own assumptions, for the report
+//! time_domain:                       # optional: every case simulated linear and nonlinear
+//!   duration_s: 60                   # record per case (default 60 s)
+//!   rate_hz: 1000                    # default 1 kHz
+//!   seed: 1                          # road realisations (default 1)
+//!   lift_off: all                    # all: every tire may lift | model: as declared (default)
 //! ```
 
 pub mod run;
+pub mod time_domain;
 
 pub use run::{StudyResults, analyse_loads, run, run_with};
 
@@ -159,6 +165,8 @@ pub struct Study {
     pub reference: Option<Reference>,
     /// The study's own assumptions.
     pub assumptions: Vec<String>,
+    /// The time-domain comparison, linear against nonlinear (`time_domain:`).
+    pub time_domain: Option<time_domain::TimeDomain>,
 }
 
 /// Why a study could not be loaded.
@@ -199,6 +207,7 @@ const TOP_KEYS: &[&str] = &[
     "loads",
     "reference",
     "assumptions",
+    "time_domain",
     // Parameter variation (read by `crate::variation::spec`; a plain study ignores them).
     "variables",
     "sampling",
@@ -310,6 +319,7 @@ pub(crate) struct Base {
     pub(crate) loads: Vec<StudyLoad>,
     pub(crate) reference: Option<Reference>,
     pub(crate) assumptions: Vec<String>,
+    pub(crate) time_domain: Option<time_domain::TimeDomain>,
     /// Names under `outputs:`, `roads:` and `loads:` as written, accepted or not.
     pub(crate) declared_outputs: Vec<String>,
     pub(crate) declared_roads: Vec<String>,
@@ -351,6 +361,7 @@ impl Base {
             loads: self.loads,
             reference: self.reference,
             assumptions: self.assumptions,
+            time_domain: self.time_domain,
         })
     }
 }
@@ -489,7 +500,13 @@ pub(crate) fn read_base(r: &mut Reader, top: &Map, path: &Path) -> Base {
         }
     }
 
+    let time_domain = match (top.get("time_domain"), &model) {
+        (Some(node), Some((_, m, d))) => read_time_domain(r, node, m, d, &outputs),
+        _ => None,
+    };
+
     Base {
+        time_domain,
         name,
         title,
         description,
@@ -507,6 +524,115 @@ pub(crate) fn read_base(r: &mut Reader, top: &Map, path: &Path) -> Base {
         declared_loads: keys_of(top.get("loads")),
         speeds_ok,
     }
+}
+
+/// `time_domain: {duration_s?, rate_hz?, seed?, lift_off?}`.
+fn read_time_domain(
+    r: &mut Reader,
+    node: &Node,
+    model: &Model,
+    d: &Derivation,
+    outputs: &[StudyOutput],
+) -> Option<time_domain::TimeDomain> {
+    use time_domain::{LiftOff, TimeDomain};
+    let f = r.mapping(
+        node,
+        "time_domain",
+        &["duration_s", "rate_hz", "seed", "lift_off"],
+        &[],
+    )?;
+    // Every field is read before any is given up on, so all their problems come in one run.
+    let duration_s = match f.get("duration_s") {
+        Some(n) => r.positive(n, "time_domain.duration_s", "the record length (s)"),
+        None => Some(TimeDomain::DEFAULT_DURATION_S),
+    };
+    let rate_hz = match f.get("rate_hz") {
+        Some(n) => r.positive(n, "time_domain.rate_hz", "the rate (Hz)"),
+        None => Some(TimeDomain::DEFAULT_RATE_HZ),
+    };
+    let seed = match f.get("seed") {
+        Some(n) => r.seed(n, "time_domain.seed"),
+        None => Some(1),
+    };
+    let lift_off = match f.get("lift_off") {
+        Some(n) => r.choose(
+            n,
+            "time_domain.lift_off",
+            "lift_off mode",
+            &[("all", LiftOff::All), ("model", LiftOff::Model)],
+        ),
+        None => Some(LiftOff::Model),
+    };
+    let (duration_s, rate_hz, seed, lift_off) = (duration_s, rate_hz?, seed, lift_off);
+    let requests: Vec<crate::response::OutputRequest> = outputs
+        .iter()
+        .map(|o| crate::response::OutputRequest {
+            index: o.index,
+            weighting: o.weighting,
+        })
+        .collect();
+    if let Err(e) = crate::simulate::check_rate(&requests, rate_hz) {
+        let pos = f.get("rate_hz").map_or(node.pos, |n| n.pos);
+        r.error(
+            pos,
+            "time_domain.rate_hz",
+            e.to_string(),
+            Some("raise the rate".into()),
+        );
+        return None;
+    }
+    let (Some(duration_s), Some(seed), Some(lift_off)) = (duration_s, seed, lift_off) else {
+        return None;
+    };
+    let derivation = match lift_off {
+        LiftOff::Model => d.clone(),
+        LiftOff::All => {
+            let mut m = model.clone();
+            for a in &mut m.axles {
+                a.tire.lift_off = true;
+            }
+            match derive(&m) {
+                Ok(d) => d,
+                Err(e) => {
+                    r.extend(e.items);
+                    return None;
+                }
+            }
+        }
+    };
+    if derivation.nonlinear.is_empty() {
+        r.warn(
+            node.pos,
+            "time_domain",
+            "the model has no nonlinear elements: the linear and the nonlinear runs are the same",
+            Some("write `lift_off: all` to let every tire leave the road".into()),
+        );
+    }
+    if let Some(o) = outputs.iter().find(|o| {
+        matches!(
+            d.model.outputs[o.index].kind,
+            ridegen_model_spec::spec::OutputKind::JointForce(..)
+        )
+    }) && !derivation.nonlinear.is_empty()
+    {
+        r.error(
+            node.pos,
+            "time_domain",
+            format!(
+                "'{}' is a joint force, which the nonlinear run cannot give (its map is the linear model's)",
+                o.name
+            ),
+            Some("leave joint forces out of a study with `time_domain:`".into()),
+        );
+        return None;
+    }
+    Some(TimeDomain {
+        duration_s,
+        rate_hz,
+        seed,
+        lift_off,
+        derivation,
+    })
 }
 
 fn read_outputs(r: &mut Reader, d: &Derivation, node: &Node) -> Vec<StudyOutput> {

@@ -129,6 +129,9 @@ pub struct StudyResults {
     pub calibrated: Option<ModeResults>,
     /// The fit, per road (with reference values only).
     pub calibration: Vec<RoadCalibration>,
+    /// The time-domain comparison, linear against nonlinear, when the study asks for it and
+    /// [`super::time_domain::run`] has run (the frequency-domain [`run`] leaves it `None`).
+    pub time_domain: Option<super::time_domain::TimeDomainResults>,
 }
 
 impl StudyResults {
@@ -220,6 +223,7 @@ pub fn run_with<B: Backend>(study: &Study, backend: &mut B) -> Result<StudyResul
         iso,
         calibrated,
         calibration,
+        time_domain: None,
     })
 }
 

@@ -216,6 +216,9 @@ pub struct TimeDomainCheck {
     pub rate_hz: f64,
     /// Road seed.
     pub seed: u64,
+    /// The study's `time_domain.lift_off` (`all` or `model`) when the records were stepped with
+    /// the nonlinear elements of its `time_domain:`, `None` for the linear model.
+    pub lift_off: Option<&'static str>,
     /// Per case.
     pub cases: Vec<CaseCheck>,
 }
@@ -233,6 +236,9 @@ pub struct CaseCheck {
     pub best_frequency: f64,
     /// Best set, time domain.
     pub best_time: f64,
+    /// The largest fraction of the record any nonlinear element spent in its nonlinear state
+    /// (a wheel airborne), baseline and best; 0 for the linear model.
+    pub nonlinear_max: (f64, f64),
 }
 
 impl TimeDomainCheck {
@@ -293,11 +299,21 @@ pub fn confirm_in_time_domain(
         seed,
         lead_in_s: DEFAULT_LEAD_IN_S,
     };
-    let simulate_at = |p: &ParameterSet, road: &RoadInput| -> Result<f64, OptimizeError> {
-        let model = InterpretedModel::new(&study.derivation, p).map_err(|e| OptimizeError(e.to_string()))?;
+    // With the study's `time_domain:`, the records are stepped with its nonlinear elements.
+    let derivation = study
+        .time_domain
+        .as_ref()
+        .map_or(&study.derivation, |t| &t.derivation);
+    let simulate_at = |p: &ParameterSet, road: &RoadInput| -> Result<(f64, f64), OptimizeError> {
+        let model = InterpretedModel::new(derivation, p).map_err(|e| OptimizeError(e.to_string()))?;
         let sim = simulate_on(&model, &requests, road).map_err(|e| OptimizeError(e.to_string()))?;
         let m = sim.outputs[0].metrics;
-        Ok(if weighting.is_some() { m.a_w } else { m.rms })
+        let most = sim
+            .nonlinear
+            .iter()
+            .map(|n| n.fraction)
+            .fold(0.0, ridegen_runtime::float::max_nan);
+        Ok((if weighting.is_some() { m.a_w } else { m.rms }, most))
     };
     let best = o.best();
     // The road input depends on the road, the speed and the contacts only: synthesise it once
@@ -360,9 +376,10 @@ pub fn confirm_in_time_domain(
                     CaseCheck {
                         case: name,
                         baseline_frequency: o.baseline.1.case_values[i],
-                        baseline_time,
+                        baseline_time: baseline_time.0,
                         best_frequency: best.evaluation.case_values[i],
-                        best_time,
+                        best_time: best_time.0,
+                        nonlinear_max: (baseline_time.1, best_time.1),
                     },
                 ));
             }
@@ -380,6 +397,7 @@ pub fn confirm_in_time_domain(
         duration_s,
         rate_hz,
         seed,
+        lift_off: study.time_domain.as_ref().map(|t| t.lift_off.name()),
         cases,
     })
 }

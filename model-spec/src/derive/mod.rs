@@ -34,7 +34,8 @@ pub mod structure;
 
 pub use energy::{EnergyTerm, QuadraticForm};
 pub use numeric::{
-    CONDITIONING_HZ, Contribution, DEGENERATE_PIVOT, Degeneracy, EvalError, NumericModel, short,
+    CONDITIONING_HZ, Contribution, DEGENERATE_PIVOT, Degeneracy, EvalError, NumericModel, NumericNonlinear,
+    short,
 };
 
 use crate::diagnostics::{Diagnostic, Diagnostics, Severity};
@@ -211,6 +212,75 @@ pub struct Derivation {
     pub dissipation: QuadraticForm,
     /// Every joint's reaction, per component it constrains (see [`JointForce`]).
     pub joint_forces: Vec<JointForce>,
+    /// The elements whose force leaves its linear law in the time domain (tires with
+    /// `lift_off`, asymmetric or tabulated dampers, bump and rebound stops), as exact
+    /// corrections to the linear model (see [`NonlinearElement`]).
+    pub nonlinear: Vec<NonlinearElement>,
+}
+
+/// One element whose real force differs from the linear model's by a continuous
+/// piecewise-linear correction `λ = φ(y)` of one value `y` it reads (the scheme is
+/// `ridegen_runtime::nonlinear`'s, whose docs give each kind's `y`, `φ` and force row):
+///
+/// `y = gain_x R·q + gain_v R·q̇ + y₀ + k_in r_c + c_in ṙ_c`; the correction adds `F λ` to the
+/// generalised forces. `y₀` is the static load of the tire's contact for a tire (from the
+/// static equilibrium, so not an expression here), else 0.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NonlinearElement {
+    /// The element's name (a tire's axle, a damper's or spring's name).
+    pub name: String,
+    /// What it is.
+    pub kind: NonlinearKind,
+    /// `R` over q.
+    pub reading: Vec<Expr>,
+    /// `F` over q.
+    pub force: Vec<Expr>,
+    /// `g_x`.
+    pub gain_x: Expr,
+    /// `g_v`.
+    pub gain_v: Expr,
+    /// The road input read (a tire's contact) with `k_in`, `c_in`.
+    pub input: Option<(usize, Expr, Expr)>,
+    /// `φ`'s breakpoints `(y, λ)`, increasing in `y` at any valid parameter set.
+    pub points: Vec<[Expr; 2]>,
+    /// `φ`'s slope below the first breakpoint.
+    pub below: Expr,
+    /// `φ`'s slope above the last breakpoint.
+    pub above: Expr,
+    /// The element is in its reported state (`kind.state()`) when `y` is above (`true`) or
+    /// below (`false`) `threshold`.
+    pub state_above: bool,
+    /// See `state_above`.
+    pub threshold: Expr,
+    /// The file's position of what declared it.
+    pub pos: crate::yaml::Pos,
+    /// Its key path.
+    pub path: String,
+}
+
+/// What a [`NonlinearElement`] is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NonlinearKind {
+    /// A tire with `lift_off: true`, by axle index: its force never pulls.
+    LiftOff(usize),
+    /// A damper with bound/rebound coefficients or a table, by damper index.
+    Damper(usize),
+    /// A spring's bump stop, by spring index.
+    BumpStop(usize),
+    /// A spring's rebound stop, by spring index.
+    ReboundStop(usize),
+}
+
+impl NonlinearKind {
+    /// The name of its reported state ("axle_4 airborne").
+    pub fn state(self) -> &'static str {
+        match self {
+            NonlinearKind::LiftOff(_) => "airborne",
+            NonlinearKind::Damper(_) => "in rebound",
+            NonlinearKind::BumpStop(_) => "on the bump stop",
+            NonlinearKind::ReboundStop(_) => "on the rebound stop",
+        }
+    }
 }
 
 /// The force a joint exerts on its **second** body (the trailer at a fifth wheel), in one
@@ -421,6 +491,8 @@ pub fn derive(model: &Model) -> Result<Derivation, Diagnostics> {
         .map(|o| kinds::output_map(&with_forces, &o.name, &o.kind))
         .collect();
 
+    let nonlinear = kinds::nonlinear_elements(&reduced);
+
     let eliminated = solution
         .dependent
         .iter()
@@ -450,6 +522,7 @@ pub fn derive(model: &Model) -> Result<Derivation, Diagnostics> {
         potential,
         dissipation,
         joint_forces,
+        nonlinear,
     };
     numeric::check_numeric(&derivation, &mut diags);
     if diags.iter().any(|d| d.severity == Severity::Error) {

@@ -36,6 +36,33 @@ pub struct NumericModel {
     /// unloaded geometry under gravity and its row over q, so the static force is
     /// `gravity + row · q_s`.
     pub joint_forces: Vec<(f64, Vec<f64>)>,
+    /// The time domain's piecewise-linear elements ([`Derivation::nonlinear`], in order).
+    pub nonlinear: Vec<NumericNonlinear>,
+}
+
+/// A [`crate::derive::NonlinearElement`], evaluated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NumericNonlinear {
+    /// `R` over q.
+    pub reading: Vec<f64>,
+    /// `F` over q.
+    pub force: Vec<f64>,
+    /// `g_x`.
+    pub gain_x: f64,
+    /// `g_v`.
+    pub gain_v: f64,
+    /// The road input read, with `k_in`, `c_in`.
+    pub input: Option<(usize, f64, f64)>,
+    /// `φ`'s breakpoints `(y, λ)`.
+    pub points: Vec<[f64; 2]>,
+    /// Slope below the first breakpoint.
+    pub below: f64,
+    /// Slope above the last breakpoint.
+    pub above: f64,
+    /// In its reported state above (`true`) or below `threshold`.
+    pub state_above: bool,
+    /// See `state_above`.
+    pub threshold: f64,
 }
 
 /// One output row, evaluated.
@@ -136,6 +163,34 @@ impl Derivation {
                         eval_all(std::slice::from_ref(&f.gravity), p, what)?[0],
                         eval_all(&f.dynamic.displacement, p, what)?,
                     ))
+                })
+                .collect::<Result<Vec<_>, EvalError>>()?,
+            nonlinear: self
+                .nonlinear
+                .iter()
+                .map(|e| {
+                    let one = |x: &crate::symbolic::Expr| {
+                        eval_all(std::slice::from_ref(x), p, &e.name).map(|v| v[0])
+                    };
+                    Ok(NumericNonlinear {
+                        reading: eval_all(&e.reading, p, &e.name)?,
+                        force: eval_all(&e.force, p, &e.name)?,
+                        gain_x: one(&e.gain_x)?,
+                        gain_v: one(&e.gain_v)?,
+                        input: match &e.input {
+                            Some((c, k, d)) => Some((*c, one(k)?, one(d)?)),
+                            None => None,
+                        },
+                        points: e
+                            .points
+                            .iter()
+                            .map(|[y, l]| Ok([one(y)?, one(l)?]))
+                            .collect::<Result<Vec<_>, EvalError>>()?,
+                        below: one(&e.below)?,
+                        above: one(&e.above)?,
+                        state_above: e.state_above,
+                        threshold: one(&e.threshold)?,
+                    })
                 })
                 .collect::<Result<Vec<_>, EvalError>>()?,
         })
@@ -574,6 +629,18 @@ fn check_values(d: &Derivation, params: ParameterSet, values: &str, diags: &mut 
         }
         quantities.push((c.name.clone(), entries));
     }
+    for e in &d.nonlinear {
+        let mut entries: Vec<(String, &crate::symbolic::Expr)> = vec![
+            (format!("the law of '{}' ({})", e.name, e.path), &e.below),
+            (format!("the law of '{}' ({})", e.name, e.path), &e.above),
+            (format!("the law of '{}' ({})", e.name, e.path), &e.threshold),
+        ];
+        for [y, l] in &e.points {
+            entries.push((format!("the law of '{}' ({})", e.name, e.path), y));
+            entries.push((format!("the law of '{}' ({})", e.name, e.path), l));
+        }
+        quantities.push((e.name.clone(), entries));
+    }
     let mut failed = false;
     for (name, entries) in &quantities {
         let is_matrix = ["M", "C", "K", "Kq", "Cq"].contains(&name.as_str());
@@ -611,6 +678,7 @@ fn check_values(d: &Derivation, params: ParameterSet, values: &str, diags: &mut 
     if failed {
         return;
     }
+    check_laws(d, &params, values, diags);
     match d.degeneracies(&params, &CONDITIONING_HZ) {
         Err(e) => diags.push(parameter_diagnostic(
             d,
@@ -701,5 +769,117 @@ fn parameter_diagnostic(
         path: extreme.map_or_else(String::new, |p| format!("parameters.{}", p.name)),
         message,
         hint: Some(hint.into()),
+    }
+}
+
+/// `x > 0`, false for NaN.
+fn positive(x: f64) -> bool {
+    x > 0.0
+}
+
+/// `x ≥ 0`, false for NaN.
+fn non_negative(x: f64) -> bool {
+    x >= 0.0
+}
+
+/// The time-domain laws at `params`: a damper table's velocities increase, a stop's gap is
+/// positive, and no correction makes a damper or stop push the wrong way (a negative
+/// coefficient or stop stiffness).
+fn check_laws(d: &Derivation, params: &ParameterSet, values: &str, diags: &mut Vec<Diagnostic>) {
+    use crate::derive::NonlinearKind;
+    use crate::kinds::DamperLaw;
+    let value = |e: &crate::symbolic::Expr| e.eval(&|s| params.lookup(s)).unwrap_or(f64::NAN);
+    let mut error = |pos, path: &str, message: String, hint: &str| {
+        diags.push(Diagnostic {
+            severity: Severity::Error,
+            file: d.model.file.clone(),
+            pos,
+            path: path.to_string(),
+            message,
+            hint: Some(hint.into()),
+        })
+    };
+    for e in &d.nonlinear {
+        match e.kind {
+            NonlinearKind::Damper(i) => match &d.model.dampers[i].law {
+                DamperLaw::BoundRebound { bound, rebound } => {
+                    for f in [bound, rebound] {
+                        if !non_negative(value(&f.expr)) {
+                            error(
+                                f.pos,
+                                &f.path,
+                                format!(
+                                    "'{}' is {} at {values}: a damper dissipates, its coefficient is not negative",
+                                    f.text,
+                                    value(&f.expr)
+                                ),
+                                "check the value and sign of the coefficient",
+                            );
+                        }
+                    }
+                }
+                DamperLaw::Table { rows, .. } => {
+                    let v: Vec<f64> = rows.iter().map(|r| value(&r[0].expr)).collect();
+                    if let Some(k) = (1..v.len()).find(|&k| !positive(v[k] - v[k - 1])) {
+                        let f = &rows[k][0];
+                        error(
+                            f.pos,
+                            &f.path,
+                            format!(
+                                "the table's velocities do not increase at {values}: row {k} has {} m/s after {} m/s",
+                                v[k],
+                                v[k - 1]
+                            ),
+                            "order the rows by velocity, bound (negative) first",
+                        );
+                    }
+                    if let Some(r) = rows.iter().find(|r| value(&r[0].expr) * value(&r[1].expr) < 0.0) {
+                        error(
+                            r[1].pos,
+                            &r[1].path,
+                            format!(
+                                "'{}' opposes its velocity '{}' at {values}: the damper would feed energy in",
+                                r[1].text, r[0].text
+                            ),
+                            "a damper's force has its velocity's sign (tension in rebound, compression in bound)",
+                        );
+                    }
+                }
+                DamperLaw::Linear => {}
+            },
+            NonlinearKind::BumpStop(i) | NonlinearKind::ReboundStop(i) => {
+                let s = &d.model.springs[i];
+                let stop = if matches!(e.kind, NonlinearKind::BumpStop(_)) {
+                    &s.bump_stop
+                } else {
+                    &s.rebound_stop
+                };
+                if let Some(stop) = stop {
+                    if !positive(value(&stop.gap.expr)) {
+                        error(
+                            stop.gap.pos,
+                            &stop.gap.path,
+                            format!(
+                                "the stop's gap is {} m at {values}; it is the travel from the static position to contact",
+                                value(&stop.gap.expr)
+                            ),
+                            "give a positive gap (a stop in contact at rest is part of the spring)",
+                        );
+                    }
+                    if !non_negative(value(&stop.stiffness.expr)) {
+                        error(
+                            stop.stiffness.pos,
+                            &stop.stiffness.path,
+                            format!(
+                                "the stop's stiffness is {} N/m at {values}",
+                                value(&stop.stiffness.expr)
+                            ),
+                            "give a positive stiffness",
+                        );
+                    }
+                }
+            }
+            NonlinearKind::LiftOff(_) => {}
+        }
     }
 }

@@ -7,10 +7,14 @@
 //!
 //! | module | kinds | YAML | derivation | outputs |
 //! |---|---|---|---|---|
-//! | [`suspension`] | springs and dampers (two-terminal, vertical line of action) | `springs:`, `dampers:`, an axle's `suspension:` | `½ k Δ²` in V, `½ c Δ̇²` in D | `suspension_deflection`, `suspension_velocity` |
-//! | [`tire`] | an axle's tire: the road contact | an axle's `tire:`, `contact:` | `½ k_t (z_a − r)²` in V, `½ c_t (ż_a − ṙ)²` in D | `dynamic_tire_force` |
+//! | [`suspension`] | springs and dampers (two-terminal, vertical line of action); bound/rebound and tabulated dampers, bump and rebound stops | `springs:`, `dampers:`, an axle's `suspension:` | `½ k Δ²` in V, `½ c Δ̇²` in D (a nonlinear damper's linear equivalent); the time domain's corrections | `suspension_deflection`, `suspension_velocity` |
+//! | [`tire`] | an axle's tire: the road contact; `lift_off` | an axle's `tire:`, `contact:` | `½ k_t (z_a − r)²` in V, `½ c_t (ż_a − ṙ)²` in D; lift-off's correction | `dynamic_tire_force` |
 //! | [`joint`] | pins and vertical guides between bodies | `joints:` | rows of `A q_full = 0` | `articulation_angle`, `joint_force` |
 //! | [`point`] | points on bodies (named points and CGs) | `points:` | — | `vertical_acceleration`, `fore_aft_acceleration`, `vertical_displacement`, `relative_displacement`, `pitch_acceleration` |
+//!
+//! A kind whose force is not linear contributes, besides its linear energy, a
+//! [`crate::derive::NonlinearElement`]: the exact piecewise-linear correction the time domain
+//! adds (`nonlinear_elements` below).
 //!
 //! This module is the registry: the output enums ([`OutputQuantity`] — what an output
 //! measures, carried by the derivation to the analyses, where the default weighting is an
@@ -32,7 +36,7 @@ use crate::symbolic::Expr;
 
 pub use joint::{Joint, JointComponent, JointKind};
 pub use point::PointRef;
-pub use suspension::{Anchor, Element, Link};
+pub use suspension::{Anchor, DamperLaw, Element, Link, Stop};
 pub use tire::Tire;
 
 /// What an output measures, without what it refers to: an [`OutputKind`]'s type, which the
@@ -252,6 +256,15 @@ impl DeriveCx<'_> {
 pub(crate) fn add_energies(cx: &DeriveCx, energies: &mut EnergyTerms) {
     suspension::add_energies(cx, energies);
     tire::add_energies(cx, energies);
+}
+
+/// Every element's piecewise-linear correction of the time domain (tires, then dampers, then
+/// springs' stops).
+pub(crate) fn nonlinear_elements(cx: &DeriveCx) -> Vec<crate::derive::NonlinearElement> {
+    let mut out = Vec::new();
+    tire::nonlinear_elements(cx, &mut out);
+    suspension::nonlinear_elements(cx, &mut out);
+    out
 }
 
 /// The output's linear map over q, q̇, q̈, r, ṙ.

@@ -13,6 +13,7 @@ use crate::reader::join;
 use crate::spec::Field;
 use crate::spec::load::{Cx, OutputFields, Params, Refs, field, required_field, resolve_body};
 use crate::suggest::did_you_mean;
+use crate::symbolic::Expr;
 use crate::units::Dimension;
 use crate::yaml::{Key, Node, Value};
 
@@ -41,10 +42,53 @@ pub struct Element {
     pub from: Anchor,
     /// Lower end.
     pub to: Anchor,
-    /// Stiffness (N/m) for springs, damping (N·s/m) for dampers.
+    /// Stiffness (N/m) for springs, damping (N·s/m) for dampers: the linear model's (for a
+    /// nonlinear damper, its [`DamperLaw`]'s linear equivalent).
     pub coefficient: Field,
+    /// A damper's force law (always [`DamperLaw::Linear`] for a spring).
+    pub law: DamperLaw,
+    /// A spring's bump stop (in compression).
+    pub bump_stop: Option<Stop>,
+    /// A spring's rebound stop (in extension).
+    pub rebound_stop: Option<Stop>,
     /// Where declared.
     pub pos: crate::yaml::Pos,
+}
+
+/// A damper's force `f(Δ̇)` (tension positive, `Δ̇` the extension rate, so rebound is
+/// `Δ̇ > 0` and bound `Δ̇ < 0`).
+#[derive(Debug, Clone, PartialEq)]
+pub enum DamperLaw {
+    /// `f = c Δ̇`.
+    Linear,
+    /// `damping: {bound: c_b, rebound: c_r}`: `f = c_b Δ̇` in bound, `c_r Δ̇` in rebound. The
+    /// linear model's coefficient is their mean, the first-harmonic describing function of the
+    /// law (exact at every amplitude of a sinusoidal stroke).
+    BoundRebound {
+        /// Bound (compression) coefficient.
+        bound: Box<Field>,
+        /// Rebound (extension) coefficient.
+        rebound: Box<Field>,
+    },
+    /// `damping: {table: [[Δ̇, f], ...]}`: through the rows, one of them `[0, 0]`, with at
+    /// least one row on each side; continued beyond the ends along the end segments. The
+    /// linear model's coefficient is the mean of the two slopes at the origin (the
+    /// small-stroke describing function).
+    Table {
+        /// The rows `(Δ̇, f)`.
+        rows: Vec<[Field; 2]>,
+        /// The index of the `[0, 0]` row.
+        origin: usize,
+    },
+}
+
+/// A travel stop: `stiffness` once the deflection from the static position passes `gap`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stop {
+    /// Travel from the static position to contact, m (positive).
+    pub gap: Field,
+    /// Stiffness in contact, N/m.
+    pub stiffness: Field,
 }
 
 /// A spring or a damper, by index into [`crate::spec::Model::springs`] or
@@ -102,31 +146,211 @@ pub(crate) fn read_axle_suspension(
 ) {
     cx.poisoned_springs.insert(key.name.clone());
     let spath = join(path, "suspension");
-    let (Some(sf), Some(body), Some(x)) = (cx.mapping(node, &spath, &["stiffness", "damping"], &[]), body, x)
-    else {
+    let (Some(sf), Some(body), Some(x)) = (
+        cx.mapping(
+            node,
+            &spath,
+            &["stiffness", "damping", "bump_stop", "rebound_stop"],
+            &[],
+        ),
+        body,
+        x,
+    ) else {
         return;
     };
+    let stops = read_stops(cx, &sf, &spath, params);
+    if stops.iter().any(Option::is_some) && !sf.has("stiffness") {
+        cx.error(
+            key.pos,
+            &spath,
+            "a travel stop needs the suspension's spring",
+            Some("give `stiffness`".into()),
+        );
+    }
     for (section, out) in [
         (Section::Springs, &mut *springs),
         (Section::Dampers, &mut *dampers),
     ] {
         let (k, dim) = section.coefficient();
-        if let Some(c) = sf
-            .get(k)
-            .and_then(|n| field(cx, n, &join(&spath, k), dim, params))
-        {
-            if section == Section::Springs {
-                cx.poisoned_springs.remove(&key.name);
-            }
+        let read = match section {
+            Section::Springs => sf
+                .get(k)
+                .and_then(|n| field(cx, n, &join(&spath, k), dim, params))
+                .map(|c| (c, DamperLaw::Linear)),
+            Section::Dampers => sf
+                .get(k)
+                .and_then(|n| read_damping(cx, n, &join(&spath, k), params)),
+        };
+        if let Some((c, law)) = read {
+            let [bump_stop, rebound_stop] = match section {
+                Section::Springs => {
+                    cx.poisoned_springs.remove(&key.name);
+                    stops.clone()
+                }
+                Section::Dampers => [None, None],
+            };
             out.push(Element {
                 name: key.name.clone(),
                 from: Anchor::Body { body, x: x.clone() },
                 to: Anchor::Axle(index),
                 coefficient: c,
+                law,
+                bump_stop,
+                rebound_stop,
                 pos: key.pos,
             });
         }
     }
+}
+
+/// A spring's `bump_stop:` and `rebound_stop:`, each `{gap, stiffness}`.
+fn read_stops(cx: &mut Cx, f: &crate::reader::Map, path: &str, params: &Params) -> [Option<Stop>; 2] {
+    ["bump_stop", "rebound_stop"].map(|key| {
+        let node = f.get(key)?;
+        let spath = join(path, key);
+        let sf = cx.mapping(node, &spath, &["gap", "stiffness"], &["gap", "stiffness"])?;
+        let gap = required_field(cx, &sf, "gap", &spath, Dimension::LENGTH, params);
+        let stiffness = required_field(cx, &sf, "stiffness", &spath, Dimension::STIFFNESS, params);
+        Some(Stop {
+            gap: gap?,
+            stiffness: stiffness?,
+        })
+    })
+}
+
+/// A damper's `damping:`: an expression (linear), `{bound, rebound}`, or `{table}`; with the
+/// linear model's coefficient.
+fn read_damping(cx: &mut Cx, node: &Node, path: &str, params: &Params) -> Option<(Field, DamperLaw)> {
+    if !matches!(node.value, Value::Map(_)) {
+        return field(cx, node, path, Dimension::DAMPING, params).map(|c| (c, DamperLaw::Linear));
+    }
+    let f = cx.mapping(node, path, &["bound", "rebound", "table"], &[])?;
+    let derived = |expr: Expr, text: &str| Field {
+        expr,
+        text: text.to_string(),
+        pos: node.pos,
+        path: path.to_string(),
+    };
+    match (f.get("table"), f.has("bound") || f.has("rebound")) {
+        (Some(_), true) => {
+            cx.error(
+                node.pos,
+                path,
+                "give `bound` and `rebound`, or a `table`, not both",
+                Some("keep the one you mean".into()),
+            );
+            None
+        }
+        (None, false) => {
+            cx.error(
+                node.pos,
+                path,
+                "an asymmetric damper needs `bound` and `rebound`, or a `table`",
+                Some("or write the linear coefficient as an expression: `damping: c_s`".into()),
+            );
+            None
+        }
+        (None, true) => {
+            let bound = required_field(cx, &f, "bound", path, Dimension::DAMPING, params);
+            let rebound = required_field(cx, &f, "rebound", path, Dimension::DAMPING, params);
+            for key in ["bound", "rebound"] {
+                if !f.has(key) {
+                    cx.error(
+                        node.pos,
+                        path,
+                        format!("missing `{key}`"),
+                        Some("an asymmetric damper gives both `bound` and `rebound`".into()),
+                    );
+                }
+            }
+            let (bound, rebound) = (bound?, rebound?);
+            let mean = &(&bound.expr + &rebound.expr) * &half();
+            Some((
+                derived(mean, "(bound + rebound)/2"),
+                DamperLaw::BoundRebound {
+                    bound: Box::new(bound),
+                    rebound: Box::new(rebound),
+                },
+            ))
+        }
+        (Some(table), false) => {
+            let tpath = join(path, "table");
+            let items = cx.list(table, &tpath, "[velocity, force] rows")?;
+            let max = ridegen_law_points();
+            if items.len() > max {
+                cx.error(
+                    table.pos,
+                    &tpath,
+                    format!("a damper table has at most {max} rows, found {}", items.len()),
+                    None,
+                );
+                return None;
+            }
+            let mut rows = Vec::new();
+            let mut ok = true;
+            for (i, item) in items.iter().enumerate() {
+                let rpath = format!("{tpath}[{i}]");
+                let Some(pair) = cx.seq(item, &rpath, "[velocity, force]") else {
+                    ok = false;
+                    continue;
+                };
+                if pair.len() != 2 {
+                    cx.error(
+                        item.pos,
+                        &rpath,
+                        format!(
+                            "a table row is [velocity, force], found {} value{}",
+                            pair.len(),
+                            if pair.len() == 1 { "" } else { "s" }
+                        ),
+                        None,
+                    );
+                    ok = false;
+                    continue;
+                }
+                let v = field(cx, &pair[0], &format!("{rpath}[0]"), Dimension::VELOCITY, params);
+                let force = field(cx, &pair[1], &format!("{rpath}[1]"), Dimension::FORCE, params);
+                match (v, force) {
+                    (Some(v), Some(force)) => rows.push([v, force]),
+                    _ => ok = false,
+                }
+            }
+            if !ok {
+                return None;
+            }
+            let origin = rows
+                .iter()
+                .position(|[v, f]| v.expr.is_zero() && f.expr.is_zero());
+            let Some(origin) = origin.filter(|&o| o > 0 && o + 1 < rows.len()) else {
+                cx.error(
+                    table.pos,
+                    &tpath,
+                    "a damper table passes through [0, 0] with rows in bound (below) and rebound (above) it",
+                    Some("write the row [0, 0] between the negative and the positive velocities".into()),
+                );
+                return None;
+            };
+            let slope = |i: usize| rows[i][1].expr.div(&rows[i][0].expr).ok();
+            let (Some(lo), Some(hi)) = (slope(origin - 1), slope(origin + 1)) else {
+                cx.error(table.pos, &tpath, "a table velocity beside [0, 0] is zero", None);
+                return None;
+            };
+            let mean = &(&lo + &hi) * &half();
+            Some((
+                derived(mean, "the table's mean slope at the origin"),
+                DamperLaw::Table { rows, origin },
+            ))
+        }
+    }
+}
+
+fn half() -> Expr {
+    Expr::ratio(1, 2).expect("1/2 is a ratio")
+}
+
+/// `ridegen_runtime::nonlinear::MAX_LAW_POINTS` (model-spec does not depend on the runtime).
+const fn ridegen_law_points() -> usize {
+    16
 }
 
 /// The `springs:` or `dampers:` section, appended to `out` (which holds the axles' suspension
@@ -158,12 +382,18 @@ pub(crate) fn read_section(
             );
             continue;
         }
-        let Some(f) = cx.mapping(
-            value,
-            &path,
-            &["from", "to", coefficient_key, "description"],
-            &["from", "to", coefficient_key],
-        ) else {
+        let keys: &[&str] = match section {
+            Section::Springs => &[
+                "from",
+                "to",
+                coefficient_key,
+                "description",
+                "bump_stop",
+                "rebound_stop",
+            ],
+            Section::Dampers => &["from", "to", coefficient_key, "description"],
+        };
+        let Some(f) = cx.mapping(value, &path, keys, &["from", "to", coefficient_key]) else {
             continue;
         };
         let from = f
@@ -172,7 +402,18 @@ pub(crate) fn read_section(
         let to = f
             .get("to")
             .and_then(|n| read_anchor(cx, n, &join(&path, "to"), params, refs));
-        let coefficient = required_field(cx, &f, coefficient_key, &path, dim, params);
+        let coefficient = match section {
+            Section::Springs => {
+                required_field(cx, &f, coefficient_key, &path, dim, params).map(|c| (c, DamperLaw::Linear))
+            }
+            Section::Dampers => f
+                .get(coefficient_key)
+                .and_then(|n| read_damping(cx, n, &join(&path, coefficient_key), params)),
+        };
+        let [bump_stop, rebound_stop] = match section {
+            Section::Springs => read_stops(cx, &f, &path, params),
+            Section::Dampers => [None, None],
+        };
         if let (Some(from), Some(to)) = (&from, &to)
             && (from == to || matches!((from, to), (Anchor::Ground, Anchor::Ground)))
         {
@@ -184,7 +425,7 @@ pub(crate) fn read_section(
             );
             continue;
         }
-        if let (Some(from), Some(to), Some(coefficient)) = (from, to, coefficient) {
+        if let (Some(from), Some(to), Some((coefficient, law))) = (from, to, coefficient) {
             if section == Section::Springs {
                 cx.poisoned_springs.remove(&key.name);
             }
@@ -193,6 +434,9 @@ pub(crate) fn read_section(
                 from,
                 to,
                 coefficient,
+                law,
+                bump_stop,
+                rebound_stop,
                 pos: key.pos,
             });
         }
@@ -318,5 +562,85 @@ pub(crate) fn output_map(cx: &DeriveCx, kind: &OutputKind, map: &mut OutputMap) 
             map.velocity = (cx.reduce)(&deflection(cx, e));
         }
         _ => {}
+    }
+}
+
+/// Asymmetric and tabulated dampers, and springs' travel stops, as corrections of the linear
+/// model (the table of `ridegen_runtime::nonlinear`): a damper reads its deflection rate `Δ̇`
+/// and adds `λ = f(Δ̇) − c_lin Δ̇` as a tension; a stop reads the deflection `Δ` and adds its
+/// contact force beyond the gap. Both act along `−Δ` (a tension pulls the ends together).
+pub(crate) fn nonlinear_elements(cx: &DeriveCx, out: &mut Vec<crate::derive::NonlinearElement>) {
+    use crate::derive::{NonlinearElement, NonlinearKind};
+    let m = cx.model;
+    let element = |e: &Element, kind: NonlinearKind, path: String, gains: (Expr, Expr)| {
+        let reading = (cx.reduce)(&deflection(cx, e));
+        NonlinearElement {
+            name: e.name.clone(),
+            kind,
+            force: reading.iter().map(Expr::neg).collect(),
+            reading,
+            gain_x: gains.0,
+            gain_v: gains.1,
+            input: None,
+            points: Vec::new(),
+            below: Expr::zero(),
+            above: Expr::zero(),
+            state_above: true,
+            threshold: Expr::zero(),
+            pos: e.pos,
+            path,
+        }
+    };
+    for (i, d) in m.dampers.iter().enumerate() {
+        let c = &d.coefficient.expr;
+        let rate = (Expr::zero(), Expr::one());
+        let mut el = element(d, NonlinearKind::Damper(i), d.coefficient.path.clone(), rate);
+        match &d.law {
+            DamperLaw::Linear => continue,
+            DamperLaw::BoundRebound { bound, rebound } => {
+                el.points = vec![[Expr::zero(), Expr::zero()]];
+                el.below = &bound.expr - c;
+                el.above = &rebound.expr - c;
+            }
+            DamperLaw::Table { rows, .. } => {
+                el.points = rows
+                    .iter()
+                    .map(|[v, f]| [v.expr.clone(), &f.expr - &(c * &v.expr)])
+                    .collect();
+                let slope = |a: &[Field; 2], b: &[Field; 2]| {
+                    (&b[1].expr - &a[1].expr)
+                        .div(&(&b[0].expr - &a[0].expr))
+                        .unwrap_or_else(|_| Expr::zero())
+                };
+                let n = rows.len();
+                el.below = &slope(&rows[0], &rows[1]) - c;
+                el.above = &slope(&rows[n - 2], &rows[n - 1]) - c;
+            }
+        }
+        out.push(el);
+    }
+    for (i, s) in m.springs.iter().enumerate() {
+        let travel = (Expr::one(), Expr::zero());
+        if let Some(stop) = &s.bump_stop {
+            let mut el = element(
+                s,
+                NonlinearKind::BumpStop(i),
+                stop.gap.path.clone(),
+                travel.clone(),
+            );
+            let at = stop.gap.expr.neg();
+            el.points = vec![[at.clone(), Expr::zero()]];
+            el.below = stop.stiffness.expr.clone();
+            el.state_above = false;
+            el.threshold = at;
+            out.push(el);
+        }
+        if let Some(stop) = &s.rebound_stop {
+            let mut el = element(s, NonlinearKind::ReboundStop(i), stop.gap.path.clone(), travel);
+            el.points = vec![[stop.gap.expr.clone(), Expr::zero()]];
+            el.above = stop.stiffness.expr.clone();
+            el.threshold = stop.gap.expr.clone();
+            out.push(el);
+        }
     }
 }

@@ -88,3 +88,33 @@ pub(crate) fn output_map(cx: &DeriveCx, kind: &OutputKind, map: &mut OutputMap) 
         map.road_rate[*a] = ct.expr.clone();
     }
 }
+
+/// A tire with `lift_off`: it reads its total force `y = P + k_t (r − J q) + c_t (ṙ − J q̇)`
+/// and, airborne (`y < 0`), adds `λ = −y` along `J` (its axle's displacement row), so that
+/// its force is `max(y, 0)`.
+pub(crate) fn nonlinear_elements(cx: &DeriveCx, out: &mut Vec<crate::derive::NonlinearElement>) {
+    for (a, axle) in cx.model.axles.iter().enumerate() {
+        if !axle.tire.lift_off {
+            continue;
+        }
+        let tire = &axle.tire;
+        let j = (cx.reduce)(&cx.kin.coordinate(CoordinateId::Axle(a)));
+        let c = tire.damping.as_ref().map_or(Expr::zero(), |d| d.expr.clone());
+        out.push(crate::derive::NonlinearElement {
+            name: axle.name.clone(),
+            kind: crate::derive::NonlinearKind::LiftOff(a),
+            reading: j.clone(),
+            force: j,
+            gain_x: tire.stiffness.expr.neg(),
+            gain_v: c.neg(),
+            input: Some((a, tire.stiffness.expr.clone(), c)),
+            points: vec![[Expr::zero(), Expr::zero()]],
+            below: Expr::int(-1),
+            above: Expr::zero(),
+            state_above: false,
+            threshold: Expr::zero(),
+            pos: tire.stiffness.pos,
+            path: join(&join(&join("axles", &axle.name), "tire"), "lift_off"),
+        });
+    }
+}
