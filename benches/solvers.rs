@@ -15,12 +15,16 @@ use ridegen::runtime::road::UniformPhasors;
 use ridegen::runtime::time::Newmark;
 use ridegen::runtime::{Matrices, Model, OutputMaps};
 use ridegen_analysis::interpreted::InterpretedModel;
-use ridegen_analysis::simulate::{DenseStepper, Stepper};
+use ridegen_analysis::simulate::{DenseStepper, GeneratedStepper, Stepper};
 use ridegen_model_spec::derive::derive;
 use ridegen_model_spec::spec::load_file;
 use std::hint::black_box;
 
 ridegen::model!(TractorSemitrailer, "models/tractor_semitrailer.yaml");
+ridegen::model!(
+    TractorSemitrailerNonlinear,
+    "models/tractor_semitrailer_nonlinear.yaml"
+);
 
 const SPEED: f64 = 60.0 / 3.6;
 
@@ -280,6 +284,49 @@ fn benches(c: &mut Criterion) {
         acc
     };
     g.bench_function("dense_stepper_linear", |b| b.iter(|| step(&interp, &road)));
+    // The bundled nonlinear variant (18 elements: six lift-off tires, six bound/rebound
+    // dampers, six bump stops), generated and from its file, against the generated linear
+    // stepping through the same `Stepper` interface.
+    let run = |s: &mut dyn Stepper, road: &[[f64; 6]]| {
+        let (mut u, mut y, mut acc) = ([0.0; 12], [0.0; 1], 0.0);
+        for (i, r) in road.iter().enumerate() {
+            u[..6].copy_from_slice(r);
+            if i == 0 {
+                s.start(&u);
+            } else {
+                s.advance(&u);
+            }
+            s.output(&u, &mut y);
+            acc += y[0];
+        }
+        acc
+    };
+    g.bench_function("generated_stepper_linear", |b| {
+        b.iter(|| {
+            let mut s =
+                GeneratedStepper::<TractorSemitrailer, 9, 6, 16>::new(&params, &[0], 1e-3).expect("stepper");
+            run(&mut s, &road)
+        })
+    });
+    let np = TractorSemitrailerNonlinearParams::default();
+    let nonlinear_text = std::fs::read_to_string("models/tractor_semitrailer_nonlinear.yaml").expect("model");
+    let nonlinear_model = ridegen_model_spec::spec::load(&nonlinear_text, "nonlinear.yaml").expect("model");
+    let nonlinear_d = derive(&nonlinear_model).expect("derives");
+    let nonlinear =
+        InterpretedModel::new(&nonlinear_d, &nonlinear_model.default_parameters()).expect("evaluates");
+    for (name, r) in [("road", &road), ("rough", &rough)] {
+        g.bench_function(format!("generated_stepper_nonlinear_{name}"), |b| {
+            b.iter(|| {
+                let mut s =
+                    GeneratedStepper::<TractorSemitrailerNonlinear, 9, 6, 16, 18>::new(&np, &[0], 1e-3)
+                        .expect("stepper");
+                run(&mut s, r)
+            })
+        });
+        g.bench_function(format!("dense_stepper_nonlinear_{name}"), |b| {
+            b.iter(|| step(&nonlinear, r))
+        });
+    }
     g.bench_function("dense_stepper_lift_off_in_contact", |b| {
         b.iter(|| step(&lifting, &road))
     });

@@ -347,9 +347,9 @@ fn contact_loads(d: &Derivation, p: &ParameterSet) -> Vec<(usize, f64, f64)> {
 fn hand_total_mass(file: &str, p: &ParameterSet) -> f64 {
     let names: &[&str] = match file {
         "quarter_car.yaml" => &["m_s", "m_u"],
-        "tractor_semitrailer.yaml" | "tractor_semitrailer_best_comfort.yaml" => {
-            &["m_t", "m_s", "m_1", "m_2", "m_3", "m_4", "m_5", "m_6"]
-        }
+        "tractor_semitrailer.yaml"
+        | "tractor_semitrailer_best_comfort.yaml"
+        | "tractor_semitrailer_nonlinear.yaml" => &["m_t", "m_s", "m_1", "m_2", "m_3", "m_4", "m_5", "m_6"],
         // The frame is m_t − m_cab − m_seat, so neither the cab nor the seat adds mass.
         "tractor_suspended_cab.yaml" => &["m_t", "m_s", "m_1", "m_2", "m_3", "m_4", "m_5", "m_6"],
         other => panic!("add the masses of {other} to hand_total_mass"),

@@ -287,3 +287,35 @@ outputs:
         assert!(*c > 0 && *c < steps, "{name} {state}: {c} of {steps} steps");
     }
 }
+
+/// The bundled nonlinear variant of the paper's vehicle has exactly the paper model's linear
+/// model: its dampers' bound and rebound coefficients average to the paper's c_i (exactly, in
+/// the exact algebra) and its stops are open at rest, so M, C, K, Kq, Cq, the output maps and
+/// the gravity force are equal entry for entry at the file's values; only the elements differ.
+#[test]
+fn the_nonlinear_tractor_is_the_paper_model_in_the_frequency_domain() {
+    let read = |name: &str| {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("models")
+            .join(name);
+        let m = ridegen_model_spec::spec::load_file(&path).expect("loads");
+        let d = derive(&m).expect("derives");
+        let n = d.evaluate(&m.default_parameters()).expect("evaluates");
+        (d, n)
+    };
+    let (d0, n0) = read("tractor_semitrailer.yaml");
+    let (d1, n1) = read("tractor_semitrailer_nonlinear.yaml");
+    assert!(d0.nonlinear.is_empty());
+    assert_eq!(d1.nonlinear.len(), 18, "six tires, six dampers, six bump stops");
+    assert_eq!(
+        (&n0.mass, &n0.damping, &n0.stiffness),
+        (&n1.mass, &n1.damping, &n1.stiffness)
+    );
+    assert_eq!(
+        (&n0.input_stiffness, &n0.input_damping),
+        (&n1.input_stiffness, &n1.input_damping)
+    );
+    assert_eq!((&n0.outputs, &n0.gravity_force), (&n1.outputs, &n1.gravity_force));
+    // The damping entries are the same expressions, not only the same numbers.
+    assert_eq!(d0.damping.entries, d1.damping.entries);
+}

@@ -28,11 +28,12 @@ use ridegen_model_spec::spec::load;
 use std::fmt::Write;
 
 /// The bundled models, relative to the package root.
-const MODELS: [&str; 4] = [
+const MODELS: [&str; 5] = [
     "models/quarter_car.yaml",
     "models/tractor_semitrailer.yaml",
     "models/tractor_suspended_cab.yaml",
     "models/tractor_semitrailer_best_comfort.yaml",
+    "models/tractor_semitrailer_nonlinear.yaml",
 ];
 
 /// Two neighbouring undamped frequencies closer than this (relative) form a degenerate cluster:
@@ -276,4 +277,9 @@ fn tractor_suspended_cab() {
 #[test]
 fn tractor_semitrailer_best_comfort() {
     check(MODELS[3]);
+}
+
+#[test]
+fn tractor_semitrailer_nonlinear() {
+    check(MODELS[4]);
 }

@@ -106,6 +106,9 @@ pub fn review_card(
             );
         }
     }
+    if !d.nonlinear.is_empty() {
+        nonlinear_elements(&mut s, model, params);
+    }
     let road = RoadProfile::parse(response::STANDARD_ROAD).map_err(|e| e.to_string())?;
     let grid = LogGrid::new(Band::ISO_2631, response::DEFAULT_POINTS).map_err(|e| e.to_string())?;
     let requests = response::default_requests(model);
@@ -172,4 +175,53 @@ pub fn review_card(
         }
     }
     Ok(s)
+}
+
+/// The time domain's nonlinear elements and their laws at `params` (the frequency-domain
+/// results below use the linear model).
+fn nonlinear_elements(s: &mut String, model: &InterpretedModel, params: &ParameterSet) {
+    use ridegen_model_spec::derive::NonlinearKind;
+    use ridegen_model_spec::kinds::DamperLaw;
+    let d = model.derivation;
+    let value =
+        |e: &ridegen_model_spec::symbolic::Expr| sig4(e.eval(&|x| params.lookup(x)).unwrap_or(f64::NAN));
+    let _ = writeln!(
+        s,
+        "\nnonlinear elements (time domain only; the results below use the linear model):"
+    );
+    let w = d.nonlinear.iter().map(|e| e.name.len()).max().unwrap_or(0).max(8);
+    for e in &d.nonlinear {
+        let law = match e.kind {
+            NonlinearKind::LiftOff(_) => "tire lifts off: force max(P + f, 0)".to_string(),
+            NonlinearKind::Damper(i) => match &d.model.dampers[i].law {
+                DamperLaw::BoundRebound { bound, rebound } => format!(
+                    "damper bound {} rebound {} N*s/m (linear {})",
+                    value(&bound.expr),
+                    value(&rebound.expr),
+                    value(&d.model.dampers[i].coefficient.expr)
+                ),
+                DamperLaw::Table { rows, .. } => format!(
+                    "damper table of {} rows (linear {} N*s/m)",
+                    rows.len(),
+                    value(&d.model.dampers[i].coefficient.expr)
+                ),
+                DamperLaw::Linear => "damper".to_string(),
+            },
+            NonlinearKind::BumpStop(i) | NonlinearKind::ReboundStop(i) => {
+                let spring = &d.model.springs[i];
+                let (which, stop) = match e.kind {
+                    NonlinearKind::BumpStop(_) => ("bump", &spring.bump_stop),
+                    _ => ("rebound", &spring.rebound_stop),
+                };
+                stop.as_ref().map_or_else(String::new, |st| {
+                    format!(
+                        "{which} stop gap {} m, {} N/m",
+                        value(&st.gap.expr),
+                        value(&st.stiffness.expr)
+                    )
+                })
+            }
+        };
+        let _ = writeln!(s, "  {:<w$}  {law}", e.name);
+    }
 }
