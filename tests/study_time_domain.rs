@@ -109,3 +109,76 @@ fn a_time_domain_section_is_validated_where_it_is_written() {
     let text = study_text("time_domain: {}\n");
     assert!(load_study_str(&text, Path::new("td.yaml")).is_ok());
 }
+
+/// A study's own `vibration_totals:` (here the health set, which the model does not declare):
+/// every case's a_v is the root-sum-of-squares of the case's weighted axes with ISO 2631-1's
+/// health factors written here (x 1.4, z 1.0), beside the model's own comfort total.
+#[test]
+fn a_study_declares_its_own_vibration_totals() {
+    let with = |outputs: &str, totals: &str| {
+        let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/tractor_semitrailer.yaml");
+        format!(
+            "study: totals
+model: {}
+outputs:
+{outputs}
+speeds_kmh: [40, 60]
+roads:
+  rough: {{road: \"iso8608:C\"}}
+loads:
+  nominal: {{set: {{}}}}
+vibration_totals:
+{totals}",
+            model.display()
+        )
+    };
+    let outputs = "  driver_seat_vertical: {weighting: Wk}\n  driver_seat_fore_aft: {weighting: Wd}";
+    let text = with(
+        outputs,
+        "  seat_health: {factors: health, axes: {x: driver_seat_fore_aft, z: driver_seat_vertical}}\n",
+    );
+    let s = load_study_str(&text, Path::new("totals.yaml")).unwrap_or_else(|e| panic!("{e}"));
+    let results = study::run(&s).expect("runs");
+    let json =
+        serde_json::to_value(ridegen_cli::report::study::results_json(&s, &results, &[])).expect("json");
+    let cases = json["modes"]["iso8608"]["cases"].as_array().expect("cases");
+    assert_eq!(cases.len(), 2);
+    for c in cases {
+        let z = c["outputs"]["driver_seat_vertical"]["weighted_rms"]
+            .as_f64()
+            .expect("z");
+        let x = c["outputs"]["driver_seat_fore_aft"]["weighted_rms"]
+            .as_f64()
+            .expect("x");
+        let health = c["vibration_totals"]["seat_health"]
+            .as_f64()
+            .expect("the study's total");
+        let comfort = c["vibration_totals"]["driver_seat"]
+            .as_f64()
+            .expect("the model's total");
+        let want = ((1.4 * x).powi(2) + z * z).sqrt();
+        assert!((health - want).abs() <= 1e-12 * want, "{health} vs {want}");
+        assert!((comfort - (x * x + z * z).sqrt()).abs() <= 1e-12 * comfort);
+        assert!(health > comfort, "the health set weighs x by 1.4");
+    }
+    // Its axes must be study outputs, its name must not repeat the model's, and its outputs
+    // must exist: each located at the total.
+    let e = load_study_str(
+        &with(
+            "  driver_seat_vertical: {weighting: Wk}",
+            "  seat_health: {factors: health, axes: {x: driver_seat_fore_aft, z: driver_seat_vertical}}\n  driver_seat: {axes: {z: driver_seat_vertical}}\n  other: {axes: {z: driver_sat_vertical}}\n",
+        ),
+        Path::new("totals.yaml"),
+    )
+    .expect_err("invalid")
+    .to_string();
+    for want in [
+        "vibration_totals.seat_health",
+        "the study does not evaluate: driver_seat_fore_aft",
+        "the model declares a vibration total 'driver_seat' already",
+        "unknown output 'driver_sat_vertical'",
+        "did you mean 'driver_seat_vertical'?",
+    ] {
+        assert!(e.contains(want), "{want} missing from:\n{e}");
+    }
+}

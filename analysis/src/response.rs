@@ -331,8 +331,17 @@ pub struct TotalValue {
 /// weighted r.m.s. of the output of that name (`None` if it was not evaluated, e.g. left out of
 /// `simulate --output`).
 pub fn vibration_totals(d: &Derivation, a_w: &dyn Fn(&str) -> Option<f64>) -> Vec<TotalValue> {
+    totals_of(d, &d.model.vibration_totals, a_w)
+}
+
+/// [`vibration_totals`] of any list of totals over `d`'s outputs (a study's own).
+pub fn totals_of(
+    d: &Derivation,
+    totals: &[ridegen_model_spec::spec::VibrationTotal],
+    a_w: &dyn Fn(&str) -> Option<f64>,
+) -> Vec<TotalValue> {
     let m = &d.model;
-    m.vibration_totals
+    totals
         .iter()
         .filter_map(|t| {
             let value = |o: usize| a_w(&m.outputs[o].name);

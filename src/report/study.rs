@@ -1112,13 +1112,20 @@ pub fn write_all(study: &Study, results: &StudyResults, dir: &Path) -> Result<Ve
 /// left out.
 fn case_totals(study: &Study, mode: &ModeResults, road: usize, load: usize, speed: usize) -> Vec<TotalValue> {
     let values = &mode.values[road][load][speed];
-    vibration_totals(&study.derivation, &|name| {
+    let a_w = |name: &str| {
         study
             .outputs
             .iter()
             .position(|o| o.name == name)
             .map(|i| values[i].weighted_rms)
-    })
+    };
+    let mut totals = vibration_totals(&study.derivation, &a_w);
+    totals.extend(ridegen_analysis::response::totals_of(
+        &study.derivation,
+        &study.vibration_totals,
+        &a_w,
+    ));
+    totals
 }
 
 pub fn results_json<'a>(study: &'a Study, results: &'a StudyResults, written: &[PathBuf]) -> json::Study<'a> {

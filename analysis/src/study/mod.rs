@@ -26,6 +26,8 @@
 //!   values:                          # road → load → one value per speed, in the output's SI unit
 //!     paved: {low: [1.269, 1.346, 1.518]}
 //! assumptions: ["..."]               # optional: the study's own assumptions, for the report
+//! vibration_totals:                  # optional: ISO 2631-1 totals over the study's outputs, as
+//!   seat: {factors: comfort, axes: {x: driver_seat_fore_aft, z: driver_seat_vertical}}  # in a model
 //! time_domain:                       # optional: every case simulated linear and nonlinear
 //!   duration_s: 60                   # record per case (default 60 s)
 //!   rate_hz: 1000                    # default 1 kHz
@@ -167,6 +169,8 @@ pub struct Study {
     pub assumptions: Vec<String>,
     /// The time-domain comparison, linear against nonlinear (`time_domain:`).
     pub time_domain: Option<time_domain::TimeDomain>,
+    /// The study's own ISO 2631-1 vibration totals (`vibration_totals:`, beside the model's).
+    pub vibration_totals: Vec<ridegen_model_spec::spec::VibrationTotal>,
 }
 
 /// Why a study could not be loaded.
@@ -208,6 +212,7 @@ const TOP_KEYS: &[&str] = &[
     "reference",
     "assumptions",
     "time_domain",
+    "vibration_totals",
     // Parameter variation (read by `crate::variation::spec`; a plain study ignores them).
     "variables",
     "sampling",
@@ -320,6 +325,7 @@ pub(crate) struct Base {
     pub(crate) reference: Option<Reference>,
     pub(crate) assumptions: Vec<String>,
     pub(crate) time_domain: Option<time_domain::TimeDomain>,
+    pub(crate) vibration_totals: Vec<ridegen_model_spec::spec::VibrationTotal>,
     /// Names under `outputs:`, `roads:` and `loads:` as written, accepted or not.
     pub(crate) declared_outputs: Vec<String>,
     pub(crate) declared_roads: Vec<String>,
@@ -362,6 +368,7 @@ impl Base {
             reference: self.reference,
             assumptions: self.assumptions,
             time_domain: self.time_domain,
+            vibration_totals: self.vibration_totals,
         })
     }
 }
@@ -505,8 +512,14 @@ pub(crate) fn read_base(r: &mut Reader, top: &Map, path: &Path) -> Base {
         _ => None,
     };
 
+    let vibration_totals = match (top.get("vibration_totals"), &model) {
+        (Some(node), Some((_, m, _))) => read_totals(r, node, m, &outputs),
+        _ => Vec::new(),
+    };
+
     Base {
         time_domain,
+        vibration_totals,
         name,
         title,
         description,
@@ -524,6 +537,53 @@ pub(crate) fn read_base(r: &mut Reader, top: &Map, path: &Path) -> Base {
         declared_loads: keys_of(top.get("loads")),
         speeds_ok,
     }
+}
+
+/// `vibration_totals:` of a study, as a model's (the model-spec reader), whose axes must be
+/// among the study's outputs and whose names must not repeat the model's.
+fn read_totals(
+    r: &mut Reader,
+    node: &Node,
+    model: &Model,
+    outputs: &[StudyOutput],
+) -> Vec<ridegen_model_spec::spec::VibrationTotal> {
+    let totals = ridegen_model_spec::spec::read_vibration_totals(r, node, model);
+    let mut kept = Vec::new();
+    for t in totals {
+        let path = format!("vibration_totals.{}", t.name);
+        if let Some(m) = model.vibration_totals.iter().find(|m| m.name == t.name) {
+            r.error(
+                t.pos,
+                &path,
+                format!(
+                    "the model declares a vibration total '{}' already (line {})",
+                    t.name, m.pos.line
+                ),
+                Some("give the study's total another name".into()),
+            );
+            continue;
+        }
+        let missing: Vec<&str> = t
+            .axes
+            .iter()
+            .map(|&(_, o)| model.outputs[o].name.as_str())
+            .filter(|name| !outputs.iter().any(|s| s.name == *name))
+            .collect();
+        if !missing.is_empty() {
+            r.error(
+                t.pos,
+                &path,
+                format!(
+                    "its axes read outputs the study does not evaluate: {}",
+                    missing.join(", ")
+                ),
+                Some("add them under `outputs:` with their weighting".into()),
+            );
+            continue;
+        }
+        kept.push(t);
+    }
+    kept
 }
 
 /// `time_domain: {duration_s?, rate_hz?, seed?, lift_off?}`.

@@ -28,7 +28,7 @@ pub use crate::kinds::{
 };
 pub use load::{LoadError, load, load_file};
 pub use params::{ParameterSet, SetError};
-pub use totals::{Axis, FactorSet, VibrationTotal};
+pub use totals::{Axis, FactorSet, VibrationTotal, read_section as read_vibration_totals};
 
 use crate::symbolic::Expr;
 use crate::units::Dimension;

@@ -13,8 +13,8 @@
 //! is refused. Rotational factors carry m/rad, so a rotational `a_w` in rad/s² adds m/s².
 
 use super::{Model, OutputQuantity};
+use crate::reader::Reader;
 use crate::reader::join;
-use crate::spec::load::Cx;
 use crate::suggest::did_you_mean;
 use crate::yaml::{Node, Pos};
 
@@ -136,7 +136,10 @@ impl VibrationTotal {
 ///     factors: comfort            # comfort (default) | health
 ///     axes: {x: driver_seat_fore_aft, z: driver_seat_vertical, ry: tractor_pitch}
 /// ```
-pub(crate) fn read_section(cx: &mut Cx, node: &Node, model: &Model) -> Vec<VibrationTotal> {
+///
+/// The same section in a study file (`ridegen_analysis::study`) is read by this function
+/// against the study's model.
+pub fn read_section(cx: &mut Reader, node: &Node, model: &Model) -> Vec<VibrationTotal> {
     let mut out = Vec::new();
     let names: Vec<&str> = model.outputs.iter().map(|o| o.name.as_str()).collect();
     for (key, value) in cx.named(node, "vibration_totals", "vibration total") {
