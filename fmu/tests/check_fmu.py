@@ -239,7 +239,7 @@ def main():
     args = p.parse_args()
     work = args.workdir or tempfile.mkdtemp(prefix="ridegen-fmu-check-")
     os.makedirs(work, exist_ok=True)
-    for model in ("tractor_semitrailer.yaml", "quarter_car.yaml"):
+    for model in ("tractor_semitrailer.yaml", "quarter_car.yaml", "tractor_semitrailer_nonlinear.yaml"):
         compare_with_simulate(args.ridegen, args.root, work, model)
     mass_changes_the_mode(args.ridegen, args.root, work)
     if failures:
