@@ -268,25 +268,7 @@ fn benches(c: &mut Criterion) {
             core::array::from_fn(|j| 0.08 * (60.0 * (t - BEHIND[j] / SPEED)).sin())
         })
         .collect();
-    let step = |m: &InterpretedModel, road: &[[f64; 6]]| {
-        let mut s = DenseStepper::new(m, &[0], 1e-3).expect("stepper");
-        let (mut u, mut y, mut acc) = ([0.0; 12], [0.0; 1], 0.0);
-        for (i, r) in road.iter().enumerate() {
-            u[..6].copy_from_slice(r);
-            if i == 0 {
-                s.start(&u);
-            } else {
-                s.advance(&u);
-            }
-            s.output(&u, &mut y);
-            acc += y[0];
-        }
-        acc
-    };
-    g.bench_function("dense_stepper_linear", |b| b.iter(|| step(&interp, &road)));
-    // The bundled nonlinear variant (18 elements: six lift-off tires, six bound/rebound
-    // dampers, six bump stops), generated and from its file, against the generated linear
-    // stepping through the same `Stepper` interface.
+    // One 60 s run of any stepper through its `Stepper` interface (what `simulate` drives).
     let run = |s: &mut dyn Stepper, road: &[[f64; 6]]| {
         let (mut u, mut y, mut acc) = ([0.0; 12], [0.0; 1], 0.0);
         for (i, r) in road.iter().enumerate() {
@@ -301,6 +283,14 @@ fn benches(c: &mut Criterion) {
         }
         acc
     };
+    let step = |m: &InterpretedModel, road: &[[f64; 6]]| {
+        let mut s = DenseStepper::new(m, &[0], 1e-3).expect("stepper");
+        run(&mut s, road)
+    };
+    g.bench_function("dense_stepper_linear", |b| b.iter(|| step(&interp, &road)));
+    // The bundled nonlinear variant (18 elements: six lift-off tires, six bound/rebound
+    // dampers, six bump stops), generated and from its file, against the generated linear
+    // stepping through the same `Stepper` interface.
     g.bench_function("generated_stepper_linear", |b| {
         b.iter(|| {
             let mut s =

@@ -423,6 +423,43 @@ fn a_sweep_of_an_unseen_model_file_equals_the_compiled_sweep() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Steps a compiled model (`stepper`) on the road `file` was simulated on, through the one
+/// simulation loop, and asserts the same histories (to 1e-9 of each output's r.m.s.) and
+/// a_w; returns the compiled run.
+fn assert_steps_as_file(
+    stepper: &mut impl ridegen_analysis::simulate::Stepper,
+    file: &ridegen_analysis::simulate::Simulation,
+    road: &ridegen_analysis::simulate::RoadInput,
+) -> ridegen_analysis::simulate::Simulation {
+    use ridegen_analysis::simulate::{OutputInfo, simulate_with};
+    let info: Vec<OutputInfo> = file
+        .outputs
+        .iter()
+        .map(|o| OutputInfo {
+            name: o.name.clone(),
+            unit: o.unit,
+            weighting: o.weighting,
+        })
+        .collect();
+    let compiled = simulate_with(stepper, &info, road).expect("simulates");
+    assert_eq!(compiled.outputs.len(), file.outputs.len());
+    for (a, b) in compiled.outputs.iter().zip(&file.outputs) {
+        let tol = 1e-9 * b.metrics.rms;
+        assert!(tol > 0.0, "{}", b.name);
+        for (i, (x, y)) in a.raw.iter().zip(&b.raw).enumerate() {
+            assert!((x - y).abs() <= tol, "{} at {i}: {x} vs {y}", a.name);
+        }
+        assert!(
+            (a.metrics.a_w - b.metrics.a_w).abs() <= 1e-9 * b.metrics.a_w,
+            "{}: a_w {} vs {}",
+            a.name,
+            a.metrics.a_w,
+            b.metrics.a_w
+        );
+    }
+    compiled
+}
+
 /// The time domain on a compiled model: the generated model's fixed-size Newmark
 /// (`GeneratedStepper`) and the model file's precomputed recurrence (`DenseStepper`, what
 /// `ridegen simulate` runs) give the same histories and metrics on the same road through the
@@ -432,9 +469,7 @@ fn a_sweep_of_an_unseen_model_file_equals_the_compiled_sweep() {
 fn a_compiled_model_simulates_as_its_model_file() {
     use ridegen::runtime::road::RoadProfile;
     use ridegen_analysis::response::default_requests;
-    use ridegen_analysis::simulate::{
-        GeneratedStepper, OutputInfo, SimulationSettings, road_input, simulate_on, simulate_with,
-    };
+    use ridegen_analysis::simulate::{GeneratedStepper, SimulationSettings, road_input, simulate_on};
     let d = load(Path::new("models/tractor_semitrailer.yaml"));
     let params = d.model.default_parameters();
     let model = InterpretedModel::new(&d, &params).expect("evaluates");
@@ -456,31 +491,8 @@ fn a_compiled_model_simulates_as_its_model_file() {
         1.0 / settings.rate_hz,
     )
     .expect("steps");
-    let info: Vec<OutputInfo> = file
-        .outputs
-        .iter()
-        .map(|o| OutputInfo {
-            name: o.name.clone(),
-            unit: o.unit,
-            weighting: o.weighting,
-        })
-        .collect();
-    let compiled = simulate_with(&mut stepper, &info, &road).expect("simulates");
+    let compiled = assert_steps_as_file(&mut stepper, &file, &road);
     assert_eq!(compiled.outputs.len(), 16);
-    for (a, b) in compiled.outputs.iter().zip(&file.outputs) {
-        let tol = 1e-9 * b.metrics.rms;
-        assert!(tol > 0.0, "{}", b.name);
-        for (i, (x, y)) in a.raw.iter().zip(&b.raw).enumerate() {
-            assert!((x - y).abs() <= tol, "{} at {i}: {x} vs {y}", a.name);
-        }
-        assert!(
-            (a.metrics.a_w - b.metrics.a_w).abs() <= 1e-9 * b.metrics.a_w,
-            "{}: a_w {} vs {}",
-            a.name,
-            a.metrics.a_w,
-            b.metrics.a_w
-        );
-    }
 }
 
 ridegen::model!(NonlinearTruck, "tests/models/nonlinear_truck.yaml");
@@ -494,9 +506,7 @@ ridegen::model!(NonlinearTruck, "tests/models/nonlinear_truck.yaml");
 fn a_compiled_nonlinear_model_steps_as_its_model_file() {
     use ridegen::runtime::road::RoadProfile;
     use ridegen_analysis::response::default_requests;
-    use ridegen_analysis::simulate::{
-        GeneratedStepper, OutputInfo, SimulationSettings, road_input, simulate_on, simulate_with,
-    };
+    use ridegen_analysis::simulate::{GeneratedStepper, SimulationSettings, road_input, simulate_on};
     let d = load(Path::new("tests/models/nonlinear_truck.yaml"));
     assert_eq!(d.nonlinear.len(), 7);
     let params = d.model.default_parameters();
@@ -519,23 +529,7 @@ fn a_compiled_nonlinear_model_steps_as_its_model_file() {
         1.0 / settings.rate_hz,
     )
     .expect("steps");
-    let info: Vec<OutputInfo> = file
-        .outputs
-        .iter()
-        .map(|o| OutputInfo {
-            name: o.name.clone(),
-            unit: o.unit,
-            weighting: o.weighting,
-        })
-        .collect();
-    let compiled = simulate_with(&mut stepper, &info, &road).expect("simulates");
-    for (a, b) in compiled.outputs.iter().zip(&file.outputs) {
-        let tol = 1e-9 * b.metrics.rms;
-        assert!(tol > 0.0, "{}", b.name);
-        for (i, (x, y)) in a.raw.iter().zip(&b.raw).enumerate() {
-            assert!((x - y).abs() <= tol, "{} at {i}: {x} vs {y}", a.name);
-        }
-    }
+    let compiled = assert_steps_as_file(&mut stepper, &file, &road);
     assert_eq!(compiled.nonlinear.len(), 7);
     for (a, b) in compiled.nonlinear.iter().zip(&file.nonlinear) {
         assert_eq!((a.element.as_str(), a.state), (b.element.as_str(), b.state));

@@ -645,8 +645,8 @@ pub struct Corrections {
     /// Per element, the index of the tire output it corrects: its axle.
     lift_off_axle: Vec<Option<usize>>,
     elements: Vec<nonlinear::Element>,
-    /// `R` per element.
-    reading: Vec<Vec<f64>>,
+    /// `R` per element, its nonzero `(coordinate, coefficient)`s.
+    reading: Vec<Vec<(usize, f64)>>,
     /// `K_eff⁻¹ F` per element.
     w: Vec<Vec<f64>>,
     /// `S`, m × m row-major.
@@ -658,6 +658,9 @@ pub struct Corrections {
     system: Vec<f64>,
     rhs: Vec<f64>,
     active: Vec<usize>,
+    slope: Vec<f64>,
+    /// The linear prediction `q⁺`, flat.
+    predicted: Vec<f64>,
     scheme: Scheme,
     n: usize,
     r: usize,
@@ -678,10 +681,6 @@ pub fn element(
         state_above: num.state_above,
         threshold: num.threshold,
     })
-}
-
-fn dot(x: &[f64], y: &[f64]) -> f64 {
-    x.iter().zip(y).map(|(a, b)| a * b).sum()
 }
 
 impl Corrections {
@@ -720,6 +719,8 @@ impl Corrections {
             system: vec![0.0; m * m],
             rhs: vec![0.0; m],
             active: vec![0; m],
+            slope: vec![0.0; m],
+            predicted: vec![0.0; model.mass.nrows()],
             scheme,
             n: model.mass.nrows(),
             r: model.input_stiffness.ncols(),
@@ -735,14 +736,21 @@ impl Corrections {
                 NonlinearKind::LiftOff(a) => Some(a),
                 _ => None,
             });
-            c.reading.push(num.reading.clone());
+            c.reading.push(
+                num.reading
+                    .iter()
+                    .copied()
+                    .enumerate()
+                    .filter(|(_, x)| *x != 0.0)
+                    .collect(),
+            );
             let w = effective.solve(&DVector::from_column_slice(&num.force));
             c.w.push(w.iter().copied().collect());
         }
         for i in 0..m {
             let gain = c.elements[i].step_gain(&scheme);
             for j in 0..m {
-                c.s[i * m + j] = gain * dot(&c.reading[i], &c.w[j]);
+                c.s[i * m + j] = gain * c.reading[i].iter().map(|&(k, x)| x * c.w[j][k]).sum::<f64>();
             }
         }
         Ok(Some(c))
@@ -763,14 +771,23 @@ impl Corrections {
     fn adjust(&mut self, state: &[f64], u: &[f64], next: &mut [lanes::F64x4]) {
         let n = self.n;
         let (q, v, a) = (&state[..n], &state[n..2 * n], &state[2 * n..3 * n]);
-        let at = |i: usize| next[i / lanes::LANES].0[i % lanes::LANES];
+        for (k, p) in self.predicted.iter_mut().enumerate() {
+            *p = next[k / lanes::LANES].0[k % lanes::LANES];
+        }
         for (i, e) in self.elements.iter().enumerate() {
-            let row = &self.reading[i];
+            // A reading row touches a few coordinates (a deflection, an axle): its nonzeros.
+            let (mut rq, mut rv, mut ra, mut rp) = (0.0, 0.0, 0.0, 0.0);
+            for &(k, c) in &self.reading[i] {
+                rq += c * q[k];
+                rv += c * v[k];
+                ra += c * a[k];
+                rp += c * self.predicted[k];
+            }
             let readings = nonlinear::Readings {
-                q: dot(row, q),
-                v: dot(row, v),
-                a: dot(row, a),
-                predicted: (0..n).map(|k| row[k] * at(k)).sum(),
+                q: rq,
+                v: rv,
+                a: ra,
+                predicted: rp,
             };
             self.y_lin[i] = e.predicted(&self.scheme, &readings, &u[..self.r], &u[self.r..]);
         }
@@ -787,6 +804,7 @@ impl Corrections {
                 system: &mut self.system,
                 rhs: &mut self.rhs,
                 active: &mut self.active,
+                slope: &mut self.slope,
             },
         );
         for (w, &l) in self.w.iter().zip(&self.lambda) {

@@ -107,7 +107,7 @@ struct Seed {
 }
 
 /// The bundled models and studies, made cheap to run: a study's model path made absolute and
-/// its grid, samples and speeds reduced.
+/// its grid, samples, speeds and time-domain records reduced.
 fn seeds(root: &Path) -> Vec<Seed> {
     let mut out = Vec::new();
     for (folder, study) in [("models", false), ("studies", true)] {
@@ -129,6 +129,12 @@ fn seeds(root: &Path) -> Vec<Seed> {
                     .replace("points: 500", "points: 40");
                 text = text.replace("samples: 4096", "samples: 3");
                 text = text.replace("speeds_kmh: [40, 50, 60]", "speeds_kmh: [60]");
+                text = text
+                    .replace("time_domain: {duration_s: 60,", "time_domain: {duration_s: 5,")
+                    .replace(
+                        "time_domain: {lift_off: all}",
+                        "time_domain: {duration_s: 5, lift_off: all}",
+                    );
             }
             out.push(Seed {
                 name: p.file_stem().unwrap_or_default().to_string_lossy().into_owned(),

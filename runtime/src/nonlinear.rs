@@ -205,6 +205,8 @@ pub struct Workspace<'a> {
     pub rhs: &'a mut [f64],
     /// `m`.
     pub active: &'a mut [usize],
+    /// `m`.
+    pub slope: &'a mut [f64],
 }
 
 /// Solves `λ = φ(y_lin + S λ)` for the `m` elements by the active-set iteration of the module
@@ -223,35 +225,38 @@ pub fn solve(
 ) -> bool {
     let m = elements.len();
     for _ in 0..2 * m + 4 {
+        // The elements whose segment is not zero, with the segment's line.
         let mut k = 0;
         for i in 0..m {
             let (b, a) = elements[i].law.line(segments[i]);
             if b != 0.0 || a != 0.0 {
                 work.active[k] = i;
+                work.slope[k] = b;
+                work.rhs[k] = a + b * y_lin[i];
                 k += 1;
             }
         }
-        lambda.fill(0.0);
         if k > 0 {
             for ri in 0..k {
-                let i = work.active[ri];
-                let (b, a) = elements[i].law.line(segments[i]);
+                let (i, b) = (work.active[ri], work.slope[ri]);
                 for ci in 0..k {
                     let identity = if ri == ci { 1.0 } else { 0.0 };
                     work.system[ri * k + ci] = identity - b * s[i * m + work.active[ci]];
                 }
-                work.rhs[ri] = a + b * y_lin[i];
             }
             if !solve_small(&mut work.system[..k * k], &mut work.rhs[..k], k) {
                 return false;
             }
-            for ri in 0..k {
-                lambda[work.active[ri]] = work.rhs[ri];
-            }
         }
+        lambda.fill(0.0);
+        for ri in 0..k {
+            lambda[work.active[ri]] = work.rhs[ri];
+        }
+        // Every element's value at the corrected state (only the active corrections move it).
         let mut changed = false;
         for i in 0..m {
-            let shift: f64 = (0..m).map(|j| s[i * m + j] * lambda[j]).sum();
+            let row = &s[i * m..(i + 1) * m];
+            let shift: f64 = (0..k).map(|ri| row[work.active[ri]] * work.rhs[ri]).sum();
             y[i] = y_lin[i] + shift;
             let seg = elements[i].law.segment(y[i]);
             changed |= seg != segments[i];
@@ -315,6 +320,9 @@ pub struct Elements<const N: usize, const E: usize> {
 #[derive(Debug, Clone)]
 pub struct Fixed<const N: usize, const E: usize> {
     elements: Elements<N, E>,
+    /// Per element, the coordinates its reading row touches (the first `touched[e]`).
+    nonzero: [[usize; N]; E],
+    touched: [usize; E],
     w: [SVector<f64, N>; E],
     /// `Sᵀ`: its column-major storage is `S` row-major, as [`solve`] reads it.
     s_rows: SMatrix<f64, E, E>,
@@ -327,6 +335,7 @@ pub struct Fixed<const N: usize, const E: usize> {
     system: SMatrix<f64, E, E>,
     rhs: [f64; E],
     active: [usize; E],
+    slope: [f64; E],
     scheme: Scheme,
 }
 
@@ -342,8 +351,20 @@ impl<const N: usize, const E: usize> Fixed<N, E> {
         let s_rows = SMatrix::<f64, E, E>::from_fn(|j, i| {
             elements.elements[i].step_gain(&scheme) * elements.reading[i].dot(&w[j])
         });
+        let mut nonzero = [[0; N]; E];
+        let mut touched = [0; E];
+        for e in 0..E {
+            for k in 0..N {
+                if elements.reading[e][k] != 0.0 {
+                    nonzero[e][touched[e]] = k;
+                    touched[e] += 1;
+                }
+            }
+        }
         Fixed {
             elements,
+            nonzero,
+            touched,
             w,
             s_rows,
             segments: [0; E],
@@ -353,6 +374,7 @@ impl<const N: usize, const E: usize> Fixed<N, E> {
             system: SMatrix::zeros(),
             rhs: [0.0; E],
             active: [0; E],
+            slope: [0.0; E],
             scheme,
         }
     }
@@ -382,13 +404,16 @@ impl<const N: usize, const E: usize> Fixed<N, E> {
         next: &mut SVector<f64, N>,
     ) {
         for (i, e) in self.elements.elements.iter().enumerate() {
+            // A reading row touches a few coordinates (a deflection, an axle): its nonzeros.
             let row = &self.elements.reading[i];
-            let readings = Readings {
-                q: row.dot(q),
-                v: row.dot(v),
-                a: row.dot(a),
-                predicted: row.dot(next),
-            };
+            let mut r = Readings::default();
+            for &k in &self.nonzero[i][..self.touched[i]] {
+                r.q += row[k] * q[k];
+                r.v += row[k] * v[k];
+                r.a += row[k] * a[k];
+                r.predicted += row[k] * next[k];
+            }
+            let readings = r;
             self.y_lin[i] = e.predicted(&self.scheme, &readings, road, road_rate);
         }
         let _settled = solve(
@@ -402,6 +427,7 @@ impl<const N: usize, const E: usize> Fixed<N, E> {
                 system: self.system.as_mut_slice(),
                 rhs: &mut self.rhs,
                 active: &mut self.active,
+                slope: &mut self.slope,
             },
         );
         for (w, &l) in self.w.iter().zip(&self.lambda) {
@@ -466,7 +492,7 @@ mod tests {
         let s = [-0.5, -0.2, -0.2, -0.4];
         let y_lin = [-3.0, 1.0];
         let (mut seg, mut lambda, mut y) = ([1, 1], [0.0; 2], [0.0; 2]);
-        let (mut system, mut rhs, mut active) = ([0.0; 4], [0.0; 2], [0; 2]);
+        let (mut system, mut rhs, mut active, mut slope) = ([0.0; 4], [0.0; 2], [0; 2], [0.0; 2]);
         let ok = solve(
             &elements,
             &s,
@@ -478,6 +504,7 @@ mod tests {
                 system: &mut system,
                 rhs: &mut rhs,
                 active: &mut active,
+                slope: &mut slope,
             },
         );
         assert!(ok);
