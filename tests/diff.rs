@@ -514,7 +514,7 @@ fn bad_inputs_are_clear_errors() {
     let out = run(&["diff", "no/such/file.yaml", QUARTER]);
     assert_eq!(out.status.code(), Some(1));
     assert!(
-        text(&out.stderr).contains("old model 'no/such/file.yaml'"),
+        text(&out.stderr).contains("cannot read 'no/such/file.yaml' (the old model)"),
         "{}",
         text(&out.stderr)
     );

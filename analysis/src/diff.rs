@@ -81,7 +81,7 @@ impl fmt::Display for DiffError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             DiffError::Read { side, spec, message } => {
-                write!(f, "the {} model '{spec}' cannot be read: {message}", side.name())
+                write!(f, "cannot read '{spec}' (the {} model): {message}", side.name())
             }
             DiffError::Invalid {
                 side,
