@@ -206,7 +206,7 @@ fn unknown_key_without_a_close_match_lists_the_allowed_keys() {
         "error: unknown key 'colour'
   --> demo.yaml:8:40
    = at: bodies.body.colour
-   = hint: allowed keys: mass, pitch_inertia, cg, motions, description
+   = hint: allowed keys: mass, pitch_inertia, roll_inertia, inertia_xy, cg, motions, description
 1 error in demo.yaml",
     );
 }
@@ -506,7 +506,7 @@ fn unknown_output_kind_lists_the_kinds() {
         "error: unknown output kind 'vertical_jerk'
   --> demo.yaml:12:16
    = at: outputs.jerk.kind
-   = hint: one of: vertical_acceleration, fore_aft_acceleration, vertical_displacement, suspension_deflection, dynamic_tire_force, pitch_acceleration, relative_displacement, suspension_velocity, articulation_angle, joint_force
+   = hint: one of: vertical_acceleration, fore_aft_acceleration, vertical_displacement, suspension_deflection, dynamic_tire_force, pitch_acceleration, relative_displacement, suspension_velocity, articulation_angle, joint_force, roll_acceleration
 1 error in demo.yaml",
     );
 }
@@ -1185,7 +1185,7 @@ error: a bare number (0.1) has no unit; this field needs a length (m)
 error: unknown output kind 'vertical_jerk'
   --> {file}:21:16
    = at: outputs.jerk.kind
-   = hint: one of: vertical_acceleration, fore_aft_acceleration, vertical_displacement, suspension_deflection, dynamic_tire_force, pitch_acceleration, relative_displacement, suspension_velocity, articulation_angle, joint_force
+   = hint: one of: vertical_acceleration, fore_aft_acceleration, vertical_displacement, suspension_deflection, dynamic_tire_force, pitch_acceleration, relative_displacement, suspension_velocity, articulation_angle, joint_force, roll_acceleration
 error: unknown key 'descripton'
   --> {file}:22:1
    = at: descripton
@@ -1583,5 +1583,80 @@ fn nonlinear_laws_are_checked_at_the_values() {
    = at: axles.wheel.suspension.damping.rebound
    = hint: check the value and sign of the coefficient
 1 error in demo.yaml",
+    );
+}
+
+/// Every new key of the three-dimensional format (issue 13) broken once in one file: each
+/// mistake is reported in one run, at its key, with a hint.
+#[test]
+fn full_vehicle_keys_report_every_problem_at_once() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bad_models/full_vehicle_errors.yaml");
+    let Err(LoadError::Invalid(d)) = load_file(&path) else {
+        panic!("full_vehicle_errors.yaml must be invalid");
+    };
+    let file = path.display().to_string();
+    let expected = format!(
+        "error: body 'tractor' rolls but has no `roll_inertia`
+  --> {file}:15:12
+   = at: bodies.tractor
+   = hint: give its roll moment of inertia about the CG, e.g. `roll_inertia: I_x`
+error: the product of inertia couples pitch and roll, but body 'trailer' does not both pitch and roll
+  --> {file}:16:51
+   = at: bodies.trailer.inertia_xy
+   = hint: add pitch and roll to the body's motions, or remove `inertia_xy`
+error: both bodies of joint 'fifth_wheel' roll: say how the joint treats roll
+  --> {file}:19:3
+   = at: joints.fifth_wheel
+   = hint: `roll: coupled` (equal roll angles: a fifth wheel's plate carries the roll moment) or `roll: free` (the second body rolls about the joint, as about a kingpin)
+error: unknown joint roll 'lock'
+  --> {file}:20:69
+   = at: joints.hitch.roll
+   = hint: one of: coupled, free
+error: a beam axle needs `roll_inertia` as well as `track`
+  --> {file}:22:10
+   = at: axles.front
+   = hint: a solid beam axle has a track (its wheels at ± half of it) and a roll inertia; an independent wheel has neither (place it with `y`)
+error: lift-off of a beam axle's wheels is not supported yet
+  --> {file}:23:131
+   = at: axles.rear.tire.lift_off
+   = hint: remove `lift_off` (the time domain then runs the linear tire)
+error: a beam axle has a contact at each wheel
+  --> {file}:24:80
+   = at: axles.middle.contact
+   = hint: write `contact: {{left: NAME, right: NAME}}`, or leave it out for `<axle>_left`, `<axle>_right`
+error: a single-wheel axle has one spring: `track` is for a beam axle's pair
+  --> {file}:25:79
+   = at: axles.single.suspension.track
+   = hint: make the axle a beam axle (`track` and `roll_inertia` on the axle), or remove this
+error: axle 'single' does not roll, so a point on it moves with its centre
+  --> {file}:27:69
+   = at: springs.extra.to.y
+   = hint: name the axle alone (`single`), or make it a beam axle
+error: axle 'single' is not a beam axle, so it has no roll for a bar to resist
+  --> {file}:29:30
+   = at: anti_roll_bars.bar.axle
+   = hint: give the axle `track` and `roll_inertia`
+error: anti-roll bar 'bar2' needs `link_spacing` with torsional_stiffness, arm
+  --> {file}:30:9
+   = at: anti_roll_bars.bar2
+   = hint: the bar's roll stiffness is torsional_stiffness · (link_spacing / arm)²
+error: this is a beam axle with a tire at each wheel: name the wheel
+  --> {file}:32:48
+   = at: outputs.rear_force.axle
+   = hint: write `contact: rear_left` or `contact: rear_right` instead of `axle`
+error: unknown contact 'rear_lft'
+  --> {file}:33:52
+   = at: outputs.bad_contact.contact
+   = hint: did you mean 'rear_left'?
+error: this body does not roll, so its roll acceleration is zero
+  --> {file}:34:44
+   = at: outputs.no_roll.body
+   = hint: add roll to the body's motions (with `roll_inertia`), or name a body that rolls
+14 errors in {file}"
+    );
+    let got = d.to_string();
+    assert!(
+        got == expected,
+        "diagnostics differ\n--- got:\n{got}\n--- expected:\n{expected}"
     );
 }

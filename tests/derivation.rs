@@ -10,7 +10,7 @@ use nalgebra::{DMatrix, DVector};
 use ridegen_analysis::interpreted::InterpretedModel;
 use ridegen_model_spec::derive::{Derivation, SymMatrix, derive};
 use ridegen_model_spec::spec::{
-    Anchor, Body, ForeAft, JointKind, Model, Motion, ParameterSet, load, load_file,
+    Anchor, Body, ForeAft, JointKind, JointRoll, Model, Motion, ParameterSet, load, load_file,
 };
 use ridegen_model_spec::symbolic::Expr;
 use std::collections::HashMap;
@@ -300,6 +300,7 @@ fn every_bundled_model_is_symmetric_with_positive_definite_mass() {
 struct Weight {
     body: Option<usize>,
     x: f64,
+    y: f64,
     w: f64,
 }
 
@@ -313,32 +314,42 @@ fn weights(model: &Model, p: &ParameterSet) -> Vec<Weight> {
         .map(|(i, b)| Weight {
             body: Some(i),
             x: eval(&b.cg_x.expr, p),
+            y: eval(&b.cg_y.expr, p),
             w: g * eval(&b.mass.expr, p),
         })
         .collect();
     out.extend(model.axles.iter().map(|a| Weight {
         body: Some(a.body),
         x: eval(&a.x.expr, p),
+        y: eval(&a.y.expr, p),
         w: g * eval(&a.mass.expr, p),
     }));
     out
 }
 
-/// (parent body, station, static load) of every tire, from `static_equilibrium`.
-fn contact_loads(d: &Derivation, p: &ParameterSet) -> Vec<(usize, f64, f64)> {
+/// (parent body, station, static load, lateral position) of every tire, from
+/// `static_equilibrium`; the lateral position from the axle's fields (a beam axle's left wheel
+/// at `y + track/2`, its right at `y − track/2`).
+fn contact_loads(d: &Derivation, p: &ParameterSet) -> Vec<(usize, f64, f64, f64)> {
     let im = InterpretedModel::new(d, p).expect("evaluates");
     let eq = im.static_equilibrium().expect("static equilibrium");
-    assert_eq!(eq.contact_loads.len(), d.model.axles.len());
+    let wheels: usize = d.model.axles.iter().map(|a| if a.rolls() { 2 } else { 1 }).sum();
+    assert_eq!(eq.contact_loads.len(), wheels);
     eq.contact_loads
         .iter()
         .map(|(name, load)| {
-            let axle = d
+            let (axle, side) = d
                 .model
                 .axles
                 .iter()
-                .find(|a| a.contact == *name)
+                .find_map(|a| a.wheels.iter().position(|w| w.contact == *name).map(|w| (a, w)))
                 .unwrap_or_else(|| panic!("contact {name} belongs to no axle"));
-            (axle.body, eval(&axle.x.expr, p), *load)
+            let y = eval(&axle.y.expr, p)
+                + axle.beam.as_ref().map_or(0.0, |b| {
+                    let half = eval(&b.track.expr, p) / 2.0;
+                    if side == 0 { half } else { -half }
+                });
+            (axle.body, eval(&axle.x.expr, p), *load, y)
         })
         .collect()
 }
@@ -352,6 +363,8 @@ fn hand_total_mass(file: &str, p: &ParameterSet) -> f64 {
         | "tractor_semitrailer_nonlinear.yaml" => &["m_t", "m_s", "m_1", "m_2", "m_3", "m_4", "m_5", "m_6"],
         // The frame is m_t − m_cab − m_seat, so neither the cab nor the seat adds mass.
         "tractor_suspended_cab.yaml" => &["m_t", "m_s", "m_1", "m_2", "m_3", "m_4", "m_5", "m_6"],
+        "tractor_semitrailer_3d.yaml" => &["m_t", "m_s", "m_1", "m_2", "m_3", "m_4", "m_5", "m_6"],
+        "rigid_truck_cab_3d.yaml" => &["m_c", "m_cab", "m_fa", "m_ra"],
         other => panic!("add the masses of {other} to hand_total_mass"),
     };
     names.iter().map(|n| param(p, n)).sum()
@@ -377,6 +390,14 @@ fn assert_global_balance(name: &str, d: &Derivation, p: &ParameterSet) {
     assert!(
         (moment_loads - moment_weights).abs() <= 1e-9 * total * span,
         "{name}: moments about the front axle: loads {moment_loads} N·m, weights {moment_weights} N·m"
+    );
+    // Moments about the centre line (a rigid roll of the whole vehicle deforms no spring either).
+    let width = loads.iter().map(|l| l.3.abs()).fold(1.0, f64::max);
+    let roll_loads: f64 = loads.iter().map(|l| l.2 * l.3).sum();
+    let roll_weights: f64 = w.iter().map(|w| w.w * w.y).sum();
+    assert!(
+        (roll_loads - roll_weights).abs() <= 1e-9 * total * width,
+        "{name}: moments about the centre line: loads {roll_loads} N·m, weights {roll_weights} N·m"
     );
     for l in &loads {
         assert!(l.2 > 0.0, "{name}: a tire is in tension ({} N)", l.2);
@@ -677,6 +698,7 @@ fn motion_name(m: Motion) -> &'static str {
         Motion::Bounce => "bounce",
         Motion::Pitch => "pitch",
         Motion::ForeAft => "fore_aft",
+        Motion::Roll => "roll",
     }
 }
 
@@ -707,6 +729,10 @@ impl<'a> FullKinematics<'a> {
         for a in &d.model.axles {
             expected += 1;
             assert!(index.contains_key(&format!("{}.bounce", a.name)));
+            if a.rolls() {
+                expected += 1;
+                assert!(index.contains_key(&format!("{}.roll", a.name)));
+            }
         }
         assert_eq!(index.len(), expected, "full coordinates {:?}", d.full_coordinates);
         FullKinematics {
@@ -726,8 +752,14 @@ impl<'a> FullKinematics<'a> {
         self.index[&format!("{}.bounce", self.model.axles[axle].name)]
     }
 
-    /// Row of the vertical displacement `z + (x − x_g) θ` of a body point at station `x`.
-    fn body_vertical(&self, body: usize, x: f64) -> DVector<f64> {
+    fn axle_roll_coordinate(&self, axle: usize) -> Option<usize> {
+        let a = &self.model.axles[axle];
+        a.rolls().then(|| self.index[&format!("{}.roll", a.name)])
+    }
+
+    /// Row of the vertical displacement `z + (x − x_g) θ + (y − y_g) φ` of a body point at
+    /// station `x`, lateral position `y`.
+    fn body_vertical(&self, body: usize, x: f64, y: f64) -> DVector<f64> {
         let b = &self.model.bodies[body];
         let mut r = DVector::zeros(self.n);
         if let Some(i) = self.body_coordinate(b, Motion::Bounce) {
@@ -736,7 +768,38 @@ impl<'a> FullKinematics<'a> {
         if let Some(i) = self.body_coordinate(b, Motion::Pitch) {
             r[i] += x - eval(&b.cg_x.expr, self.p);
         }
+        if let Some(i) = self.body_coordinate(b, Motion::Roll) {
+            r[i] += y - eval(&b.cg_y.expr, self.p);
+        }
         r
+    }
+
+    /// Row of the vertical displacement `z_a + (y − y_a) φ_a` of an axle's point at `y`.
+    fn axle_vertical(&self, axle: usize, y: f64) -> DVector<f64> {
+        let mut r = DVector::zeros(self.n);
+        r[self.axle_coordinate(axle)] = 1.0;
+        if let Some(i) = self.axle_roll_coordinate(axle) {
+            r[i] += y - eval(&self.model.axles[axle].y.expr, self.p);
+        }
+        r
+    }
+
+    /// Each tire as (axle, row of its upper end's vertical displacement), in contact order: a
+    /// single wheel at the axle's `y`, a beam axle's left wheel at `y + track/2`, then its right.
+    fn wheels(&self) -> Vec<(usize, DVector<f64>)> {
+        let mut out = Vec::new();
+        for (a, axle) in self.model.axles.iter().enumerate() {
+            let y = eval(&axle.y.expr, self.p);
+            match &axle.beam {
+                None => out.push((a, self.axle_vertical(a, y))),
+                Some(beam) => {
+                    let half = eval(&beam.track.expr, self.p) / 2.0;
+                    out.push((a, self.axle_vertical(a, y + half)));
+                    out.push((a, self.axle_vertical(a, y - half)));
+                }
+            }
+        }
+        out
     }
 
     /// Row of the fore-aft displacement `x − (z − z_g) θ` of a body point at height `z`.
@@ -754,7 +817,10 @@ impl<'a> FullKinematics<'a> {
 
     fn anchor(&self, a: &Anchor) -> DVector<f64> {
         match a {
-            Anchor::Body { body, x } => self.body_vertical(*body, eval(&x.expr, self.p)),
+            Anchor::Body { body, x, y } => {
+                self.body_vertical(*body, eval(&x.expr, self.p), eval(&y.expr, self.p))
+            }
+            Anchor::AxlePoint { axle, y } => self.axle_vertical(*axle, eval(&y.expr, self.p)),
             Anchor::Axle(i) => {
                 let mut r = DVector::zeros(self.n);
                 r[self.axle_coordinate(*i)] = 1.0;
@@ -779,11 +845,23 @@ impl<'a> FullKinematics<'a> {
                 let inertia = b.pitch_inertia.as_ref().expect("a pitching body has an inertia");
                 m[(i, i)] += eval(&inertia.expr, self.p);
             }
+            // Roll inertia, and the product of inertia: T ∋ ½ I_x φ̇² + I_xy φ̇ θ̇.
+            if let Some(i) = self.body_coordinate(b, Motion::Roll) {
+                let inertia = b.roll_inertia.as_ref().expect("a rolling body has an inertia");
+                m[(i, i)] += eval(&inertia.expr, self.p);
+                if let (Some(j), Some(ixy)) = (self.body_coordinate(b, Motion::Pitch), &b.inertia_xy) {
+                    m[(i, j)] += eval(&ixy.expr, self.p);
+                    m[(j, i)] += eval(&ixy.expr, self.p);
+                }
+            }
         }
         for (a, axle) in self.model.axles.iter().enumerate() {
             let mass = eval(&axle.mass.expr, self.p);
             let i = self.axle_coordinate(a);
             m[(i, i)] += mass;
+            if let (Some(r), Some(beam)) = (self.axle_roll_coordinate(a), &axle.beam) {
+                m[(r, r)] += eval(&beam.roll_inertia.expr, self.p);
+            }
             if let Some(j) = self.body_coordinate(&self.model.bodies[axle.body], Motion::ForeAft) {
                 m[(j, j)] += mass;
             }
@@ -803,33 +881,46 @@ impl<'a> FullKinematics<'a> {
             let r = self.anchor(&e.from) - self.anchor(&e.to);
             k += (&r * r.transpose()) * eval(&e.coefficient.expr, self.p);
         }
-        for (a, axle) in self.model.axles.iter().enumerate() {
+        for (a, row) in self.wheels() {
+            let axle = &self.model.axles[a];
             let tire = if stiffness {
                 Some(&axle.tire.stiffness)
             } else {
                 axle.tire.damping.as_ref()
             };
             if let Some(t) = tire {
-                let i = self.axle_coordinate(a);
-                k[(i, i)] += eval(&t.expr, self.p);
+                k += (&row * row.transpose()) * eval(&t.expr, self.p);
+            }
+        }
+        // Anti-roll bars: ½ k_φ (φ_body − φ_axle)².
+        if stiffness {
+            for bar in &self.model.anti_roll_bars {
+                let mut r: DVector<f64> = DVector::zeros(self.n);
+                r[self
+                    .body_coordinate(&self.model.bodies[bar.body], Motion::Roll)
+                    .unwrap()] += 1.0;
+                r[self.axle_roll_coordinate(bar.axle).unwrap()] -= 1.0;
+                k += (&r * r.transpose()) * eval(&bar.stiffness.expr, self.p);
             }
         }
         k
     }
 
-    /// Road-input matrix: the tire of axle a pulls its axle with `c_t r_a`.
+    /// Road-input matrix: the tire of contact j pulls its wheel's upper end with `c_t r_j`.
     fn inputs(&self, d: &Derivation, stiffness: bool) -> DMatrix<f64> {
+        let wheels = self.wheels();
+        assert_eq!(wheels.len(), d.inputs.len(), "one road input per tire");
         let mut k = DMatrix::zeros(self.n, d.inputs.len());
-        for (j, r) in d.inputs.iter().enumerate() {
-            let axle = &self.model.axles[r.axle];
-            assert_eq!(axle.contact, r.name);
+        for (j, (r, (a, row))) in d.inputs.iter().zip(&wheels).enumerate() {
+            assert_eq!(r.axle, *a, "contact {} is on its axle", r.name);
+            let axle = &self.model.axles[*a];
             let tire = if stiffness {
                 Some(&axle.tire.stiffness)
             } else {
                 axle.tire.damping.as_ref()
             };
             if let Some(t) = tire {
-                k[(self.axle_coordinate(r.axle), j)] = eval(&t.expr, self.p);
+                k.set_column(j, &(row * eval(&t.expr, self.p)));
             }
         }
         k
@@ -840,14 +931,29 @@ impl<'a> FullKinematics<'a> {
         let mut rows: Vec<DVector<f64>> = Vec::new();
         for j in &self.model.joints {
             let [a, b] = j.bodies;
-            let (x, z) = (eval(&j.x.expr, self.p), eval(&j.z.expr, self.p));
+            let (x, y, z) = (
+                eval(&j.x.expr, self.p),
+                eval(&j.y.expr, self.p),
+                eval(&j.z.expr, self.p),
+            );
             let both_fore_aft =
                 self.model.bodies[a].has(Motion::ForeAft) && self.model.bodies[b].has(Motion::ForeAft);
             if j.kind == JointKind::Pin {
-                rows.push(self.body_vertical(a, x) - self.body_vertical(b, x));
+                rows.push(self.body_vertical(a, x, y) - self.body_vertical(b, x, y));
             }
             if both_fore_aft {
                 rows.push(self.body_fore_aft(a, z) - self.body_fore_aft(b, z));
+            }
+            // `roll: coupled`: equal roll angles.
+            if j.roll == Some(JointRoll::Coupled) {
+                let roll = |body: usize| {
+                    let mut r = DVector::zeros(self.n);
+                    r[self
+                        .body_coordinate(&self.model.bodies[body], Motion::Roll)
+                        .unwrap()] = 1.0;
+                    r
+                };
+                rows.push(roll(a) - roll(b));
             }
         }
         let fore_aft: Vec<usize> = (0..self.model.bodies.len())

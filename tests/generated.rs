@@ -16,6 +16,8 @@ ridegen::model!(QuarterCar, "models/quarter_car.yaml");
 ridegen::model!(TractorSemitrailer, "models/tractor_semitrailer.yaml");
 ridegen::model!(TractorSuspendedCab, "models/tractor_suspended_cab.yaml");
 ridegen::model!(ArticulatedOutputs, "tests/models/articulated_outputs.yaml");
+ridegen::model!(TractorSemitrailer3d, "models/tractor_semitrailer_3d.yaml");
+ridegen::model!(RigidTruckCab3d, "models/rigid_truck_cab_3d.yaml");
 ridegen::model!(
     Inline,
     yaml = "model: inline\nparameters:\n  m: {value: 1, unit: kg, source: test}\n  k: {value: 4, unit: N/m, source: test}\n  kt: {value: 40, unit: N/m, source: test}\n  mu: {value: 0.1, unit: kg, source: test}\nbodies:\n  b: {mass: m, motions: [bounce]}\naxles:\n  w: {body: b, x: 0, mass: mu, suspension: {stiffness: k}, tire: {stiffness: kt}}\n"
@@ -214,6 +216,22 @@ fn tractor_semitrailer_generated_matches_interpreted() {
 fn suspended_cab_generated_matches_interpreted() {
     check_model::<TractorSuspendedCab, 12, 6, 19>(
         "models/tractor_suspended_cab.yaml",
+        |p, n, v| p.set(n, v).expect("known"),
+        |p, n| p.get(n).expect("known"),
+    );
+}
+
+/// Three-dimensional models (roll, beam axles, two tracks, anti-roll bars) through the
+/// generated solver.
+#[test]
+fn three_dimensional_models_generated_match_interpreted() {
+    check_model::<TractorSemitrailer3d, 16, 12, 17>(
+        "models/tractor_semitrailer_3d.yaml",
+        |p, n, v| p.set(n, v).expect("known"),
+        |p, n| p.get(n).expect("known"),
+    );
+    check_model::<RigidTruckCab3d, 10, 4, 8>(
+        "models/rigid_truck_cab_3d.yaml",
         |p, n, v| p.set(n, v).expect("known"),
         |p, n| p.get(n).expect("known"),
     );

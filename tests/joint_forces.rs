@@ -107,10 +107,13 @@ impl<'a> Motion1<'a> {
         match a {
             Anchor::Ground => C::new(0.0, 0.0),
             Anchor::Axle(i) => self.coord(&format!("{}.bounce", m.axles[*i].name)),
-            Anchor::Body { body, x } => {
+            Anchor::Body { body, x, .. } => {
                 let b = &m.bodies[*body];
                 self.coord(&format!("{}.bounce", b.name))
                     + self.coord(&format!("{}.pitch", b.name)) * (value(x, p) - value(&b.cg_x, p))
+            }
+            Anchor::AxlePoint { .. } => {
+                panic!("this reference kinematics is the pitch plane's: no beam axles")
             }
         }
     }
@@ -196,7 +199,7 @@ fn check_newton_euler(file: &str) {
                         let delta = mo.anchor(&m, &p, &e.from) - mo.anchor(&m, &p, &e.to);
                         let tension = if is_spring { delta * k } else { mo.rate(delta) * k };
                         for (end, sign) in [(&e.from, -1.0), (&e.to, 1.0)] {
-                            if let Anchor::Body { body, x } = end
+                            if let Anchor::Body { body, x, .. } = end
                                 && *body == bi
                             {
                                 fz += tension * sign;

@@ -275,7 +275,8 @@ pub fn contact_offsets(model: &Model, params: &ParameterSet) -> Result<Vec<(Stri
                 axle: axle.name.clone(),
                 reason: e.to_string(),
             })?;
-        stations.push((axle.contact.clone(), x));
+        // Every wheel of the axle is at its station (a beam axle's two, in order).
+        stations.extend(axle.wheels.iter().map(|w| (w.contact.clone(), x)));
     }
     let front = stations.iter().map(|(_, x)| *x).fold(f64::NEG_INFINITY, f64::max);
     Ok(stations.into_iter().map(|(n, x)| (n, front - x)).collect())
@@ -283,13 +284,13 @@ pub fn contact_offsets(model: &Model, params: &ParameterSet) -> Result<Vec<(Stri
 
 /// The weighting ridegen applies by default to an output of the given kind (ISO 2631-1:1997,
 /// seated, Table 1): Wk for vertical acceleration, Wd for fore-aft acceleration, We for pitch
-/// (rotational) acceleration; none for the others (they are not accelerations a person feels).
+/// and roll (rotational) acceleration; none for the others (they are not accelerations a person feels).
 /// Exhaustive: a new kind must say.
 pub fn default_weighting(kind: OutputQuantity) -> Option<Weighting> {
     match kind {
         OutputQuantity::VerticalAcceleration => Some(Weighting::Wk),
         OutputQuantity::ForeAftAcceleration => Some(Weighting::Wd),
-        OutputQuantity::PitchAcceleration => Some(Weighting::We),
+        OutputQuantity::PitchAcceleration | OutputQuantity::RollAcceleration => Some(Weighting::We),
         OutputQuantity::VerticalDisplacement
         | OutputQuantity::SuspensionDeflection
         | OutputQuantity::DynamicTireForce

@@ -642,8 +642,8 @@ pub struct DenseStepper {
 #[derive(Debug, Clone)]
 pub struct Corrections {
     names: Vec<(String, &'static str)>,
-    /// Per element, the index of the tire output it corrects: its axle.
-    lift_off_axle: Vec<Option<usize>>,
+    /// Per element, the contact of the tire whose output it corrects.
+    lift_off_contact: Vec<Option<usize>>,
     elements: Vec<nonlinear::Element>,
     /// `R` per element, its nonzero `(coordinate, coefficient)`s.
     reading: Vec<Vec<(usize, f64)>>,
@@ -707,7 +707,7 @@ impl Corrections {
         let m = d.nonlinear.len();
         let mut c = Corrections {
             names: Vec::with_capacity(m),
-            lift_off_axle: Vec::with_capacity(m),
+            lift_off_contact: Vec::with_capacity(m),
             elements: Vec::with_capacity(m),
             reading: Vec::with_capacity(m),
             w: Vec::with_capacity(m),
@@ -732,7 +732,7 @@ impl Corrections {
             };
             c.elements.push(element(num, offset).ok_or(())?);
             c.names.push((e.name.clone(), e.kind.state()));
-            c.lift_off_axle.push(match e.kind {
+            c.lift_off_contact.push(match e.kind {
                 NonlinearKind::LiftOff(a) => Some(a),
                 _ => None,
             });
@@ -860,7 +860,7 @@ impl DenseStepper {
                 let c = corrections.as_ref()?;
                 match &model.derivation.model.outputs.get(o)?.kind {
                     ridegen_model_spec::spec::OutputKind::DynamicTireForce(a) => {
-                        c.lift_off_axle.iter().position(|t| *t == Some(*a))
+                        c.lift_off_contact.iter().position(|t| *t == Some(*a))
                     }
                     _ => None,
                 }

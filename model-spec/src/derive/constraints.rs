@@ -76,6 +76,23 @@ fn constraint_rows(model: &Model, kin: &Kinematics) -> Vec<Row> {
             joint: Some((row.joint, row.component)),
         });
     }
+    // A roll-coupled joint: the two bodies' roll angles are equal (its moment is not reported
+    // as a joint force).
+    for joint in &model.joints {
+        if joint.roll == Some(crate::kinds::JointRoll::Coupled) {
+            let [a, b] = joint.bodies;
+            let roll = |body| kin.coordinate(CoordinateId::Body(body, Motion::Roll));
+            rows.push(Row {
+                lin: roll(a).sub(&roll(b)),
+                origin: Origin {
+                    what: format!("the roll coupling of joint '{}'", joint.name),
+                    pos: joint.pos,
+                    path: format!("joints.{}.roll", joint.name),
+                },
+                joint: None,
+            });
+        }
+    }
     let fore_aft_bodies: Vec<usize> = (0..model.bodies.len())
         .filter(|&i| model.bodies[i].has(Motion::ForeAft))
         .collect();
@@ -126,7 +143,7 @@ fn constraint_rows(model: &Model, kin: &Kinematics) -> Vec<Row> {
 /// bounce, not the tractor's, follows from the fifth wheel).
 fn preference(model: &Model) -> Vec<CoordinateId> {
     let mut p = Vec::new();
-    for m in [Motion::ForeAft, Motion::Bounce, Motion::Pitch] {
+    for m in [Motion::ForeAft, Motion::Bounce, Motion::Pitch, Motion::Roll] {
         for b in (0..model.bodies.len()).rev() {
             if model.bodies[b].has(m) {
                 p.push(CoordinateId::Body(b, m));

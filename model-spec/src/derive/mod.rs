@@ -2,16 +2,18 @@
 //!
 //! # Method
 //! 1. **Kinematics** (`kinematics`). Every physical displacement of the model — each body's
-//!    bounce `z`, pitch `θ` and fore-aft `x` as declared, each axle's bounce — is a *full*
-//!    coordinate. Small motions: a body point at station `x_p`, height `z_p` moves vertically
-//!    by `z + (x_p − x_g) θ` and fore-aft by `x − (z_p − z_g) θ`. An axle moves fore-aft with
+//!    bounce `z`, pitch `θ`, roll `φ` and fore-aft `x` as declared, each axle's bounce and a
+//!    beam axle's roll — is a *full* coordinate. Small motions: a body point at station `x_p`,
+//!    lateral `y_p`, height `z_p` moves vertically by `z + (x_p − x_g) θ + (y_p − y_g) φ` and
+//!    fore-aft by `x − (z_p − z_g) θ`; a beam axle's point at `y` by `z_a + (y − y_a) φ_a`. An axle moves fore-aft with
 //!    its parent body's CG (the paper's Eq. 6 lumps axle masses into m7, m8 the same way).
 //! 2. **Constraints** (`constraints`). Joints (pin: both components of the joint point
 //!    coincide; guide: fore-aft only) and the fore-aft treatment (momentum: `Σ m x = 0`;
 //!    locked: lead body `x = 0`) are linear equations `A q_full = 0`. Exact Gauss–Jordan
 //!    elimination solves them for the dependent coordinates, giving `q_full = J q`.
 //! 3. **Energies.** With `v = q̇`, road displacements `r` and rates `ṙ` as symbols:
-//!    `T = ½ Σ m (ẋ² + ż²) + ½ Σ I θ̇²`, `V = ½ Σ k Δ² + ½ Σ k_t (z_a − r)²`,
+//!    `T = ½ Σ m (ẋ² + ż²) + ½ Σ (I_y θ̇² + I_x φ̇² + 2 I_xy φ̇ θ̇)`,
+//!    `V = ½ Σ k Δ² + ½ Σ k_t (z_w − r)² + ½ Σ k_φ (φ_b − φ_a)²`,
 //!    `D = ½ Σ c Δ̇² + ½ Σ c_t (ż_a − ṙ)²`.
 //! 4. **Lagrange's equations** `d/dt ∂T/∂q̇ − ∂T/∂q + ∂D/∂q̇ + ∂V/∂q = 0` give, since T is a
 //!    quadratic form in `q̇` with constant coefficients, `M_ij = ∂²T/∂q̇_i∂q̇_j`,
@@ -64,6 +66,9 @@ pub struct RoadInput {
     pub name: String,
     /// Axle index in the model.
     pub axle: usize,
+    /// The contact's lateral position `y` (m, left positive), exact: 0 for every contact of a
+    /// pitch-plane model; a two-track road puts `y > 0` on its left track, `y < 0` on its right.
+    pub lateral: Expr,
     /// The contact's longitudinal station `x` (m, forward positive), exact in the parameters:
     /// its distance behind the front contact sets the wheelbase delay, and its derivative the
     /// delay's sensitivity to a geometry parameter.
@@ -158,7 +163,8 @@ pub struct Contact {
     pub name: String,
     /// Tire stiffness.
     pub tire_stiffness: Expr,
-    /// The axle's vertical displacement as coefficients of q.
+    /// The vertical displacement of the tire's upper end (the axle, or a beam axle's wheel) as
+    /// coefficients of q.
     pub axle_displacement: Vec<Expr>,
 }
 
@@ -261,7 +267,7 @@ pub struct NonlinearElement {
 /// What a [`NonlinearElement`] is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum NonlinearKind {
-    /// A tire with `lift_off: true`, by axle index: its force never pulls.
+    /// A tire with `lift_off: true`, by contact (road input) index: its force never pulls.
     LiftOff(usize),
     /// A damper with bound/rebound coefficients or a table, by damper index.
     Damper(usize),
@@ -331,12 +337,34 @@ pub(crate) fn energies(cx: &DeriveCx, nr: usize) -> Energies {
                 cx.direction(&kin.coordinate(CoordinateId::Body(i, Motion::Pitch))),
             );
         }
+        if let (true, Some(inertia)) = (b.has(Motion::Roll), &b.roll_inertia) {
+            kinetic.add(
+                &inertia.expr,
+                cx.direction(&kin.coordinate(CoordinateId::Body(i, Motion::Roll))),
+            );
+        }
+        // The product of inertia: `I_xy φ̇ θ̇ = ½ I_xy ((φ̇ + θ̇)² − φ̇² − θ̇²)`, three terms of
+        // the structured form.
+        if let (true, true, Some(ixy)) = (b.has(Motion::Roll), b.has(Motion::Pitch), &b.inertia_xy) {
+            let roll = kin.coordinate(CoordinateId::Body(i, Motion::Roll));
+            let pitch = kin.coordinate(CoordinateId::Body(i, Motion::Pitch));
+            let both = Lin(roll.0.iter().zip(&pitch.0).map(|(a, b)| a + b).collect());
+            kinetic.add(&ixy.expr, cx.direction(&both));
+            kinetic.add(&ixy.expr.neg(), cx.direction(&roll));
+            kinetic.add(&ixy.expr.neg(), cx.direction(&pitch));
+        }
     }
     for (a, axle) in model.axles.iter().enumerate() {
         kinetic.add(
             &axle.mass.expr,
             cx.direction(&kin.coordinate(CoordinateId::Axle(a))),
         );
+        if let Some(beam) = &axle.beam {
+            kinetic.add(
+                &beam.roll_inertia.expr,
+                cx.direction(&kin.coordinate(CoordinateId::AxleRoll(a))),
+            );
+        }
         if model.bodies[axle.body].has(Motion::ForeAft) {
             kinetic.add(
                 &axle.mass.expr,
@@ -392,19 +420,23 @@ pub fn derive(model: &Model) -> Result<Derivation, Diagnostics> {
             unit: match id {
                 CoordinateId::Body(_, m) => m.unit(),
                 CoordinateId::Axle(_) => "m",
+                CoordinateId::AxleRoll(_) => "rad",
             },
             free: matches!(id, CoordinateId::Body(_, Motion::ForeAft)) && model.fore_aft == ForeAft::Free,
         })
         .collect();
     let q: Vec<Symbol> = coordinates.iter().map(|c| q_symbol(&c.name)).collect();
     let inputs: Vec<RoadInput> = model
-        .axles
-        .iter()
-        .enumerate()
-        .map(|(i, a)| RoadInput {
-            name: a.contact.clone(),
-            axle: i,
-            station: a.x.expr.clone(),
+        .wheels()
+        .into_iter()
+        .map(|(i, w)| {
+            let a = &model.axles[i];
+            RoadInput {
+                name: a.wheels[w].contact.clone(),
+                axle: i,
+                lateral: a.wheels[w].y.clone(),
+                station: a.x.expr.clone(),
+            }
         })
         .collect();
 
@@ -434,13 +466,15 @@ pub fn derive(model: &Model) -> Result<Derivation, Diagnostics> {
         dissipation,
     } = energies(&reduced, nr);
     let contacts: Vec<Contact> = model
-        .axles
-        .iter()
-        .enumerate()
-        .map(|(a, axle)| Contact {
-            name: axle.contact.clone(),
-            tire_stiffness: axle.tire.stiffness.expr.clone(),
-            axle_displacement: reduce(&kin.coordinate(CoordinateId::Axle(a))),
+        .wheels()
+        .into_iter()
+        .map(|(a, w)| {
+            let axle = &model.axles[a];
+            Contact {
+                name: axle.wheels[w].contact.clone(),
+                tire_stiffness: axle.tire.stiffness.expr.clone(),
+                axle_displacement: reduce(&kin.wheel_vertical(a, w)),
+            }
         })
         .collect();
 

@@ -697,7 +697,7 @@ fn check_values(d: &Derivation, params: ParameterSet, values: &str, diags: &mut 
                                 let body = &d.model.bodies[b];
                                 (body.pos, format!("bodies.{}", body.name))
                             }
-                            crate::spec::CoordinateId::Axle(a) => {
+                            crate::spec::CoordinateId::Axle(a) | crate::spec::CoordinateId::AxleRoll(a) => {
                                 let axle = &d.model.axles[a];
                                 (axle.pos, format!("axles.{}", axle.name))
                             }

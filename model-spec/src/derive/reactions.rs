@@ -56,7 +56,7 @@ pub(crate) fn joint_forces(
         match id {
             CoordinateId::Body(b, Motion::Bounce) => (&g * &model.bodies[b].mass.expr).neg(),
             CoordinateId::Axle(a) => (&g * &model.axles[a].mass.expr).neg(),
-            CoordinateId::Body(..) => Expr::zero(),
+            CoordinateId::Body(..) | CoordinateId::AxleRoll(_) => Expr::zero(),
         }
     };
     // Row d of a full matrix times J: coefficients over the independent coordinates.

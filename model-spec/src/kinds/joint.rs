@@ -1,6 +1,9 @@
 //! Joints between two bodies at a point: a **pin** (a fifth wheel: both displacement
 //! components of the joint point coincide) or a vertical **guide** (only the fore-aft
-//! displacements coincide; vertical sliding is free).
+//! displacements coincide; vertical sliding is free). Where both bodies roll, the joint says
+//! how (`roll: coupled`: the two roll angles are equal, a fifth wheel's plate carrying the roll
+//! moment; `roll: free`: the second body rolls about the joint's longitudinal axis, as about a
+//! kingpin).
 //!
 //! Each joint contributes rows to the constraint equations `A q_full = 0`
 //! ([`crate::derive`] eliminates them exactly): `u_first(P) − u_second(P) = 0` for each
@@ -13,7 +16,7 @@ use crate::derive::kinematics::{Kinematics, Lin};
 use crate::reader::join;
 use crate::spec::CoordinateId;
 use crate::spec::load::OutputFields;
-use crate::spec::load::{Cx, Params, read_xz, resolve_body};
+use crate::spec::load::{Cx, Params, read_xyz, resolve_body};
 use crate::spec::{Body, Field, Model, Motion};
 use crate::yaml::{Node, Pos, Value};
 
@@ -25,6 +28,15 @@ pub enum JointKind {
     /// Only the fore-aft displacements coincide: vertical sliding is free (a cab or seat on a
     /// vertical guide, or longitudinal links).
     Guide,
+}
+
+/// How a joint between bodies that roll treats their roll.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointRoll {
+    /// The two bodies' roll angles are equal (a roll-stiff fifth wheel).
+    Coupled,
+    /// The second body rolls freely about the joint's longitudinal axis (a kingpin).
+    Free,
 }
 
 /// A component of a joint's displacement (and of the force it transmits).
@@ -59,6 +71,10 @@ pub struct Joint {
     pub x: Field,
     /// Joint point height, vehicle frame.
     pub z: Field,
+    /// Joint point lateral position, vehicle frame (left positive).
+    pub y: Field,
+    /// How the joint treats roll (`None`: neither body rolls, or one only).
+    pub roll: Option<JointRoll>,
     /// Where declared.
     pub pos: Pos,
 }
@@ -97,8 +113,8 @@ pub(crate) fn constraint_rows(model: &Model, kin: &Kinematics) -> Vec<JointRow> 
         for component in joint.components(model) {
             let lin = match component {
                 JointComponent::Vertical => kin
-                    .body_vertical(a, &joint.x.expr)
-                    .sub(&kin.body_vertical(b, &joint.x.expr)),
+                    .body_vertical(a, &joint.x.expr, &joint.y.expr)
+                    .sub(&kin.body_vertical(b, &joint.x.expr, &joint.y.expr)),
                 JointComponent::ForeAft => kin
                     .body_fore_aft(a, &joint.z.expr)
                     .sub(&kin.body_fore_aft(b, &joint.z.expr)),
@@ -127,7 +143,7 @@ pub(crate) fn read_section(
         let Some(f) = cx.mapping(
             value,
             &path,
-            &["type", "bodies", "at", "description"],
+            &["type", "bodies", "at", "roll", "description"],
             &["type", "bodies", "at"],
         ) else {
             continue;
@@ -174,10 +190,18 @@ pub(crate) fn read_section(
             }
             Some([a, b])
         });
-        let (x, z) = match f.get("at") {
-            Some(n) => read_xz(cx, n, &join(&path, "at"), params),
-            None => (None, None),
+        let [x, y, z] = match f.get("at") {
+            Some(n) => read_xyz(cx, n, &join(&path, "at"), params),
+            None => [None, None, None],
         };
+        let roll = f.get("roll").and_then(|n| {
+            cx.choose(
+                n,
+                &join(&path, "roll"),
+                "joint roll",
+                &[("coupled", JointRoll::Coupled), ("free", JointRoll::Free)],
+            )
+        });
         if let (Some(kind), Some([a, b])) = (kind, pair) {
             let need_fore_aft = |body: &Body| !body.has(Motion::ForeAft);
             if kind == JointKind::Guide && (need_fore_aft(&bodies[a]) || need_fore_aft(&bodies[b])) {
@@ -202,13 +226,38 @@ pub(crate) fn read_section(
                     Some("give both bodies fore_aft, or neither".into()),
                 );
             }
-            if let (Some(x), Some(z)) = (x, z) {
+            let both_roll = bodies[a].has(Motion::Roll) && bodies[b].has(Motion::Roll);
+            match (f.get("roll"), both_roll) {
+                (None, true) => cx.error(
+                    key.pos,
+                    &path,
+                    format!(
+                        "both bodies of joint '{}' roll: say how the joint treats roll",
+                        key.name
+                    ),
+                    Some(
+                        "`roll: coupled` (equal roll angles: a fifth wheel's plate carries the roll moment) \
+                         or `roll: free` (the second body rolls about the joint, as about a kingpin)"
+                            .into(),
+                    ),
+                ),
+                (Some(n), false) => cx.error(
+                    n.pos,
+                    &join(&path, "roll"),
+                    format!("joint '{}' does not join two bodies that roll", key.name),
+                    Some("give both bodies the roll motion, or remove `roll`".into()),
+                ),
+                _ => {}
+            }
+            if let (Some(x), Some(y), Some(z)) = (x, y, z) {
                 out.push(Joint {
                     name: key.name.clone(),
                     kind,
                     bodies: [a, b],
                     x,
                     z,
+                    y,
+                    roll: if both_roll { roll } else { None },
                     pos: key.pos,
                 });
             }

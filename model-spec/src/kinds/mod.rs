@@ -9,8 +9,9 @@
 //! |---|---|---|---|---|
 //! | [`suspension`] | springs and dampers (two-terminal, vertical line of action); bound/rebound and tabulated dampers, bump and rebound stops | `springs:`, `dampers:`, an axle's `suspension:` | `½ k Δ²` in V, `½ c Δ̇²` in D (a nonlinear damper's linear equivalent); the time domain's corrections | `suspension_deflection`, `suspension_velocity` |
 //! | [`tire`] | an axle's tire: the road contact; `lift_off` | an axle's `tire:`, `contact:` | `½ k_t (z_a − r)²` in V, `½ c_t (ż_a − ṙ)²` in D; lift-off's correction | `dynamic_tire_force` |
-//! | [`joint`] | pins and vertical guides between bodies | `joints:` | rows of `A q_full = 0` | `articulation_angle`, `joint_force` |
-//! | [`point`] | points on bodies (named points and CGs) | `points:` | — | `vertical_acceleration`, `fore_aft_acceleration`, `vertical_displacement`, `relative_displacement`, `pitch_acceleration` |
+//! | [`joint`] | pins and vertical guides between bodies, with their roll coupling | `joints:` | rows of `A q_full = 0` | `articulation_angle`, `joint_force` |
+//! | [`anti_roll_bar`] | torsional stiffness between a body's roll and a beam axle's | `anti_roll_bars:` | `½ k_φ (φ_b − φ_a)²` in V | — |
+//! | [`point`] | points on bodies (named points and CGs) | `points:` | — | `vertical_acceleration`, `fore_aft_acceleration`, `vertical_displacement`, `relative_displacement`, `pitch_acceleration`, `roll_acceleration` |
 //!
 //! A kind whose force is not linear contributes, besides its linear energy, a
 //! [`crate::derive::NonlinearElement`]: the exact piecewise-linear correction the time domain
@@ -22,6 +23,7 @@
 //! (reading an output's targets, deriving its linear map). A new kind is a new module, its
 //! variants here, and its documentation in `docs/model-format.md`.
 
+pub mod anti_roll_bar;
 pub mod joint;
 pub mod point;
 pub mod suspension;
@@ -34,7 +36,8 @@ use crate::spec::Model;
 use crate::spec::load::OutputFields;
 use crate::symbolic::Expr;
 
-pub use joint::{Joint, JointComponent, JointKind};
+pub use anti_roll_bar::AntiRollBar;
+pub use joint::{Joint, JointComponent, JointKind, JointRoll};
 pub use point::PointRef;
 pub use suspension::{Anchor, DamperLaw, Element, Link, Stop};
 pub use tire::Tire;
@@ -64,11 +67,13 @@ pub enum OutputQuantity {
     ArticulationAngle,
     /// Dynamic force a joint exerts on its second body, one component, N.
     JointForce,
+    /// Roll acceleration of a body, rad/s².
+    RollAcceleration,
 }
 
 impl OutputQuantity {
     /// Every quantity, in the order of the format documentation.
-    pub const ALL: [OutputQuantity; 10] = [
+    pub const ALL: [OutputQuantity; 11] = [
         OutputQuantity::VerticalAcceleration,
         OutputQuantity::ForeAftAcceleration,
         OutputQuantity::VerticalDisplacement,
@@ -79,6 +84,7 @@ impl OutputQuantity {
         OutputQuantity::SuspensionVelocity,
         OutputQuantity::ArticulationAngle,
         OutputQuantity::JointForce,
+        OutputQuantity::RollAcceleration,
     ];
 
     /// The YAML name (`kind:` in a model file).
@@ -94,6 +100,7 @@ impl OutputQuantity {
             OutputQuantity::SuspensionVelocity => "suspension_velocity",
             OutputQuantity::ArticulationAngle => "articulation_angle",
             OutputQuantity::JointForce => "joint_force",
+            OutputQuantity::RollAcceleration => "roll_acceleration",
         }
     }
 
@@ -105,7 +112,7 @@ impl OutputQuantity {
             | OutputQuantity::SuspensionDeflection
             | OutputQuantity::RelativeDisplacement => "m",
             OutputQuantity::DynamicTireForce | OutputQuantity::JointForce => "N",
-            OutputQuantity::PitchAcceleration => "rad/s^2",
+            OutputQuantity::PitchAcceleration | OutputQuantity::RollAcceleration => "rad/s^2",
             OutputQuantity::SuspensionVelocity => "m/s",
             OutputQuantity::ArticulationAngle => "rad",
         }
@@ -118,6 +125,7 @@ impl OutputQuantity {
             OutputQuantity::VerticalAcceleration
                 | OutputQuantity::ForeAftAcceleration
                 | OutputQuantity::PitchAcceleration
+                | OutputQuantity::RollAcceleration
         )
     }
 
@@ -128,8 +136,8 @@ impl OutputQuantity {
             | OutputQuantity::ForeAftAcceleration
             | OutputQuantity::VerticalDisplacement => &["point"],
             OutputQuantity::SuspensionDeflection => &["spring"],
-            OutputQuantity::DynamicTireForce => &["axle"],
-            OutputQuantity::PitchAcceleration => &["body"],
+            OutputQuantity::DynamicTireForce => &["axle", "contact"],
+            OutputQuantity::PitchAcceleration | OutputQuantity::RollAcceleration => &["body"],
             OutputQuantity::RelativeDisplacement => &["from", "to"],
             OutputQuantity::SuspensionVelocity => &["spring", "damper"],
             OutputQuantity::ArticulationAngle => &["joint"],
@@ -144,6 +152,7 @@ pub(crate) const TARGET_KEYS: &[&str] = &[
     "spring",
     "damper",
     "axle",
+    "contact",
     "body",
     "joint",
     "component",
@@ -168,7 +177,8 @@ pub enum OutputKind {
     VerticalDisplacement(PointRef),
     /// Deflection `z_from − z_to` of a spring (m, extension positive).
     SuspensionDeflection(usize),
-    /// Dynamic tire force of an axle (N, positive = load increase):
+    /// Dynamic tire force at a contact (index into [`crate::spec::Model::wheels`]; a
+    /// pitch-plane model's contact `j` is axle `j`'s) (N, positive = load increase):
     /// `k_t (r − z) + c_t (ṙ − ż)`.
     DynamicTireForce(usize),
     /// Pitch acceleration `θ̈` of a body (rad/s², nose-up positive).
@@ -182,6 +192,8 @@ pub enum OutputKind {
     /// The dynamic force a joint exerts on its second body, in one component (N; up or
     /// forward positive), about the static load.
     JointForce(usize, JointComponent),
+    /// Roll acceleration `φ̈` of a body (rad/s², left side up positive).
+    RollAcceleration(usize),
 }
 
 impl OutputKind {
@@ -198,6 +210,7 @@ impl OutputKind {
             OutputKind::SuspensionVelocity(_) => OutputQuantity::SuspensionVelocity,
             OutputKind::ArticulationAngle(_) => OutputQuantity::ArticulationAngle,
             OutputKind::JointForce(..) => OutputQuantity::JointForce,
+            OutputKind::RollAcceleration(_) => OutputQuantity::RollAcceleration,
         }
     }
 
@@ -219,6 +232,7 @@ pub(crate) fn read_output(q: OutputQuantity, fx: &mut OutputFields) -> Option<Ou
         | OutputQuantity::ForeAftAcceleration
         | OutputQuantity::VerticalDisplacement
         | OutputQuantity::PitchAcceleration
+        | OutputQuantity::RollAcceleration
         | OutputQuantity::RelativeDisplacement => point::read_output(q, fx),
         OutputQuantity::SuspensionDeflection | OutputQuantity::SuspensionVelocity => {
             suspension::read_output(q, fx)
@@ -256,6 +270,7 @@ impl DeriveCx<'_> {
 pub(crate) fn add_energies(cx: &DeriveCx, energies: &mut EnergyTerms) {
     suspension::add_energies(cx, energies);
     tire::add_energies(cx, energies);
+    anti_roll_bar::add_energies(cx, energies);
 }
 
 /// Every element's piecewise-linear correction of the time domain (tires, then dampers, then
@@ -269,12 +284,14 @@ pub(crate) fn nonlinear_elements(cx: &DeriveCx) -> Vec<crate::derive::NonlinearE
 
 /// The output's linear map over q, q̇, q̈, r, ṙ.
 pub(crate) fn output_map(cx: &DeriveCx, name: &str, kind: &OutputKind) -> OutputMap {
-    let mut map = OutputMap::zero(name, kind.quantity(), cx.n, cx.model.axles.len());
+    let contacts = cx.model.axles.iter().map(|a| a.wheels.len()).sum();
+    let mut map = OutputMap::zero(name, kind.quantity(), cx.n, contacts);
     match kind {
         OutputKind::VerticalAcceleration(_)
         | OutputKind::ForeAftAcceleration(_)
         | OutputKind::VerticalDisplacement(_)
         | OutputKind::PitchAcceleration(_)
+        | OutputKind::RollAcceleration(_)
         | OutputKind::RelativeDisplacement(..) => point::output_map(cx, kind, &mut map),
         OutputKind::SuspensionDeflection(_) | OutputKind::SuspensionVelocity(_) => {
             suspension::output_map(cx, kind, &mut map)

@@ -1,9 +1,9 @@
 //! Points on bodies — named points (`points:`) and bodies' CGs — and the outputs that measure
 //! their motion.
 //!
-//! A point at `(x_p, z_p)` on a body with CG `(x_g, z_g)` moves vertically by
-//! `z + (x_p − x_g) θ` and fore-aft by `x − (z_p − z_g) θ` (small motions; the conventions of
-//! [`crate::spec`]).
+//! A point at `(x_p, y_p, z_p)` on a body with CG `(x_g, y_g, z_g)` moves vertically by
+//! `z + (x_p − x_g) θ + (y_p − y_g) φ` and fore-aft by `x − (z_p − z_g) θ` (small motions; the
+//! conventions of [`crate::spec`]).
 
 use super::{DeriveCx, OutputKind, OutputQuantity};
 use crate::derive::OutputMap;
@@ -52,6 +52,18 @@ pub(crate) fn read_output(q: OutputQuantity, fx: &mut OutputFields) -> Option<Ou
             }
             Some(OutputKind::PitchAcceleration(b))
         }
+        OutputQuantity::RollAcceleration => {
+            let b = fx.body("body")?;
+            if !fx.body_has(b, Motion::Roll) {
+                fx.error(
+                    "body",
+                    "this body does not roll, so its roll acceleration is zero",
+                    "add roll to the body's motions (with `roll_inertia`), or name a body that rolls",
+                );
+                return None;
+            }
+            Some(OutputKind::RollAcceleration(b))
+        }
         _ => None,
     }
 }
@@ -68,6 +80,9 @@ pub(crate) fn output_map(cx: &DeriveCx, kind: &OutputKind, map: &mut OutputMap) 
         }
         OutputKind::PitchAcceleration(b) => {
             map.acceleration = reduce(&cx.kin.coordinate(CoordinateId::Body(*b, Motion::Pitch)));
+        }
+        OutputKind::RollAcceleration(b) => {
+            map.acceleration = reduce(&cx.kin.coordinate(CoordinateId::Body(*b, Motion::Roll)));
         }
         _ => {}
     }

@@ -1,7 +1,8 @@
 //! Springs and dampers: two-terminal elements with a vertical line of action between two
-//! anchors (a body point, an axle, the ground), declared under `springs:` and `dampers:` or as
-//! an axle's `suspension:` (then named after the axle, from the parent body at the axle's
-//! station to the axle).
+//! anchors (a body point at any `(x, y)`, an axle or a point on a beam axle, the ground),
+//! declared under `springs:` and `dampers:` or as an axle's `suspension:` (then named after
+//! the axle, from the parent body at the axle's station to the axle; a beam axle's are a pair,
+//! `<axle>_left` and `<axle>_right`, at ± half the spring track).
 //!
 //! Deflection `Δ = z_from − z_to` (extension positive): a spring adds `½ k Δ²` to V, a damper
 //! `½ c Δ̇²` to D.
@@ -20,15 +21,24 @@ use crate::yaml::{Key, Node, Value};
 /// One end of a spring or damper.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Anchor {
-    /// A point on a body at station `x` (vehicle frame).
+    /// A point on a body at station `x`, lateral position `y` (vehicle frame).
     Body {
         /// Body index.
         body: usize,
         /// Station.
         x: Field,
+        /// Lateral position (left positive).
+        y: Field,
     },
     /// An axle's mass centre.
     Axle(usize),
+    /// A point of a beam axle at lateral position `y` (vehicle frame).
+    AxlePoint {
+        /// Axle index.
+        axle: usize,
+        /// Lateral position (left positive).
+        y: Field,
+    },
     /// The ground (fixed).
     Ground,
 }
@@ -129,8 +139,11 @@ impl Section {
     }
 }
 
-/// An axle's `suspension: {stiffness?, damping?}`: a spring and a damper named after the axle,
-/// from the parent body at the axle's station to the axle (`index`).
+/// An axle's `suspension: {stiffness?, damping?, track?}`: a spring and a damper named after
+/// the axle, from the parent body at the axle's station (and lateral position) to the axle
+/// (`index`); for a beam axle (`beam`: its wheel track) a pair at ± half the spring `track`
+/// (default the wheel track), `<axle>_left` and `<axle>_right`, each with the given
+/// coefficients.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn read_axle_suspension(
     cx: &mut Cx,
@@ -140,21 +153,25 @@ pub(crate) fn read_axle_suspension(
     params: &Params,
     body: Option<usize>,
     x: Option<&Field>,
+    y: Option<&Field>,
+    beam: Option<Option<&Field>>,
     index: usize,
     springs: &mut Vec<Element>,
     dampers: &mut Vec<Element>,
 ) {
-    cx.poisoned_springs.insert(key.name.clone());
+    let names: Vec<String> = match beam {
+        Some(_) => vec![format!("{}_left", key.name), format!("{}_right", key.name)],
+        None => vec![key.name.clone()],
+    };
+    for n in &names {
+        cx.poisoned_springs.insert(n.clone());
+    }
     let spath = join(path, "suspension");
-    let (Some(sf), Some(body), Some(x)) = (
-        cx.mapping(
-            node,
-            &spath,
-            &["stiffness", "damping", "bump_stop", "rebound_stop"],
-            &[],
-        ),
-        body,
-        x,
+    let Some(sf) = cx.mapping(
+        node,
+        &spath,
+        &["stiffness", "damping", "track", "bump_stop", "rebound_stop"],
+        &[],
     ) else {
         return;
     };
@@ -167,6 +184,34 @@ pub(crate) fn read_axle_suspension(
             Some("give `stiffness`".into()),
         );
     }
+    let spring_track = match (sf.get("track"), beam) {
+        (Some(n), Some(_)) => field(cx, n, &join(&spath, "track"), Dimension::LENGTH, params).map(Some),
+        (Some(n), None) => {
+            cx.error(
+                n.pos,
+                &join(&spath, "track"),
+                "a single-wheel axle has one spring: `track` is for a beam axle's pair",
+                Some(
+                    "make the axle a beam axle (`track` and `roll_inertia` on the axle), or remove this"
+                        .into(),
+                ),
+            );
+            None
+        }
+        (None, Some(t)) => Some(t.cloned()),
+        (None, None) => Some(None),
+    };
+    let (Some(body), Some(x), Some(y), Some(spring_track)) = (body, x, y, spring_track) else {
+        return;
+    };
+    // The lateral positions of the pair (or of the one element).
+    let sides: Vec<Expr> = match (beam, &spring_track) {
+        (Some(_), Some(t)) => {
+            let half = &t.expr * &half();
+            vec![&y.expr + &half, &y.expr - &half]
+        }
+        _ => vec![y.expr.clone()],
+    };
     for (section, out) in [
         (Section::Springs, &mut *springs),
         (Section::Dampers, &mut *dampers),
@@ -182,23 +227,43 @@ pub(crate) fn read_axle_suspension(
                 .and_then(|n| read_damping(cx, n, &join(&spath, k), params)),
         };
         if let Some((c, law)) = read {
-            let [bump_stop, rebound_stop] = match section {
-                Section::Springs => {
-                    cx.poisoned_springs.remove(&key.name);
-                    stops.clone()
-                }
-                Section::Dampers => [None, None],
-            };
-            out.push(Element {
-                name: key.name.clone(),
-                from: Anchor::Body { body, x: x.clone() },
-                to: Anchor::Axle(index),
-                coefficient: c,
-                law,
-                bump_stop,
-                rebound_stop,
-                pos: key.pos,
-            });
+            for (name, side) in names.iter().zip(&sides) {
+                let [bump_stop, rebound_stop] = match section {
+                    Section::Springs => {
+                        cx.poisoned_springs.remove(name);
+                        stops.clone()
+                    }
+                    Section::Dampers => [None, None],
+                };
+                let at = Field {
+                    expr: side.clone(),
+                    text: side.to_text(),
+                    pos: y.pos,
+                    path: y.path.clone(),
+                };
+                let to = if beam.is_some() {
+                    Anchor::AxlePoint {
+                        axle: index,
+                        y: at.clone(),
+                    }
+                } else {
+                    Anchor::Axle(index)
+                };
+                out.push(Element {
+                    name: name.clone(),
+                    from: Anchor::Body {
+                        body,
+                        x: x.clone(),
+                        y: at,
+                    },
+                    to,
+                    coefficient: c.clone(),
+                    law: law.clone(),
+                    bump_stop,
+                    rebound_stop,
+                    pos: key.pos,
+                });
+            }
         }
     }
 }
@@ -456,6 +521,7 @@ fn read_anchor(cx: &mut Cx, node: &Node, path: &str, params: &Params, refs: &Ref
                 return Some(Anchor::Body {
                     body: p.body,
                     x: p.x.clone(),
+                    y: p.y.clone(),
                 });
             }
             if cx.poisoned.contains(name) {
@@ -485,13 +551,73 @@ fn read_anchor(cx: &mut Cx, node: &Node, path: &str, params: &Params, refs: &Ref
             );
             None
         }
-        Value::Map(_) => {
-            let f = cx.mapping(node, path, &["body", "x"], &["body", "x"])?;
-            let body = f
-                .get("body")
-                .and_then(|n| resolve_body(cx, n, &join(path, "body"), refs.bodies));
-            let x = required_field(cx, &f, "x", path, Dimension::LENGTH, params);
-            Some(Anchor::Body { body: body?, x: x? })
+        Value::Map(entries) => {
+            // A body end needs `body` and `x` (as before); an axle end needs only `axle`.
+            let on_axle = entries.iter().any(|(k, _)| k.name == "axle");
+            let required: &[&str] = if on_axle { &[] } else { &["body", "x"] };
+            let f = cx.mapping(node, path, &["body", "axle", "x", "y"], required)?;
+            let y = match f.get("y") {
+                None => Some(Field::implicit(Expr::zero())),
+                Some(n) => field(cx, n, &join(path, "y"), Dimension::LENGTH, params),
+            };
+            match (f.get("body"), f.get("axle")) {
+                (Some(b), None) => {
+                    let body = resolve_body(cx, b, &join(path, "body"), refs.bodies);
+                    let x = required_field(cx, &f, "x", path, Dimension::LENGTH, params);
+                    Some(Anchor::Body {
+                        body: body?,
+                        x: x?,
+                        y: y?,
+                    })
+                }
+                (None, Some(a)) => {
+                    let apath = join(path, "axle");
+                    if let Some(n) = f.get("x") {
+                        cx.error(
+                            n.pos,
+                            &join(path, "x"),
+                            "an axle end is at the axle's station: it takes `y`, not `x`",
+                            Some("remove `x`".into()),
+                        );
+                    }
+                    let name = cx.string(a, &apath)?;
+                    let Some(i) = refs.axles.iter().position(|n| *n == name) else {
+                        if !cx.poisoned.contains(&name) {
+                            let hint = did_you_mean(&name, refs.axles.iter().map(String::as_str))
+                                .map(|s| format!("did you mean '{s}'?"));
+                            cx.error(a.pos, &apath, format!("unknown axle '{name}'"), hint);
+                        }
+                        return None;
+                    };
+                    let y = y?;
+                    match (refs.beams.get(i).copied().unwrap_or(false), f.get("y")) {
+                        (true, Some(_)) => Some(Anchor::AxlePoint { axle: i, y }),
+                        (false, Some(n)) => {
+                            cx.error(
+                                n.pos,
+                                &join(path, "y"),
+                                format!(
+                                    "axle '{name}' does not roll, so a point on it moves with its centre"
+                                ),
+                                Some(format!("name the axle alone (`{name}`), or make it a beam axle")),
+                            );
+                            None
+                        }
+                        (_, None) => Some(Anchor::Axle(i)),
+                    }
+                }
+                (Some(_), Some(n)) => {
+                    cx.error(
+                        n.pos,
+                        &join(path, "axle"),
+                        "an end is on a body or on an axle, not both",
+                        Some("keep `body` (with `x`, `y`) or `axle` (with `y`)".into()),
+                    );
+                    None
+                }
+                // `body` is missing: reported as a required key.
+                (None, None) => None,
+            }
         }
         other => {
             cx.error(

@@ -8,7 +8,6 @@
 use super::{DeriveCx, OutputKind, OutputQuantity};
 use crate::derive::{EnergyTerms, OutputMap};
 use crate::reader::join;
-use crate::spec::CoordinateId;
 use crate::spec::Field;
 use crate::spec::load::{Cx, OutputFields, Params, field, required_field};
 use crate::symbolic::Expr;
@@ -52,62 +51,90 @@ pub(crate) fn read(cx: &mut Cx, node: &Node, path: &str, params: &Params) -> Opt
     })
 }
 
-/// Every tire's terms over `(q, r)` and `(q̇, ṙ)`: input `a` is variable `n + a`.
+/// Every tire's terms over `(q, r)` and `(q̇, ṙ)`: contact `j` (each axle's wheels in order,
+/// [`crate::spec::Model::wheels`]) is variable `n + j`; a wheel's upper end moves with its
+/// axle's bounce and, on a beam axle, roll (`z_a + (y_w − y_a) φ_a`).
 pub(crate) fn add_energies(cx: &DeriveCx, e: &mut EnergyTerms) {
-    for (a, axle) in cx.model.axles.iter().enumerate() {
-        let za = (cx.reduce)(&cx.kin.coordinate(CoordinateId::Axle(a)));
+    for (j, (a, w)) in cx.model.wheels().into_iter().enumerate() {
+        let tire = &cx.model.axles[a].tire;
+        let zw = (cx.reduce)(&cx.kin.wheel_vertical(a, w));
         let deflection = || {
-            za.clone()
+            zw.clone()
                 .into_iter()
                 .enumerate()
-                .chain(std::iter::once((cx.n + a, Expr::int(-1))))
+                .chain(std::iter::once((cx.n + j, Expr::int(-1))))
         };
-        e.potential.add(&axle.tire.stiffness.expr, deflection());
-        if let Some(ct) = &axle.tire.damping {
+        e.potential.add(&tire.stiffness.expr, deflection());
+        if let Some(ct) = &tire.damping {
             e.dissipation.add(&ct.expr, deflection());
         }
     }
 }
 
-/// `dynamic_tire_force`: `axle: NAME`.
+/// `dynamic_tire_force`: `axle: NAME` (a single-wheel axle) or `contact: NAME` (any wheel, a
+/// beam axle's in particular).
 pub(crate) fn read_output(_q: OutputQuantity, fx: &mut OutputFields) -> Option<OutputKind> {
-    fx.axle("axle").map(OutputKind::DynamicTireForce)
+    match (fx.has("axle"), fx.has("contact")) {
+        (true, true) => {
+            fx.error(
+                "contact",
+                "give `axle` or `contact`, not both",
+                "keep the one you mean",
+            );
+            None
+        }
+        (false, true) => fx.contact("contact").map(OutputKind::DynamicTireForce),
+        _ => {
+            let a = fx.axle("axle")?;
+            fx.single_contact(a).map(OutputKind::DynamicTireForce)
+        }
+    }
 }
 
-/// `k_t (r − z_a) + c_t (ṙ − ż_a)`.
+/// `k_t (r − z_w) + c_t (ṙ − ż_w)` at contact `j`.
 pub(crate) fn output_map(cx: &DeriveCx, kind: &OutputKind, map: &mut OutputMap) {
-    let OutputKind::DynamicTireForce(a) = kind else {
+    let OutputKind::DynamicTireForce(j) = kind else {
         return;
     };
-    let tire = &cx.model.axles[*a].tire;
-    let za = (cx.reduce)(&cx.kin.coordinate(CoordinateId::Axle(*a)));
-    map.displacement = za.iter().map(|c| (&tire.stiffness.expr * c).neg()).collect();
-    map.road[*a] = tire.stiffness.expr.clone();
+    let Some(&(a, w)) = cx.model.wheels().get(*j) else {
+        return;
+    };
+    let tire = &cx.model.axles[a].tire;
+    let zw = (cx.reduce)(&cx.kin.wheel_vertical(a, w));
+    map.displacement = zw.iter().map(|c| (&tire.stiffness.expr * c).neg()).collect();
+    map.road[*j] = tire.stiffness.expr.clone();
     if let Some(ct) = &tire.damping {
-        map.velocity = za.iter().map(|c| (&ct.expr * c).neg()).collect();
-        map.road_rate[*a] = ct.expr.clone();
+        map.velocity = zw.iter().map(|c| (&ct.expr * c).neg()).collect();
+        map.road_rate[*j] = ct.expr.clone();
     }
 }
 
 /// A tire with `lift_off`: it reads its total force `y = P + k_t (r − J q) + c_t (ṙ − J q̇)`
-/// and, airborne (`y < 0`), adds `λ = −y` along `J` (its axle's displacement row), so that
-/// its force is `max(y, 0)`.
+/// and, airborne (`y < 0`), adds `λ = −y` along `J` (its wheel's vertical displacement row), so
+/// that its force is `max(y, 0)`. One element per wheel (contact), named after the axle, or
+/// after the contact on an axle with several wheels.
 pub(crate) fn nonlinear_elements(cx: &DeriveCx, out: &mut Vec<crate::derive::NonlinearElement>) {
-    for (a, axle) in cx.model.axles.iter().enumerate() {
+    for (j, (a, w)) in cx.model.wheels().into_iter().enumerate() {
+        let axle = &cx.model.axles[a];
         if !axle.tire.lift_off {
             continue;
         }
         let tire = &axle.tire;
-        let j = (cx.reduce)(&cx.kin.coordinate(CoordinateId::Axle(a)));
+        let row = (cx.reduce)(&cx.kin.wheel_vertical(a, w));
         let c = tire.damping.as_ref().map_or(Expr::zero(), |d| d.expr.clone());
+        let name = if axle.wheels.len() > 1 {
+            axle.wheels[w].contact.clone()
+        } else {
+            axle.name.clone()
+        };
         out.push(crate::derive::NonlinearElement {
-            name: axle.name.clone(),
-            kind: crate::derive::NonlinearKind::LiftOff(a),
-            reading: j.clone(),
-            force: j,
+            name,
+            kind: crate::derive::NonlinearKind::LiftOff(j),
+            reading: row.clone(),
+            force: row,
             gain_x: tire.stiffness.expr.neg(),
             gain_v: c.neg(),
-            input: Some((a, tire.stiffness.expr.clone(), c)),
+            input: Some((j, tire.stiffness.expr.clone(), c)),
             points: vec![[Expr::zero(), Expr::zero()]],
             below: Expr::int(-1),
             above: Expr::zero(),

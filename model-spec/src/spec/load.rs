@@ -6,7 +6,7 @@
 use super::*;
 use crate::diagnostics::Diagnostics;
 use crate::kinds::suspension::{self, Section};
-use crate::kinds::{joint, tire};
+use crate::kinds::{anti_roll_bar, joint, tire};
 use crate::reader::{Map, Reader, is_identifier, join};
 use crate::suggest::did_you_mean;
 use crate::symbolic::{Ast, AstKind, Expr, Symbol, parse_expr};
@@ -107,6 +107,7 @@ const TOP_KEYS: &[&str] = &[
     "springs",
     "dampers",
     "joints",
+    "anti_roll_bars",
     "points",
     "outputs",
     "vibration_totals",
@@ -175,6 +176,12 @@ fn read_model(cx: &mut Cx, root: &Node) -> Option<Model> {
     let refs = Refs {
         bodies: &body_names,
         axles: axles.iter().map(|a| a.name.clone()).collect(),
+        beams: axles.iter().map(Axle::rolls).collect(),
+        contacts: axles
+            .iter()
+            .enumerate()
+            .flat_map(|(a, axle)| axle.wheels.iter().map(move |w| (a, w.contact.clone())))
+            .collect(),
         points: &points,
     };
     if let Some(n) = top.get("springs") {
@@ -186,6 +193,10 @@ fn read_model(cx: &mut Cx, root: &Node) -> Option<Model> {
     let joints = top
         .get("joints")
         .map(|n| joint::read_section(cx, n, &params, &body_names, &bodies))
+        .unwrap_or_default();
+    let anti_roll_bars = top
+        .get("anti_roll_bars")
+        .map(|n| anti_roll_bar::read_section(cx, n, &params, &refs, &bodies, &axles))
         .unwrap_or_default();
 
     let any_fore_aft = bodies.iter().any(|b| b.has(Motion::ForeAft));
@@ -236,6 +247,7 @@ fn read_model(cx: &mut Cx, root: &Node) -> Option<Model> {
         springs,
         dampers,
         joints,
+        anti_roll_bars,
         points,
         outputs,
         vibration_totals: Vec::new(),
@@ -322,6 +334,10 @@ impl NameTable {
 pub(crate) struct Refs<'a> {
     pub(crate) bodies: &'a [String],
     pub(crate) axles: Vec<String>,
+    /// Whether each axle (by index) is a beam axle.
+    pub(crate) beams: Vec<bool>,
+    /// Every contact in order, with its axle.
+    pub(crate) contacts: Vec<(usize, String)>,
     pub(crate) points: &'a [Point],
 }
 
@@ -811,7 +827,15 @@ fn read_bodies(cx: &mut Cx, node: &Node, params: &Params, names: &mut NameTable)
         let Some(f) = cx.mapping(
             value,
             &path,
-            &["mass", "pitch_inertia", "cg", "motions", "description"],
+            &[
+                "mass",
+                "pitch_inertia",
+                "roll_inertia",
+                "inertia_xy",
+                "cg",
+                "motions",
+                "description",
+            ],
             &["mass"],
         ) else {
             continue;
@@ -860,14 +884,34 @@ fn read_bodies(cx: &mut Cx, node: &Node, params: &Params, names: &mut NameTable)
                 None,
             );
         }
-        let (cg_x, cg_z) = match f.get("cg") {
-            None => (
-                Some(Field::implicit(Expr::zero())),
-                Some(Field::implicit(Expr::zero())),
-            ),
-            Some(n) => read_xz(cx, n, &join(&path, "cg"), params),
+        let roll_inertia = required_field(cx, &f, "roll_inertia", &path, Dimension::INERTIA, params);
+        if motions.contains(&Motion::Roll) && f.get("roll_inertia").is_none() {
+            cx.error(
+                f.pos,
+                &path,
+                format!("body '{}' rolls but has no `roll_inertia`", key.name),
+                Some("give its roll moment of inertia about the CG, e.g. `roll_inertia: I_x`".into()),
+            );
+        }
+        let inertia_xy = required_field(cx, &f, "inertia_xy", &path, Dimension::INERTIA, params);
+        if let Some(n) = f.get("inertia_xy")
+            && !(motions.contains(&Motion::Roll) && motions.contains(&Motion::Pitch))
+        {
+            cx.error(
+                n.pos,
+                &join(&path, "inertia_xy"),
+                format!(
+                    "the product of inertia couples pitch and roll, but body '{}' does not both pitch and roll",
+                    key.name
+                ),
+                Some("add pitch and roll to the body's motions, or remove `inertia_xy`".into()),
+            );
+        }
+        let [cg_x, cg_y, cg_z] = match f.get("cg") {
+            None => [0, 1, 2].map(|_| Some(Field::implicit(Expr::zero()))),
+            Some(n) => read_xyz(cx, n, &join(&path, "cg"), params),
         };
-        if let (Some(mass), Some(cg_x), Some(cg_z)) = (mass, cg_x, cg_z) {
+        if let (Some(mass), Some(cg_x), Some(cg_y), Some(cg_z)) = (mass, cg_x, cg_y, cg_z) {
             cx.poisoned.remove(&key.name);
             out.push(Body {
                 name: key.name.clone(),
@@ -875,6 +919,9 @@ fn read_bodies(cx: &mut Cx, node: &Node, params: &Params, names: &mut NameTable)
                 pitch_inertia,
                 cg_x,
                 cg_z,
+                cg_y,
+                roll_inertia,
+                inertia_xy,
                 motions,
                 pos: key.pos,
             });
@@ -883,21 +930,19 @@ fn read_bodies(cx: &mut Cx, node: &Node, params: &Params, names: &mut NameTable)
     out
 }
 
-pub(crate) fn read_xz(
-    cx: &mut Cx,
-    node: &Node,
-    path: &str,
-    params: &Params,
-) -> (Option<Field>, Option<Field>) {
-    let Some(f) = cx.mapping(node, path, &["x", "z"], &["x"]) else {
-        return (None, None);
+/// A position `{x, y?, z?}` (`y` and `z` default to 0): `[x, y, z]`.
+pub(crate) fn read_xyz(cx: &mut Cx, node: &Node, path: &str, params: &Params) -> [Option<Field>; 3] {
+    let Some(f) = cx.mapping(node, path, &["x", "y", "z"], &["x"]) else {
+        return [None, None, None];
     };
     let x = required_field(cx, &f, "x", path, Dimension::LENGTH, params);
-    let z = match f.get("z") {
+    let optional = |cx: &mut Cx, k: &str| match f.get(k) {
         None => Some(Field::implicit(Expr::zero())),
-        Some(n) => field(cx, n, &join(path, "z"), Dimension::LENGTH, params),
+        Some(n) => field(cx, n, &join(path, k), Dimension::LENGTH, params),
     };
-    (x, z)
+    let y = optional(cx, "y");
+    let z = optional(cx, "z");
+    [x, y, z]
 }
 
 fn read_points(
@@ -915,24 +960,32 @@ fn read_points(
         }
         // Poisoned until accepted: references to a rejected declaration are not errors again.
         cx.poisoned.insert(key.name.clone());
-        let Some(f) = cx.mapping(value, &path, &["body", "x", "z", "description"], &["body", "x"]) else {
+        let Some(f) = cx.mapping(
+            value,
+            &path,
+            &["body", "x", "y", "z", "description"],
+            &["body", "x"],
+        ) else {
             continue;
         };
         let body = f
             .get("body")
             .and_then(|n| resolve_body(cx, n, &join(&path, "body"), bodies));
         let x = required_field(cx, &f, "x", &path, Dimension::LENGTH, params);
-        let z = match f.get("z") {
+        let mut optional = |k: &str| match f.get(k) {
             None => Some(Field::implicit(Expr::zero())),
-            Some(n) => field(cx, n, &join(&path, "z"), Dimension::LENGTH, params),
+            Some(n) => field(cx, n, &join(&path, k), Dimension::LENGTH, params),
         };
-        if let (Some(body), Some(x), Some(z)) = (body, x, z) {
+        let y = optional("y");
+        let z = optional("z");
+        if let (Some(body), Some(x), Some(y), Some(z)) = (body, x, y, z) {
             cx.poisoned.remove(&key.name);
             out.push(Point {
                 name: key.name.clone(),
                 body,
                 x,
                 z,
+                y,
             });
         }
     }
@@ -964,7 +1017,10 @@ fn read_axles(
             &[
                 "body",
                 "x",
+                "y",
                 "mass",
+                "track",
+                "roll_inertia",
                 "suspension",
                 "tire",
                 "contact",
@@ -978,36 +1034,123 @@ fn read_axles(
             .get("body")
             .and_then(|n| resolve_body(cx, n, &join(&path, "body"), bodies));
         let x = required_field(cx, &f, "x", &path, Dimension::LENGTH, params);
-        let mass = required_field(cx, &f, "mass", &path, Dimension::MASS, params);
-        let tire = f.get("tire").and_then(|t| tire::read(cx, t, &path, params));
-        let contact = match f.get("contact") {
-            None => Some(key.name.clone()),
-            Some(n) => {
-                let c = cx.string(n, &join(&path, "contact"));
-                if let Some(c) = &c {
-                    if !is_identifier(c) {
-                        cx.error(
-                            n.pos,
-                            &join(&path, "contact"),
-                            format!("contact name '{c}' is not an identifier"),
-                            None,
-                        );
-                    }
-                    if let Some(line) = contacts.get(c) {
-                        cx.error(
-                            n.pos,
-                            &join(&path, "contact"),
-                            format!("contact '{c}' is already used (line {line})"),
-                            Some("every tire has its own road contact".into()),
-                        );
-                    }
-                    contacts.insert(c.clone(), n.pos.line);
-                }
-                c
-            }
+        let y = match f.get("y") {
+            None => Some(Field::implicit(Expr::zero())),
+            Some(n) => field(cx, n, &join(&path, "y"), Dimension::LENGTH, params),
         };
+        let mass = required_field(cx, &f, "mass", &path, Dimension::MASS, params);
+        // A beam axle: `track` and `roll_inertia` together.
+        let is_beam = f.get("track").is_some() || f.get("roll_inertia").is_some();
+        let track = required_field(cx, &f, "track", &path, Dimension::LENGTH, params);
+        let roll_inertia = required_field(cx, &f, "roll_inertia", &path, Dimension::INERTIA, params);
+        for (have, missing) in [("track", "roll_inertia"), ("roll_inertia", "track")] {
+            if f.get(have).is_some() && f.get(missing).is_none() {
+                cx.error(
+                    f.pos,
+                    &path,
+                    format!("a beam axle needs `{missing}` as well as `{have}`"),
+                    Some(
+                        "a solid beam axle has a track (its wheels at ± half of it) and a roll inertia; \
+                         an independent wheel has neither (place it with `y`)"
+                            .into(),
+                    ),
+                );
+            }
+        }
+        let beam_ok = match (&track, &roll_inertia) {
+            (Some(t), Some(i)) => Some(Beam {
+                roll_inertia: i.clone(),
+                track: t.clone(),
+            }),
+            _ => None,
+        };
+        let tire = f.get("tire").and_then(|t| tire::read(cx, t, &path, params));
+        let cpath = join(&path, "contact");
+        let mut claim = |cx: &mut Cx, c: &str, n: &Node, cpath: &str| {
+            if !is_identifier(c) {
+                cx.error(
+                    n.pos,
+                    cpath,
+                    format!("contact name '{c}' is not an identifier"),
+                    None,
+                );
+            }
+            if let Some(line) = contacts.get(c) {
+                cx.error(
+                    n.pos,
+                    cpath,
+                    format!("contact '{c}' is already used (line {line})"),
+                    Some("every tire has its own road contact".into()),
+                );
+            }
+            contacts.insert(c.to_string(), n.pos.line);
+        };
+        let contact_names: Option<Vec<String>> = match (f.get("contact"), is_beam) {
+            (None, false) => Some(vec![key.name.clone()]),
+            (None, true) => Some(vec![format!("{}_left", key.name), format!("{}_right", key.name)]),
+            (Some(n), false) => {
+                let c = cx.string(n, &cpath);
+                if let Some(c) = &c {
+                    claim(cx, c, n, &cpath);
+                }
+                c.map(|c| vec![c])
+            }
+            (
+                Some(
+                    n @ Node {
+                        value: Value::Str(_), ..
+                    },
+                ),
+                true,
+            ) => {
+                cx.error(
+                    n.pos,
+                    &cpath,
+                    "a beam axle has a contact at each wheel",
+                    Some("write `contact: {left: NAME, right: NAME}`, or leave it out for `<axle>_left`, `<axle>_right`".into()),
+                );
+                None
+            }
+            (Some(n), true) => match cx.mapping(n, &cpath, &["left", "right"], &["left", "right"]) {
+                Some(m) => {
+                    let mut names = Vec::new();
+                    for side in ["left", "right"] {
+                        let spath = join(&cpath, side);
+                        if let Some(sn) = m.get(side)
+                            && let Some(c) = cx.string(sn, &spath)
+                        {
+                            claim(cx, &c, sn, &spath);
+                            names.push(c);
+                        }
+                    }
+                    (names.len() == 2).then_some(names)
+                }
+                None => None,
+            },
+        };
+        if let (Some(t), true) = (&tire, is_beam)
+            && t.lift_off
+        {
+            let pos = match f.get("tire") {
+                Some(Node {
+                    value: Value::Map(entries),
+                    pos,
+                }) => entries
+                    .iter()
+                    .find(|(k, _)| k.name == "lift_off")
+                    .map_or(*pos, |(_, n)| n.pos),
+                _ => f.pos,
+            };
+            cx.error(
+                pos,
+                &join(&join(&path, "tire"), "lift_off"),
+                "lift-off of a beam axle's wheels is not supported yet",
+                Some("remove `lift_off` (the time domain then runs the linear tire)".into()),
+            );
+        }
         let index = out.len();
         if let Some(s) = f.get("suspension") {
+            let beam_track = if is_beam { Some(track.as_ref()) } else { None };
             suspension::read_axle_suspension(
                 cx,
                 s,
@@ -1016,32 +1159,71 @@ fn read_axles(
                 params,
                 body,
                 x.as_ref(),
+                y.as_ref(),
+                beam_track,
                 index,
                 springs,
                 dampers,
             );
         }
-        if let (Some(body), Some(x), Some(mass), Some(tire), Some(contact)) = (body, x, mass, tire, contact) {
+        if let (Some(body), Some(x), Some(y), Some(mass), Some(tire), Some(names)) =
+            (body, x, y, mass, tire, contact_names)
+            && (!is_beam || beam_ok.is_some())
+        {
+            let wheels = match &beam_ok {
+                None => vec![Wheel {
+                    contact: names[0].clone(),
+                    y: y.expr.clone(),
+                }],
+                Some(b) => {
+                    let half = &b.track.expr * &Expr::ratio(1, 2).unwrap_or_else(|_| Expr::zero());
+                    vec![
+                        Wheel {
+                            contact: names[0].clone(),
+                            y: &y.expr + &half,
+                        },
+                        Wheel {
+                            contact: names[1].clone(),
+                            y: &y.expr - &half,
+                        },
+                    ]
+                }
+            };
             cx.poisoned.remove(&key.name);
             out.push(Axle {
                 name: key.name.clone(),
                 body,
                 x,
+                y,
                 mass,
+                beam: beam_ok,
                 tire,
-                contact,
+                wheels,
                 pos: key.pos,
             });
+        }
+    }
+    // The time domain's lift-off steps tires by axle; with a beam axle's two wheels that
+    // indexing does not hold yet.
+    if out.iter().any(Axle::rolls) {
+        for axle in out.iter().filter(|a| a.tire.lift_off && !a.rolls()) {
+            cx.error(
+                axle.pos,
+                &join(&join(&join("axles", &axle.name), "tire"), "lift_off"),
+                "lift-off is not supported yet in a model with beam axles",
+                Some("remove `lift_off` (the time domain then runs the linear tire)".into()),
+            );
         }
     }
     out
 }
 
 /// A body's motions as written.
-const MOTIONS: [(&str, Motion); 3] = [
+const MOTIONS: [(&str, Motion); 4] = [
     ("bounce", Motion::Bounce),
     ("pitch", Motion::Pitch),
     ("fore_aft", Motion::ForeAft),
+    ("roll", Motion::Roll),
 ];
 
 /// What outputs may refer to besides the points, bodies and axles of [`Refs`].
@@ -1259,6 +1441,47 @@ impl OutputFields<'_, '_, '_> {
     /// An axle.
     pub(crate) fn axle(&mut self, key: &str) -> Option<usize> {
         self.named(key, Names::Axles)
+    }
+
+    /// A tire contact by name: its index among every contact.
+    pub(crate) fn contact(&mut self, key: &str) -> Option<usize> {
+        let (name, pos) = self.target(key)?;
+        if let Some(j) = self.refs.contacts.iter().position(|(_, c)| *c == name) {
+            return Some(j);
+        }
+        let names = self.refs.contacts.iter().map(|(_, c)| c.as_str());
+        let hint = did_you_mean(&name, names)
+            .map(|s| format!("did you mean '{s}'?"))
+            .or(Some(
+                "a beam axle's contacts are `<axle>_left` and `<axle>_right` unless named".into(),
+            ));
+        self.cx.error(
+            pos,
+            &join(&self.path, key),
+            format!("unknown contact '{name}'"),
+            hint,
+        );
+        None
+    }
+
+    /// The one contact of single-wheel axle `a`; a beam axle has two, so the output must name one.
+    pub(crate) fn single_contact(&mut self, a: usize) -> Option<usize> {
+        let wheels: Vec<(usize, &String)> = (self.refs.contacts.iter().enumerate())
+            .filter(|(_, (axle, _))| *axle == a)
+            .map(|(j, (_, c))| (j, c))
+            .collect();
+        match wheels.as_slice() {
+            [(j, _)] => Some(*j),
+            _ => {
+                let names: Vec<String> = wheels.iter().map(|(_, c)| format!("`contact: {c}`")).collect();
+                self.error(
+                    "axle",
+                    "this is a beam axle with a tire at each wheel: name the wheel",
+                    &format!("write {} instead of `axle`", names.join(" or ")),
+                );
+                None
+            }
+        }
     }
 
     /// A name from one of the model's lists at a required key: its index, or an error with a

@@ -11,8 +11,12 @@
 //!   front unit's CG) in the static position. Pitch `θ` positive nose-up (right-hand rotation
 //!   about the lateral axis pointing to the driver's left is nose-down, so this is
 //!   rotation about the axis pointing to the driver's *right*).
-//! - Small motions: a point at `(x, z)` on a body with CG `(x_g, z_g)` moves vertically by
-//!   `z_b + (x - x_g) θ` and fore-aft by `x_b - (z - z_g) θ`.
+//! - `y` lateral, positive to the driver's **left** (so `x, y, z` is right-handed). Roll `φ`
+//!   is the right-hand rotation about the forward axis `x`: **positive roll raises the left
+//!   side** and lowers the right.
+//! - Small motions: a point at `(x, y, z)` on a body with CG `(x_g, y_g, z_g)` moves vertically
+//!   by `z_b + (x - x_g) θ + (y - y_g) φ` and fore-aft by `x_b - (z - z_g) θ`. A beam axle's
+//!   point at lateral `y` moves by `z_a + (y - y_a) φ_a`.
 //! - Springs, dampers and tires act along the vertical. Their static preload balances gravity;
 //!   coordinates are measured from the static equilibrium for the dynamics, and from the
 //!   unloaded geometry for [`static equilibrium`](crate::derive::Derivation::gravity_force).
@@ -24,7 +28,8 @@ mod params;
 mod totals;
 
 pub use crate::kinds::{
-    Anchor, Element, Joint, JointComponent, JointKind, Link, OutputKind, OutputQuantity, PointRef, Tire,
+    Anchor, AntiRollBar, Element, Joint, JointComponent, JointKind, JointRoll, Link, OutputKind,
+    OutputQuantity, PointRef, Tire,
 };
 pub use load::{LoadError, load, load_file};
 pub use params::{ParameterSet, SetError};
@@ -59,6 +64,8 @@ pub struct Model {
     pub dampers: Vec<Element>,
     /// Joints between bodies.
     pub joints: Vec<Joint>,
+    /// Anti-roll bars between a body's roll and a beam axle's roll.
+    pub anti_roll_bars: Vec<AntiRollBar>,
     /// Named points on bodies.
     pub points: Vec<Point>,
     /// Outputs in declared order.
@@ -130,6 +137,9 @@ pub enum Motion {
     Pitch,
     /// Longitudinal translation of the CG, `x`, m, forward positive.
     ForeAft,
+    /// Rotation about the longitudinal axis, `φ`, rad, left side up positive (right-hand about
+    /// `x`).
+    Roll,
 }
 
 impl Motion {
@@ -139,13 +149,14 @@ impl Motion {
             Motion::Bounce => "bounce",
             Motion::Pitch => "pitch",
             Motion::ForeAft => "fore_aft",
+            Motion::Roll => "roll",
         }
     }
 
     /// SI unit of the coordinate.
     pub fn unit(self) -> &'static str {
         match self {
-            Motion::Pitch => "rad",
+            Motion::Pitch | Motion::Roll => "rad",
             Motion::Bounce | Motion::ForeAft => "m",
         }
     }
@@ -176,7 +187,7 @@ impl Field {
     }
 }
 
-/// A rigid body in the pitch plane.
+/// A rigid body: bounce, pitch, fore-aft and roll as declared.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Body {
     /// Name.
@@ -189,6 +200,13 @@ pub struct Body {
     pub cg_x: Field,
     /// CG height in the vehicle frame, m.
     pub cg_z: Field,
+    /// CG lateral position in the vehicle frame, m, left positive (0 unless given).
+    pub cg_y: Field,
+    /// Roll moment of inertia about the CG's longitudinal axis, kg·m² (if the body rolls).
+    pub roll_inertia: Option<Field>,
+    /// Product of inertia `I_xy = ∫ (x − x_g)(y − y_g) dm`, kg·m², where the body's axes are
+    /// not principal (none: zero). It couples pitch and roll: `T ∋ I_xy φ̇ θ̇`.
+    pub inertia_xy: Option<Field>,
     /// Motions the body has.
     pub motions: Vec<Motion>,
     /// Where declared.
@@ -202,7 +220,8 @@ impl Body {
     }
 }
 
-/// An unsprung mass: vertical motion, moves fore-aft with its parent body's CG.
+/// An unsprung mass: vertical motion (and roll, for a beam axle), moves fore-aft with its
+/// parent body's CG.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Axle {
     /// Name.
@@ -211,14 +230,44 @@ pub struct Axle {
     pub body: usize,
     /// Station in the vehicle frame, m.
     pub x: Field,
+    /// Lateral position of the mass centre, m, left positive (0 unless given; an independent
+    /// wheel sits at its side's half track).
+    pub y: Field,
     /// Mass, kg.
     pub mass: Field,
-    /// The tire between the axle and its road contact.
+    /// A solid beam axle's roll: its inertia and track (none: a single wheel, bounce only).
+    pub beam: Option<Beam>,
+    /// The tire between each wheel and its road contact (one per wheel, the same law).
     pub tire: Tire,
-    /// Name of the road input (the tire's contact point).
-    pub contact: String,
+    /// The wheels: one for a single-wheel axle, left then right for a beam axle.
+    pub wheels: Vec<Wheel>,
     /// Where declared.
     pub pos: Pos,
+}
+
+impl Axle {
+    /// Whether the axle rolls (a beam axle).
+    pub fn rolls(&self) -> bool {
+        self.beam.is_some()
+    }
+}
+
+/// A solid beam axle's roll properties.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Beam {
+    /// Roll moment of inertia about the axle's longitudinal axis, kg·m².
+    pub roll_inertia: Field,
+    /// Track: lateral distance between the two wheels' contacts, m.
+    pub track: Field,
+}
+
+/// One wheel of an axle: its tire's road contact.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Wheel {
+    /// The contact's name (the road input).
+    pub contact: String,
+    /// The contact's lateral position in the vehicle frame, m, left positive (exact).
+    pub y: Expr,
 }
 
 /// A named point on a body.
@@ -232,6 +281,8 @@ pub struct Point {
     pub x: Field,
     /// Height, vehicle frame.
     pub z: Field,
+    /// Lateral position, vehicle frame, left positive (0 unless given).
+    pub y: Field,
 }
 
 /// A named output.
@@ -250,15 +301,34 @@ pub enum CoordinateId {
     Body(usize, Motion),
     /// An axle's bounce.
     Axle(usize),
+    /// A beam axle's roll (left side up positive).
+    AxleRoll(usize),
 }
 
 impl Model {
-    /// The coordinate's name: `<body>.<motion>` or `<axle>.bounce`.
+    /// The coordinate's name: `<body>.<motion>`, `<axle>.bounce` or `<axle>.roll`.
     pub fn coordinate_name(&self, id: CoordinateId) -> String {
         match id {
             CoordinateId::Body(b, m) => format!("{}.{}", self.bodies[b].name, m.name()),
             CoordinateId::Axle(a) => format!("{}.bounce", self.axles[a].name),
+            CoordinateId::AxleRoll(a) => format!("{}.roll", self.axles[a].name),
         }
+    }
+
+    /// Every tire contact (road input) in order: each axle's wheels, axle by axle, as
+    /// `(axle, wheel)` indices. A pitch-plane model has one per axle, in axle order.
+    pub fn wheels(&self) -> Vec<(usize, usize)> {
+        self.axles
+            .iter()
+            .enumerate()
+            .flat_map(|(a, axle)| (0..axle.wheels.len()).map(move |w| (a, w)))
+            .collect()
+    }
+
+    /// Whether any body or axle rolls or any element sits off the centre line: a
+    /// three-dimensional model.
+    pub fn rolls(&self) -> bool {
+        self.bodies.iter().any(|b| b.has(Motion::Roll)) || self.axles.iter().any(Axle::rolls)
     }
 
     /// Index of a parameter by name.
@@ -281,9 +351,16 @@ impl Model {
             if let Some(i) = &b.pitch_inertia {
                 fields.push((i, "pitch inertia"));
             }
+            if let Some(i) = &b.roll_inertia {
+                fields.push((i, "roll inertia"));
+            }
         }
         for a in &self.axles {
             fields.push((&a.mass, "mass"));
+            if let Some(beam) = &a.beam {
+                fields.push((&beam.roll_inertia, "roll inertia"));
+                fields.push((&beam.track, "track"));
+            }
             fields.push((&a.tire.stiffness, "tire stiffness"));
             if let Some(c) = &a.tire.damping {
                 fields.push((c, "tire damping"));
@@ -291,6 +368,7 @@ impl Model {
         }
         fields.extend(self.springs.iter().map(|s| (&s.coefficient, "stiffness")));
         fields.extend(self.dampers.iter().map(|d| (&d.coefficient, "damping")));
+        fields.extend(self.anti_roll_bars.iter().map(|b| (&b.stiffness, "stiffness")));
         fields
             .into_iter()
             .filter_map(|(f, what)| match f.expr.eval(&|s| values.lookup(s)) {
@@ -300,18 +378,23 @@ impl Model {
             .collect()
     }
 
-    /// Every physical displacement in the default order: for each body its bounce, pitch and
-    /// fore-aft motions (as declared), then every axle's bounce.
+    /// Every physical displacement in the default order: for each body its bounce, pitch, roll
+    /// and fore-aft motions (as declared), then every axle's bounce (and a beam axle's roll).
     pub fn all_coordinates(&self) -> Vec<CoordinateId> {
         let mut out = Vec::new();
         for (i, b) in self.bodies.iter().enumerate() {
-            for m in [Motion::Bounce, Motion::Pitch, Motion::ForeAft] {
+            for m in [Motion::Bounce, Motion::Pitch, Motion::Roll, Motion::ForeAft] {
                 if b.has(m) {
                     out.push(CoordinateId::Body(i, m));
                 }
             }
         }
-        out.extend((0..self.axles.len()).map(CoordinateId::Axle));
+        for (a, axle) in self.axles.iter().enumerate() {
+            out.push(CoordinateId::Axle(a));
+            if axle.rolls() {
+                out.push(CoordinateId::AxleRoll(a));
+            }
+        }
         out
     }
 }

@@ -52,13 +52,15 @@ impl Axis {
         }
     }
 
-    /// The output kind that measures this axis in a pitch-plane model (`None`: none yet).
+    /// The output kind that measures this axis (`None`: none yet — the models have no lateral
+    /// or yaw motion).
     pub fn quantity(self) -> Option<OutputQuantity> {
         match self {
             Axis::X => Some(OutputQuantity::ForeAftAcceleration),
             Axis::Z => Some(OutputQuantity::VerticalAcceleration),
+            Axis::Rx => Some(OutputQuantity::RollAcceleration),
             Axis::Ry => Some(OutputQuantity::PitchAcceleration),
-            Axis::Y | Axis::Rx | Axis::Rz => None,
+            Axis::Y | Axis::Rz => None,
         }
     }
 

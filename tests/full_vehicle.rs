@@ -1,0 +1,526 @@
+//! Three-dimensional models (issue 13): roll, both wheel tracks, beam axles, anti-roll bars.
+//!
+//! Each test checks the derivation against something it does not share code with:
+//! - the laterally symmetric `models/tractor_semitrailer_3d.yaml` against the pitch-plane
+//!   `models/tractor_semitrailer.yaml` — the same exact M, C, K on the pitch-plane coordinates,
+//!   roll decoupled, the two tracks' input columns summing to the pitch-plane one, the same
+//!   modes and the same weighted seat acceleration on a road whose two tracks are identical;
+//! - closed forms: the roll frequency of one body on two springs, a beam axle's roll hop
+//!   frequency, an anti-roll bar's roll stiffness `k_θ (s/L)²`, the product of inertia;
+//! - static equilibrium: per wheel, left = right for the symmetric vehicle, and force and both
+//!   moments balanced with an off-centre load.
+
+use nalgebra::DMatrix;
+use ridegen::runtime::metrics::Band;
+use ridegen::runtime::modes::undamped;
+use ridegen::runtime::road::{RoadClass, RoadProfile};
+use ridegen_analysis::interpreted::InterpretedModel;
+use ridegen_analysis::response::{LogGrid, default_requests, ride_response};
+use ridegen_model_spec::derive::{Derivation, derive};
+use ridegen_model_spec::spec::{Model, load, load_file};
+use ridegen_model_spec::symbolic::Expr;
+use std::f64::consts::PI;
+use std::path::Path;
+
+fn bundled(file: &str) -> (Model, Derivation) {
+    let m = load_file(&Path::new("models").join(file)).expect("loads");
+    let d = derive(&m).expect("derives");
+    (m, d)
+}
+
+fn inline(text: &str) -> (Model, Derivation) {
+    let m = load(text, "inline.yaml").unwrap_or_else(|e| panic!("{e}"));
+    let d = derive(&m).unwrap_or_else(|e| panic!("{e}"));
+    (m, d)
+}
+
+fn coordinate(d: &Derivation, name: &str) -> usize {
+    d.coordinates
+        .iter()
+        .position(|c| c.name == name)
+        .unwrap_or_else(|| panic!("no coordinate {name}"))
+}
+
+fn rel_close(a: f64, b: f64, tol: f64) -> bool {
+    // Fails on NaN: the comparison is false.
+    (a - b).abs() <= tol * a.abs().max(b.abs()).max(f64::MIN_POSITIVE)
+}
+
+/// Undamped natural frequencies, Hz, ascending.
+fn frequencies_hz(m: &DMatrix<f64>, k: &DMatrix<f64>) -> Vec<f64> {
+    let (w2, _) = undamped(m, k).expect("modes");
+    w2.iter().map(|w| w.sqrt() / (2.0 * PI)).collect()
+}
+
+// ---------------------------------------------------------------------------------------------
+// The symmetric 3-D tractor semi-trailer against the paper's pitch-plane model
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn symmetric_3d_tractor_has_the_pitch_plane_matrices_exactly_and_roll_decouples() {
+    let (_, d2) = bundled("tractor_semitrailer.yaml");
+    let (_, d3) = bundled("tractor_semitrailer_3d.yaml");
+    let n2 = d2.coordinates.len();
+    assert_eq!(n2, 9);
+    assert_eq!(d3.coordinates.len(), 16, "9 + tractor roll + 6 axle rolls");
+    // The pitch-plane coordinates come first, in the 9-DOF model's order.
+    for (i, c) in d2.coordinates.iter().enumerate() {
+        assert_eq!(d3.coordinates[i].name, c.name);
+    }
+    for (what, a, b) in [
+        ("M", &d3.mass, &d2.mass),
+        ("C", &d3.damping, &d2.damping),
+        ("K", &d3.stiffness, &d2.stiffness),
+    ] {
+        for i in 0..n2 {
+            for j in 0..n2 {
+                // Exact: each wheel's k/2 twice is k, symbol for symbol.
+                assert_eq!(a.get(i, j), b.get(i, j), "{what}[{i},{j}]");
+            }
+            for j in n2..d3.coordinates.len() {
+                assert!(
+                    a.get(i, j).is_zero(),
+                    "{what}[{i},{j}] couples bounce/pitch to roll"
+                );
+            }
+        }
+    }
+    // Each pitch-plane contact q_i is the 3-D model's q_il and q_ir: their input columns sum
+    // to the pitch-plane column on the pitch-plane rows, and cancel on every roll row's
+    // symmetric part (left and right act with opposite lever arms).
+    for (what, a, b) in [
+        ("Kq", &d3.input_stiffness, &d2.input_stiffness),
+        ("Cq", &d3.input_damping, &d2.input_damping),
+    ] {
+        for (j, input) in d2.inputs.iter().enumerate() {
+            let l = d3
+                .inputs
+                .iter()
+                .position(|r| r.name == format!("{}l", input.name))
+                .unwrap();
+            let r = d3
+                .inputs
+                .iter()
+                .position(|r| r.name == format!("{}r", input.name))
+                .unwrap();
+            for i in 0..n2 {
+                assert_eq!(
+                    &(a.get(i, l) + a.get(i, r)),
+                    b.get(i, j),
+                    "{what}[{i}, {}]",
+                    input.name
+                );
+            }
+            for i in n2..d3.coordinates.len() {
+                assert!((a.get(i, l) + a.get(i, r)).is_zero(), "{what} roll row {i}");
+            }
+        }
+    }
+    assert!(d3.mass.is_symmetric() && d3.damping.is_symmetric() && d3.stiffness.is_symmetric());
+}
+
+#[test]
+fn symmetric_3d_tractor_modes_contain_the_pitch_plane_modes() {
+    let (m2, d2) = bundled("tractor_semitrailer.yaml");
+    let (m3, d3) = bundled("tractor_semitrailer_3d.yaml");
+    let i2 = InterpretedModel::new(&d2, &m2.default_parameters()).unwrap();
+    let i3 = InterpretedModel::new(&d3, &m3.default_parameters()).unwrap();
+    let f2 = frequencies_hz(&i2.mass, &i2.stiffness);
+    let f3 = frequencies_hz(&i3.mass, &i3.stiffness);
+    // The 3-D model's bounce/pitch block alone has the pitch-plane frequencies...
+    let n = 9;
+    let block = |m: &DMatrix<f64>, lo: usize, len: usize| m.view((lo, lo), (len, len)).into_owned();
+    let fb = frequencies_hz(&block(&i3.mass, 0, n), &block(&i3.stiffness, 0, n));
+    for (a, b) in fb.iter().zip(&f2) {
+        assert!(rel_close(*a, *b, 1e-12), "bounce/pitch {a} vs {b} Hz");
+    }
+    // ...and every one of them is a mode of the whole 3-D model.
+    for f in &f2 {
+        assert!(
+            f3.iter().any(|g| rel_close(*f, *g, 1e-9)),
+            "pitch-plane mode {f} Hz missing from {f3:?}"
+        );
+    }
+}
+
+/// On a road whose two tracks are identical (coherence 1: every contact sees the one profile,
+/// delayed by its distance behind the front axle), the 3-D model's seat — 0.55 m left of the
+/// centre line — has the pitch-plane seat's weighted r.m.s. acceleration, and the tractor does
+/// not roll.
+#[test]
+fn symmetric_3d_tractor_on_identical_tracks_gives_the_pitch_plane_a_w() {
+    let (m2, d2) = bundled("tractor_semitrailer.yaml");
+    let (m3, d3) = bundled("tractor_semitrailer_3d.yaml");
+    let road = RoadProfile::iso8608(RoadClass::C);
+    let grid = LogGrid::new(Band::new(0.5, 80.0).unwrap(), 400).unwrap();
+    let v = 80.0 / 3.6;
+    let run = |m: &Model, d: &Derivation| {
+        let p = m.default_parameters();
+        let im = InterpretedModel::new(d, &p).unwrap();
+        ride_response(&im, &p, &default_requests(&im), &road, v, &grid).unwrap()
+    };
+    let (r2, r3) = (run(&m2, &d2), run(&m3, &d3));
+    let out = |r: &ridegen_analysis::response::RideResponse, name: &str| {
+        r.outputs.iter().find(|o| o.name == name).unwrap().clone()
+    };
+    for name in [
+        "driver_seat_vertical",
+        "driver_seat_fore_aft",
+        "tractor_cg_vertical",
+        "trailer_cg_vertical",
+    ] {
+        let (a, b) = (out(&r2, name), out(&r3, name));
+        assert!(
+            rel_close(a.weighted_rms, b.weighted_rms, 1e-9),
+            "{name}: a_w {} vs {}",
+            a.weighted_rms,
+            b.weighted_rms
+        );
+    }
+    // The pitch-plane tire force is the sum of the two wheels'; by symmetry each carries half.
+    let (t2, t3) = (out(&r2, "tire_force_1"), out(&r3, "tire_force_1l"));
+    assert!(
+        rel_close(t2.rms, 2.0 * t3.rms, 1e-9),
+        "tire force {} vs 2 × {}",
+        t2.rms,
+        t3.rms
+    );
+    // Roll is not excited: its a_w is rounding noise against the seat's (m/s² vs rad/s² — the
+    // ISO comfort factor 0.63 m/rad makes them comparable).
+    let roll = out(&r3, "tractor_roll").weighted_rms;
+    let seat = out(&r3, "driver_seat_vertical").weighted_rms;
+    assert!(
+        roll * 0.63 <= 1e-12 * seat,
+        "roll a_w {roll} rad/s² on a symmetric road"
+    );
+}
+
+#[test]
+fn symmetric_3d_tractor_static_loads_are_left_right_equal_and_halve_the_pitch_plane_loads() {
+    let (m2, d2) = bundled("tractor_semitrailer.yaml");
+    let (m3, d3) = bundled("tractor_semitrailer_3d.yaml");
+    let s2 = InterpretedModel::new(&d2, &m2.default_parameters())
+        .unwrap()
+        .static_equilibrium()
+        .unwrap();
+    let s3 = InterpretedModel::new(&d3, &m3.default_parameters())
+        .unwrap()
+        .static_equilibrium()
+        .unwrap();
+    assert_eq!(s3.contact_loads.len(), 2 * s2.contact_loads.len());
+    for (i, (name, load)) in s2.contact_loads.iter().enumerate() {
+        let (ln, l) = &s3.contact_loads[2 * i];
+        let (rn, r) = &s3.contact_loads[2 * i + 1];
+        assert_eq!(
+            (ln.as_str(), rn.as_str()),
+            (&*format!("{name}l"), &*format!("{name}r"))
+        );
+        assert!(rel_close(*l, *r, 1e-12), "{name}: left {l} N, right {r} N");
+        assert!(rel_close(l + r, *load, 1e-9), "{name}: {l} + {r} vs {load} N");
+    }
+    // No static roll.
+    for (c, q) in &s3.deflections {
+        if c.ends_with(".roll") {
+            assert!(q.abs() <= 1e-12, "{c} = {q} rad");
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Closed forms
+// ---------------------------------------------------------------------------------------------
+
+/// One body (bounce and roll) on a spring at each side, `s` apart, to the ground.
+const BODY_ON_TWO_SPRINGS: &str = r#"
+model: roll_closed_form
+parameters:
+  m: {value: 1500, unit: kg, assumed: true, note: test}
+  I_x: {value: 600, unit: kg*m^2, assumed: true, note: test}
+  k: {value: 40000, unit: N/m, assumed: true, note: test}
+  s: {value: 1.3, unit: m, assumed: true, note: test}
+  h: {value: 0.65, unit: m, assumed: true, note: "s/2"}
+bodies:
+  body: {mass: m, roll_inertia: I_x, motions: [bounce, roll]}
+springs:
+  left: {from: {body: body, x: 0, y: h}, to: ground, stiffness: k}
+  right: {from: {body: body, x: 0, y: -h}, to: ground, stiffness: k}
+points:
+  left_edge: {body: body, x: 0, y: h}
+outputs:
+  roll: {kind: roll_acceleration, body: body}
+  left_edge: {kind: vertical_displacement, point: left_edge}
+"#;
+
+#[test]
+fn roll_frequency_of_a_body_on_two_springs() {
+    let (m, d) = inline(BODY_ON_TWO_SPRINGS);
+    let im = InterpretedModel::new(&d, &m.default_parameters()).unwrap();
+    let (mass, ix, k, s): (f64, f64, f64, f64) = (1500.0, 600.0, 40000.0, 1.3);
+    // Roll: K_φ = 2 k (s/2)² = k s²/2; bounce: 2k.
+    let roll_hz = (k * s * s / 2.0 / ix).sqrt() / (2.0 * PI);
+    let bounce_hz = (2.0 * k / mass).sqrt() / (2.0 * PI);
+    let mut expected = [roll_hz, bounce_hz];
+    expected.sort_by(f64::total_cmp);
+    let f = frequencies_hz(&im.mass, &im.stiffness);
+    for (a, b) in f.iter().zip(&expected) {
+        assert!(rel_close(*a, *b, 1e-12), "{a} vs {b} Hz");
+    }
+    // Positive roll raises the left side: the left edge's displacement reads +s/2 per radian.
+    let roll = coordinate(&d, "body.roll");
+    let row = &im.numeric.outputs[1].displacement;
+    assert!(
+        rel_close(row[roll], s / 2.0, 1e-15),
+        "left edge per unit roll: {}",
+        row[roll]
+    );
+}
+
+/// A beam axle under a body that only bounces: the axle's roll is held by its tires (at ±B/2)
+/// and springs (at ±S/2) alone, decoupled from every bounce by symmetry.
+const BEAM_AXLE: &str = r#"
+model: roll_hop
+parameters:
+  m_b: {value: 4000, unit: kg, assumed: true, note: test}
+  m_a: {value: 700, unit: kg, assumed: true, note: test}
+  J_a: {value: 450, unit: kg*m^2, assumed: true, note: test}
+  B: {value: 1.9, unit: m, assumed: true, note: test}
+  S: {value: 0.9, unit: m, assumed: true, note: test}
+  k: {value: 300000, unit: N/m, assumed: true, note: test}
+  k_t: {value: 1000000, unit: N/m, assumed: true, note: test}
+bodies:
+  body: {mass: m_b, motions: [bounce]}
+axles:
+  axle:
+    body: body
+    x: 0
+    mass: m_a
+    track: B
+    roll_inertia: J_a
+    suspension: {stiffness: k, track: S}
+    tire: {stiffness: k_t}
+"#;
+
+#[test]
+fn roll_hop_frequency_of_a_beam_axle() {
+    let (m, d) = inline(BEAM_AXLE);
+    let im = InterpretedModel::new(&d, &m.default_parameters()).unwrap();
+    let (ja, b, s, k, kt): (f64, f64, f64, f64, f64) = (450.0, 1.9, 0.9, 300000.0, 1000000.0);
+    // K_φ = 2 k_t (B/2)² + 2 k (S/2)²; roll hop ω² = K_φ / J.
+    let hop_hz = ((kt * b * b / 2.0 + k * s * s / 2.0) / ja).sqrt() / (2.0 * PI);
+    let f = frequencies_hz(&im.mass, &im.stiffness);
+    assert_eq!(f.len(), 3, "body bounce, axle bounce, axle roll");
+    assert!(
+        f.iter().any(|g| rel_close(*g, hop_hz, 1e-12)),
+        "roll hop {hop_hz} Hz not among {f:?}"
+    );
+    let roll = coordinate(&d, "axle.roll");
+    for i in 0..3 {
+        if i != roll {
+            assert_eq!(im.stiffness[(i, roll)], 0.0, "roll couples to {i}");
+        }
+    }
+    // The contacts are the two wheels, left first.
+    let names: Vec<&str> = d.inputs.iter().map(|r| r.name.as_str()).collect();
+    assert_eq!(names, ["axle_left", "axle_right"]);
+}
+
+/// A body (roll) on a beam axle (roll), with an anti-roll bar given by its geometry.
+fn bar_model(bar: &str) -> String {
+    format!(
+        r#"
+model: bar
+parameters:
+  m_b: {{value: 4000, unit: kg, assumed: true, note: test}}
+  I_b: {{value: 2500, unit: kg*m^2, assumed: true, note: test}}
+  m_a: {{value: 700, unit: kg, assumed: true, note: test}}
+  J_a: {{value: 450, unit: kg*m^2, assumed: true, note: test}}
+  B: {{value: 1.9, unit: m, assumed: true, note: test}}
+  S: {{value: 0.9, unit: m, assumed: true, note: test}}
+  k: {{value: 300000, unit: N/m, assumed: true, note: test}}
+  k_t: {{value: 1000000, unit: N/m, assumed: true, note: test}}
+  k_theta: {{value: 30000, unit: N*m/rad, assumed: true, note: test}}
+  L: {{value: 0.35, unit: m, assumed: true, note: test}}
+  l_s: {{value: 1.05, unit: m, assumed: true, note: test}}
+bodies:
+  body: {{mass: m_b, roll_inertia: I_b, motions: [bounce, roll]}}
+axles:
+  axle:
+    body: body
+    x: 0
+    mass: m_a
+    track: B
+    roll_inertia: J_a
+    suspension: {{stiffness: k, track: S}}
+    tire: {{stiffness: k_t}}
+{bar}
+"#
+    )
+}
+
+#[test]
+fn anti_roll_bar_adds_its_geometric_roll_stiffness() {
+    let (m0, d0) = inline(&bar_model(""));
+    let (m1, d1) = inline(&bar_model(
+        "anti_roll_bars:\n  bar: {body: body, axle: axle, torsional_stiffness: k_theta, arm: L, link_spacing: l_s}",
+    ));
+    let k0 = InterpretedModel::new(&d0, &m0.default_parameters())
+        .unwrap()
+        .stiffness;
+    let k1 = InterpretedModel::new(&d1, &m1.default_parameters())
+        .unwrap()
+        .stiffness;
+    // The bar twists by (s/L)(φ_a − φ_b): k_φ = k_θ (s/L)² between the two rolls.
+    let k_phi = 30000.0 * (1.05f64 / 0.35).powi(2);
+    let (b, a) = (coordinate(&d1, "body.roll"), coordinate(&d1, "axle.roll"));
+    let dk = &k1 - &k0;
+    for i in 0..dk.nrows() {
+        for j in 0..dk.ncols() {
+            let expected = match (i == b || i == a, j == b || j == a) {
+                (true, true) if i == j => k_phi,
+                (true, true) => -k_phi,
+                _ => 0.0,
+            };
+            assert!(
+                (dk[(i, j)] - expected).abs() <= 1e-9 * k_phi,
+                "ΔK[{i},{j}] = {} vs {expected}",
+                dk[(i, j)]
+            );
+        }
+    }
+    // With the axle held (a rigid axle: roll stiffness of springs and bar in parallel), the
+    // body's roll frequency is √((k S²/2 + k_φ) / I_b).
+    let keep = [coordinate(&d1, "body.bounce"), b];
+    let sub = |m: &DMatrix<f64>| DMatrix::from_fn(2, 2, |i, j| m[(keep[i], keep[j])]);
+    let im = InterpretedModel::new(&d1, &m1.default_parameters()).unwrap();
+    let f = frequencies_hz(&sub(&im.mass), &sub(&k1));
+    let roll_hz = ((300000.0 * 0.81 / 2.0 + k_phi) / 2500.0).sqrt() / (2.0 * PI);
+    assert!(
+        f.iter().any(|g| rel_close(*g, roll_hz, 1e-12)),
+        "{roll_hz} Hz not in {f:?}"
+    );
+    // The same bar given by its roll stiffness directly derives the same K.
+    let (m2, d2) = inline(&bar_model(
+        "anti_roll_bars:\n  bar: {body: body, axle: axle, roll_stiffness: k_theta*(l_s/L)^2}",
+    ));
+    assert_eq!(d1.stiffness, d2.stiffness);
+    let _ = m2;
+}
+
+/// The product of inertia `I_xy = ∫ (x − x_g)(y − y_g) dm` enters T as `I_xy φ̇ θ̇`: a body made
+/// of two point masses at (±a, ±b) has `I_xy = 2 m a b`, and the model with those as
+/// `pitch_inertia`, `roll_inertia` and `inertia_xy` has the mass matrix of the two masses.
+#[test]
+fn product_of_inertia_is_the_point_masses_cross_term() {
+    let text = r#"
+model: product
+parameters:
+  m: {value: 2000, unit: kg, assumed: true, note: "total of two 1000 kg points at (1.5, 0.4) and (-1.5, -0.4)"}
+  I_y: {value: 4500, unit: kg*m^2, assumed: true, note: "2 x 1000 x 1.5^2"}
+  I_x: {value: 320, unit: kg*m^2, assumed: true, note: "2 x 1000 x 0.4^2"}
+  I_xy: {value: 1200, unit: kg*m^2, assumed: true, note: "2 x 1000 x 1.5 x 0.4"}
+  k: {value: 100000, unit: N/m, assumed: true, note: test}
+  a: {value: 1.5, unit: m, assumed: true, note: test}
+  b: {value: 0.4, unit: m, assumed: true, note: test}
+bodies:
+  body: {mass: m, pitch_inertia: I_y, roll_inertia: I_x, inertia_xy: I_xy, motions: [bounce, pitch, roll]}
+springs:
+  fl: {from: {body: body, x: a, y: b}, to: ground, stiffness: k}
+  fr: {from: {body: body, x: a, y: -b}, to: ground, stiffness: k}
+  rl: {from: {body: body, x: -a, y: b}, to: ground, stiffness: k}
+  rr: {from: {body: body, x: -a, y: -b}, to: ground, stiffness: k}
+"#;
+    let (m, d) = inline(text);
+    let im = InterpretedModel::new(&d, &m.default_parameters()).unwrap();
+    // Two points of 1000 kg whose vertical velocities are ż + x θ̇ + y φ̇.
+    let mut expected = DMatrix::zeros(3, 3);
+    for (x, y) in [(1.5, 0.4), (-1.5, -0.4)] {
+        let row = nalgebra::DVector::from_vec(vec![1.0, x, y]);
+        expected += (&row * row.transpose()) * 1000.0;
+    }
+    let order = [
+        coordinate(&d, "body.bounce"),
+        coordinate(&d, "body.pitch"),
+        coordinate(&d, "body.roll"),
+    ];
+    for i in 0..3 {
+        for j in 0..3 {
+            let got = im.mass[(order[i], order[j])];
+            assert!(
+                (got - expected[(i, j)]).abs() <= 1e-9,
+                "M[{i},{j}] {got} vs {}",
+                expected[(i, j)]
+            );
+        }
+    }
+    // Exactly I_xy off the diagonal.
+    assert_eq!(
+        d.mass.get(order[1], order[2]),
+        &Expr::symbol(&ridegen_model_spec::symbolic::Symbol::new("I_xy"))
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
+// Static loads with an off-centre load
+// ---------------------------------------------------------------------------------------------
+
+/// A body on two beam axles with its CG `e` left of the centre line and `c` ahead of the
+/// middle: the wheel loads carry the weight and both its moments.
+const OFF_CENTRE: &str = r#"
+model: off_centre
+parameters:
+  m: {value: 9000, unit: kg, assumed: true, note: test}
+  I_y: {value: 30000, unit: kg*m^2, assumed: true, note: test}
+  I_x: {value: 5000, unit: kg*m^2, assumed: true, note: test}
+  e: {value: 0.3, unit: m, assumed: true, note: "CG left of the centre line"}
+  c: {value: 0.4, unit: m, assumed: true, note: "CG ahead of the wheelbase's middle"}
+  l: {value: 2.0, unit: m, assumed: true, note: "half wheelbase"}
+  m_a: {value: 600, unit: kg, assumed: true, note: test}
+  J_a: {value: 400, unit: kg*m^2, assumed: true, note: test}
+  B: {value: 2.0, unit: m, assumed: true, note: test}
+  S: {value: 1.0, unit: m, assumed: true, note: test}
+  k: {value: 250000, unit: N/m, assumed: true, note: test}
+  k_t: {value: 900000, unit: N/m, assumed: true, note: test}
+  k_bar: {value: 80000, unit: N*m/rad, assumed: true, note: test}
+bodies:
+  body: {mass: m, pitch_inertia: I_y, roll_inertia: I_x, cg: {x: c, y: e, z: 0}, motions: [bounce, pitch, roll]}
+axles:
+  front: {body: body, x: l, mass: m_a, track: B, roll_inertia: J_a, suspension: {stiffness: k, track: S}, tire: {stiffness: k_t}}
+  rear: {body: body, x: -l, mass: m_a, track: B, roll_inertia: J_a, suspension: {stiffness: k, track: S}, tire: {stiffness: k_t}}
+anti_roll_bars:
+  front_bar: {body: body, axle: front, roll_stiffness: k_bar}
+"#;
+
+#[test]
+fn static_wheel_loads_balance_an_off_centre_load() {
+    let (m, d) = inline(OFF_CENTRE);
+    let s = InterpretedModel::new(&d, &m.default_parameters())
+        .unwrap()
+        .static_equilibrium()
+        .unwrap();
+    let g = 9.80665;
+    let (mb, ma, e, c, l, half) = (9000.0, 600.0, 0.3, 0.4, 2.0, 1.0);
+    let at = |name: &str| -> (f64, f64, f64) {
+        let load = s.contact_loads.iter().find(|(n, _)| n == name).unwrap().1;
+        let x = if name.starts_with("front") { l } else { -l };
+        let y = if name.ends_with("left") { half } else { -half };
+        (x, y, load)
+    };
+    let wheels: Vec<(f64, f64, f64)> = ["front_left", "front_right", "rear_left", "rear_right"]
+        .into_iter()
+        .map(at)
+        .collect();
+    let w = g * (mb + 2.0 * ma);
+    let sum: f64 = wheels.iter().map(|w| w.2).sum();
+    let mx: f64 = wheels.iter().map(|w| w.2 * w.0).sum();
+    let my: f64 = wheels.iter().map(|w| w.2 * w.1).sum();
+    assert!(rel_close(sum, w, 1e-12), "Σ F {sum} vs {w}");
+    // The axles are on the centre line, at ±l.
+    assert!(rel_close(mx, g * mb * c, 1e-9), "Σ F x {mx} vs {}", g * mb * c);
+    assert!(rel_close(my, g * mb * e, 1e-9), "Σ F y {my} vs {}", g * mb * e);
+    // The left wheels carry more; the front more than the rear (CG ahead).
+    assert!(wheels[0].2 > wheels[1].2 && wheels[2].2 > wheels[3].2);
+    assert!(wheels[0].2 + wheels[1].2 > wheels[2].2 + wheels[3].2);
+    // The heavier left side sinks: roll (positive left side up) is negative.
+    let roll = s.deflections.iter().find(|(n, _)| n == "body.roll").unwrap().1;
+    assert!(roll < 0.0, "body.roll {roll} rad: the loaded left side goes down");
+}
