@@ -524,3 +524,325 @@ fn static_wheel_loads_balance_an_off_centre_load() {
     let roll = s.deflections.iter().find(|(n, _)| n == "body.roll").unwrap().1;
     assert!(roll < 0.0, "body.roll {roll} rad: the loaded left side goes down");
 }
+
+// ---------------------------------------------------------------------------------------------
+// Two-track roads
+// ---------------------------------------------------------------------------------------------
+
+mod two_tracks {
+    use super::*;
+    use nalgebra::Complex;
+    use ridegen::runtime::road::{RoadProfile, contact_phasor, isotropic_coherence};
+    use ridegen_analysis::engine::Interpreted;
+    use ridegen_analysis::response::{
+        ContactTransfers, OutputRequest, RideResponse, contact_offsets, ride_response_on_tracks,
+        ride_response_with,
+    };
+    use ridegen_analysis::simulate::simulate_on;
+    use ridegen_analysis::two_track::{self, Coherence, TwoTrack};
+
+    fn response(
+        m: &Model,
+        d: &Derivation,
+        road: &RoadProfile,
+        v: f64,
+        grid: &LogGrid,
+        tracks: Option<&TwoTrack>,
+    ) -> RideResponse {
+        let p = m.default_parameters();
+        let im = InterpretedModel::new(d, &p).unwrap();
+        let reqs = default_requests(&im);
+        ride_response_on_tracks(&mut Interpreted::new(d), d, &p, &reqs, road, v, grid, tracks).unwrap()
+    }
+
+    /// Identical tracks are the single-track road; the decomposition into uncorrelated in-phase
+    /// and anti-phase parts equals the full 2 × 2 cross-spectral sum over every contact pair,
+    /// `Σ_jk H_j conj(H_k) e_j conj(e_k) C_jk` with `C_jk = G` on one track and `γ G` across,
+    /// computed here from the per-contact transfer functions.
+    #[test]
+    fn two_track_psd_is_the_cross_spectral_sum_and_identical_tracks_are_one_track() {
+        let (m, d) = bundled("rigid_truck_cab_3d.yaml");
+        let p = m.default_parameters();
+        let road = RoadProfile::iso8608(RoadClass::C);
+        let grid = LogGrid::new(Band::new(0.5, 80.0).unwrap(), 200).unwrap();
+        let v = 72.0 / 3.6;
+        let track = two_track::default_track_m(&m, &p).unwrap();
+        assert!(
+            rel_close(track, (2.04 + 1.82) / 2.0, 1e-12),
+            "default track {track} m"
+        );
+        let identical = TwoTrack {
+            track_m: track,
+            coherence: Coherence::Identical,
+        };
+        let isotropic = TwoTrack {
+            track_m: track,
+            coherence: Coherence::Isotropic,
+        };
+        let one = {
+            let im = InterpretedModel::new(&d, &p).unwrap();
+            ride_response_with(
+                &mut Interpreted::new(&d),
+                &d,
+                &p,
+                &default_requests(&im),
+                &road,
+                v,
+                &grid,
+            )
+            .unwrap()
+        };
+        let same = response(&m, &d, &road, v, &grid, Some(&identical));
+        let partial = response(&m, &d, &road, v, &grid, Some(&isotropic));
+        for (a, b) in one.outputs.iter().zip(&same.outputs) {
+            assert!(rel_close(a.weighted_rms, b.weighted_rms, 1e-12), "{}", a.name);
+        }
+        // The cross-spectral sum.
+        let im = InterpretedModel::new(&d, &p).unwrap();
+        let outputs: Vec<usize> = (0..d.outputs.len()).collect();
+        let transfers = ContactTransfers::compute(&im, &outputs, grid.frequencies()).unwrap();
+        let offsets: Vec<f64> = contact_offsets(&m, &p).unwrap().iter().map(|c| c.1).collect();
+        let sides = two_track::contact_sides(&m, &p).unwrap();
+        assert_eq!(sides, [1.0, -1.0, 1.0, -1.0]);
+        let r = offsets.len();
+        for (o, out) in partial.outputs.iter().enumerate() {
+            for (k, &f) in grid.frequencies().iter().enumerate() {
+                let g = partial.road_psd[k];
+                let gamma = isotropic_coherence(f / v, track, road.waviness);
+                let w = 2.0 * PI * f;
+                let hu: Vec<Complex<f64>> = (0..r)
+                    .map(|j| transfers.h[o][k * r + j] * contact_phasor(w, offsets[j], v))
+                    .collect();
+                let mut sum = 0.0;
+                for j in 0..r {
+                    for l in 0..r {
+                        let c = if sides[j] == sides[l] { g } else { gamma * g };
+                        sum += (hu[j] * hu[l].conj()).re * c;
+                    }
+                }
+                assert!(
+                    (out.psd[k] - sum).abs() <= 1e-9 * sum.abs().max(1e-300) + 1e-300,
+                    "{} at {f} Hz: {} vs {sum}",
+                    out.name,
+                    out.psd[k]
+                );
+            }
+        }
+        // Partial coherence excites roll, identical tracks do not.
+        let roll = |r: &RideResponse| {
+            r.outputs
+                .iter()
+                .find(|o| o.name == "chassis_roll")
+                .unwrap()
+                .weighted_rms
+        };
+        assert!(roll(&same) < 1e-12 * roll(&partial), "roll on identical tracks");
+        assert!(roll(&partial) > 0.0);
+    }
+
+    /// The frequency-domain a_w on a partially coherent two-track road against the time
+    /// domain's, averaged over independent realisations (correlated tracks `u ± v`). The
+    /// statistical error is estimated from the realisations themselves: the mean of `K`
+    /// per-realisation mean squares must be within 3 standard errors `s/√K` (plus 2 % for the
+    /// time stepping, the digital weighting filters and the finite record) of the frequency
+    /// domain's mean square. The same bound must reject the frequency domain of uncorrelated
+    /// tracks (γ = 0: tracks a kilometre apart) for the roll outputs, so it discriminates.
+    #[test]
+    fn partial_coherence_frequency_domain_matches_time_domain_realisations() {
+        let (m, d) = bundled("rigid_truck_cab_3d.yaml");
+        let p = m.default_parameters();
+        let im = InterpretedModel::new(&d, &p).unwrap();
+        let road = RoadProfile::iso8608(RoadClass::C);
+        let v = 72.0 / 3.6;
+        let tracks = TwoTrack {
+            track_m: two_track::default_track_m(&m, &p).unwrap(),
+            coherence: Coherence::Isotropic,
+        };
+        // The whole band the road puts in at this speed (n_min V to n_max V).
+        let grid = LogGrid::new(Band::new(0.1, 100.0).unwrap(), 3000).unwrap();
+        let freq = response(&m, &d, &road, v, &grid, Some(&tracks));
+        let uncorrelated = TwoTrack {
+            track_m: 1000.0,
+            coherence: Coherence::Isotropic,
+        };
+        let freq0 = response(&m, &d, &road, v, &grid, Some(&uncorrelated));
+        let names = ["driver_seat_vertical", "cab_roll", "chassis_roll"];
+        let reqs: Vec<OutputRequest> = default_requests(&im)
+            .into_iter()
+            .filter(|r| names.contains(&d.outputs[r.index].name.as_str()))
+            .collect();
+        let (rate, seconds, skip_s, k) = (512.0, 60.0, 10.0, 16);
+        let record = (seconds * rate) as usize;
+        let skip = (skip_s * rate) as usize;
+        let mut ms = vec![Vec::new(); names.len()];
+        for seed in 0..k {
+            let input = two_track::road_input(&im, &p, &road, &tracks, v, rate, record, 1000 + seed).unwrap();
+            let sim = simulate_on(&im, &reqs, &input).unwrap();
+            for (i, name) in names.iter().enumerate() {
+                let o = sim.outputs.iter().find(|o| o.name == *name).unwrap();
+                let w = &o.weighted[skip..];
+                ms[i].push(w.iter().map(|x| x * x).sum::<f64>() / w.len() as f64);
+            }
+        }
+        for (i, name) in names.iter().enumerate() {
+            let expected = freq
+                .outputs
+                .iter()
+                .find(|o| o.name == *name)
+                .unwrap()
+                .weighted_rms
+                .powi(2);
+            let mean = ms[i].iter().sum::<f64>() / k as f64;
+            let var = ms[i].iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (k - 1) as f64;
+            let se = (var / k as f64).sqrt();
+            eprintln!(
+                "{name}: frequency domain a_w {:.5}, time domain {:.5} (mean of {k}; standard error of a_w² {:.2} %)",
+                expected.sqrt(),
+                mean.sqrt(),
+                100.0 * se / mean
+            );
+            let bound = |expected: f64| 3.0 * se + 0.02 * expected;
+            assert!(
+                (mean - expected).abs() <= bound(expected),
+                "{name}: a_w² time {mean} vs frequency {expected} (standard error {se})"
+            );
+            if name.ends_with("roll") {
+                let other = freq0
+                    .outputs
+                    .iter()
+                    .find(|o| o.name == *name)
+                    .unwrap()
+                    .weighted_rms
+                    .powi(2);
+                assert!(
+                    (mean - other).abs() > bound(other),
+                    "{name}: the bound does not tell γ = 0 ({other}) from the time domain ({mean})"
+                );
+            }
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The command line on two tracks
+// ---------------------------------------------------------------------------------------------
+
+mod cli {
+    use std::process::Command;
+
+    fn ridegen(args: &[&str]) -> (bool, String, String) {
+        let out = Command::new(env!("CARGO_BIN_EXE_ridegen"))
+            .args(args)
+            .output()
+            .expect("runs");
+        (
+            out.status.success(),
+            String::from_utf8_lossy(&out.stdout).into_owned(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    }
+
+    fn json_a_w(stdout: &str, output: &str) -> f64 {
+        let v: serde_json::Value = serde_json::from_str(stdout).expect("JSON");
+        v["outputs"][output]["weighted_rms"].as_f64().expect("a number")
+    }
+
+    #[test]
+    fn response_runs_a_3d_model_on_two_tracks_and_says_so() {
+        let base = [
+            "response",
+            "models/rigid_truck_cab_3d.yaml",
+            "--road",
+            "iso8608:C",
+            "--speed",
+            "72",
+        ];
+        let (ok, text, _) = ridegen(&base);
+        assert!(ok);
+        assert!(
+            text.starts_with(
+                "two wheel tracks 1.93 m apart, coherence of an isotropic surface (Dodds and Robson 1973)\n"
+            ),
+            "{text}"
+        );
+        let json = |extra: &[&str]| {
+            let mut a = base.to_vec();
+            a.extend_from_slice(&["--format", "json"]);
+            a.extend_from_slice(extra);
+            let (ok, out, err) = ridegen(&a);
+            assert!(ok, "{err}");
+            out
+        };
+        let isotropic = json(&[]);
+        let v: serde_json::Value = serde_json::from_str(&isotropic).unwrap();
+        assert_eq!(v["tracks"]["coherence"], "isotropic");
+        assert_eq!(v["tracks"]["track_width_m"].as_f64(), Some(1.93));
+        // Identical tracks do not roll the chassis; wider tracks decorrelate more and roll it
+        // harder.
+        let identical = json(&["--coherence", "identical"]);
+        assert!(json_a_w(&identical, "chassis_roll") < 1e-9 * json_a_w(&isotropic, "chassis_roll"));
+        let wide = json(&["--track-width", "3"]);
+        assert!(json_a_w(&wide, "chassis_roll") > json_a_w(&isotropic, "chassis_roll"));
+        // A pitch-plane model's JSON has no `tracks`.
+        let (_, plane, _) = ridegen(&[
+            "response",
+            "models/tractor_semitrailer.yaml",
+            "--road",
+            "iso8608:C",
+            "--speed",
+            "72",
+            "--format",
+            "json",
+        ]);
+        assert!(!plane.contains("\"tracks\""));
+    }
+
+    #[test]
+    fn two_track_flags_are_refused_where_they_do_not_apply() {
+        let (ok, _, err) = ridegen(&[
+            "response",
+            "models/tractor_semitrailer.yaml",
+            "--road",
+            "iso8608:C",
+            "--speed",
+            "72",
+            "--coherence",
+            "isotropic",
+        ]);
+        assert!(!ok);
+        assert_eq!(
+            err,
+            "error: --coherence: every contact of this model is on the centre line, so it runs on one track (a pitch-plane model)\n"
+        );
+        let (ok, _, err) = ridegen(&[
+            "response",
+            "models/rigid_truck_cab_3d.yaml",
+            "--road",
+            "iso8608:C",
+            "--speed",
+            "72",
+            "--coherence",
+            "isotropc",
+        ]);
+        assert!(!ok);
+        assert_eq!(
+            err,
+            "error: --coherence isotropc: expected isotropic or identical\n"
+        );
+        let (ok, _, err) = ridegen(&[
+            "response",
+            "models/rigid_truck_cab_3d.yaml",
+            "--road",
+            "iso8608:C",
+            "--speed",
+            "72",
+            "--track-width",
+            "-1",
+        ]);
+        assert!(!ok);
+        assert_eq!(
+            err,
+            "error: --track-width: must be a positive finite number of metres, got -1\n"
+        );
+    }
+}

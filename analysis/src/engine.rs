@@ -199,6 +199,23 @@ impl PhasorTable {
         self.push_with(|i, j| contact_phasor(2.0 * PI * frequencies[i], offsets[j], speed_mps))
     }
 
+    /// Appends the set of one speed with each contact's phasor multiplied by `signs[j]` (a
+    /// two-track road's anti-phase part: `+1` on the left track, `−1` on the right); returns
+    /// its index.
+    pub fn push_delayed_signed(
+        &mut self,
+        frequencies: &[f64],
+        speed_mps: f64,
+        offsets: &[f64],
+        signs: &[f64],
+    ) -> usize {
+        debug_assert_eq!(
+            (frequencies.len(), offsets.len(), signs.len()),
+            (self.points, self.contacts, self.contacts)
+        );
+        self.push_with(|i, j| signs[j] * contact_phasor(2.0 * PI * frequencies[i], offsets[j], speed_mps))
+    }
+
     /// Appends a set in which only `contact` moves (unit amplitude, no delay); returns its
     /// index.
     pub fn push_single(&mut self, contact: usize) -> usize {

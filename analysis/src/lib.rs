@@ -8,6 +8,8 @@
 //! - [`response`]: frequency-domain ride response — road PSD, wheelbase filtering, ISO 2631-1
 //!   weighted r.m.s.
 //! - [`simulate`]: the time-domain response on a seeded road realisation.
+//! - [`two_track`]: roads with a profile per wheel track (partially coherent), for models with
+//!   contacts off the centre line.
 //! - [`study`]: study files (roads × loads × speeds, reference values) and their runner.
 //! - [`variation`]: sweeps, optimisation and sensitivities over a study's cases.
 //! - [`output`]: atomic file writes.
@@ -24,4 +26,5 @@ pub mod planned;
 pub mod response;
 pub mod simulate;
 pub mod study;
+pub mod two_track;
 pub mod variation;

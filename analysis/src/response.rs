@@ -544,6 +544,24 @@ pub fn ride_response_with<B: Backend>(
     speed_mps: f64,
     grid: &LogGrid,
 ) -> Result<RideResponse, ResponseError> {
+    ride_response_on_tracks(backend, derivation, params, requests, road, speed_mps, grid, None)
+}
+
+/// As [`ride_response_with`], on a two-track road when `tracks` is given
+/// ([`crate::two_track`]): two phasor sets — the delays, and the delays signed by each
+/// contact's side — and the output PSD `|H_u|² G (1 + γ)/2 + |H_v|² G (1 − γ)/2`; the
+/// reported `transfer_squared` is that PSD over `G`. `None` is the single-track road.
+#[allow(clippy::too_many_arguments)]
+pub fn ride_response_on_tracks<B: Backend>(
+    backend: &mut B,
+    derivation: &Derivation,
+    params: &ParameterSet,
+    requests: &[OutputRequest],
+    road: &RoadProfile,
+    speed_mps: f64,
+    grid: &LogGrid,
+    tracks: Option<&crate::two_track::TwoTrack>,
+) -> Result<RideResponse, ResponseError> {
     if !(speed_mps > 0.0 && speed_mps.is_finite()) {
         return Err(ResponseError::Speed(speed_mps * 3.6));
     }
@@ -559,17 +577,38 @@ pub fn ride_response_with<B: Backend>(
         .map_err(|e| ResponseError::Road(e.to_string()))?;
     let gr = road_psd(&temporal, grid.frequencies());
     let nf = grid.frequencies().len();
-    let phasors = PhasorTable::delayed(grid.frequencies(), &[speed_mps], &offsets);
+    let mut phasors = PhasorTable::delayed(grid.frequencies(), &[speed_mps], &offsets);
+    // A two-track road: the anti-phase set, and each frequency's (1 ± γ)/2.
+    let shares: Option<Vec<(f64, f64)>> = match tracks {
+        None => None,
+        Some(t) => {
+            let sides =
+                crate::two_track::contact_sides(&derivation.model, params).map_err(ResponseError::Road)?;
+            phasors.push_delayed_signed(grid.frequencies(), speed_mps, &offsets, &sides);
+            Some(
+                grid.frequencies()
+                    .iter()
+                    .map(|f| {
+                        let g = t.gamma(f / speed_mps, road.waviness);
+                        (0.5 * (1.0 + g), 0.5 * (1.0 - g))
+                    })
+                    .collect(),
+            )
+        }
+    };
+    let sets: &[usize] = if shares.is_some() { &[0, 1] } else { &[0] };
     let mut h2 = vec![vec![0.0; nf]; requests.len()];
+    let mut h2_anti = vec![vec![0.0; if shares.is_some() { nf } else { 0 }]; requests.len()];
     let mut responses = vec![Complex::new(0.0, 0.0); requests.len()];
     frequency_loop(
         backend,
         grid.frequencies(),
         &phasors,
-        &[0],
+        sets,
         &mut responses,
-        |_, i, y| {
-            for (slot, v) in h2.iter_mut().zip(y) {
+        |k, i, y| {
+            let target = if k == 0 { &mut h2 } else { &mut h2_anti };
+            for (slot, v) in target.iter_mut().zip(y) {
                 slot[i] = v.norm_sqr();
             }
         },
@@ -577,6 +616,13 @@ pub fn ride_response_with<B: Backend>(
     .map_err(|s| ResponseError::Singular {
         frequency_hz: s.frequency_hz,
     })?;
+    if let Some(shares) = &shares {
+        for (h, anti) in h2.iter_mut().zip(&h2_anti) {
+            for ((h, a), (su, sv)) in h.iter_mut().zip(anti).zip(shares) {
+                *h = *h * su + a * sv;
+            }
+        }
+    }
     let mut outputs = Vec::with_capacity(requests.len());
     for (req, h2) in requests.iter().zip(h2) {
         let map = &derivation.outputs[req.index];

@@ -373,6 +373,15 @@ pub struct RoadInput {
 }
 
 impl RoadInput {
+    /// The first `samples` of the histories as lead-in (simulated, not reported; at least one
+    /// sample stays in the record), as a synthesised input's.
+    pub fn with_lead_in(mut self, samples: usize) -> Self {
+        let moved = samples.min(self.record.saturating_sub(1));
+        self.lead += moved;
+        self.record -= moved;
+        self
+    }
+
     /// A road input given as histories sampled at `rate_hz`: per contact (in the model's
     /// contact order, `contacts` naming them with their distance behind the front contact), its
     /// elevation `r` (m) and elevation rate `ṙ` (m/s) at every sample; the whole record is

@@ -24,12 +24,14 @@
 //!   `∫G(f) df = ∫Gd(n) dn`. Velocity and acceleration of the elevation have
 //!   `Gv(f) = (2πf)² G(f)` ((m/s)²/Hz) and `Ga(f) = (2πf)⁴ G(f)` ((m/s²)²/Hz).
 //!
-//! # Both wheel tracks see the same profile
+//! # One track or two
 //!
-//! The pitch-plane models ridegen analyses have one contact per axle: they assume the left and
-//! right wheel tracks carry the same profile (cross-track coherence 1), so the road excites
-//! bounce and pitch but no roll. Real roads decorrelate between tracks at short wavelengths;
-//! that roll input is outside these models.
+//! A pitch-plane model has one contact per axle: the left and right wheel tracks are taken to
+//! carry the same profile (cross-track coherence 1), so the road excites bounce and pitch but
+//! no roll. A three-dimensional model has a contact per wheel; real roads decorrelate between
+//! tracks at short wavelengths, which [`isotropic_coherence`] describes for an isotropic
+//! surface (Dodds and Robson 1973) and `ridegen-analysis`'s `two_track` module turns into the
+//! two tracks' inputs, in the frequency and the time domain ([`GridRealisation::scaled`]).
 //!
 //! # Wheelbase filtering
 //!
@@ -1065,7 +1067,62 @@ mod with_std {
         }
     }
 
+    // -----------------------------------------------------------------------------------------
+    // Two wheel tracks
+    // -----------------------------------------------------------------------------------------
+
+    /// The coherence `γ(n) = G_lr(n) / G(n)` of two parallel tracks `track_m` apart on an
+    /// **isotropic** surface (Dodds and Robson, "The description of road surface roughness",
+    /// J. Sound Vib. 31(2), 175–183, 1973) whose tracks have the ISO 8608 law `G ∝ n^−w`.
+    ///
+    /// Isotropy means a two-dimensional PSD `S(κ)` of the wavenumber's magnitude alone; a track
+    /// is its line integral `G(n) = ∫ S(√(n² + m²)) dm`, which gives `G ∝ n^−w` for
+    /// `S ∝ κ^−(w+1)`, and two tracks `B` apart have the cross-spectrum
+    /// `G_lr(n) = ∫ S(√(n² + m²)) cos(2π m B) dm` — real, so `γ` is the normalised
+    /// cross-spectrum (its square is the usual coherence `|G_lr|²/(G_ll G_rr)`). With
+    /// `∫₀^∞ cos(a t)(t² + n²)^−(ν+½) dt = √π (a/2n)^ν K_ν(a n)/Γ(ν + ½)`, `ν = w/2`:
+    ///
+    /// `γ(n) = x^ν K_ν(x) / (2^{ν−1} Γ(ν))`, `x = 2π n B`
+    ///
+    /// — for the ISO waviness `w = 2`, `γ = x K₁(x)`. `γ(0) = 1`, and `γ` falls monotonically
+    /// to 0 as `x` grows: short waves are uncorrelated between the tracks. Evaluated as
+    /// `∫ u^{ν−1} e^{−u − x²/4u} du / ∫ u^{ν−1} e^{−u} du` (the integral form
+    /// `x^ν K_ν(x) = 2^{ν−1} ∫₀^∞ u^{ν−1} e^{−u − x²/(4u)} du`), both by the trapezoidal rule
+    /// in `ln u`, whose error for these smooth, doubly exponentially decaying integrands is far
+    /// below 1e-12. A non-finite or negative argument gives NaN.
+    pub fn isotropic_coherence(n: f64, track_m: f64, waviness: f64) -> f64 {
+        let x = 2.0 * PI * n * track_m;
+        if !(x >= 0.0 && x.is_finite() && waviness > 0.0 && waviness.is_finite()) {
+            return f64::NAN;
+        }
+        let nu = waviness / 2.0;
+        let quarter_x2 = 0.25 * x * x;
+        // s = ln u from where u^ν = e^{νs} is below e^−40 to where e^{−u} is below e^−54.
+        let (lo, hi, h) = (-40.0 / nu, 4.0, 1.0 / 32.0);
+        let steps = ((hi - lo) / h).ceil() as usize;
+        let (mut num, mut den) = (0.0, 0.0);
+        for i in 0..=steps {
+            let s = lo + i as f64 * h;
+            let u = s.exp();
+            let base = (nu * s - u).exp();
+            let weight = if i == 0 || i == steps { 0.5 } else { 1.0 };
+            den += weight * base;
+            num += weight * base * (-quarter_x2 / u).exp();
+        }
+        (num / den).clamp(0.0, 1.0)
+    }
+
     impl GridRealisation {
+        /// The same realisation with every harmonic's amplitude multiplied by `factor(n)`, so
+        /// that its PSD is `factor² · Gd` (at the bins' centres): the in-phase and anti-phase
+        /// parts of a two-track road, `√((1 ± γ)/2)`.
+        pub fn scaled(mut self, factor: impl Fn(f64) -> f64) -> GridRealisation {
+            for h in &mut self.realisation.harmonics {
+                h.amplitude *= factor(h.n);
+            }
+            self
+        }
+
         /// The realisation (its harmonics, for the harmonic sum and the variance).
         pub fn realisation(&self) -> &Realisation {
             &self.realisation
@@ -1631,5 +1688,48 @@ mod tests {
         assert!((p1.variance() - exact).abs() < 1e-14);
         let near = RoadProfile::new(1e-4, 1.0 + 1e-9).unwrap();
         assert!((near.variance() / exact - 1.0).abs() < 1e-8);
+    }
+
+    /// The coherence of two tracks on an isotropic surface against (a) the tabulated Bessel
+    /// function for `w = 2`, `γ = x K₁(x)` (Abramowitz and Stegun, Table 9.8:
+    /// `K₁(1) = 0.6019072302`, `K₁(2) = 0.1398658818`), and (b) its definition, the line
+    /// integrals of the two-dimensional spectrum `S ∝ κ^−(w+1)` computed here by a different
+    /// quadrature (`m = n sinh t`): `∫ cosh^−w(t) cos(2π n B sinh t) dt / ∫ cosh^−w(t) dt`.
+    #[test]
+    #[cfg(feature = "std")]
+    fn isotropic_coherence_matches_bessel_values_and_the_line_integral() {
+        let b = 1.0 / (2.0 * PI); // x = n
+        assert!((isotropic_coherence(1.0, b, 2.0) - 0.6019072302).abs() < 2e-10);
+        assert!((isotropic_coherence(2.0, b, 2.0) - 2.0 * 0.1398658818).abs() < 2e-10);
+        assert_eq!(isotropic_coherence(0.0, 1.8, 2.0), 1.0);
+        assert!(isotropic_coherence(-1.0, 1.8, 2.0).is_nan());
+        // (The trapezoidal rule resolves the oscillation where the weight matters: at the step
+        // 2.5e-4 it is unresolved only where cosh t > 1100, weight below 1e-6.)
+        for w in [2.0, 2.5, 3.0] {
+            for n in [0.01, 0.05, 0.1, 0.3, 1.0] {
+                let track = 1.8;
+                let h = 2.5e-4;
+                let (mut num, mut den) = (0.0, 0.0);
+                for i in -48_000..=48_000 {
+                    let t = i as f64 * h;
+                    let weight = t.cosh().powf(-w);
+                    den += weight;
+                    num += weight * (2.0 * PI * n * track * t.sinh()).cos();
+                }
+                let direct = num / den;
+                let got = isotropic_coherence(n, track, w);
+                assert!(
+                    (got - direct).abs() < 1e-6,
+                    "w = {w}, n = {n}: {got} vs line integral {direct}"
+                );
+            }
+        }
+        // Monotone from 1 to 0.
+        let mut last = 1.0;
+        for i in 1..200 {
+            let g = isotropic_coherence(i as f64 * 0.02, 1.8, 2.0);
+            assert!(g < last && g > 0.0, "γ at n = {}: {g}", i as f64 * 0.02);
+            last = g;
+        }
     }
 }

@@ -341,6 +341,8 @@ pub fn run() -> ExitCode {
                     road: spec.clone(),
                     speed,
                     weighting: road.weighting.clone(),
+                    coherence: road.coherence.clone(),
+                    track_width: road.track_width,
                 },
                 &ride::Record {
                     duration,

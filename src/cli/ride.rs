@@ -8,6 +8,7 @@ use ridegen_analysis::planned::Planned;
 use ridegen_analysis::response::{self, LogGrid, OutputRequest, RideResponse};
 use ridegen_analysis::simulate::{self, Simulation, SimulationSettings};
 use ridegen_analysis::study;
+use ridegen_analysis::two_track;
 use ridegen_cli::plot::{self, Figure, Legend, Panel, Series, Stroke};
 use ridegen_cli::report::json::{self, named, pretty};
 use ridegen_model_spec::derive::Derivation;
@@ -29,6 +30,84 @@ pub struct RoadArgs {
     /// Wd for fore-aft accelerations, none otherwise). Repeatable.
     #[arg(long = "weighting", value_name = "OUTPUT=W")]
     pub weighting: Vec<String>,
+    /// A model with contacts off the centre line runs on two wheel tracks: how they are
+    /// related, `isotropic` (default: an isotropic surface, Dodds and Robson 1973) or
+    /// `identical` (both tracks one profile).
+    #[arg(long)]
+    pub coherence: Option<String>,
+    /// Distance between the two wheel tracks, m (default: the mean lateral distance between the
+    /// model's left and right contacts).
+    #[arg(long = "track-width", allow_hyphen_values = true)]
+    pub track_width: Option<f64>,
+}
+
+/// The two-track road of a model whose contacts are off the centre line (`None` for a
+/// pitch-plane model, which runs on one track; the flags are then an error).
+fn tracks(
+    derivation: &Derivation,
+    params: &ridegen_model_spec::spec::ParameterSet,
+    coherence: Option<&str>,
+    track_width: Option<f64>,
+) -> Result<Option<two_track::TwoTrack>, Reported> {
+    let model = &derivation.model;
+    if !two_track::has_two_tracks(model) {
+        if coherence.is_some() || track_width.is_some() {
+            let flag = if coherence.is_some() {
+                "--coherence"
+            } else {
+                "--track-width"
+            };
+            return Err(fail(format!(
+                "{flag}: every contact of this model is on the centre line, so it runs on one track (a pitch-plane model)"
+            )));
+        }
+        return Ok(None);
+    }
+    let coherence = match coherence {
+        None => two_track::Coherence::Isotropic,
+        Some(c) => two_track::Coherence::parse(c)
+            .ok_or_else(|| fail(format!("--coherence {c}: expected isotropic or identical")))?,
+    };
+    let track_m = match track_width {
+        Some(b) if b > 0.0 && b.is_finite() => b,
+        Some(b) => {
+            return Err(fail(format!(
+                "--track-width: must be a positive finite number of metres, got {b}"
+            )));
+        }
+        None => two_track::default_track_m(model, params).ok_or_else(|| {
+            fail("the model's contacts are not on both sides of the centre line: give --track-width")
+        })?,
+    };
+    two_track::contact_sides(model, params).map_err(fail)?;
+    Ok(Some(two_track::TwoTrack { track_m, coherence }))
+}
+
+/// One line saying which two-track road ran (empty for one track).
+fn tracks_text(t: Option<&two_track::TwoTrack>) -> String {
+    match t {
+        None => String::new(),
+        Some(t) => match t.coherence {
+            two_track::Coherence::Isotropic => format!(
+                "two wheel tracks {} m apart, coherence of an isotropic surface (Dodds and Robson 1973)\n",
+                ridegen_model_spec::derive::short(t.track_m)
+            ),
+            two_track::Coherence::Identical => {
+                format!(
+                    "two wheel tracks {} m apart, identical profiles (coherence 1)\n",
+                    ridegen_model_spec::derive::short(t.track_m)
+                )
+            }
+        },
+    }
+}
+
+/// The two-track road's JSON contract.
+fn tracks_json(t: Option<&two_track::TwoTrack>) -> Option<json::Tracks> {
+    t.map(|t| json::Tracks {
+        track_width_m: t.track_m,
+        coherence: t.coherence.name(),
+    })
 }
 
 fn parse_road(text: &str) -> Result<RoadProfile, Reported> {
@@ -109,8 +188,18 @@ pub fn response(
     let reqs = requests(&model, &road.weighting)?;
     // The model's run-time plan: the solver the code generator would emit for it.
     let mut backend = Planned::from_derivation(&derivation).map_err(fail)?;
-    let resp = response::ride_response_with(&mut backend, &derivation, &params, &reqs, &profile, v, &grid)
-        .map_err(fail)?;
+    let two = tracks(&derivation, &params, road.coherence.as_deref(), road.track_width)?;
+    let resp = response::ride_response_on_tracks(
+        &mut backend,
+        &derivation,
+        &params,
+        &reqs,
+        &profile,
+        v,
+        &grid,
+        two.as_ref(),
+    )
+    .map_err(fail)?;
     let totals = response::vibration_totals(&derivation, &|name| {
         resp.outputs
             .iter()
@@ -134,11 +223,13 @@ pub fn response(
                     (o.name.as_str(), rms)
                 })),
                 vibration_totals: totals_json(&totals),
+                tracks: tracks_json(two.as_ref()),
             };
             emit(&format!("{}\n", pretty(&v)))?;
         }
         _ => emit(&format!(
-            "{}{}",
+            "{}{}{}",
+            tracks_text(two.as_ref()),
             response_text(&derivation, &resp, road),
             totals_text(&totals)
         ))?,
@@ -381,7 +472,21 @@ pub fn simulate(
         seed,
         lead_in_s: lead_in,
     };
-    let sim = simulate::simulate(&model, &params, &reqs, &settings).map_err(|e| match e {
+    let two = tracks(&derivation, &params, road.coherence.as_deref(), road.track_width)?;
+    let result = match &two {
+        None => simulate::simulate(&model, &params, &reqs, &settings),
+        Some(t) => {
+            let lead = (lead_in * rate).round() as usize;
+            let samples = lead + ((duration * rate).round() as usize).max(1);
+            two_track::road_input(&model, &params, &profile, t, v, rate, samples, seed)
+                .map_err(simulate::SimulateError::Road)
+                .and_then(|input| simulate::simulate_on(&model, &reqs, &input.with_lead_in(lead)))
+        }
+    };
+    if let Some(t) = &two {
+        eprint!("{}", tracks_text(Some(t)));
+    }
+    let sim = result.map_err(|e| match e {
         // Name the inputs: what the user set, and the parameters of extreme magnitude, with
         // where they are declared (the likeliest causes of an overflow).
         simulate::SimulateError::NotFinite { .. } => {
@@ -691,6 +796,18 @@ pub struct SimulateRoadArgs {
     /// Wd for fore-aft accelerations, none otherwise). Repeatable.
     #[arg(long = "weighting", value_name = "OUTPUT=W")]
     pub weighting: Vec<String>,
+    /// Two wheel tracks (a model with contacts off the centre line): `isotropic` (default) or
+    /// `identical`. Not with --road-input.
+    #[arg(long, conflicts_with = "road_input")]
+    pub coherence: Option<String>,
+    /// Distance between the two wheel tracks, m (default: from the model's contacts). Not with
+    /// --road-input.
+    #[arg(
+        long = "track-width",
+        allow_hyphen_values = true,
+        conflicts_with = "road_input"
+    )]
+    pub track_width: Option<f64>,
     /// A given road input instead of a realisation: a CSV with, per contact, the elevation
     /// `r_<contact>_m` (m) and its rate `rd_<contact>_m_per_s` (m/s), one row per sample at
     /// --rate from t = 0 (an optional `time_s` column is checked against it); the whole file

@@ -311,6 +311,19 @@ pub struct Response<'a> {
     pub outputs: Named<&'a str, OutputRms>,
     /// The model's vibration totals, by name (ISO 2631-1 a_v).
     pub vibration_totals: Named<&'a str, VibrationTotal<'a>>,
+    /// The two wheel tracks, for a model with contacts off the centre line (absent for one
+    /// track).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tracks: Option<Tracks>,
+}
+
+/// A two-track road: the tracks' distance and their coherence (`isotropic` or `identical`).
+#[derive(Debug, Serialize)]
+pub struct Tracks {
+    /// Distance between the tracks, m.
+    pub track_width_m: f64,
+    /// `isotropic` (Dodds and Robson 1973) or `identical`.
+    pub coherence: &'static str,
 }
 
 /// An overall vibration total value `a_v = √(Σ (k a_w)²)` (ISO 2631-1:1997 6.5).
