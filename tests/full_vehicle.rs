@@ -846,3 +846,66 @@ mod cli {
         );
     }
 }
+
+/// A measured two-track profile (CSV) with the tracks in anti-phase, `z_l = −z_r =
+/// A sin(2π x/λ)`: the symmetric truck neither bounces nor pitches, and its steady roll
+/// acceleration has the amplitude `A |Σ_j s_j H_j e^{−iωd_j/V}|` of the frequency response at
+/// `f = V/λ` (each contact's transfer function from the frequency domain).
+#[test]
+fn measured_two_track_profile_in_anti_phase_rolls_at_the_frequency_response_amplitude() {
+    use ridegen::runtime::road::contact_phasor;
+    use ridegen_analysis::response::{ContactTransfers, contact_offsets};
+    use ridegen_analysis::simulate::simulate_on;
+    use ridegen_analysis::two_track::{self, MeasuredTracks};
+    let (m, d) = bundled("rigid_truck_cab_3d.yaml");
+    let p = m.default_parameters();
+    let im = InterpretedModel::new(&d, &p).unwrap();
+    let (a, lambda, v, rate) = (0.005, 10.0, 10.0, 512.0);
+    let mut csv = String::from("distance_m,left_m,right_m\n");
+    for i in 0..=6000 {
+        let x = i as f64 * 0.05;
+        let z = a * (2.0 * PI * x / lambda).sin();
+        csv.push_str(&format!("{x},{z},{}\n", -z));
+    }
+    let tracks = MeasuredTracks::parse_csv(&csv).unwrap();
+    let input = two_track::measured_road_input(&im, &p, &tracks, v, rate).unwrap();
+    let reqs: Vec<_> = default_requests(&im);
+    let sim = simulate_on(&im, &reqs, &input).unwrap();
+    let raw = |name: &str| &sim.outputs.iter().find(|o| o.name == name).unwrap().raw;
+    // The last 5 s: steady state (the roll modes decay in about 2 s).
+    let tail = |name: &str| {
+        let r = raw(name);
+        r[r.len() - (5.0 * rate) as usize..]
+            .iter()
+            .fold(0.0, |m: f64, x| m.max(x.abs()))
+    };
+    assert_eq!(tail("cab_pitch"), 0.0, "anti-phase tracks pitch the cab");
+    let o = d.outputs.iter().position(|o| o.name == "chassis_roll").unwrap();
+    let f = v / lambda;
+    let h = ContactTransfers::compute(&im, &[o], &[f]).unwrap();
+    let offsets = contact_offsets(&m, &p).unwrap();
+    let sides = two_track::contact_sides(&m, &p).unwrap();
+    let expected = a
+        * (0..offsets.len())
+            .map(|j| h.h[0][j] * sides[j] * contact_phasor(2.0 * PI * f, offsets[j].1, v))
+            .sum::<nalgebra::Complex<f64>>()
+            .norm();
+    let got = tail("chassis_roll");
+    assert!(
+        expected > 0.1,
+        "near the roll resonance the response is large: {expected}"
+    );
+    assert!(
+        rel_close(got, expected, 2e-3),
+        "roll acceleration amplitude {got} vs {expected} rad/s²"
+    );
+    // A malformed row is named by its line.
+    assert_eq!(
+        MeasuredTracks::parse_csv("distance_m,left_m,right_m\n0,0,0\n1,0.1\n").unwrap_err(),
+        "line 3: expected 3 fields 'distance_m,left_m,right_m', found 2"
+    );
+    assert_eq!(
+        MeasuredTracks::parse_csv("0,0,0\n1,x,0\n").unwrap_err(),
+        "line 2: left_m 'x' is not a finite number (metres)"
+    );
+}

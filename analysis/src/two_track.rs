@@ -29,7 +29,7 @@ use crate::interpreted::InterpretedModel;
 use crate::response::contact_offsets;
 use crate::simulate::RoadInput;
 use ridegen_model_spec::spec::{Model, ParameterSet};
-use ridegen_runtime::road::{FftGrid, Realisation, RoadProfile, isotropic_coherence};
+use ridegen_runtime::road::{FftGrid, Realisation, RoadProfile, SampledProfile, isotropic_coherence};
 
 /// How the two tracks are related.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -199,4 +199,111 @@ pub fn road_input(
     input.harmonics = harmonics;
     input.repeats = repeats;
     Ok(input)
+}
+
+/// A measured two-track profile: the elevation of the left and the right wheel track at the
+/// same distances (a CSV `distance_m,left_m,right_m`, distances strictly increasing).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeasuredTracks {
+    /// The left track.
+    pub left: SampledProfile,
+    /// The right track.
+    pub right: SampledProfile,
+}
+
+impl MeasuredTracks {
+    /// Reads `distance_m,left_m,right_m` rows (m; a first line that is not numbers is a header;
+    /// `#` starts a comment). Errors name the line and the column.
+    pub fn parse_csv(text: &str) -> Result<MeasuredTracks, String> {
+        let mut columns: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+        let mut first = true;
+        for (i, raw) in text.lines().enumerate() {
+            let line = raw.split('#').next().unwrap_or_default().trim();
+            if line.is_empty() {
+                continue;
+            }
+            let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+            if std::mem::replace(&mut first, false) && fields[0].parse::<f64>().is_err() {
+                continue;
+            }
+            if fields.len() != 3 {
+                return Err(format!(
+                    "line {}: expected 3 fields 'distance_m,left_m,right_m', found {}",
+                    i + 1,
+                    fields.len()
+                ));
+            }
+            for (k, name) in ["distance_m", "left_m", "right_m"].into_iter().enumerate() {
+                let v = fields[k]
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| {
+                        format!(
+                            "line {}: {name} '{}' is not a finite number (metres)",
+                            i + 1,
+                            fields[k]
+                        )
+                    })?;
+                columns[k].push(v);
+            }
+            let d = &columns[0];
+            if d.len() > 1 && d[d.len() - 1] <= d[d.len() - 2] {
+                return Err(format!(
+                    "line {}: distance {} m does not increase on the previous {} m",
+                    i + 1,
+                    d[d.len() - 1],
+                    d[d.len() - 2]
+                ));
+            }
+        }
+        let [distance, left, right] = columns;
+        let left = SampledProfile::from_points(distance.clone(), left).map_err(|e| e.to_string())?;
+        let right = SampledProfile::from_points(distance, right).map_err(|e| e.to_string())?;
+        Ok(MeasuredTracks { left, right })
+    }
+}
+
+/// The road input of a measured two-track profile driven at `speed_mps`, sampled at
+/// `rate_hz`: the record runs from the rear-most contact's arrival at the profile's start to
+/// the front contact's arrival at its end; each contact reads its side's track (linear
+/// interpolation; the rate `ṙ = V dz/dx` of the segment).
+pub fn measured_road_input(
+    model: &InterpretedModel,
+    params: &ParameterSet,
+    tracks: &MeasuredTracks,
+    speed_mps: f64,
+    rate_hz: f64,
+) -> Result<RoadInput, String> {
+    if !(speed_mps > 0.0 && speed_mps.is_finite() && rate_hz > 0.0 && rate_hz.is_finite()) {
+        return Err("the speed and the sampling rate must be positive".into());
+    }
+    let m = &model.derivation.model;
+    let sides = contact_sides(m, params)?;
+    let contacts = contact_offsets(m, params).map_err(|e| e.to_string())?;
+    let behind = contacts.iter().map(|c| c.1).fold(0.0, f64::max);
+    let (start, end) = tracks.left.range();
+    let dx = speed_mps / rate_hz;
+    let span = end - start - behind;
+    if span.is_nan() || span <= dx {
+        return Err(format!(
+            "the profile ({} m) is not longer than the vehicle's contacts span ({behind} m) plus one sample",
+            end - start
+        ));
+    }
+    let samples = (span / dx).floor() as usize + 1;
+    let (mut elevation, mut velocity) = (Vec::new(), Vec::new());
+    for ((_, d), side) in contacts.iter().zip(&sides) {
+        let track = if *side > 0.0 { &tracks.left } else { &tracks.right };
+        let (mut z, mut v) = (Vec::with_capacity(samples), Vec::with_capacity(samples));
+        for i in 0..samples {
+            // The front contact at start + behind + i dx (clamped at the end against rounding).
+            let x = (start + behind + i as f64 * dx - d).min(end);
+            z.push(track.elevation(x).unwrap_or(f64::NAN));
+            v.push(speed_mps * track.slope(x).unwrap_or(f64::NAN));
+        }
+        elevation.push(z);
+        velocity.push(v);
+    }
+    RoadInput::from_histories(contacts, elevation, velocity, rate_hz).map_err(|e| e.to_string())
 }

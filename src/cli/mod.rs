@@ -105,12 +105,13 @@ enum Command {
         args: ModelArgs,
         #[command(flatten)]
         road: ride::SimulateRoadArgs,
-        /// Record length, s (with --road-input: the file's length).
+        /// Record length, s (with --road-input: the file's length; with --road-profile: the
+        /// profile's).
         #[arg(
             long,
             allow_hyphen_values = true,
-            required_unless_present = "road_input",
-            conflicts_with = "road_input"
+            required_unless_present_any = ["road_input", "road_profile"],
+            conflicts_with_all = ["road_input", "road_profile"]
         )]
         duration: Option<f64>,
         /// Sampling and time-step rate, Hz (must suit the digital weighting filters).
@@ -335,6 +336,15 @@ pub fn run() -> ExitCode {
             (Some(input), ..) => {
                 ride::simulate_on_input(args, &road.weighting, input, *rate, outputs, out.as_deref())
             }
+            (None, None, Some(speed), _) if road.road_profile.is_some() => ride::simulate_on_profile(
+                args,
+                &road.weighting,
+                road.road_profile.as_deref().unwrap_or(std::path::Path::new("")),
+                speed,
+                *rate,
+                outputs,
+                out.as_deref(),
+            ),
             (None, Some(spec), Some(speed), Some(duration)) => ride::simulate(
                 args,
                 &ride::RoadArgs {

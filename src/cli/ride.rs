@@ -780,11 +780,11 @@ pub struct SimulateRoadArgs {
     #[arg(
         long,
         allow_hyphen_values = true,
-        required_unless_present = "road_input",
-        conflicts_with = "road_input"
+        required_unless_present_any = ["road_input", "road_profile"],
+        conflicts_with_all = ["road_input", "road_profile"]
     )]
     pub road: Option<String>,
-    /// Speed, km/h. Not with --road-input.
+    /// Speed, km/h (with --road-profile: over the profile). Not with --road-input.
     #[arg(
         long,
         allow_hyphen_values = true,
@@ -812,8 +812,13 @@ pub struct SimulateRoadArgs {
     /// `r_<contact>_m` (m) and its rate `rd_<contact>_m_per_s` (m/s), one row per sample at
     /// --rate from t = 0 (an optional `time_s` column is checked against it); the whole file
     /// is the record, without lead-in.
-    #[arg(long = "road-input", value_name = "FILE.csv")]
+    #[arg(long = "road-input", value_name = "FILE.csv", conflicts_with = "road_profile")]
     pub road_input: Option<PathBuf>,
+    /// A measured two-track profile instead of a realisation (a model with wheels at both
+    /// sides): a CSV `distance_m,left_m,right_m`, driven at --speed; the record runs from the
+    /// rear contact's arrival at its start to the front contact's arrival at its end.
+    #[arg(long = "road-profile", value_name = "FILE.csv")]
+    pub road_profile: Option<PathBuf>,
 }
 
 /// A located problem in a road input file: line, column (the field's 1-based number), the
@@ -1028,13 +1033,66 @@ pub fn simulate_on_input(
     })?;
     let road = simulate::RoadInput::from_histories(contacts, elevation, velocity, rate)
         .map_err(|e| fail(format!("--road-input {}: {e}", input.display())))?;
-    let sim = simulate::simulate_on(&model, &reqs, &road)
+    report_on_input(args, &derivation, &model, &reqs, &road, input, rate, out)
+}
+
+/// `simulate --road-profile`: the model driven at `speed_kmh` over a measured two-track
+/// profile (`distance_m,left_m,right_m`), the record from the rear contact's arrival at its
+/// start to the front contact's arrival at its end.
+pub fn simulate_on_profile(
+    args: &ModelArgs,
+    weighting: &[String],
+    profile: &Path,
+    speed_kmh: f64,
+    rate: f64,
+    only: &[String],
+    out: Option<&Path>,
+) -> Result<(), Reported> {
+    super::no_latex(args, "simulate")?;
+    if let Some(out) = out {
+        ridegen_analysis::output::check_output(out, &[&args.model, profile])
+            .map_err(|e| fail(format!("--out: {e}")))?;
+    }
+    let v = parse_speed(speed_kmh)?;
+    let (_, derivation, params) = prepare(args)?;
+    let model = InterpretedModel::new(&derivation, &params).map_err(fail)?;
+    let mut reqs = requests(&model, weighting)?;
+    select_outputs(&derivation, only, &mut reqs)?;
+    simulate::check_rate(&reqs, rate).map_err(|e| fail(format!("--rate: {e}")))?;
+    if !two_track::has_two_tracks(&derivation.model) {
+        return Err(fail(format!(
+            "--road-profile {}: every contact of this model is on the centre line (a pitch-plane model); a two-track profile needs wheels at both sides",
+            profile.display()
+        )));
+    }
+    let text = std::fs::read_to_string(profile)
+        .map_err(|e| fail(format!("cannot read {}: {e}", profile.display())))?;
+    let tracks = two_track::MeasuredTracks::parse_csv(&text)
+        .map_err(|e| fail(format!("--road-profile {}: {e}", profile.display())))?;
+    let road = two_track::measured_road_input(&model, &params, &tracks, v, rate)
+        .map_err(|e| fail(format!("--road-profile {}: {e}", profile.display())))?;
+    report_on_input(args, &derivation, &model, &reqs, &road, profile, rate, out)
+}
+
+/// Simulates on a given road input (`input` names it in the report) and reports.
+#[allow(clippy::too_many_arguments)]
+fn report_on_input(
+    args: &ModelArgs,
+    derivation: &Derivation,
+    model: &InterpretedModel,
+    reqs: &[OutputRequest],
+    road: &simulate::RoadInput,
+    input: &Path,
+    rate: f64,
+    out: Option<&Path>,
+) -> Result<(), Reported> {
+    let sim = simulate::simulate_on(model, reqs, road)
         .map_err(|e| fail(format!("{e} (on the road input {})", input.display())))?;
     if let Some(out) = out {
         ridegen_analysis::output::write_atomic_to(out, |w| simulate::write_csv(&sim, w))
             .map_err(|e| fail(format!("cannot write {}: {e}", out.display())))?;
     }
-    let totals = response::vibration_totals(&derivation, &|name| {
+    let totals = response::vibration_totals(derivation, &|name| {
         sim.outputs.iter().find(|o| o.name == name).map(|o| o.metrics.a_w)
     });
     let samples = road.record_len();
@@ -1055,7 +1113,7 @@ pub fn simulate_on_input(
             emit(&format!("{}\n", pretty(&v)))?;
         }
         _ => {
-            let text = simulate_text(&derivation, &sim, None, duration, rate, 0, out);
+            let text = simulate_text(derivation, &sim, None, duration, rate, 0, out);
             // The first line names the input instead of a realisation.
             let rest = text.split_once('\n').map_or("", |(_, r)| r);
             emit(&format!(
