@@ -14,6 +14,10 @@
 //!   CPU has it; `x4_baseline`: the same kernels' plain build). Throughput is in points, so
 //!   criterion's time per element is the amortised time per frequency point.
 //!
+//! - `derive/<model>`: load and derive the pitch-plane tractor semi-trailer (9 DOF, 6 contacts)
+//!   and its three-dimensional form `models/tractor_semitrailer_3d.yaml` (16 DOF, 12 contacts:
+//!   roll and beam axles), whose `point/` and `variant/` rows are there too.
+//!
 //! `cargo bench --bench engine -- --warm-up-time 1 --measurement-time 2`
 
 use criterion::measurement::WallTime;
@@ -33,6 +37,7 @@ use std::path::Path;
 ridegen::model!(QuarterCar, "models/quarter_car.yaml");
 ridegen::model!(TractorSemitrailer, "models/tractor_semitrailer.yaml");
 ridegen::model!(TractorSuspendedCab, "models/tractor_suspended_cab.yaml");
+ridegen::model!(TractorSemitrailer3d, "models/tractor_semitrailer_3d.yaml");
 
 ridegen::model!(Chain, "benches/chain_31dof.yaml");
 
@@ -184,7 +189,25 @@ macro_rules! model_benches {
     }};
 }
 
+/// Loading and deriving a model file (the exact Lagrangian path), pitch plane against 3-D.
+fn bench_derive(c: &mut Criterion) {
+    let mut g = c.benchmark_group("derive");
+    g.sample_size(10);
+    for file in ["tractor_semitrailer", "tractor_semitrailer_3d"] {
+        let path = format!("models/{file}.yaml");
+        let text = std::fs::read_to_string(&path).expect("model");
+        g.bench_function(file, |b| {
+            b.iter(|| {
+                let m = ridegen_model_spec::spec::load(black_box(&text), &path).expect("loads");
+                ridegen_model_spec::derive::derive(&m).expect("derives")
+            })
+        });
+    }
+    g.finish();
+}
+
 fn benches(c: &mut Criterion) {
+    bench_derive(c);
     bench_sweep(c);
     // The fixture is the generator's chain with three outputs appended; keep them in step.
     let fixture = std::fs::read_to_string("benches/chain_31dof.yaml").expect("fixture");
@@ -223,6 +246,18 @@ fn benches(c: &mut Criterion) {
         TractorSuspendedCabParams,
         study(
             "../models/tractor_suspended_cab.yaml",
+            "driver_seat_vertical",
+            "k_1",
+            "[150 kN/m, 700 kN/m]"
+        )
+    );
+    model_benches!(
+        c,
+        "tractor_semitrailer_3d",
+        TractorSemitrailer3d,
+        TractorSemitrailer3dParams,
+        study(
+            "../models/tractor_semitrailer_3d.yaml",
             "driver_seat_vertical",
             "k_1",
             "[150 kN/m, 700 kN/m]"
