@@ -1616,10 +1616,6 @@ error: a beam axle needs `roll_inertia` as well as `track`
   --> {file}:22:10
    = at: axles.front
    = hint: a solid beam axle has a track (its wheels at ± half of it) and a roll inertia; an independent wheel has neither (place it with `y`)
-error: lift-off of a beam axle's wheels is not supported yet
-  --> {file}:23:131
-   = at: axles.rear.tire.lift_off
-   = hint: remove `lift_off` (the time domain then runs the linear tire)
 error: a beam axle has a contact at each wheel
   --> {file}:24:80
    = at: axles.middle.contact
@@ -1652,7 +1648,7 @@ error: this body does not roll, so its roll acceleration is zero
   --> {file}:34:44
    = at: outputs.no_roll.body
    = hint: add roll to the body's motions (with `roll_inertia`), or name a body that rolls
-14 errors in {file}"
+13 errors in {file}"
     );
     let got = d.to_string();
     assert!(

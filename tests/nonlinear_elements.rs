@@ -319,3 +319,97 @@ fn the_nonlinear_tractor_is_the_paper_model_in_the_frequency_domain() {
     // The damping entries are the same expressions, not only the same numbers.
     assert_eq!(d0.damping.entries, d1.damping.entries);
 }
+
+/// Lift-off in three dimensions: the laterally symmetric 3-D tractor semi-trailer
+/// (`models/tractor_semitrailer_3d.yaml`, each axle's tire split between its two wheels) with
+/// every wheel allowed to lift, on two identical tracks, is the pitch-plane model with every
+/// tire allowed to lift: each wheel carries half its axle's load and half its dynamic force,
+/// so it lifts exactly when the axle's tire does, and the seat's history is the same.
+#[test]
+fn symmetric_lift_off_on_identical_tracks_is_the_pitch_plane_model() {
+    use ridegen_analysis::simulate::{RoadInput, simulate_on};
+    let lifting = |name: &str| {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("models")
+            .join(name);
+        let text = std::fs::read_to_string(&path).expect("bundled");
+        let mut out = String::new();
+        let mut n = 0;
+        for line in text.lines() {
+            if line.trim_start().starts_with("tire: {") && line.ends_with('}') {
+                out.push_str(&line[..line.len() - 1]);
+                out.push_str(", lift_off: true}");
+                n += 1;
+            } else {
+                out.push_str(line);
+            }
+            out.push('\n');
+        }
+        assert_eq!(n, 6, "{name}: six axles' tires");
+        let m = load(&out, name).unwrap_or_else(|e| panic!("{e}"));
+        let d = derive(&m).unwrap_or_else(|e| panic!("{e}"));
+        (m, d)
+    };
+    let (m2, d2) = lifting("tractor_semitrailer.yaml");
+    let (m3, d3) = lifting("tractor_semitrailer_3d.yaml");
+    let (p2, p3) = (m2.default_parameters(), m3.default_parameters());
+    let (im2, im3) = (
+        InterpretedModel::new(&d2, &p2).expect("evaluates"),
+        InterpretedModel::new(&d3, &p3).expect("evaluates"),
+    );
+    // A road of three harmonics seen at 60 km/h by each contact at its delay (both wheels of
+    // an axle at the same station see the same elevation).
+    let (rate, speed, samples) = (1000.0, 60.0 / 3.6, 8000);
+    let input = |m: &ridegen_model_spec::spec::Model, p| {
+        let contacts = ridegen_analysis::response::contact_offsets(m, p).expect("contacts");
+        let (mut z, mut zd) = (Vec::new(), Vec::new());
+        for (_, behind) in &contacts {
+            let (mut e, mut v) = (Vec::new(), Vec::new());
+            for i in 0..samples {
+                let t = i as f64 / rate - behind / speed;
+                let (mut a, mut b) = (0.0, 0.0);
+                for (amp, f) in [(0.05, 1.3), (0.02, 3.1), (0.012, 10.5)] {
+                    let w = 2.0 * PI * f;
+                    a += amp * (w * t).sin();
+                    b += amp * w * (w * t).cos();
+                }
+                e.push(a);
+                v.push(b);
+            }
+            z.push(e);
+            zd.push(v);
+        }
+        RoadInput::from_histories(contacts, z, zd, rate).expect("road")
+    };
+    let seat = |im: &InterpretedModel| {
+        let index = im
+            .derivation
+            .outputs
+            .iter()
+            .position(|o| o.name == "driver_seat_vertical")
+            .expect("seat");
+        vec![ridegen_analysis::response::OutputRequest {
+            index,
+            weighting: None,
+        }]
+    };
+    let s2 = simulate_on(&im2, &seat(&im2), &input(&m2, &p2)).expect("simulates");
+    let s3 = simulate_on(&im3, &seat(&im3), &input(&m3, &p3)).expect("simulates");
+    let (a, b) = (&s2.outputs[0], &s3.outputs[0]);
+    for (i, (x, y)) in a.raw.iter().zip(&b.raw).enumerate() {
+        assert!((x - y).abs() <= 1e-9 * a.metrics.rms, "sample {i}: {x} vs {y}");
+    }
+    assert_eq!(s3.nonlinear.len(), 12);
+    let mut lifted = false;
+    for (k, axle) in s2.nonlinear.iter().enumerate() {
+        lifted |= axle.fraction > 0.0;
+        for wheel in &s3.nonlinear[2 * k..2 * k + 2] {
+            assert_eq!(
+                wheel.fraction, axle.fraction,
+                "{} vs {}",
+                wheel.element, axle.element
+            );
+        }
+    }
+    assert!(lifted, "no wheel lifted: the test would not see lift-off");
+}

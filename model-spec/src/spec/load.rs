@@ -1128,26 +1128,6 @@ fn read_axles(
                 None => None,
             },
         };
-        if let (Some(t), true) = (&tire, is_beam)
-            && t.lift_off
-        {
-            let pos = match f.get("tire") {
-                Some(Node {
-                    value: Value::Map(entries),
-                    pos,
-                }) => entries
-                    .iter()
-                    .find(|(k, _)| k.name == "lift_off")
-                    .map_or(*pos, |(_, n)| n.pos),
-                _ => f.pos,
-            };
-            cx.error(
-                pos,
-                &join(&join(&path, "tire"), "lift_off"),
-                "lift-off of a beam axle's wheels is not supported yet",
-                Some("remove `lift_off` (the time domain then runs the linear tire)".into()),
-            );
-        }
         let index = out.len();
         if let Some(s) = f.get("suspension") {
             let beam_track = if is_beam { Some(track.as_ref()) } else { None };
