@@ -1656,3 +1656,35 @@ error: this body does not roll, so its roll acceleration is zero
         "diagnostics differ\n--- got:\n{got}\n--- expected:\n{expected}"
     );
 }
+
+/// A product of inertia at or beyond `√(I_x I_y)` makes the inertia tensor (and M) indefinite.
+#[test]
+fn product_of_inertia_beyond_the_tensor_bound_is_refused() {
+    let yaml = "model: demo
+parameters:
+  m: {value: 1000, unit: kg, source: test}
+  Iy: {value: 400, unit: kg*m^2, source: test}
+  Ix: {value: 100, unit: kg*m^2, source: test}
+  Ixy: {value: -200, unit: kg*m^2, source: test}
+  k: {value: 10, unit: kN/m, source: test}
+  a: {value: 1, unit: m, source: test}
+bodies:
+  b: {mass: m, pitch_inertia: Iy, roll_inertia: Ix, inertia_xy: Ixy, motions: [bounce, pitch, roll]}
+springs:
+  s1: {from: {body: b, x: a, y: a}, to: ground, stiffness: k}
+  s2: {from: {body: b, x: a, y: -a}, to: ground, stiffness: k}
+  s3: {from: {body: b, x: -a, y: a}, to: ground, stiffness: k}
+";
+    assert_problems(
+        yaml,
+        "error: the product of inertia -200 kg*m^2 is at least √(I_x I_y) = 200 kg*m^2 in magnitude, so the inertia tensor is not positive definite
+  --> demo.yaml:10:65
+   = at: bodies.b.inertia_xy
+   = hint: check the value and its sign convention: I_xy = ∫ (x − x_g)(y − y_g) dm
+1 error in demo.yaml",
+    );
+    // Just inside the bound it loads and derives.
+    let ok = yaml.replace("value: -200", "value: -199");
+    let model = load(&ok, "demo.yaml").expect("loads");
+    derive(&model).expect("derives");
+}
