@@ -406,18 +406,19 @@ fn anti_roll_bar_adds_its_geometric_roll_stiffness() {
     let _ = m2;
 }
 
-/// The product of inertia `I_xy = ∫ (x − x_g)(y − y_g) dm` enters T as `I_xy φ̇ θ̇`: a body made
-/// of two point masses at (±a, ±b) has `I_xy = 2 m a b`, and the model with those as
-/// `pitch_inertia`, `roll_inertia` and `inertia_xy` has the mass matrix of the two masses.
+/// The product of inertia `I_xy = ∫ (x − x_g)(y − y_g) dm` enters T as `I_xy φ̇ θ̇`: a body of
+/// four 1000 kg points at (±1.5, ±0.4) and (±0.6, ∓0.9) (CG at the origin) has
+/// `I_y = Σ m x² = 5220`, `I_x = Σ m y² = 1940` and `I_xy = Σ m x y = 120` kg·m², and the model
+/// with those has the mass matrix of the four points.
 #[test]
 fn product_of_inertia_is_the_point_masses_cross_term() {
     let text = r#"
 model: product
 parameters:
-  m: {value: 2000, unit: kg, assumed: true, note: "total of two 1000 kg points at (1.5, 0.4) and (-1.5, -0.4)"}
-  I_y: {value: 4500, unit: kg*m^2, assumed: true, note: "2 x 1000 x 1.5^2"}
-  I_x: {value: 320, unit: kg*m^2, assumed: true, note: "2 x 1000 x 0.4^2"}
-  I_xy: {value: 1200, unit: kg*m^2, assumed: true, note: "2 x 1000 x 1.5 x 0.4"}
+  m: {value: 4000, unit: kg, assumed: true, note: "four 1000 kg points"}
+  I_y: {value: 5220, unit: kg*m^2, assumed: true, note: "sum m x^2"}
+  I_x: {value: 1940, unit: kg*m^2, assumed: true, note: "sum m y^2"}
+  I_xy: {value: 120, unit: kg*m^2, assumed: true, note: "sum m x y"}
   k: {value: 100000, unit: N/m, assumed: true, note: test}
   a: {value: 1.5, unit: m, assumed: true, note: test}
   b: {value: 0.4, unit: m, assumed: true, note: test}
@@ -431,9 +432,9 @@ springs:
 "#;
     let (m, d) = inline(text);
     let im = InterpretedModel::new(&d, &m.default_parameters()).unwrap();
-    // Two points of 1000 kg whose vertical velocities are ż + x θ̇ + y φ̇.
+    // Four points of 1000 kg whose vertical velocities are ż + x θ̇ + y φ̇.
     let mut expected = DMatrix::zeros(3, 3);
-    for (x, y) in [(1.5, 0.4), (-1.5, -0.4)] {
+    for (x, y) in [(1.5, 0.4), (-1.5, -0.4), (0.6, -0.9), (-0.6, 0.9)] {
         let row = nalgebra::DVector::from_vec(vec![1.0, x, y]);
         expected += (&row * row.transpose()) * 1000.0;
     }

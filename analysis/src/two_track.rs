@@ -162,6 +162,15 @@ pub fn road_input(
     let m = &model.derivation.model;
     let sides = contact_sides(m, params)?;
     let contacts = contact_offsets(m, params).map_err(|e| e.to_string())?;
+    // Memory, before any work: two realisations' grids and every contact's two histories.
+    let held = record as f64 * (2 * contacts.len() + 4) as f64;
+    if held > crate::simulate::MAX_VALUES {
+        return Err(format!(
+            "{record} samples of {} contacts would hold {held:e} values, more than the {:e} a run may",
+            contacts.len(),
+            crate::simulate::MAX_VALUES
+        ));
+    }
     let behind = contacts.iter().map(|c| c.1).fold(0.0, f64::max);
     let dx = speed_mps / rate_hz;
     let distance = dx * record as f64 + behind;

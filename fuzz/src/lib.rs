@@ -675,14 +675,17 @@ pub fn line_and_column(stderr: &str) -> bool {
 }
 
 /// An error about the file as a whole (too large, not a regular file), which has no line but
-/// names the file: `cannot read '<file>'`.
+/// names the file: `cannot read '<file>'`, or `diff`'s `model '<file>' cannot be read`.
 pub fn whole_file(stderr: &str, file: &str) -> bool {
-    stderr.match_indices("cannot read '").any(|(i, _)| {
-        stderr[i + 13..]
-            .split('\'')
-            .next()
-            .is_some_and(|f| f.ends_with(file))
-    })
+    let named = |f: &str| f.ends_with(file);
+    stderr
+        .match_indices("cannot read '")
+        .any(|(i, _)| stderr[i + 13..].split('\'').next().is_some_and(named))
+        || stderr.match_indices(" model '").any(|(i, _)| {
+            let rest = &stderr[i + 8..];
+            rest.split_once('\'')
+                .is_some_and(|(f, after)| named(f) && after.starts_with(" cannot be read"))
+        })
 }
 
 /// A JSON error document whose first diagnostic has a line and column.
@@ -793,6 +796,14 @@ mod tests {
         ));
         assert!(!whole_file(
             "error: cannot read './w/other.yaml': too big",
+            "case.yaml"
+        ));
+        assert!(whole_file(
+            "error: the new model '/tmp/w/case.yaml' cannot be read: too big",
+            "case.yaml"
+        ));
+        assert!(!whole_file(
+            "error: the new model '/tmp/w/case.yaml' has errors (2 problem(s))",
             "case.yaml"
         ));
     }

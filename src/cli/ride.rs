@@ -479,7 +479,12 @@ pub fn simulate(
             let lead = (lead_in * rate).round() as usize;
             let samples = lead + ((duration * rate).round() as usize).max(1);
             two_track::road_input(&model, &params, &profile, t, v, rate, samples, seed)
-                .map_err(simulate::SimulateError::Road)
+                .map_err(|e| {
+                    simulate::SimulateError::Road(format!(
+                        "--speed {} --rate {rate} --duration {duration}: {e}",
+                        road.speed
+                    ))
+                })
                 .and_then(|input| simulate::simulate_on(&model, &reqs, &input.with_lead_in(lead)))
         }
     };
