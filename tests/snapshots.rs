@@ -28,12 +28,14 @@ use ridegen_model_spec::spec::load;
 use std::fmt::Write;
 
 /// The bundled models, relative to the package root.
-const MODELS: [&str; 5] = [
+const MODELS: [&str; 7] = [
     "models/quarter_car.yaml",
     "models/tractor_semitrailer.yaml",
     "models/tractor_suspended_cab.yaml",
     "models/tractor_semitrailer_best_comfort.yaml",
     "models/tractor_semitrailer_nonlinear.yaml",
+    "models/tractor_semitrailer_3d.yaml",
+    "models/rigid_truck_cab_3d.yaml",
 ];
 
 /// Two neighbouring undamped frequencies closer than this (relative) form a degenerate cluster:
@@ -282,4 +284,14 @@ fn tractor_semitrailer_best_comfort() {
 #[test]
 fn tractor_semitrailer_nonlinear() {
     check(MODELS[4]);
+}
+
+#[test]
+fn tractor_semitrailer_3d() {
+    check(MODELS[5]);
+}
+
+#[test]
+fn rigid_truck_cab_3d() {
+    check(MODELS[6]);
 }
