@@ -800,51 +800,39 @@ mod cli {
 
     #[test]
     fn two_track_flags_are_refused_where_they_do_not_apply() {
-        let (ok, _, err) = ridegen(&[
-            "response",
-            "models/tractor_semitrailer.yaml",
-            "--road",
-            "iso8608:C",
-            "--speed",
-            "72",
-            "--coherence",
-            "isotropic",
-        ]);
-        assert!(!ok);
-        assert_eq!(
-            err,
-            "error: --coherence: every contact of this model is on the centre line, so it runs on one track (a pitch-plane model)\n"
-        );
-        let (ok, _, err) = ridegen(&[
-            "response",
-            "models/rigid_truck_cab_3d.yaml",
-            "--road",
-            "iso8608:C",
-            "--speed",
-            "72",
-            "--coherence",
-            "isotropc",
-        ]);
-        assert!(!ok);
-        assert_eq!(
-            err,
-            "error: --coherence isotropc: expected isotropic or identical\n"
-        );
-        let (ok, _, err) = ridegen(&[
-            "response",
-            "models/rigid_truck_cab_3d.yaml",
-            "--road",
-            "iso8608:C",
-            "--speed",
-            "72",
-            "--track-width",
-            "-1",
-        ]);
-        assert!(!ok);
-        assert_eq!(
-            err,
-            "error: --track-width: must be a positive finite number of metres, got -1\n"
-        );
+        for (model, flag, value, expected) in [
+            (
+                "models/tractor_semitrailer.yaml",
+                "--coherence",
+                "isotropic",
+                "error: --coherence: every contact of this model is on the centre line, so it runs on one track (a pitch-plane model)\n",
+            ),
+            (
+                "models/rigid_truck_cab_3d.yaml",
+                "--coherence",
+                "isotropc",
+                "error: --coherence isotropc: expected isotropic or identical\n",
+            ),
+            (
+                "models/rigid_truck_cab_3d.yaml",
+                "--track-width",
+                "-1",
+                "error: --track-width: must be a positive finite number of metres, got -1\n",
+            ),
+        ] {
+            let (ok, _, err) = ridegen(&[
+                "response",
+                model,
+                "--road",
+                "iso8608:C",
+                "--speed",
+                "72",
+                flag,
+                value,
+            ]);
+            assert!(!ok, "{model} {flag} {value}");
+            assert_eq!(err, expected);
+        }
     }
 }
 
@@ -878,7 +866,7 @@ fn measured_two_track_profile_in_anti_phase_rolls_at_the_frequency_response_ampl
         let r = raw(name);
         r[r.len() - (5.0 * rate) as usize..]
             .iter()
-            .fold(0.0, |m: f64, x| m.max(x.abs()))
+            .fold(0.0, |m: f64, x| ridegen_runtime::float::max_nan(m, x.abs()))
     };
     assert_eq!(tail("cab_pitch"), 0.0, "anti-phase tracks pitch the cab");
     let o = d.outputs.iter().position(|o| o.name == "chassis_roll").unwrap();

@@ -16,21 +16,12 @@ fn bundled(name: &str) -> String {
         .expect("bundled model")
 }
 
+#[path = "common/lifting.rs"]
+mod lifting;
+
 /// The tractor semi-trailer with every tire allowed to lift.
 fn lifting_tractor() -> String {
-    let text = bundled("tractor_semitrailer.yaml");
-    let mut out = String::new();
-    let mut n = 0;
-    for line in text.lines() {
-        if line.trim_start().starts_with("tire: {") && line.ends_with('}') {
-            out.push_str(&line[..line.len() - 1]);
-            out.push_str(", lift_off: true}");
-            n += 1;
-        } else {
-            out.push_str(line);
-        }
-        out.push('\n');
-    }
+    let (out, n) = lifting::every_tire_lifts(&bundled("tractor_semitrailer.yaml"));
     assert_eq!(n, 6, "six tires");
     out
 }

@@ -8,6 +8,9 @@ use ridegen_model_spec::derive::derive;
 use ridegen_model_spec::spec::load;
 use std::f64::consts::PI;
 
+#[path = "common/lifting.rs"]
+mod lifting;
+
 fn model(
     yaml: &str,
 ) -> (
@@ -333,18 +336,7 @@ fn symmetric_lift_off_on_identical_tracks_is_the_pitch_plane_model() {
             .join("models")
             .join(name);
         let text = std::fs::read_to_string(&path).expect("bundled");
-        let mut out = String::new();
-        let mut n = 0;
-        for line in text.lines() {
-            if line.trim_start().starts_with("tire: {") && line.ends_with('}') {
-                out.push_str(&line[..line.len() - 1]);
-                out.push_str(", lift_off: true}");
-                n += 1;
-            } else {
-                out.push_str(line);
-            }
-            out.push('\n');
-        }
+        let (out, n) = lifting::every_tire_lifts(&text);
         assert_eq!(n, 6, "{name}: six axles' tires");
         let m = load(&out, name).unwrap_or_else(|e| panic!("{e}"));
         let d = derive(&m).unwrap_or_else(|e| panic!("{e}"));

@@ -171,7 +171,10 @@ pub fn road_input(
             crate::simulate::MAX_VALUES
         ));
     }
-    let behind = contacts.iter().map(|c| c.1).fold(0.0, f64::max);
+    let behind = contacts
+        .iter()
+        .map(|c| c.1)
+        .fold(0.0, ridegen_runtime::float::max_nan);
     let dx = speed_mps / rate_hz;
     let distance = dx * record as f64 + behind;
     let grid = FftGrid::at_least(road, dx, (distance / dx).ceil() as usize + 1)
@@ -290,7 +293,10 @@ pub fn measured_road_input(
     let m = &model.derivation.model;
     let sides = contact_sides(m, params)?;
     let contacts = contact_offsets(m, params).map_err(|e| e.to_string())?;
-    let behind = contacts.iter().map(|c| c.1).fold(0.0, f64::max);
+    let behind = contacts
+        .iter()
+        .map(|c| c.1)
+        .fold(0.0, ridegen_runtime::float::max_nan);
     let (start, end) = tracks.left.range();
     let dx = speed_mps / rate_hz;
     let span = end - start - behind;
