@@ -478,8 +478,11 @@ fn extreme_set_values_are_reported_as_ill_conditioning_with_the_flag() {
             let mut args = command.clone();
             args.extend(["--set", set]);
             let err = fails(&args);
+            // Ill-conditioned, or (at 1e300) an entry whose square overflows: refused either way
+            // before any analysis, naming the flag.
             assert!(
-                err.contains("ill-conditioned") && err.contains(&format!("--set {set}")),
+                (err.contains("ill-conditioned") || err.contains("is too large"))
+                    && err.contains(&format!("--set {set}")),
                 "{args:?}: {err}"
             );
             for wrong in ["(a mechanism)", "is singular", "not positive definite"] {
@@ -488,7 +491,7 @@ fn extreme_set_values_are_reported_as_ill_conditioning_with_the_flag() {
         }
     }
     // The JSON error contract holds for the new error.
-    let out = ridegen(&["modes", QUARTER, "--set", "k_s=1e300", "--format", "json"]);
+    let out = ridegen(&["modes", QUARTER, "--set", "k_s=1e100", "--format", "json"]);
     assert_eq!(out.status.code(), Some(1));
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("a JSON error on stdout");
     assert!(json.to_string().contains("ill-conditioned"), "{json}");
@@ -640,7 +643,11 @@ fn a_simulation_that_is_not_finite_is_an_error_naming_the_input() {
     let mut args = vec!["--set", "k_t=1e300"];
     args.splice(0..0, simulate_args(QUARTER, out.to_str().unwrap()));
     let err = fails(&args);
-    assert!(err.contains("not finite") && err.contains("k_t=1e300"), "{err}");
+    // Refused before stepping (an entry whose square overflows) or by the stepping (not finite).
+    assert!(
+        (err.contains("not finite") || err.contains("is too large")) && err.contains("k_t=1e300"),
+        "{err}"
+    );
     assert!(!out.exists());
 }
 
@@ -869,4 +876,43 @@ fn a_matrix_entry_whose_square_overflows_is_refused_at_the_parameter() {
             "{args:?}: {err}"
         );
     }
+}
+
+/// A finite but huge output coefficient (a seat 1e300 m above the CG) overflows when the mean
+/// squares square it: `check` refuses it at the parameter, from the file and from `--set` alike,
+/// instead of `response` reporting a NaN r.m.s. without a place (the helper's fuzz run, seed 2).
+#[test]
+fn an_output_coefficient_whose_square_overflows_is_refused() {
+    let dir = scratch("huge_output");
+    let m = mutated(
+        &dir,
+        "seat.yaml",
+        "models/tractor_semitrailer.yaml",
+        &[("seat_z: {value: 0.538,", "seat_z: {value: 1e300,")],
+    );
+    for args in [
+        vec!["check", m.as_str()],
+        vec!["response", m.as_str(), "--road", "iso8608:B", "--speed", "40"],
+        vec!["diff", "models/tractor_semitrailer.yaml", m.as_str()],
+    ] {
+        let err = fails(&args);
+        assert!(
+            err.contains("is too large") && err.contains("parameters.seat_z") && err.contains("seat.yaml:"),
+            "{args:?}: {err}"
+        );
+    }
+    let err = fails(&[
+        "response",
+        "models/tractor_semitrailer.yaml",
+        "--set",
+        "seat_z=1e300",
+        "--road",
+        "iso8608:B",
+        "--speed",
+        "40",
+    ]);
+    assert!(
+        err.contains("with --set seat_z=1e300") && err.contains("is too large"),
+        "{err}"
+    );
 }

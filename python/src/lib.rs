@@ -262,6 +262,19 @@ fn prepare(path: &Path, set: &[(String, SetValue)]) -> Outcome<(Derivation, Para
         ));
     }
     if !set.is_empty() {
+        // What `check` evaluates at the file's values, at these (as the CLI's `--set`).
+        let diags = derivation.check_values(&params, "the set values");
+        let errors: Vec<&str> = diags
+            .iter()
+            .filter(|d| d.severity == ridegen_model_spec::diagnostics::Severity::Error)
+            .map(|d| d.message.as_str())
+            .collect();
+        if !errors.is_empty() {
+            return Err(Failure::model(
+                &file,
+                format!("with the set values: {}", errors.join("; ")),
+            ));
+        }
         let found = derivation
             .degeneracies(&params, &CONDITIONING_HZ)
             .map_err(|e| Failure::model(&file, format!("with the set values: {e}")))?;

@@ -469,6 +469,22 @@ fn prepare(args: &ModelArgs) -> Result<(Model, Derivation, ParameterSet), Report
         return Err(fail(format!("with the --set values: {}", lines.join("; "))));
     }
     if !args.set.is_empty() {
+        // What `check` evaluates at the file's values, at these: finite entries within the
+        // solvers' range, the time-domain laws; then the conditioning.
+        let diags = derivation.check_values(&params, "the --set values");
+        let errors: Vec<&str> = diags
+            .iter()
+            .filter(|d| d.severity == ridegen_model_spec::diagnostics::Severity::Error)
+            .map(|d| d.message.as_str())
+            .collect();
+        if !errors.is_empty() {
+            let flags: Vec<&str> = args.set.iter().map(String::as_str).collect();
+            return Err(fail(format!(
+                "with --set {}: {}",
+                flags.join(", --set "),
+                errors.join("; ")
+            )));
+        }
         conditioning(&derivation, &params, &args.set)?;
     }
     Ok((model, derivation, params))

@@ -550,8 +550,9 @@ impl Derivation {
     }
 }
 
-/// The largest magnitude of a matrix entry an analysis accepts: the solvers square entries
-/// (complex pivot magnitudes), and `f64` overflows beyond about 1.3e154.
+/// The largest magnitude of a matrix entry or output coefficient an analysis accepts: the
+/// solvers square entries (complex pivot magnitudes), the mean squares square the outputs, and
+/// `f64` overflows beyond about 1.3e154.
 const MAX_MATRIX_ENTRY: f64 = 1e150;
 
 fn check_values(d: &Derivation, params: ParameterSet, values: &str, diags: &mut Vec<Diagnostic>) {
@@ -643,7 +644,9 @@ fn check_values(d: &Derivation, params: ParameterSet, values: &str, diags: &mut 
     }
     let mut failed = false;
     for (name, entries) in &quantities {
-        let is_matrix = ["M", "C", "K", "Kq", "Cq"].contains(&name.as_str());
+        // Matrix entries are squared by the solvers, output coefficients by the mean squares.
+        let is_matrix =
+            ["M", "C", "K", "Kq", "Cq"].contains(&name.as_str()) || d.outputs.iter().any(|o| o.name == *name);
         let Some((what, expr, reason)) = entries.iter().find_map(|(what, e)| match e.eval(&|s| params.lookup(s)) {
             // A matrix entry beyond 1e150 is finite, but the solvers' pivot tests square it.
             Ok(v) if is_matrix && v.abs() > MAX_MATRIX_ENTRY => Some((
