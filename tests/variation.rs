@@ -417,3 +417,24 @@ fn errors_in_the_base_study_and_the_variation_sections_are_reported_together() {
     };
     assert_eq!(d.items.len(), 2, "{d}");
 }
+
+/// A variation study scales one road shape by each road's Gd(n0): a road of another waviness
+/// is a located error at its `road:` (it was an error of the engine without a place, the fuzz
+/// harness's seed 2 case 251).
+#[test]
+fn a_road_of_another_shape_is_located_at_its_road() {
+    let e = load_error_all("", &[("\"gd0=9.0e-5,w=2\"", "\"gd0=9.0e-5,w=2.5\"")]);
+    let (line, column) = {
+        let text = std::fs::read_to_string("studies/best_comfort.yaml").unwrap();
+        let at = text.find("\"gd0=9.0e-5,w=2\"").unwrap();
+        let line = text[..at].matches('\n').count() + 1;
+        let start = text[..at].rfind('\n').map_or(0, |i| i + 1);
+        (line, text[start..at].chars().count() + 1)
+    };
+    assert!(
+        e.contains("road 'smooth' has another spectrum shape")
+            && e.contains(&format!("studies/bad.yaml:{line}:{column}"))
+            && e.contains("roads.smooth.road"),
+        "{e}"
+    );
+}

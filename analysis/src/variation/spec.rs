@@ -340,6 +340,46 @@ pub fn load_variation(path: &Path) -> Result<VariationStudy, StudyError> {
     load_variation_str(&source, path)
 }
 
+/// A variation study scales one road spectrum shape (waviness and band) by each road's
+/// Gd(n0): a road of another shape is an error at its `road:`.
+fn one_road_shape(r: &mut Reader, base: &crate::study::Base, top: &ridegen_model_spec::reader::Map) {
+    let Some(first) = base.roads.first() else { return };
+    let shape =
+        |p: &ridegen_runtime::road::RoadProfile| ridegen_runtime::road::RoadProfile { gd_n0: 1.0, ..*p };
+    let Some(ridegen_model_spec::yaml::Node {
+        value: ridegen_model_spec::yaml::Value::Map(entries),
+        ..
+    }) = top.get("roads")
+    else {
+        return;
+    };
+    for road in &base.roads[1..] {
+        if shape(&road.profile) == shape(&first.profile) {
+            continue;
+        }
+        let pos = entries
+            .iter()
+            .find(|(k, _)| k.name == road.name)
+            .map(|(k, v)| match &v.value {
+                ridegen_model_spec::yaml::Value::Map(fields) => fields
+                    .iter()
+                    .find(|(k, _)| k.name == "road")
+                    .map_or(k.pos, |(_, n)| n.pos),
+                _ => k.pos,
+            })
+            .unwrap_or_default();
+        r.error(
+            pos,
+            &format!("roads.{}.road", road.name),
+            format!(
+                "road '{}' has another spectrum shape (waviness, band) than '{}'; a variation study scales one shape by each road's Gd(n0)",
+                road.name, first.name
+            ),
+            Some("give every road the same waviness and band".into()),
+        );
+    }
+}
+
 /// As [`load_variation`], from text read from `path`. The base study and its variation
 /// sections are read from one tree by one reader, so problems in both are reported together.
 pub fn load_variation_str(source: &str, path: &Path) -> Result<VariationStudy, StudyError> {
@@ -348,6 +388,7 @@ pub fn load_variation_str(source: &str, path: &Path) -> Result<VariationStudy, S
     let read = r.parse().and_then(|root| {
         let top = read_top(&mut r, &root)?;
         let base = read_base(&mut r, &top, path);
+        one_road_shape(&mut r, &base, &top);
         let variation = read_variation(&mut r, &base, &top);
         Some((base.into_study(path)?, variation?))
     });
