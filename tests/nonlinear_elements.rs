@@ -23,6 +23,17 @@ fn model(
     (d, p)
 }
 
+/// The dense stepper of a one-coordinate model without road inputs at step `h`, released from
+/// the state `[x, ẋ, ẍ]`.
+fn released(yaml: &str, h: f64, state: [f64; 3]) -> DenseStepper {
+    let (d, p) = model(yaml);
+    let im = InterpretedModel::new(&d, &p).expect("evaluates");
+    let mut st = DenseStepper::new(&im, &[0], h).expect("stepper");
+    st.start(&[]);
+    st.set_state(&state);
+    st
+}
+
 /// A body on a spring and a bound/rebound damper to the ground (no road), released at rest
 /// from `x0`: between two extremes the velocity keeps its sign, so each half cycle is a linear
 /// damped oscillator from rest, `x(t) = A e^{−ζωt}(cos ω_d t + ζω/ω_d sin ω_d t)`, and the next
@@ -48,13 +59,9 @@ dampers:
 outputs:
   z: {kind: vertical_displacement, point: body}
 ";
-    let (d, p) = model(yaml);
-    let im = InterpretedModel::new(&d, &p).expect("evaluates");
     let h = 1e-5;
-    let mut st = DenseStepper::new(&im, &[0], h).expect("stepper");
-    st.start(&[]);
     let x0 = -0.05;
-    st.set_state(&[x0, 0.0, -k * x0 / m]);
+    let mut st = released(yaml, h, [x0, 0.0, -k * x0 / m]);
     let w = (k / m).sqrt();
     let (mut t, mut prev_v, mut peaks) = (0.0, 0.0, vec![(0.0, x0)]);
     while peaks.len() < 6 {
@@ -117,13 +124,9 @@ springs:
 outputs:
   z: {kind: vertical_displacement, point: body}
 ";
-    let (d, p) = model(yaml);
-    let im = InterpretedModel::new(&d, &p).expect("evaluates");
     let h = 1e-5;
-    let mut st = DenseStepper::new(&im, &[0], h).expect("stepper");
-    st.start(&[]);
     let x0 = -a;
-    st.set_state(&[x0, 0.0, -(k * x0 + kb * (x0 + g)) / m]);
+    let mut st = released(yaml, h, [x0, 0.0, -(k * x0 + kb * (x0 + g)) / m]);
     let xe = -kb * g / (k + kb);
     let t1 = ((-g - xe) / (x0 - xe)).acos() / ((k + kb) / m).sqrt();
     let peak = ((k * a * a + kb * (a - g) * (a - g)) / k).sqrt();
