@@ -1396,6 +1396,30 @@ fn rotational_and_relative_outputs_are_checked_where_written() {
     );
 }
 
+/// An output that is zero by structure — a fore-aft acceleration on a body that only bounces —
+/// is refused where it is declared, as a roll or pitch acceleration of a body without that
+/// motion is (it would be reported as 0 in every analysis). On a body that pitches, the same
+/// output is not zero (`x − (z_p − z_g) θ`) and is accepted.
+#[test]
+fn an_output_zero_by_structure_is_refused_at_its_key() {
+    let model = format!("{QUARTER}outputs:\n  seat_x: {{kind: fore_aft_acceleration, point: body}}\n");
+    let m = load(&model, "demo.yaml").expect("the output reads");
+    let e = derive(&m).expect_err("a fore-aft output on a bounce-only body");
+    assert_eq!(
+        e.to_string(),
+        "error: output 'seat_x' is zero by structure: none of the model's coordinates or road inputs moves it (nothing moves the point fore and aft: its body neither pitches nor moves fore and aft)
+  --> demo.yaml:12:3
+   = at: outputs.seat_x
+   = hint: give the body the motion the output measures (e.g. pitch or fore_aft for a fore-aft acceleration), or remove the output
+1 error in demo.yaml"
+    );
+    let pitching = format!(
+        "{ARTIC}outputs:\n  seat_x: {{kind: fore_aft_acceleration, point: tractor}}\n  cab_x: {{kind: fore_aft_acceleration, point: trailer}}\n"
+    );
+    let d = derive(&load(&pitching, "demo.yaml").expect("loads")).expect("derives");
+    assert!(d.outputs.iter().all(|o| !o.is_zero()));
+}
+
 #[test]
 fn vibration_totals_are_checked_where_written() {
     let outputs = "outputs:\n  seat_z: {kind: vertical_acceleration, point: tractor}\n  seat_x: {kind: fore_aft_acceleration, point: tractor}\n  pitch: {kind: pitch_acceleration, body: tractor}\n";

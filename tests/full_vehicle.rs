@@ -15,7 +15,7 @@ use ridegen::runtime::metrics::Band;
 use ridegen::runtime::modes::undamped;
 use ridegen::runtime::road::{RoadClass, RoadProfile};
 use ridegen_analysis::interpreted::InterpretedModel;
-use ridegen_analysis::response::{LogGrid, default_requests, ride_response};
+use ridegen_analysis::response::{LogGrid, default_requests};
 use ridegen_model_spec::derive::{Derivation, derive};
 use ridegen_model_spec::spec::{Model, load, load_file};
 use ridegen_model_spec::symbolic::Expr;
@@ -157,7 +157,23 @@ fn symmetric_3d_tractor_on_identical_tracks_gives_the_pitch_plane_a_w() {
     let run = |m: &Model, d: &Derivation| {
         let p = m.default_parameters();
         let im = InterpretedModel::new(d, &p).unwrap();
-        ride_response(&im, &p, &default_requests(&im), &road, v, &grid).unwrap()
+        // Identical tracks (the default of a two-track model is an isotropic surface).
+        let identical = ridegen_analysis::cases::Tracks {
+            coherence: ridegen_analysis::cases::Coherence::Identical,
+            width: ridegen_analysis::cases::TrackWidth::PerAxle,
+        };
+        let tracks = ridegen_analysis::cases::has_two_tracks(m).then_some(identical);
+        ridegen_analysis::response::ride_response_with(
+            &mut ridegen_analysis::engine::Interpreted::new(d),
+            d,
+            &p,
+            &default_requests(&im),
+            &road,
+            v,
+            &grid,
+            tracks.as_ref(),
+        )
+        .unwrap()
     };
     let (r2, r3) = (run(&m2, &d2), run(&m3, &d3));
     let out = |r: &ridegen_analysis::response::RideResponse, name: &str| {
@@ -534,13 +550,13 @@ mod two_tracks {
     use super::*;
     use nalgebra::Complex;
     use ridegen::runtime::road::{RoadProfile, contact_phasor, isotropic_coherence};
+    use ridegen_analysis::cases::{Coherence, TrackWidth, Tracks, contact_lateral};
     use ridegen_analysis::engine::Interpreted;
     use ridegen_analysis::response::{
-        ContactTransfers, OutputRequest, RideResponse, contact_offsets, ride_response_on_tracks,
-        ride_response_with,
+        ContactTransfers, OutputRequest, RideResponse, contact_offsets, ride_response_with,
     };
-    use ridegen_analysis::simulate::simulate_on;
-    use ridegen_analysis::two_track::{self, Coherence, TwoTrack};
+    use ridegen_analysis::simulate::{SimulationSettings, road_input, simulate_on};
+    use ridegen_analysis::two_track;
 
     fn response(
         m: &Model,
@@ -548,18 +564,44 @@ mod two_tracks {
         road: &RoadProfile,
         v: f64,
         grid: &LogGrid,
-        tracks: Option<&TwoTrack>,
+        tracks: Option<&Tracks>,
     ) -> RideResponse {
         let p = m.default_parameters();
         let im = InterpretedModel::new(d, &p).unwrap();
         let reqs = default_requests(&im);
-        ride_response_on_tracks(&mut Interpreted::new(d), d, &p, &reqs, road, v, grid, tracks).unwrap()
+        ride_response_with(&mut Interpreted::new(d), d, &p, &reqs, road, v, grid, tracks).unwrap()
     }
 
-    /// Identical tracks are the single-track road; the decomposition into uncorrelated in-phase
-    /// and anti-phase parts equals the full 2 × 2 cross-spectral sum over every contact pair,
-    /// `Σ_jk H_j conj(H_k) e_j conj(e_k) C_jk` with `C_jk = G` on one track and `γ G` across,
-    /// computed here from the per-contact transfer functions.
+    /// The output PSD from the per-contact transfer functions, summed over every contact pair
+    /// in the test: `Σ_jk Re(H_j e_j conj(H_k e_k)) G C_jk` with the pair's coherence `C_jk`.
+    fn cross_spectral_sum(
+        transfers: &ContactTransfers,
+        o: usize,
+        k: usize,
+        offsets: &[f64],
+        v: f64,
+        g: f64,
+        coherence: impl Fn(usize, usize) -> f64,
+    ) -> f64 {
+        let r = offsets.len();
+        let w = 2.0 * PI * transfers.frequencies[k];
+        let hu: Vec<Complex<f64>> = (0..r)
+            .map(|j| transfers.h[o][k * r + j] * contact_phasor(w, offsets[j], v))
+            .collect();
+        let mut sum = 0.0;
+        for j in 0..r {
+            for l in 0..r {
+                sum += (hu[j] * hu[l].conj()).re * g * coherence(j, l);
+            }
+        }
+        sum
+    }
+
+    /// Identical tracks are the single-track road; on two tracks the response equals the full
+    /// cross-spectral sum over every contact pair, computed here from the per-contact transfer
+    /// functions: with each axle's own track width (the default) the coherence of two contacts
+    /// is the isotropic surface's at their own lateral distance `|y_j − y_k|`; with one width
+    /// `B` it is 1 on a side and `γ(B)` across; uncorrelated tracks 1 on a side and 0 across.
     #[test]
     fn two_track_psd_is_the_cross_spectral_sum_and_identical_tracks_are_one_track() {
         let (m, d) = bundled("rigid_truck_cab_3d.yaml");
@@ -567,66 +609,59 @@ mod two_tracks {
         let road = RoadProfile::iso8608(RoadClass::C);
         let grid = LogGrid::new(Band::new(0.5, 80.0).unwrap(), 200).unwrap();
         let v = 72.0 / 3.6;
-        let track = two_track::default_track_m(&m, &p).unwrap();
-        assert!(
-            rel_close(track, (2.04 + 1.82) / 2.0, 1e-12),
-            "default track {track} m"
-        );
-        let identical = TwoTrack {
-            track_m: track,
-            coherence: Coherence::Identical,
-        };
-        let isotropic = TwoTrack {
-            track_m: track,
-            coherence: Coherence::Isotropic,
-        };
-        let one = {
-            let im = InterpretedModel::new(&d, &p).unwrap();
-            ride_response_with(
-                &mut Interpreted::new(&d),
-                &d,
-                &p,
-                &default_requests(&im),
-                &road,
-                v,
-                &grid,
-            )
-            .unwrap()
-        };
+        let lateral: Vec<f64> = contact_lateral(&m, &p).unwrap().iter().map(|c| c.1).collect();
+        assert_eq!(lateral, [1.02, -1.02, 0.91, -0.91], "the model's wheels");
+        let track = (2.04 + 1.82) / 2.0;
+        let with = |coherence, width| Tracks { coherence, width };
+        let identical = with(Coherence::Identical, TrackWidth::PerAxle);
+        let per_axle = with(Coherence::Isotropic, TrackWidth::PerAxle);
+        let uniform = with(Coherence::Isotropic, TrackWidth::Uniform(track));
+        let uncorrelated = with(Coherence::Uncorrelated, TrackWidth::PerAxle);
+        assert_eq!(Tracks::default_for(&m), Some(per_axle), "the default");
+        let one = response(&m, &d, &road, v, &grid, None);
         let same = response(&m, &d, &road, v, &grid, Some(&identical));
-        let partial = response(&m, &d, &road, v, &grid, Some(&isotropic));
+        let partial = response(&m, &d, &road, v, &grid, Some(&per_axle));
         for (a, b) in one.outputs.iter().zip(&same.outputs) {
             assert!(rel_close(a.weighted_rms, b.weighted_rms, 1e-12), "{}", a.name);
         }
-        // The cross-spectral sum.
+        // The cross-spectral sums.
         let im = InterpretedModel::new(&d, &p).unwrap();
         let outputs: Vec<usize> = (0..d.outputs.len()).collect();
         let transfers = ContactTransfers::compute(&im, &outputs, grid.frequencies()).unwrap();
         let offsets: Vec<f64> = contact_offsets(&m, &p).unwrap().iter().map(|c| c.1).collect();
         let sides = two_track::contact_sides(&m, &p).unwrap();
         assert_eq!(sides, [1.0, -1.0, 1.0, -1.0]);
-        let r = offsets.len();
-        for (o, out) in partial.outputs.iter().enumerate() {
-            for (k, &f) in grid.frequencies().iter().enumerate() {
-                let g = partial.road_psd[k];
-                let gamma = isotropic_coherence(f / v, track, road.waviness);
-                let w = 2.0 * PI * f;
-                let hu: Vec<Complex<f64>> = (0..r)
-                    .map(|j| transfers.h[o][k * r + j] * contact_phasor(w, offsets[j], v))
-                    .collect();
-                let mut sum = 0.0;
-                for j in 0..r {
-                    for l in 0..r {
-                        let c = if sides[j] == sides[l] { g } else { gamma * g };
-                        sum += (hu[j] * hu[l].conj()).re * c;
-                    }
+        // A pair's coherence at spatial frequency n.
+        type PairCoherence<'a> = &'a dyn Fn(f64, usize, usize) -> f64;
+        let cases: [(&Tracks, PairCoherence); 3] = [
+            (&per_axle, &|n, j, l| {
+                isotropic_coherence(n, (lateral[j] - lateral[l]).abs(), road.waviness)
+            }),
+            (&uniform, &|n, j, l| {
+                if sides[j] == sides[l] {
+                    1.0
+                } else {
+                    isotropic_coherence(n, track, road.waviness)
                 }
-                assert!(
-                    (out.psd[k] - sum).abs() <= 1e-9 * sum.abs().max(1e-300) + 1e-300,
-                    "{} at {f} Hz: {} vs {sum}",
-                    out.name,
-                    out.psd[k]
-                );
+            }),
+            (&uncorrelated, &|_, j, l| {
+                if sides[j] == sides[l] { 1.0 } else { 0.0 }
+            }),
+        ];
+        for (tracks, coherence) in cases {
+            let r = response(&m, &d, &road, v, &grid, Some(tracks));
+            for (o, out) in r.outputs.iter().enumerate() {
+                for (k, &f) in grid.frequencies().iter().enumerate() {
+                    let sum = cross_spectral_sum(&transfers, o, k, &offsets, v, r.road_psd[k], |j, l| {
+                        coherence(f / v, j, l)
+                    });
+                    assert!(
+                        (out.psd[k] - sum).abs() <= 1e-9 * sum.abs().max(1e-300) + 1e-300,
+                        "{tracks:?}: {} at {f} Hz: {} vs {sum}",
+                        out.name,
+                        out.psd[k]
+                    );
+                }
             }
         }
         // Partial coherence excites roll, identical tracks do not.
@@ -641,13 +676,14 @@ mod two_tracks {
         assert!(roll(&partial) > 0.0);
     }
 
-    /// The frequency-domain a_w on a partially coherent two-track road against the time
-    /// domain's, averaged over independent realisations (correlated tracks `u ± v`). The
+    /// The frequency-domain a_w on a partially coherent two-track road (each axle on its own
+    /// track width) against the time domain's, averaged over independent realisations
+    /// (correlated lines: a factor of their coherence matrix, harmonic by harmonic). The
     /// statistical error is estimated from the realisations themselves: the mean of `K`
     /// per-realisation mean squares must be within 3 standard errors `s/√K` (plus 2 % for the
     /// time stepping, the digital weighting filters and the finite record) of the frequency
     /// domain's mean square. The same bound must reject the frequency domain of uncorrelated
-    /// tracks (γ = 0: tracks a kilometre apart) for the roll outputs, so it discriminates.
+    /// tracks (γ = 0) for the roll outputs, so it discriminates.
     #[test]
     fn partial_coherence_frequency_domain_matches_time_domain_realisations() {
         let (m, d) = bundled("rigid_truck_cab_3d.yaml");
@@ -655,16 +691,13 @@ mod two_tracks {
         let im = InterpretedModel::new(&d, &p).unwrap();
         let road = RoadProfile::iso8608(RoadClass::C);
         let v = 72.0 / 3.6;
-        let tracks = TwoTrack {
-            track_m: two_track::default_track_m(&m, &p).unwrap(),
-            coherence: Coherence::Isotropic,
-        };
+        let tracks = Tracks::default_for(&m).unwrap();
         // The whole band the road puts in at this speed (n_min V to n_max V).
         let grid = LogGrid::new(Band::new(0.1, 100.0).unwrap(), 3000).unwrap();
         let freq = response(&m, &d, &road, v, &grid, Some(&tracks));
-        let uncorrelated = TwoTrack {
-            track_m: 1000.0,
-            coherence: Coherence::Isotropic,
+        let uncorrelated = Tracks {
+            coherence: Coherence::Uncorrelated,
+            ..tracks
         };
         let freq0 = response(&m, &d, &road, v, &grid, Some(&uncorrelated));
         let names = ["driver_seat_vertical", "cab_roll", "chassis_roll"];
@@ -677,7 +710,16 @@ mod two_tracks {
         let skip = (skip_s * rate) as usize;
         let mut ms = vec![Vec::new(); names.len()];
         for seed in 0..k {
-            let input = two_track::road_input(&im, &p, &road, &tracks, v, rate, record, 1000 + seed).unwrap();
+            let settings = SimulationSettings {
+                road,
+                speed_mps: v,
+                duration_s: record as f64 / rate,
+                rate_hz: rate,
+                seed: 1000 + seed,
+                lead_in_s: 0.0,
+                tracks: Some(tracks),
+            };
+            let input = road_input(&im, &p, &settings).unwrap();
             let sim = simulate_on(&im, &reqs, &input).unwrap();
             for (i, name) in names.iter().enumerate() {
                 let o = sim.outputs.iter().find(|o| o.name == *name).unwrap();
@@ -762,7 +804,7 @@ mod cli {
         assert!(ok);
         assert!(
             text.starts_with(
-                "two wheel tracks 1.93 m apart, coherence of an isotropic surface (Dodds and Robson 1973)\n"
+                "two wheel tracks at each axle's own track width, coherence of an isotropic surface (Dodds and Robson 1973)\n"
             ),
             "{text}"
         );
@@ -777,7 +819,17 @@ mod cli {
         let isotropic = json(&[]);
         let v: serde_json::Value = serde_json::from_str(&isotropic).unwrap();
         assert_eq!(v["tracks"]["coherence"], "isotropic");
-        assert_eq!(v["tracks"]["track_width_m"].as_f64(), Some(1.93));
+        assert_eq!(v["tracks"]["track_width"], "axles");
+        assert_eq!(
+            v["tracks"]["track_width_m"].as_f64(),
+            Some(1.93),
+            "the mean of 2.04 and 1.82 m"
+        );
+        let uniform = json(&["--track-width", "1.93"]);
+        let u: serde_json::Value = serde_json::from_str(&uniform).unwrap();
+        assert_eq!(u["tracks"]["track_width"], "uniform");
+        // Each axle on its own track width is another input than one mean width.
+        assert!(json_a_w(&isotropic, "chassis_roll") != json_a_w(&uniform, "chassis_roll"));
         // Identical tracks do not roll the chassis; wider tracks decorrelate more and roll it
         // harder.
         let identical = json(&["--coherence", "identical"]);
@@ -811,13 +863,13 @@ mod cli {
                 "models/rigid_truck_cab_3d.yaml",
                 "--coherence",
                 "isotropc",
-                "error: --coherence isotropc: expected isotropic or identical\n",
+                "error: --coherence: 'isotropc': expected isotropic, identical or uncorrelated\n",
             ),
             (
                 "models/rigid_truck_cab_3d.yaml",
                 "--track-width",
                 "-1",
-                "error: --track-width: must be a positive finite number of metres, got -1\n",
+                "error: --track-width: the track width must be a positive finite number of metres, got -1\n",
             ),
         ] {
             let (ok, _, err) = ridegen(&[

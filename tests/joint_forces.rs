@@ -383,6 +383,7 @@ fn simulated_fifth_wheel_force_is_the_trailers_newton_euler() {
         rate_hz: 500.0,
         seed: 5,
         lead_in_s: 0.5,
+        tracks: None,
     };
     let road = road_input(&im, &p, &settings).expect("road");
     let sim = simulate_on(&im, &requests, &road).expect("simulates");

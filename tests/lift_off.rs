@@ -38,6 +38,7 @@ fn run(yaml: &str, road: &str, speed_mps: f64) -> ridegen_analysis::simulate::Si
         rate_hz: 1000.0,
         seed: 4,
         lead_in_s: 1.0,
+        tracks: None,
     };
     let input = road_input(&im, &p, &settings).expect("road");
     simulate_on(&im, &default_requests(&im), &input).expect("simulates")

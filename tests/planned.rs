@@ -481,6 +481,7 @@ fn a_compiled_model_simulates_as_its_model_file() {
         rate_hz: 500.0,
         seed: 5,
         lead_in_s: 2.0,
+        tracks: None,
     };
     let road = road_input(&model, &params, &settings).expect("road");
     let file = simulate_on(&model, &requests, &road).expect("simulates");
@@ -519,6 +520,7 @@ fn a_compiled_nonlinear_model_steps_as_its_model_file() {
         rate_hz: 1000.0,
         seed: 3,
         lead_in_s: 1.0,
+        tracks: None,
     };
     let road = road_input(&model, &params, &settings).expect("road");
     let file = simulate_on(&model, &requests, &road).expect("simulates");

@@ -330,6 +330,7 @@ fn time_vs_frequency(
         rate_hz: 400.0,
         seed: 7,
         lead_in_s: 5.0,
+        tracks: None,
     };
     let sim = simulate::simulate(&im, &p, &req, &settings).expect("simulates");
     (
@@ -395,6 +396,7 @@ fn simulated_road_input_is_the_grid_realisation_at_every_contact() {
         rate_hz: rate,
         seed: 11,
         lead_in_s: lead_s,
+        tracks: None,
     };
     let sim = simulate::simulate(&im, &p, &req, &settings).expect("simulates");
     let (lead, total) = (500usize, 2000usize);

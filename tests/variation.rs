@@ -187,7 +187,12 @@ fn exact_sensitivities_match_finite_differences() {
     .iter()
     .map(|s| s.to_string())
     .collect();
-    let exact = sensitivity::exact(&v, &plan, &names).unwrap();
+    // A pitch-plane model: every parameter has an exact value.
+    let exact: Vec<f64> = sensitivity::exact(&v, &plan, &names)
+        .unwrap()
+        .into_iter()
+        .map(|e| e.expect("derived"))
+        .collect();
     let mut b = Interpreted::new(&v.study.derivation);
     let fd = sensitivity::finite_difference(&v, &plan, &mut b, &names, 1e-3).unwrap();
     for ((n, e), f) in names.iter().zip(&exact).zip(&fd) {

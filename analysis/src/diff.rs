@@ -12,6 +12,7 @@
 //! `ridegen response` runs) or, for a study's cases, [`study::run_with`], both on the model's
 //! run-time plan ([`Planned`]).
 
+use crate::cases::Tracks;
 use crate::interpreted::InterpretedModel;
 use crate::planned::Planned;
 use crate::response::{self, LogGrid, OutputRequest};
@@ -424,6 +425,19 @@ pub struct Case {
     pub old_params: ParameterSet,
     /// The new model's parameters for the case.
     pub new_params: ParameterSet,
+    /// The two-track input the study declares (`None`: each side's default,
+    /// [`tracks_for`]).
+    pub tracks: Option<Tracks>,
+}
+
+/// The tracks a version of a model runs a case on: a declared two-track input if the version
+/// has contacts at both sides, else its default ([`Tracks::default_for`]; `None` on one track).
+pub fn tracks_for(d: &Derivation, declared: Option<Tracks>) -> Option<Tracks> {
+    if crate::cases::has_two_tracks(&d.model) {
+        declared.or(Tracks::default_for(&d.model))
+    } else {
+        None
+    }
 }
 
 /// An output's values in one case.
@@ -936,8 +950,18 @@ fn default_ride(
         for (_, road) in roads {
             for &kmh in speeds_kmh {
                 let speed = response::speed_mps(kmh).map_err(|e| DiffError::Cases(e.to_string()))?;
-                let r = response::ride_response_with(&mut backend, d, &params, &requests, road, speed, &grid)
-                    .map_err(|e| err(format!("ride response at {kmh} km/h: {e}")))?;
+                let tracks = tracks_for(d, None);
+                let r = response::ride_response_with(
+                    &mut backend,
+                    d,
+                    &params,
+                    &requests,
+                    road,
+                    speed,
+                    &grid,
+                    tracks.as_ref(),
+                )
+                .map_err(|e| err(format!("ride response at {kmh} km/h: {e}")))?;
                 by_case.push(
                     r.outputs
                         .into_iter()
@@ -957,6 +981,7 @@ fn default_ride(
                 speed_kmh: kmh,
                 old_params: sides[0].0.clone(),
                 new_params: sides[1].0.clone(),
+                tracks: None,
             });
         }
     }
@@ -1021,6 +1046,7 @@ fn study_for(s: &Study, d: &Derivation, side: Side) -> Result<Study, DiffError> 
     t.model = d.model.clone();
     t.derivation = d.clone();
     t.reference = None;
+    t.tracks = tracks_for(d, s.tracks);
     t.outputs = s
         .outputs
         .iter()
@@ -1088,6 +1114,7 @@ fn study_ride(old: &Version, new: &Version, s: &Study) -> Result<Ride, DiffError
                     speed_kmh: kmh,
                     old_params: sides[0].0.loads[li].params.clone(),
                     new_params: sides[1].0.loads[li].params.clone(),
+                    tracks: s.tracks,
                 });
             }
         }
@@ -1147,6 +1174,7 @@ pub fn weighted_psd(
         &c.road,
         speed,
         &comparison.grid,
+        tracks_for(d, c.tracks).as_ref(),
     )
     .map_err(|e| err(e.to_string()))?;
     let w2 = comparison.grid.weighting_squared(weighting);
@@ -1384,6 +1412,7 @@ mod tests {
                 speed_kmh: 40.0,
                 old_params: params.clone(),
                 new_params: params,
+                tracks: None,
             }],
             outputs: vec![OutputChange {
                 name: "y".into(),

@@ -17,6 +17,7 @@
 //! The crate has no command-line, plotting or terminal dependency; progress is reported
 //! through [`variation::Progress`], which the command line implements with a progress bar.
 
+pub mod cases;
 pub mod diff;
 pub mod engine;
 pub mod interpreted;

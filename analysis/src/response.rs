@@ -36,6 +36,7 @@ use ridegen_runtime::road::{RoadProfile, TemporalRoad};
 use ridegen_runtime::weighting::Weighting;
 use std::fmt;
 
+use crate::cases::{CaseInputs, Combiner, Lines, Tracks, case_loop};
 use crate::engine::{Backend, Interpreted, PhasorTable, all_parameters, frequency_loop};
 use crate::interpreted::InterpretedModel;
 
@@ -463,6 +464,10 @@ pub struct OutputResponse {
     pub rms: f64,
     /// `[∫_band |W|² G_y df]^{1/2}` (equal to `rms` without a weighting).
     pub weighted_rms: f64,
+    /// Zero by structure under this road input: the tracks' contributions cancel at every
+    /// frequency ([`crate::cases::Combiner::zero_by_structure`]; a roll output of a symmetric
+    /// vehicle on identical tracks) — its r.m.s. values are round-off, not a response.
+    pub zero_by_structure: bool,
 }
 
 /// The ride response of a model on a road at one speed.
@@ -512,7 +517,8 @@ pub fn road_psd(road: &TemporalRoad, frequencies: &[f64]) -> Vec<f64> {
 
 /// The whole computation for one model, road and speed on the interpreted reference:
 /// contacts from the parameters, wheelbase-filtered transfers on the grid, PSDs and r.m.s.
-/// values.
+/// values, on the model's default tracks ([`Tracks::default_for`]: a model with contacts off
+/// the centre line runs on two tracks).
 pub fn ride_response(
     model: &InterpretedModel,
     params: &ParameterSet,
@@ -522,6 +528,7 @@ pub fn ride_response(
     grid: &LogGrid,
 ) -> Result<RideResponse, ResponseError> {
     // `ride_response_with` prepares the backend at `params` itself.
+    let tracks = Tracks::default_for(&model.derivation.model);
     ride_response_with(
         &mut Interpreted::new(model.derivation),
         model.derivation,
@@ -530,11 +537,15 @@ pub fn ride_response(
         road,
         speed_mps,
         grid,
+        tracks.as_ref(),
     )
 }
 
-/// As [`ride_response`], on any backend of the derivation (it is prepared here at `params`):
-/// one phasor set (the speed's delays), one factorisation per frequency.
+/// As [`ride_response`], on any backend of the derivation (it is prepared here at `params`)
+/// and on the given tracks (`None`: one track; [`crate::cases`]): one phasor set per line, one
+/// factorisation per frequency, the output PSD `G Σ_pq Γ_pq Re(T_p T_q*)`; the reported
+/// `transfer_squared` is that PSD over `G`.
+#[allow(clippy::too_many_arguments)]
 pub fn ride_response_with<B: Backend>(
     backend: &mut B,
     derivation: &Derivation,
@@ -543,24 +554,7 @@ pub fn ride_response_with<B: Backend>(
     road: &RoadProfile,
     speed_mps: f64,
     grid: &LogGrid,
-) -> Result<RideResponse, ResponseError> {
-    ride_response_on_tracks(backend, derivation, params, requests, road, speed_mps, grid, None)
-}
-
-/// As [`ride_response_with`], on a two-track road when `tracks` is given
-/// ([`crate::two_track`]): two phasor sets — the delays, and the delays signed by each
-/// contact's side — and the output PSD `|H_u|² G (1 + γ)/2 + |H_v|² G (1 − γ)/2`; the
-/// reported `transfer_squared` is that PSD over `G`. `None` is the single-track road.
-#[allow(clippy::too_many_arguments)]
-pub fn ride_response_on_tracks<B: Backend>(
-    backend: &mut B,
-    derivation: &Derivation,
-    params: &ParameterSet,
-    requests: &[OutputRequest],
-    road: &RoadProfile,
-    speed_mps: f64,
-    grid: &LogGrid,
-    tracks: Option<&crate::two_track::TwoTrack>,
+    tracks: Option<&Tracks>,
 ) -> Result<RideResponse, ResponseError> {
     if !(speed_mps > 0.0 && speed_mps.is_finite()) {
         return Err(ResponseError::Speed(speed_mps * 3.6));
@@ -577,54 +571,34 @@ pub fn ride_response_on_tracks<B: Backend>(
         .map_err(|e| ResponseError::Road(e.to_string()))?;
     let gr = road_psd(&temporal, grid.frequencies());
     let nf = grid.frequencies().len();
-    let mut phasors = PhasorTable::delayed(grid.frequencies(), &[speed_mps], &offsets);
-    // A two-track road: the anti-phase set, and each frequency's (1 ± γ)/2.
-    let shares: Option<Vec<(f64, f64)>> = match tracks {
-        None => None,
-        Some(t) => {
-            let sides =
-                crate::two_track::contact_sides(&derivation.model, params).map_err(ResponseError::Road)?;
-            phasors.push_delayed_signed(grid.frequencies(), speed_mps, &offsets, &sides);
-            Some(
-                grid.frequencies()
-                    .iter()
-                    .map(|f| {
-                        let g = t.gamma(f / speed_mps, road.waviness);
-                        (0.5 * (1.0 + g), 0.5 * (1.0 - g))
-                    })
-                    .collect(),
-            )
-        }
-    };
-    let sets: &[usize] = if shares.is_some() { &[0, 1] } else { &[0] };
+    let lines = Lines::new(&derivation.model, params, tracks).map_err(ResponseError::Road)?;
+    let inputs = CaseInputs::new(grid.frequencies(), &[speed_mps], offsets, lines);
+    let coherences = inputs.coherences(grid.frequencies(), &[road.waviness]);
     let mut h2 = vec![vec![0.0; nf]; requests.len()];
-    let mut h2_anti = vec![vec![0.0; if shares.is_some() { nf } else { 0 }]; requests.len()];
     let mut responses = vec![Complex::new(0.0, 0.0); requests.len()];
-    frequency_loop(
+    let mut combiner = Combiner::default();
+    case_loop(
         backend,
         grid.frequencies(),
-        &phasors,
-        sets,
+        &inputs,
+        &coherences,
+        &[0],
+        &[],
         &mut responses,
-        |k, i, y| {
-            let target = if k == 0 { &mut h2 } else { &mut h2_anti };
-            for (slot, v) in target.iter_mut().zip(y) {
-                slot[i] = v.norm_sqr();
+        &mut combiner,
+        |_, _, i, y| {
+            for (slot, v) in h2.iter_mut().zip(y) {
+                slot[i] = *v;
             }
         },
+        |_, _, _| {},
     )
     .map_err(|s| ResponseError::Singular {
         frequency_hz: s.frequency_hz,
     })?;
-    if let Some(shares) = &shares {
-        for (h, anti) in h2.iter_mut().zip(&h2_anti) {
-            for ((h, a), (su, sv)) in h.iter_mut().zip(anti).zip(shares) {
-                *h = *h * su + a * sv;
-            }
-        }
-    }
     let mut outputs = Vec::with_capacity(requests.len());
-    for (req, h2) in requests.iter().zip(h2) {
+    let zero = combiner.zero_by_structure();
+    for ((req, h2), zero_by_structure) in requests.iter().zip(h2).zip(zero) {
         let map = &derivation.outputs[req.index];
         let psd: Vec<f64> = h2.iter().zip(&gr).map(|(h, g)| h * g).collect();
         let w2 = grid.weighting_squared(req.weighting);
@@ -637,6 +611,7 @@ pub fn ride_response_on_tracks<B: Backend>(
             weighted_rms: max_nan(grid.integrate(&weighted), 0.0).sqrt(),
             transfer_squared: h2,
             psd,
+            zero_by_structure,
         });
     }
     if let Some(o) = outputs

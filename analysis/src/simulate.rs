@@ -41,11 +41,12 @@ use ridegen_model_spec::spec::ParameterSet;
 use ridegen_runtime::lanes;
 use ridegen_runtime::metrics;
 use ridegen_runtime::nonlinear;
-use ridegen_runtime::road::{FftGrid, Realisation, RoadProfile};
+use ridegen_runtime::road::{FftGrid, RoadProfile};
 use ridegen_runtime::time::{DenseNewmark, Scheme};
 use ridegen_runtime::weighting::{DigitalWeighting, Weighting};
 use std::fmt;
 
+use crate::cases::{Lines, Tracks};
 use crate::interpreted::InterpretedModel;
 use crate::response::{OutputRequest, contact_offsets};
 
@@ -266,6 +267,9 @@ pub struct SimulationSettings {
     pub seed: u64,
     /// Lead-in simulated and discarded before the record, s (≥ 0).
     pub lead_in_s: f64,
+    /// The two wheel tracks of a model with contacts at both sides (`None`: one track, every
+    /// contact on the same profile); [`Tracks::default_for`] is what every command runs.
+    pub tracks: Option<Tracks>,
 }
 
 /// Time-domain metrics of one weighted output.
@@ -448,6 +452,21 @@ impl RoadInput {
         self.rate_hz
     }
 
+    /// Per contact: the elevation at each sample (lead-in first), m.
+    pub fn elevation(&self) -> &[Vec<f64>] {
+        &self.elevation
+    }
+
+    /// Per contact: the elevation rate at each sample (lead-in first), m/s.
+    pub fn elevation_rate(&self) -> &[Vec<f64>] {
+        &self.velocity
+    }
+
+    /// Lead-in samples (simulated, not reported).
+    pub fn lead_len(&self) -> usize {
+        self.lead
+    }
+
     /// Samples in the record (after the lead-in).
     pub fn record_len(&self) -> usize {
         self.record
@@ -504,15 +523,19 @@ pub fn road_input(
     let dx = v * dt;
     let distance = dx * total as f64 + (behind - ahead);
     let grid = road_grid(&settings.road, dx, distance, total as f64, per_sample)?;
-    let realisation = Realisation::on_grid(&settings.road, grid, settings.seed)
-        .map_err(|e| SimulateError::Road(e.to_string()))?;
-    let harmonics = realisation.realisation().harmonics().len();
+    let lines =
+        Lines::new(&model.derivation.model, params, settings.tracks.as_ref()).map_err(SimulateError::Road)?;
+    let road_err = |e: ridegen_runtime::road::RoadError| SimulateError::Road(e.to_string());
+    let realisations =
+        crate::two_track::line_realisations(&settings.road, grid, &lines, settings.seed).map_err(road_err)?;
+    let harmonics = realisations.harmonics;
     let repeats = grid.period_m() < distance;
-    let mut synthesiser = realisation.synthesiser();
+    let mut synthesisers: Vec<_> = realisations.lines.iter().map(|r| r.synthesiser()).collect();
     let (elevation, velocity): (Vec<Vec<f64>>, Vec<Vec<f64>>) = contacts
         .iter()
-        .map(|(_, d)| {
-            let (z, mut slope) = synthesiser.sample(-d, total);
+        .zip(&lines.contact_line)
+        .map(|((_, d), &line)| {
+            let (z, mut slope) = synthesisers[line].sample(-d, total);
             slope.iter_mut().for_each(|s| *s *= v);
             (z, slope)
         })
@@ -1450,6 +1473,7 @@ mod stepping_tests {
             rate_hz: 500.0,
             seed: 11,
             lead_in_s: 1.0,
+            tracks: None,
         };
         let road = road_input(&model, &params, &settings).expect("road");
         let sim = simulate_on(&model, &requests, &road).expect("simulates");
@@ -1507,6 +1531,7 @@ mod stepping_tests {
             rate_hz: 400.0,
             seed: 3,
             lead_in_s: 0.0,
+            tracks: None,
         };
         let road = road_input(&model, &params, &settings).expect("road");
         assert_eq!(road.lead, 0);

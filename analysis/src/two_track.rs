@@ -1,104 +1,24 @@
-//! Two-track roads: one profile per wheel track, for models whose contacts are off the centre
-//! line (beam axles, independent wheels).
+//! Two-track roads in the time domain: correlated realisations of a road's lines, and
+//! measured two-track profiles, for models whose contacts are off the centre line (beam axles,
+//! independent wheels).
 //!
-//! A contact with `y > 0` runs on the left track, `y < 0` on the right. Each track has the
-//! road's ISO 8608 PSD `G(n)`; the two are partially coherent, with the real normalised
-//! cross-spectrum `γ(n) = G_lr/G` of an isotropic surface at the tracks' distance `B`
-//! ([`ridegen_runtime::road::isotropic_coherence`], Dodds and Robson 1973), or identical
-//! (`γ = 1`, the pitch-plane assumption).
+//! The lines — one per distinct lateral contact position, or two at `±B/2` — and their
+//! coherence matrix `Γ(n)` are [`crate::cases`]'s, which also forms the frequency-domain
+//! response. In the time domain each line's profile is a combination of independent
+//! realisations on one FFT grid, harmonic by harmonic: with `F(n) F(n)ᵀ = Γ(n)`, line `p` is
+//! `Σ_m F_pm(n) z_m(n)`, so that every line has the road's PSD and two lines the
+//! cross-spectrum `G Γ_pq` — the same input the frequency domain integrates. Contact `j` reads
+//! its line delayed by its distance behind the front contact.
 //!
-//! # The 2 × 2 input as two uncorrelated phasor sets
-//!
-//! Write the tracks as `l = u + v`, `r = u − v` with the in-phase part `u = (l + r)/2` and the
-//! anti-phase part `v = (l − r)/2`. Their PSDs are `G_u = (G + G_lr)/2 = G (1 + γ)/2` and
-//! `G_v = G (1 − γ)/2`, and their cross-spectrum `(G_ll − G_rr + G_rl − G_lr)/4` vanishes (equal
-//! track PSDs, real `G_lr`): `u` and `v` are uncorrelated. Contact `j` at `d_j` behind the
-//! front one on side `s_j = ±1` sees `u + s_j v` delayed by `d_j/V`, so an output's PSD is
-//!
-//! `G_y = |Σ_j H_j e^{−iωd_j/V}|² G_u + |Σ_j s_j H_j e^{−iωd_j/V}|² G_v`
-//!
-//! — the full 2 × 2 cross-spectral input per axle pair with its wheelbase delays, as two
-//! phasor sets of the one frequency loop (the delayed set and the delayed set signed by side).
-//! With `γ = 1` the second term vanishes and the response is the single-track one.
-//!
-//! In the time domain the same decomposition gives correlated realisations: `u` and `v` are
-//! independent realisations (two seeds) of the road scaled by `√((1 ± γ)/2)` per harmonic, and
-//! the left and right tracks are `u ± v`.
+//! Two lines at `±B/2` are the in-phase and anti-phase decomposition `l = u + v`, `r = u − v`
+//! (PSDs `G (1 ± γ)/2`) in another basis.
 
+use crate::cases::{Lines, contact_lateral};
 use crate::interpreted::InterpretedModel;
 use crate::response::contact_offsets;
 use crate::simulate::RoadInput;
 use ridegen_model_spec::spec::{Model, ParameterSet};
-use ridegen_runtime::road::{FftGrid, Realisation, RoadProfile, SampledProfile, isotropic_coherence};
-
-/// How the two tracks are related.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Coherence {
-    /// An isotropic surface (Dodds and Robson 1973): `γ(n)` from the tracks' distance.
-    Isotropic,
-    /// Both tracks carry the same profile (`γ = 1`).
-    Identical,
-}
-
-impl Coherence {
-    /// The name on the command line (`--coherence`).
-    pub fn name(self) -> &'static str {
-        match self {
-            Coherence::Isotropic => "isotropic",
-            Coherence::Identical => "identical",
-        }
-    }
-
-    /// From its name.
-    pub fn parse(text: &str) -> Option<Coherence> {
-        match text {
-            "isotropic" => Some(Coherence::Isotropic),
-            "identical" => Some(Coherence::Identical),
-            _ => None,
-        }
-    }
-}
-
-/// A two-track road's geometry and coherence.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TwoTrack {
-    /// Distance between the two tracks, m.
-    pub track_m: f64,
-    /// How they are related.
-    pub coherence: Coherence,
-}
-
-impl TwoTrack {
-    /// `γ(n)` at spatial frequency `n` (cycle/m) on a road of waviness `w`.
-    pub fn gamma(&self, n: f64, waviness: f64) -> f64 {
-        match self.coherence {
-            Coherence::Identical => 1.0,
-            Coherence::Isotropic => isotropic_coherence(n, self.track_m, waviness),
-        }
-    }
-}
-
-/// The contacts' lateral positions at `params`, m (left positive), in input order.
-pub fn contact_lateral(model: &Model, params: &ParameterSet) -> Result<Vec<(String, f64)>, String> {
-    let mut out = Vec::new();
-    for axle in &model.axles {
-        for w in &axle.wheels {
-            let y =
-                w.y.eval(&|s| params.lookup(s))
-                    .map_err(|e| format!("cannot place contact '{}' laterally: {e}", w.contact))?;
-            out.push((w.contact.clone(), y));
-        }
-    }
-    Ok(out)
-}
-
-/// Whether the model's contacts are off the centre line (it runs on two tracks).
-pub fn has_two_tracks(model: &Model) -> bool {
-    model
-        .axles
-        .iter()
-        .any(|a| a.wheels.iter().any(|w| !w.y.is_zero()))
-}
+use ridegen_runtime::road::{FftGrid, GridRealisation, Realisation, RoadError, RoadProfile, SampledProfile};
 
 /// Each contact's side, `+1` left or `−1` right; an error naming a contact on the centre line
 /// (it would be on neither track).
@@ -119,98 +39,83 @@ pub fn contact_sides(model: &Model, params: &ParameterSet) -> Result<Vec<f64>, S
         .collect()
 }
 
-/// The tracks' default distance: the mean lateral position of the left contacts minus that of
-/// the right ones, m (`None` unless there are both).
-pub fn default_track_m(model: &Model, params: &ParameterSet) -> Option<f64> {
-    let lateral = contact_lateral(model, params).ok()?;
-    let mean = |left: bool| {
-        let ys: Vec<f64> = lateral
-            .iter()
-            .map(|c| c.1)
-            .filter(|&y| if left { y > 0.0 } else { y < 0.0 })
-            .collect();
-        (!ys.is_empty()).then(|| ys.iter().sum::<f64>() / ys.len() as f64)
-    };
-    Some(mean(true)? - mean(false)?)
+/// The realisations of a road's lines on one FFT grid ([`line_realisations`]).
+#[derive(Debug, Clone)]
+pub struct LineRealisations {
+    /// One realisation per line, in the lines' order.
+    pub lines: Vec<GridRealisation>,
+    /// Harmonics synthesised in all (per independent component).
+    pub harmonics: usize,
 }
 
-/// The road input of a two-track road in the time domain: the in-phase and anti-phase parts as
-/// two independent realisations on one FFT grid (seeds `seed` and a second stream from it),
-/// scaled by `√((1 ± γ)/2)`, and each contact's history `u ± v` delayed by its distance
-/// behind the front contact; `record` samples at `rate_hz` (Hz) at `speed_mps` (the whole
-/// record reported: see [`RoadInput::with_lead_in`]).
-#[allow(clippy::too_many_arguments)]
-pub fn road_input(
-    model: &InterpretedModel,
-    params: &ParameterSet,
+/// The seed of the `m`-th independent component of a road's lines: `seed` itself for the
+/// first, then streams far apart (SplitMix64's increment).
+fn component_seed(seed: u64, m: usize) -> u64 {
+    match m {
+        0 => seed,
+        _ => seed ^ 0xa076_1d64_78bd_642f_u64.wrapping_mul(m as u64),
+    }
+}
+
+/// Correlated realisations of `road` on `lines` (module documentation): one independent
+/// realisation per line (component seeds from `seed`), and line `p`'s harmonic at `n` the sum
+/// `Σ_m F_pm(n) z_m` with `F Fᵀ = Γ(n)` (a Cholesky factor of the lines' coherence matrix,
+/// semidefinite: a pivot below 1e-12 — perfectly coherent lines — contributes nothing). On one
+/// line it is the realisation of `seed`, unchanged.
+pub fn line_realisations(
     road: &RoadProfile,
-    tracks: &TwoTrack,
-    speed_mps: f64,
-    rate_hz: f64,
-    record: usize,
+    grid: FftGrid,
+    lines: &Lines,
     seed: u64,
-) -> Result<RoadInput, String> {
-    if !(speed_mps > 0.0 && speed_mps.is_finite() && rate_hz > 0.0 && rate_hz.is_finite()) {
-        return Err("the speed and the sampling rate must be positive".into());
+) -> Result<LineRealisations, RoadError> {
+    let p = lines.count();
+    let parts: Vec<GridRealisation> = (0..p)
+        .map(|m| Realisation::on_grid(road, grid, component_seed(seed, m)))
+        .collect::<Result<_, _>>()?;
+    let count = parts[0].realisation().harmonics().len();
+    if p == 1 {
+        return Ok(LineRealisations {
+            lines: parts,
+            harmonics: count,
+        });
     }
-    if road.n_max * speed_mps > rate_hz / 2.0 {
-        return Err(format!(
-            "the road's band reaches {} Hz at this speed, above half the sampling rate {rate_hz} Hz",
-            road.n_max * speed_mps
-        ));
+    let pp = p * p;
+    let mut factors = vec![0.0; count * pp];
+    let (mut memo, mut g) = (Vec::new(), vec![0.0; pp]);
+    for (k, h) in parts[0].realisation().harmonics().iter().enumerate() {
+        lines.coherence_into(h.n, road.waviness, &mut memo, &mut g);
+        semidefinite_cholesky(&g, p, &mut factors[k * pp..(k + 1) * pp]);
     }
-    let m = &model.derivation.model;
-    let sides = contact_sides(m, params)?;
-    let contacts = contact_offsets(m, params).map_err(|e| e.to_string())?;
-    // Memory, before any work: two realisations' grids and every contact's two histories.
-    let held = record as f64 * (2 * contacts.len() + 4) as f64;
-    if held > crate::simulate::MAX_VALUES {
-        return Err(format!(
-            "{record} samples of {} contacts would hold {held:e} values, more than the {:e} a run may",
-            contacts.len(),
-            crate::simulate::MAX_VALUES
-        ));
-    }
-    let behind = contacts
-        .iter()
-        .map(|c| c.1)
-        .fold(0.0, ridegen_runtime::float::max_nan);
-    let dx = speed_mps / rate_hz;
-    let distance = dx * record as f64 + behind;
-    let grid = FftGrid::at_least(road, dx, (distance / dx).ceil() as usize + 1)
-        .ok_or_else(|| "no FFT grid fits the record".to_string())?;
-    let realise = |seed: u64, sign: f64| {
-        Realisation::on_grid(road, grid, seed).map(|r| {
-            r.scaled(|n| {
-                let g = tracks.gamma(n, road.waviness);
-                (0.5 * (1.0 + sign * g)).max(0.0).sqrt()
-            })
+    let refs: Vec<&GridRealisation> = parts.iter().collect();
+    let lines = (0..p)
+        .map(|line| {
+            GridRealisation::combined(&refs, |k, m| factors[k * pp + line * p + m])
+                .expect("the components share one grid")
         })
-    };
-    let in_phase = realise(seed, 1.0).map_err(|e| e.to_string())?;
-    // A second, independent stream of phases (SplitMix64 seeds far apart).
-    let anti_phase = realise(seed ^ 0xa076_1d64_78bd_642f, -1.0).map_err(|e| e.to_string())?;
-    let harmonics = in_phase.realisation().harmonics().len() + anti_phase.realisation().harmonics().len();
-    let repeats = grid.period_m() < distance;
-    let (mut su, mut sv) = (in_phase.synthesiser(), anti_phase.synthesiser());
-    let mut elevation = Vec::with_capacity(contacts.len());
-    let mut velocity = Vec::with_capacity(contacts.len());
-    for ((_, d), side) in contacts.iter().zip(&sides) {
-        let (zu, gu) = su.sample(-d, record);
-        let (zv, gv) = sv.sample(-d, record);
-        elevation.push(zu.iter().zip(&zv).map(|(u, v)| u + side * v).collect());
-        velocity.push(
-            gu.iter()
-                .zip(&gv)
-                .map(|(u, v)| speed_mps * (u + side * v))
-                .collect(),
-        );
+        .collect();
+    Ok(LineRealisations {
+        lines,
+        harmonics: count * p,
+    })
+}
+
+/// `L` (row-major, lower) with `L Lᵀ = g` for a symmetric positive semidefinite `g` of size
+/// `p`; a pivot below `1e-12` (a direction without variance) gives a zero column.
+fn semidefinite_cholesky(g: &[f64], p: usize, l: &mut [f64]) {
+    l.iter_mut().for_each(|x| *x = 0.0);
+    for j in 0..p {
+        let d = g[j * p + j] - (0..j).map(|k| l[j * p + k] * l[j * p + k]).sum::<f64>();
+        // NaN too: no direction with variance.
+        if d.is_nan() || d <= 1e-12 {
+            continue;
+        }
+        let root = d.sqrt();
+        l[j * p + j] = root;
+        for i in j + 1..p {
+            let s = g[i * p + j] - (0..j).map(|k| l[i * p + k] * l[j * p + k]).sum::<f64>();
+            l[i * p + j] = s / root;
+        }
     }
-    let mut input =
-        RoadInput::from_histories(contacts, elevation, velocity, rate_hz).map_err(|e| e.to_string())?;
-    input.harmonics = harmonics;
-    input.repeats = repeats;
-    Ok(input)
 }
 
 /// A measured two-track profile: the elevation of the left and the right wheel track at the

@@ -54,6 +54,8 @@ class Model:
     def parameters(self) -> List[Tuple[str, float]]: ...
     @property
     def input_offsets_m(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def input_lateral_m(self) -> npt.NDArray[np.float64]: ...
     def matrices(self) -> Dict[str, npt.NDArray[np.float64]]:
         """``{"M", "C", "K", "Kq", "Cq"}``."""
     def output_maps(self) -> Dict[str, npt.NDArray[np.float64]]:
@@ -67,7 +69,20 @@ class Model:
         band: Optional[Tuple[float, float]] = None,
         points: int = 2000,
         weighting: Optional[_Weighting] = None,
+        coherence: Optional[str] = None,
+        track_width: Optional[float] = None,
     ) -> Dict[str, Any]: ...
+    def road_input(
+        self,
+        road: str = "iso8608:B",
+        speed_kmh: float = 60.0,
+        duration_s: float = 60.0,
+        rate_hz: float = 1000.0,
+        seed: int = 1,
+        coherence: Optional[str] = None,
+        track_width: Optional[float] = None,
+    ) -> Dict[str, Any]:
+        """``elevation`` and ``elevation_rate`` of shape ``(samples, inputs)``."""
     def frequency_response(
         self, f_hz: npt.ArrayLike
     ) -> npt.NDArray[np.complex128]:

@@ -22,6 +22,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
+use ridegen_analysis::cases::{TrackOption, Tracks, stated_track_m, track_width_name};
 use ridegen_analysis::engine::{Backend, all_parameters};
 use ridegen_analysis::interpreted::InterpretedModel;
 use ridegen_analysis::planned::{Planned, PlannedModel};
@@ -519,6 +520,14 @@ impl PyModel {
         Ok(Array1::from_iter(c.into_iter().map(|(_, d)| d)).into_pyarray(py))
     }
 
+    /// Each contact's lateral position, m (left positive; all 0 on a pitch-plane model).
+    #[getter]
+    fn input_lateral_m<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        let c = ridegen_analysis::cases::contact_lateral(&self.derivation.model, &self.params)
+            .map_err(|e| Failure::model(&self.file, e).into_py(py))?;
+        Ok(Array1::from_iter(c.into_iter().map(|(_, y)| y)).into_pyarray(py))
+    }
+
     /// `{"M", "C", "K", "Kq", "Cq"}` at this parameter set (what `ridegen matrices` prints).
     fn matrices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let m = self.model().map_err(|e| e.into_py(py))?;
@@ -623,8 +632,11 @@ impl PyModel {
     /// Frequency-domain ride response on a road at a speed (`ridegen response`): the same
     /// fields as its JSON (`speed_kmh`, `road`, `outputs: {name: {rms, weighted_rms,
     /// weighting}}`), plus the grid `frequencies_hz`, the temporal road PSD `road_psd` and
-    /// each output's `psd`.
-    #[pyo3(signature = (road = "iso8608:B", speed_kmh = 60.0, band = None, points = response::DEFAULT_POINTS, weighting = None))]
+    /// each output's `psd`. A model with contacts at both sides runs on two wheel tracks
+    /// (`coherence`: "isotropic" (default), "identical" or "uncorrelated"; `track_width`: one
+    /// width for every axle, m, default each axle's own), reported as `tracks`.
+    #[pyo3(signature = (road = "iso8608:B", speed_kmh = 60.0, band = None, points = response::DEFAULT_POINTS, weighting = None, coherence = None, track_width = None))]
+    #[allow(clippy::too_many_arguments)]
     fn response<'py>(
         &self,
         py: Python<'py>,
@@ -633,6 +645,8 @@ impl PyModel {
         band: Option<(f64, f64)>,
         points: usize,
         weighting: Option<&Bound<'py, PyDict>>,
+        coherence: Option<&str>,
+        track_width: Option<f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let weighting = read_weighting(weighting)?;
         let resp = detached(py, || {
@@ -647,6 +661,13 @@ impl PyModel {
             response::road_band_at_speed(&profile, v, band)
                 .map_err(|e| Failure::value(format!("speed_kmh={speed_kmh}: {e}")))?;
             let reqs = self.requests(&weighting, None)?;
+            let tracks =
+                Tracks::choose(&self.derivation.model, coherence, track_width).map_err(|(which, e)| {
+                    Failure::value(match which {
+                        TrackOption::Coherence => format!("coherence={coherence:?}: {e}"),
+                        TrackOption::TrackWidth => format!("track_width={track_width:?}: {e}"),
+                    })
+                })?;
             let mut backend = Planned::new(self.plan.clone());
             response::ride_response_with(
                 &mut backend,
@@ -656,9 +677,12 @@ impl PyModel {
                 &profile,
                 v,
                 &grid,
+                tracks.as_ref(),
             )
+            .map(|r| (r, tracks))
             .map_err(|e| Failure::model(&self.file, e))
         })?;
+        let (resp, tracks) = resp;
         let outputs = PyDict::new(py);
         for o in &resp.outputs {
             let d = PyDict::new(py);
@@ -677,6 +701,16 @@ impl PyModel {
         )?;
         d.set_item("road_psd", resp.road_psd.clone().into_pyarray(py))?;
         d.set_item("outputs", outputs)?;
+        if let Some(t) = tracks {
+            let td = PyDict::new(py);
+            td.set_item("coherence", t.coherence.name())?;
+            td.set_item(
+                "track_width_m",
+                stated_track_m(&self.derivation.model, &self.params, t.width),
+            )?;
+            td.set_item("track_width", track_width_name(t.width))?;
+            d.set_item("tracks", td)?;
+        }
         Ok(d)
     }
 
@@ -728,6 +762,72 @@ impl PyModel {
         let a = Array3::from_shape_vec((f.len(), o, r), data)
             .map_err(|e| PyValueError::new_err(e.to_string()))?;
         Ok(a.into_pyarray(py))
+    }
+
+    /// A seeded ISO 8608 road input, as `ridegen simulate --road` synthesises it: every
+    /// contact's elevation (m) and its rate (m/s) at `rate_hz` for `duration_s` at
+    /// `speed_kmh`, each delayed by its distance behind the front contact; a model with wheels
+    /// at both sides on two correlated tracks (`coherence`, `track_width` as for `response`).
+    /// Returns `{"rate_hz", "time", "contacts", "elevation", "elevation_rate", "harmonics",
+    /// "repeats", "tracks"}`, the arrays of shape `(samples, inputs)` — what `simulate` takes.
+    #[pyo3(signature = (road = "iso8608:B", speed_kmh = 60.0, duration_s = 60.0, rate_hz = 1000.0, seed = 1, coherence = None, track_width = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn road_input<'py>(
+        &self,
+        py: Python<'py>,
+        road: &str,
+        speed_kmh: f64,
+        duration_s: f64,
+        rate_hz: f64,
+        seed: u64,
+        coherence: Option<&str>,
+        track_width: Option<f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let (input, tracks) = detached(py, || {
+            let profile =
+                RoadProfile::parse(road).map_err(|e| Failure::value(format!("road={road:?}: {e}")))?;
+            let v = response::speed_mps(speed_kmh).map_err(|e| Failure::value(format!("speed_kmh: {e}")))?;
+            let tracks =
+                Tracks::choose(&self.derivation.model, coherence, track_width).map_err(|(which, e)| {
+                    Failure::value(match which {
+                        TrackOption::Coherence => format!("coherence={coherence:?}: {e}"),
+                        TrackOption::TrackWidth => format!("track_width={track_width:?}: {e}"),
+                    })
+                })?;
+            let settings = ridegen_analysis::simulate::SimulationSettings {
+                road: profile,
+                speed_mps: v,
+                duration_s,
+                rate_hz,
+                seed,
+                lead_in_s: 0.0,
+                tracks,
+            };
+            let model = self.model()?;
+            let input = ridegen_analysis::simulate::road_input(&model, &self.params, &settings)
+                .map_err(|e| Failure::value(e.to_string()))?;
+            Ok((input, tracks))
+        })?;
+        let n = input.record_len();
+        let columns = |h: &[Vec<f64>]| {
+            Array2::from_shape_fn((n, h.len()), |(i, j)| h[j][input.lead_len() + i]).into_pyarray(py)
+        };
+        let d = PyDict::new(py);
+        d.set_item("rate_hz", rate_hz)?;
+        d.set_item(
+            "time",
+            Array1::from_iter((0..n).map(|i| i as f64 / rate_hz)).into_pyarray(py),
+        )?;
+        d.set_item(
+            "contacts",
+            input.contacts.iter().map(|c| c.0.clone()).collect::<Vec<_>>(),
+        )?;
+        d.set_item("elevation", columns(input.elevation()))?;
+        d.set_item("elevation_rate", columns(input.elevation_rate()))?;
+        d.set_item("harmonics", input.harmonics)?;
+        d.set_item("repeats", input.repeats)?;
+        d.set_item("tracks", tracks.map(|t| t.coherence.name()))?;
+        Ok(d)
     }
 
     /// Time-domain simulation on a given road input (the command line's one time-domain loop,

@@ -214,3 +214,89 @@ def test_simulate_on_the_command_lines_road_matches_ridegen_simulate(cli, tmp_pa
         assert close(got["outputs"][name]["a_w"], w["a_w"], 1e-5), name
         checked += 1
     assert checked == len(m.outputs)
+
+
+THREE_D = ["models/tractor_semitrailer_3d.yaml", "models/rigid_truck_cab_3d.yaml"]
+
+
+@pytest.mark.parametrize("path", THREE_D)
+@pytest.mark.parametrize("options", [{}, {"coherence": "identical"}, {"coherence": "uncorrelated"}, {"track_width": 2.2}])
+def test_two_track_response_equals_the_command_line(cli, path, options):
+    """A model with wheels at both sides runs on two tracks from Python as from the command
+    line: the default (isotropic, each axle's own width) and every option."""
+    m = ridegen.load(path)
+    got = m.response(road="iso8608:C", speed_kmh=60, points=400, **options)
+    flags = []
+    if "coherence" in options:
+        flags += ["--coherence", options["coherence"]]
+    if "track_width" in options:
+        flags += ["--track-width", options["track_width"]]
+    want = cli.json("response", path, "--road", "iso8608:C", "--speed", "60", "--points", "400", *flags)
+    assert got["tracks"] == want["tracks"]
+    for name, w in want["outputs"].items():
+        g = got["outputs"][name]
+        assert (g["rms"], g["weighted_rms"]) == (w["rms"], w["weighted_rms"]), name
+
+
+@pytest.mark.parametrize("path", THREE_D)
+def test_uncorrelated_tracks_are_the_sum_of_the_sides_spectra(path):
+    """Independently, in NumPy: on independent left and right tracks an output's PSD is the sum
+    over the sides of |Σ_{j on the side} H_j e^{−iω d_j/V}|² G_r, from the per-contact transfer
+    functions; identical tracks are |Σ_j H_j e^{−iω d_j/V}|² G_r."""
+    m = ridegen.load(path)
+    v = 60 / 3.6
+    side = m.input_lateral_m > 0
+    assert side.any() and (~side).any()
+    for coherence, groups in [("uncorrelated", [side, ~side]), ("identical", [side | ~side])]:
+        got = m.response(road="iso8608:C", speed_kmh=60, points=300, coherence=coherence)
+        f = got["frequencies_hz"]
+        h = m.frequency_response(f)
+        delay = np.exp(-2j * np.pi * f[:, None] * m.input_offsets_m[None, :] / v)
+        for o, name in enumerate(m.outputs):
+            psd = sum(
+                np.abs(np.einsum("kj,kj->k", h[:, o, :][:, g], delay[:, g])) ** 2 for g in groups
+            ) * got["road_psd"]
+            assert np.allclose(got["outputs"][name]["psd"], psd, rtol=1e-9, atol=1e-300), (coherence, name)
+
+
+def test_a_pitch_plane_model_refuses_track_options():
+    m = ridegen.load(TRACTOR)
+    with pytest.raises(ValueError, match="coherence=.*one track"):
+        m.response(coherence="isotropic")
+    assert "tracks" not in m.response()
+
+
+def test_road_input_has_the_iso_8608_variance_and_the_chosen_track_coherence():
+    """ISO 8608 class C, Gd(n) = Gd(n0) (n/n0)^-2 on 0.011–2.83 cycle/m: each contact's elevation
+    variance is ∫ Gd dn = Gd(n0) n0² (1/n_min − 1/n_max) (closed form here, not from ridegen) to
+    the sampling error of one 2 km record; identical tracks put the same profile under both
+    wheels of an axle, uncorrelated tracks two profiles whose correlation is near 0; the rear
+    axle sees the front one's profile delayed by the wheelbase."""
+    m = ridegen.load("models/rigid_truck_cab_3d.yaml")
+    gd, n0, lo, hi = 256e-6, 0.1, 0.011, 2.83
+    variance = gd * n0**2 * (1 / lo - 1 / hi)
+    contacts = m.inputs
+    for coherence in ["identical", "uncorrelated", "isotropic"]:
+        r = m.road_input(road="iso8608:C", speed_kmh=72, duration_s=100, rate_hz=200, seed=4, coherence=coherence)
+        z = r["elevation"]
+        assert z.shape == (20000, len(contacts)) and r["contacts"] == contacts
+        assert r["elevation_rate"].shape == z.shape
+        for j in range(len(contacts)):
+            assert abs(np.var(z[:, j]) / variance - 1) < 0.25, (coherence, contacts[j], np.var(z[:, j]) / variance)
+        left, right = z[:, 0], z[:, 1]
+        corr = np.corrcoef(left, right)[0, 1]
+        if coherence == "identical":
+            assert np.array_equal(left, right)
+        elif coherence == "uncorrelated":
+            assert abs(corr) < 0.2, corr
+        else:
+            assert 0.2 < corr < 0.999, corr
+        # The elevation rate is the time derivative of the elevation.
+        rd = np.gradient(z[:, 0], 1 / 200)
+        assert np.corrcoef(rd[1:-1], r["elevation_rate"][1:-1, 0])[0, 1] > 0.99
+    # Wheelbase delay: on one track width the rear left contact reads the front left's
+    # profile 4.5 m (45 samples at 20 m/s and 200 Hz) later.
+    r = m.road_input(road="iso8608:C", speed_kmh=72, duration_s=20, rate_hz=200, seed=4, track_width=1.93)
+    z = r["elevation"]
+    assert np.allclose(z[45:, 2], z[:-45, 0], rtol=0, atol=1e-9 * np.std(z[:, 0]))
+    assert not np.allclose(z[45:, 3], z[:-45, 0], rtol=0, atol=1e-3 * np.std(z[:, 0]))

@@ -1123,6 +1123,40 @@ mod with_std {
             self
         }
 
+        /// A linear combination of realisations on one grid, harmonic by harmonic: harmonic `k`
+        /// of the result is `Σ_m weight(k, m) C_{m,k}` with `C = A e^{iφ}` the harmonics of
+        /// `parts[m]` (amplitude and phase of the complex sum). Correlated profiles — a road's
+        /// wheel tracks — are combinations of independent realisations by a factor of their
+        /// coherence matrix. `None` if the parts are not on the same grid and bins (or there are
+        /// none).
+        pub fn combined(
+            parts: &[&GridRealisation],
+            weight: impl Fn(usize, usize) -> f64,
+        ) -> Option<GridRealisation> {
+            let first = parts.first()?;
+            let len = first.realisation.harmonics.len();
+            if parts.iter().any(|p| {
+                p.grid != first.grid || p.first_bin != first.first_bin || p.realisation.harmonics.len() != len
+            }) {
+                return None;
+            }
+            let mut out = (*first).clone();
+            for (k, h) in out.realisation.harmonics.iter_mut().enumerate() {
+                let (mut re, mut im) = (0.0, 0.0);
+                for (m, p) in parts.iter().enumerate() {
+                    let c = &p.realisation.harmonics[k];
+                    let (sin, cos) = c.phase.sin_cos();
+                    let a = weight(k, m) * c.amplitude;
+                    re += a * cos;
+                    im += a * sin;
+                }
+                h.amplitude = re.hypot(im);
+                let phase = im.atan2(re);
+                h.phase = if phase < 0.0 { phase + 2.0 * PI } else { phase };
+            }
+            Some(out)
+        }
+
         /// The realisation (its harmonics, for the harmonic sum and the variance).
         pub fn realisation(&self) -> &Realisation {
             &self.realisation

@@ -3,6 +3,7 @@
 use super::{Format, ModelArgs, Reported, emit, fail, prepare};
 use ridegen::runtime::road::{RoadClass, RoadProfile};
 use ridegen::runtime::weighting::Weighting;
+use ridegen_analysis::cases::{self, TrackOption, Tracks};
 use ridegen_analysis::interpreted::InterpretedModel;
 use ridegen_analysis::planned::Planned;
 use ridegen_analysis::response::{self, LogGrid, OutputRequest, RideResponse};
@@ -42,71 +43,46 @@ pub struct RoadArgs {
 }
 
 /// The two-track road of a model whose contacts are off the centre line (`None` for a
-/// pitch-plane model, which runs on one track; the flags are then an error).
+/// pitch-plane model, which runs on one track; the flags are then an error), and the lines
+/// it places the contacts on (a contact on the centre line is an error).
 fn tracks(
     derivation: &Derivation,
     params: &ridegen_model_spec::spec::ParameterSet,
     coherence: Option<&str>,
     track_width: Option<f64>,
-) -> Result<Option<two_track::TwoTrack>, Reported> {
-    let model = &derivation.model;
-    if !two_track::has_two_tracks(model) {
-        if coherence.is_some() || track_width.is_some() {
-            let flag = if coherence.is_some() {
-                "--coherence"
-            } else {
-                "--track-width"
-            };
-            return Err(fail(format!(
-                "{flag}: every contact of this model is on the centre line, so it runs on one track (a pitch-plane model)"
-            )));
-        }
-        return Ok(None);
-    }
-    let coherence = match coherence {
-        None => two_track::Coherence::Isotropic,
-        Some(c) => two_track::Coherence::parse(c)
-            .ok_or_else(|| fail(format!("--coherence {c}: expected isotropic or identical")))?,
-    };
-    let track_m = match track_width {
-        Some(b) if b > 0.0 && b.is_finite() => b,
-        Some(b) => {
-            return Err(fail(format!(
-                "--track-width: must be a positive finite number of metres, got {b}"
-            )));
-        }
-        None => two_track::default_track_m(model, params).ok_or_else(|| {
-            fail("the model's contacts are not on both sides of the centre line: give --track-width")
-        })?,
-    };
-    two_track::contact_sides(model, params).map_err(fail)?;
-    Ok(Some(two_track::TwoTrack { track_m, coherence }))
+) -> Result<Option<Tracks>, Reported> {
+    let tracks =
+        Tracks::choose(&derivation.model, coherence, track_width).map_err(|(which, e)| match which {
+            TrackOption::Coherence => fail(format!("--coherence: {e}")),
+            TrackOption::TrackWidth => fail(format!("--track-width: {e}")),
+        })?;
+    cases::Lines::new(&derivation.model, params, tracks.as_ref()).map_err(fail)?;
+    Ok(tracks)
+}
+
+/// The warning every run that reports an output zero by structure prints (stderr).
+pub(crate) fn zero_by_structure_warning(output: &str, tracks: Option<&Tracks>) -> String {
+    let input = tracks.map_or_else(|| "one road track".to_string(), Tracks::describe);
+    format!(
+        "warning: output '{output}' is zero by structure on {input}: the tracks' contributions cancel at every frequency, so its values are round-off, not a response (choose another coherence, e.g. isotropic)"
+    )
 }
 
 /// One line saying which two-track road ran (empty for one track).
-fn tracks_text(t: Option<&two_track::TwoTrack>) -> String {
-    match t {
-        None => String::new(),
-        Some(t) => match t.coherence {
-            two_track::Coherence::Isotropic => format!(
-                "two wheel tracks {} m apart, coherence of an isotropic surface (Dodds and Robson 1973)\n",
-                ridegen_model_spec::derive::short(t.track_m)
-            ),
-            two_track::Coherence::Identical => {
-                format!(
-                    "two wheel tracks {} m apart, identical profiles (coherence 1)\n",
-                    ridegen_model_spec::derive::short(t.track_m)
-                )
-            }
-        },
-    }
+fn tracks_text(t: Option<&Tracks>) -> String {
+    t.map_or_else(String::new, |t| format!("{}\n", t.describe()))
 }
 
 /// The two-track road's JSON contract.
-fn tracks_json(t: Option<&two_track::TwoTrack>) -> Option<json::Tracks> {
+fn tracks_json(
+    derivation: &Derivation,
+    params: &ridegen_model_spec::spec::ParameterSet,
+    t: Option<&Tracks>,
+) -> Option<json::Tracks> {
     t.map(|t| json::Tracks {
-        track_width_m: t.track_m,
+        track_width_m: cases::stated_track_m(&derivation.model, params, t.width),
         coherence: t.coherence.name(),
+        track_width: cases::track_width_name(t.width),
     })
 }
 
@@ -189,7 +165,7 @@ pub fn response(
     // The model's run-time plan: the solver the code generator would emit for it.
     let mut backend = Planned::from_derivation(&derivation).map_err(fail)?;
     let two = tracks(&derivation, &params, road.coherence.as_deref(), road.track_width)?;
-    let resp = response::ride_response_on_tracks(
+    let resp = response::ride_response_with(
         &mut backend,
         &derivation,
         &params,
@@ -206,6 +182,9 @@ pub fn response(
             .find(|o| o.name == name)
             .map(|o| o.weighted_rms)
     });
+    for o in resp.outputs.iter().filter(|o| o.zero_by_structure) {
+        eprintln!("{}", zero_by_structure_warning(&o.name, two.as_ref()));
+    }
     if let Some(path) = plot_path {
         plot::write_figure_to(&response_figure(&derivation, &resp, road), path).map_err(fail)?;
     }
@@ -219,11 +198,12 @@ pub fn response(
                         rms: o.rms,
                         weighted_rms: o.weighted_rms,
                         weighting: weighting_name(o.weighting),
+                        zero_by_structure: o.zero_by_structure,
                     };
                     (o.name.as_str(), rms)
                 })),
                 vibration_totals: totals_json(&totals),
-                tracks: tracks_json(two.as_ref()),
+                tracks: tracks_json(&derivation, &params, two.as_ref()),
             };
             emit(&format!("{}\n", pretty(&v)))?;
         }
@@ -471,23 +451,14 @@ pub fn simulate(
         rate_hz: rate,
         seed,
         lead_in_s: lead_in,
+        tracks: None,
     };
     let two = tracks(&derivation, &params, road.coherence.as_deref(), road.track_width)?;
-    let result = match &two {
-        None => simulate::simulate(&model, &params, &reqs, &settings),
-        Some(t) => {
-            let lead = (lead_in * rate).round() as usize;
-            let samples = lead + ((duration * rate).round() as usize).max(1);
-            two_track::road_input(&model, &params, &profile, t, v, rate, samples, seed)
-                .map_err(|e| {
-                    simulate::SimulateError::Road(format!(
-                        "--speed {} --rate {rate} --duration {duration}: {e}",
-                        road.speed
-                    ))
-                })
-                .and_then(|input| simulate::simulate_on(&model, &reqs, &input.with_lead_in(lead)))
-        }
+    let settings = SimulationSettings {
+        tracks: two,
+        ..settings
     };
+    let result = simulate::simulate(&model, &params, &reqs, &settings);
     if let Some(t) = &two {
         eprint!("{}", tracks_text(Some(t)));
     }
@@ -722,6 +693,9 @@ pub fn study(path: &Path, out: &Path, format: Format) -> Result<(), Reported> {
     })?;
     let previous = results_manifest(out, &spec.name)?;
     let mut results = study::run(&spec).map_err(fail)?;
+    for w in ridegen_cli::report::study::zero_by_structure_warnings(&spec, &results) {
+        eprintln!("{w}");
+    }
     results.time_domain = study::time_domain::run(&spec, &results).map_err(fail)?;
     let written = ridegen_cli::report::study::write_all(&spec, &results, out).map_err(fail)?;
     // Files of this study's previous run that this run did not write again are stale: remove
@@ -1064,7 +1038,7 @@ pub fn simulate_on_profile(
     let mut reqs = requests(&model, weighting)?;
     select_outputs(&derivation, only, &mut reqs)?;
     simulate::check_rate(&reqs, rate).map_err(|e| fail(format!("--rate: {e}")))?;
-    if !two_track::has_two_tracks(&derivation.model) {
+    if !cases::has_two_tracks(&derivation.model) {
         return Err(fail(format!(
             "--road-profile {}: every contact of this model is on the centre line (a pitch-plane model); a two-track profile needs wheels at both sides",
             profile.display()

@@ -47,6 +47,13 @@ fn load(args: &VariationArgs) -> Result<(VariationStudy, CasePlan, PathBuf), Rep
         other => fail(other),
     })?;
     let plan = CasePlan::new(&v).map_err(fail)?;
+    // An objective or constraint output that is zero by structure under the study's road input
+    // would be optimised on round-off: say so on every run (the baseline's cases, once).
+    if let Ok(results) = ridegen_analysis::study::run(&v.study) {
+        for w in ridegen_cli::report::study::zero_by_structure_warnings(&v.study, &results) {
+            eprintln!("{w}");
+        }
+    }
     let out = args
         .out
         .clone()
@@ -479,12 +486,13 @@ pub fn sensitivity_command(args: &VariationArgs, step: f64) -> Result<(), Report
             finite_difference: *f,
         })
         .collect();
-    rows.sort_by(|a, b| {
-        b.exact
-            .abs()
-            .partial_cmp(&a.exact.abs())
-            .unwrap_or(std::cmp::Ordering::Equal)
-    });
+    // Ranked by |exact| (by the finite difference where there is no exact value); NaN first,
+    // where a reader sees it.
+    let rank = |r: &ParameterSensitivity| {
+        let x = r.exact.unwrap_or(r.finite_difference).abs();
+        if x.is_nan() { f64::INFINITY } else { x }
+    };
+    rows.sort_by(|a, b| rank(b).total_cmp(&rank(a)));
     std::fs::create_dir_all(&out).map_err(|e| fail(format!("{}: {e}", out.display())))?;
     let json = report::sensitivity_json(&v, &rows, baseline);
     let (jp, cp) = (out.join("sensitivity.json"), out.join("sensitivity.csv"));
@@ -505,8 +513,7 @@ pub fn sensitivity_command(args: &VariationArgs, step: f64) -> Result<(), Report
         quantity: "∂ln J / ∂ln p (exact)".into(),
         bars: rows
             .iter()
-            .filter(|r| r.exact != 0.0)
-            .map(|r| (r.parameter.clone(), r.exact))
+            .filter_map(|r| r.exact.filter(|e| *e != 0.0).map(|e| (r.parameter.clone(), e)))
             .collect(),
     };
     if !chart.bars.is_empty() {
@@ -516,7 +523,10 @@ pub fn sensitivity_command(args: &VariationArgs, step: f64) -> Result<(), Report
         }
     }
     match args.format {
-        Format::Json => emit(&format!("{}\n", json::pretty(&json))),
+        Format::Json => {
+            check_finite(&rows)?;
+            emit(&format!("{}\n", json::pretty(&json)))
+        }
         _ => {
             let mut s = format!(
                 "sensitivities of J = {} {} of {} over {} case(s), J = {:.5} {} at the model's values\n\
@@ -534,10 +544,17 @@ pub fn sensitivity_command(args: &VariationArgs, step: f64) -> Result<(), Report
                 "finite diff."
             );
             for r in &rows {
+                let exact = r.exact.map_or_else(|| "—".to_string(), |e| format!("{e:.6}"));
                 let _ = writeln!(
                     s,
-                    "{:<14} {:>14.6e} {:>14.6} {:>14.6}",
-                    r.parameter, r.value, r.exact, r.finite_difference
+                    "{:<14} {:>14.6e} {:>14} {:>14.6}",
+                    r.parameter, r.value, exact, r.finite_difference
+                );
+            }
+            if rows.iter().any(|r| r.exact.is_none()) {
+                let _ = writeln!(
+                    s,
+                    "— : the parameter moves wheels across the road, whose isotropic coherence it changes; that derivative is not derived, the finite difference covers it"
                 );
             }
             let _ = writeln!(
@@ -547,7 +564,25 @@ pub fn sensitivity_command(args: &VariationArgs, step: f64) -> Result<(), Report
                 out.display(),
                 file_names(&written)
             );
-            emit(&s)
+            emit(&s)?;
+            check_finite(&rows)
         }
     }
+}
+
+/// A NaN exact value, finite difference or difference fails the check, after the report is
+/// written (it says NaN where it is).
+fn check_finite(rows: &[ParameterSensitivity]) -> Result<(), Reported> {
+    let bad: Vec<&str> = rows
+        .iter()
+        .filter(|r| !r.finite_difference.is_finite() || r.exact.is_some_and(|e| !e.is_finite()))
+        .map(|r| r.parameter.as_str())
+        .collect();
+    if bad.is_empty() {
+        return Ok(());
+    }
+    Err(fail(format!(
+        "the sensitivity of {} is not a finite number (exact or finite difference): the check fails",
+        bad.join(", ")
+    )))
 }

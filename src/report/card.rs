@@ -128,6 +128,9 @@ pub fn review_card(
         Band::ISO_2631.hi_hz(),
         response::DEFAULT_POINTS
     );
+    if let Some(t) = ridegen_analysis::cases::Tracks::default_for(&d.model) {
+        let _ = writeln!(s, "  on {}", t.describe());
+    }
     let w = d.outputs.iter().map(|o| o.name.len()).max().unwrap_or(0).max(6);
     let mut head = format!("  {:w$}  {:>6}", "output", "weight");
     for v in response::STANDARD_SPEEDS_KMH {

@@ -317,13 +317,17 @@ pub struct Response<'a> {
     pub tracks: Option<Tracks>,
 }
 
-/// A two-track road: the tracks' distance and their coherence (`isotropic` or `identical`).
+/// A two-track road: the tracks' distance and their coherence.
 #[derive(Debug, Serialize)]
 pub struct Tracks {
-    /// Distance between the tracks, m.
+    /// Distance between the tracks, m: the uniform width, or with each axle's own the mean
+    /// distance of the left and right contacts.
     pub track_width_m: f64,
-    /// `isotropic` (Dodds and Robson 1973) or `identical`.
+    /// `isotropic` (Dodds and Robson 1973), `identical` or `uncorrelated`.
     pub coherence: &'static str,
+    /// `axles` (every axle on its own track width, the default) or `uniform`
+    /// (`--track-width`).
+    pub track_width: &'static str,
 }
 
 /// An overall vibration total value `a_v = √(Σ (k a_w)²)` (ISO 2631-1:1997 6.5).
@@ -357,6 +361,11 @@ pub struct OutputRms {
     pub weighted_rms: f64,
     /// The weighting's name, e.g. `Wk`, or `none`.
     pub weighting: &'static str,
+    /// `true` when the output is zero by structure under the road input (its tracks'
+    /// contributions cancel at every frequency: a roll output of a symmetric vehicle on
+    /// identical tracks), so its values are round-off; absent otherwise.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub zero_by_structure: bool,
 }
 
 /// `ridegen simulate --format json`.
@@ -848,8 +857,9 @@ pub struct ParameterSensitivity<'a> {
     pub parameter: &'a str,
     /// Its value, SI.
     pub value: f64,
-    /// `d ln J / d ln p`, exact.
-    pub exact: f64,
+    /// `d ln J / d ln p`, exact (`null`: not derived — a parameter that moves wheels across
+    /// an isotropic road surface, whose coherence it changes).
+    pub exact: Option<f64>,
     /// The same by central differences in ln p.
     pub finite_difference: f64,
 }

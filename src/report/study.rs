@@ -504,6 +504,46 @@ fn spectra_figures(study: &Study, results: &StudyResults) -> Vec<(String, Figure
     figs
 }
 
+/// What the road input is: one track for a pitch-plane model, else the two tracks' relation.
+pub fn tracks_sentence(study: &Study) -> String {
+    tracks_line(study)
+}
+
+/// The warnings a study's run prints and its report keeps: each output zero by structure under
+/// the study's road input.
+pub fn zero_by_structure_warnings(study: &Study, results: &StudyResults) -> Vec<String> {
+    let input = study
+        .tracks
+        .as_ref()
+        .map_or_else(|| "one road track".to_string(), |t| t.describe());
+    results
+        .zero_by_structure()
+        .into_iter()
+        .map(|o| {
+            format!(
+                "warning: output '{}' is zero by structure on {input}: the tracks' contributions cancel at every frequency, so its values are round-off, not a response (choose another coherence in `tracks:`, e.g. isotropic)",
+                study.outputs[o].name
+            )
+        })
+        .collect()
+}
+
+fn tracks_line(study: &Study) -> String {
+    match &study.tracks {
+        None => "Every contact is on the centre line: one road track (a pitch-plane model)".into(),
+        Some(t) => {
+            let mut s = t.describe();
+            if let Some(c) = s.get_mut(0..1) {
+                c.make_ascii_uppercase();
+            }
+            s.push_str(
+                "; the output PSD is the full cross-spectral sum over the lines the wheels run on, `G Σ_pq Γ_pq Re(T_p T_q*)` (`tracks:` in the study file)",
+            );
+            s
+        }
+    }
+}
+
 fn transfer_figure(study: &Study, results: &StudyResults) -> Figure {
     let oi = plot_output(study);
     let out = &study.outputs[oi];
@@ -522,7 +562,7 @@ fn transfer_figure(study: &Study, results: &StudyResults) -> Figure {
                     points: f
                         .iter()
                         .copied()
-                        .zip(la.transfer_squared[si][oi].iter().map(|h| h.sqrt()))
+                        .zip(la.transfer_squared[0][si][oi].iter().map(|h| h.sqrt()))
                         .collect(),
                     color: speed_colors(si),
                     stroke: Stroke::Solid,
@@ -711,10 +751,15 @@ pub fn report_markdown(study: &Study, results: &StudyResults, figures: &[String]
         "- Frequency-domain response: per-contact transfer functions from `K − ω²M + iωC`, wheelbase \
          filtering `H = Σ_j H_j e^(−iω d_j/V)` with each contact `d_j` behind the front one (from the \
          model's axle stations), output PSD `|H|² G_r(f)`, `G_r(f) = Gd(f/V)/V` (one-sided).\n\
-         - Both wheel tracks see the same profile (pitch-plane model).\n\
+         - {}.{}\n\
          - Integration band {}–{} Hz, {} logarithmically spaced points, trapezoidal rule in ln f.\n\
          - Outputs: {}.\n\
          - Speeds: {} km/h.\n",
+        tracks_sentence(study),
+        zero_by_structure_warnings(study, results)
+            .iter()
+            .map(|w| format!("\n- **{}**", w.trim_start_matches("warning: ")))
+            .collect::<String>(),
         study.band.lo_hz(),
         study.band.hi_hz(),
         study.points,
@@ -1140,6 +1185,7 @@ pub fn results_json<'a>(study: &'a Study, results: &'a StudyResults, written: &[
                             rms: val.rms,
                             weighted_rms: val.weighted_rms,
                             weighting: weighting_name(o.weighting),
+                            zero_by_structure: results.loads[li].zero_by_structure[oi],
                         };
                         (o.name.as_str(), rms)
                     }));

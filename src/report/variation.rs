@@ -361,10 +361,7 @@ pub fn sensitivity_json<'a>(
         baseline_objective: baseline,
         quantity: "d ln J / d ln p",
         method: "exact (symbolic derivatives of M, C, K, Kq, Cq and the output rows; direct differentiation of the frequency response), checked by central differences in ln p",
-        max_abs_difference_exact_vs_finite_difference: s
-            .iter()
-            .map(|p| (p.exact - p.finite_difference).abs())
-            .fold(0.0, f64::max),
+        max_abs_difference_exact_vs_finite_difference: max_abs_difference(s),
         parameters: s
             .iter()
             .map(|p| json::ParameterSensitivity {
@@ -377,6 +374,14 @@ pub fn sensitivity_json<'a>(
     }
 }
 
+/// The largest |exact − finite difference| over the parameters with an exact value; NaN if any
+/// of them is NaN (a check that cannot be made fails, it is not dropped).
+pub fn max_abs_difference(s: &[ParameterSensitivity]) -> f64 {
+    s.iter()
+        .filter_map(|p| p.exact.map(|e| (e - p.finite_difference).abs()))
+        .fold(0.0, ridegen::runtime::float::max_nan)
+}
+
 /// Writes the sensitivity table as CSV to `out`: `parameter,value,exact,finite_difference`,
 /// numbers as Rust prints them (`{}`), the name quoted where RFC 4180 needs it.
 pub fn write_sensitivity_csv<W: std::io::Write>(s: &[ParameterSensitivity], out: W) -> std::io::Result<()> {
@@ -386,7 +391,7 @@ pub fn write_sensitivity_csv<W: std::io::Write>(s: &[ParameterSensitivity], out:
         csv.write_record([
             p.parameter.clone(),
             p.value.to_string(),
-            p.exact.to_string(),
+            p.exact.map_or_else(String::new, |x| x.to_string()),
             p.finite_difference.to_string(),
         ])?;
     }
@@ -409,8 +414,9 @@ mod tests {
             finite_difference,
         };
         let rows = [
-            row("m_s", 250.0, -0.5, -0.25),
-            row("odd,\"name", 1e-7, 0.0, f64::NAN),
+            row("m_s", 250.0, Some(-0.5), -0.25),
+            row("odd,\"name", 1e-7, Some(0.0), f64::NAN),
+            row("B_1", 2.04, None, 0.125),
         ];
         let mut out = Vec::new();
         write_sensitivity_csv(&rows, &mut out).unwrap();
@@ -418,7 +424,21 @@ mod tests {
             String::from_utf8(out).unwrap(),
             "parameter,value,exact,finite_difference\n\
              m_s,250,-0.5,-0.25\n\
-             \"odd,\"\"name\",0.0000001,0,NaN\n"
+             \"odd,\"\"name\",0.0000001,0,NaN\n\
+             B_1,2.04,,0.125\n"
         );
+    }
+
+    #[test]
+    fn the_largest_difference_keeps_nan_and_skips_parameters_without_an_exact_value() {
+        let row = |exact: Option<f64>, finite_difference| ParameterSensitivity {
+            parameter: "p".into(),
+            value: 1.0,
+            exact,
+            finite_difference,
+        };
+        assert_eq!(max_abs_difference(&[row(Some(0.5), 0.25), row(None, 9.0)]), 0.25);
+        assert!(max_abs_difference(&[row(Some(0.5), f64::NAN), row(Some(0.5), 0.25)]).is_nan());
+        assert!(max_abs_difference(&[row(Some(0.5), 0.25), row(Some(f64::NAN), 0.5)]).is_nan());
     }
 }

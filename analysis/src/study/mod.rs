@@ -33,6 +33,9 @@
 //!   rate_hz: 1000                    # default 1 kHz
 //!   seed: 1                          # road realisations (default 1)
 //!   lift_off: all                    # all: every tire may lift | model: as declared (default)
+//! tracks:                            # optional, a model with wheels at both sides only
+//!   coherence: isotropic             # isotropic (default) | identical | uncorrelated
+//!   track_width: axles               # axles: each axle's own (default) | metres, one for all
 //! ```
 
 pub mod run;
@@ -51,6 +54,7 @@ use ridegen_runtime::weighting::Weighting;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
+use crate::cases::{Coherence, TrackWidth, Tracks};
 use crate::response::{DEFAULT_POINTS, MAX_POINTS, MIN_POINTS};
 
 /// An output of the study.
@@ -171,6 +175,10 @@ pub struct Study {
     pub time_domain: Option<time_domain::TimeDomain>,
     /// The study's own ISO 2631-1 vibration totals (`vibration_totals:`, beside the model's).
     pub vibration_totals: Vec<ridegen_model_spec::spec::VibrationTotal>,
+    /// The two wheel tracks of a model with contacts at both sides (`tracks:`; by default an
+    /// isotropic surface under each axle's own track width, [`Tracks::default_for`]); `None`
+    /// for a pitch-plane model.
+    pub tracks: Option<Tracks>,
 }
 
 /// Why a study could not be loaded.
@@ -213,6 +221,7 @@ const TOP_KEYS: &[&str] = &[
     "assumptions",
     "time_domain",
     "vibration_totals",
+    "tracks",
     // Parameter variation (read by `crate::variation::spec`; a plain study ignores them).
     "variables",
     "sampling",
@@ -326,6 +335,7 @@ pub(crate) struct Base {
     pub(crate) assumptions: Vec<String>,
     pub(crate) time_domain: Option<time_domain::TimeDomain>,
     pub(crate) vibration_totals: Vec<ridegen_model_spec::spec::VibrationTotal>,
+    pub(crate) tracks: Option<Tracks>,
     /// Names under `outputs:`, `roads:` and `loads:` as written, accepted or not.
     pub(crate) declared_outputs: Vec<String>,
     pub(crate) declared_roads: Vec<String>,
@@ -369,6 +379,7 @@ impl Base {
             assumptions: self.assumptions,
             time_domain: self.time_domain,
             vibration_totals: self.vibration_totals,
+            tracks: self.tracks,
         })
     }
 }
@@ -517,9 +528,15 @@ pub(crate) fn read_base(r: &mut Reader, top: &Map, path: &Path) -> Base {
         _ => Vec::new(),
     };
 
+    let tracks = match &model {
+        Some((_, m, _)) => read_tracks(r, top.get("tracks"), m),
+        None => None,
+    };
+
     Base {
         time_domain,
         vibration_totals,
+        tracks,
         name,
         title,
         description,
@@ -537,6 +554,39 @@ pub(crate) fn read_base(r: &mut Reader, top: &Map, path: &Path) -> Base {
         declared_loads: keys_of(top.get("loads")),
         speeds_ok,
     }
+}
+
+/// `tracks: {coherence: isotropic|identical|uncorrelated, track_width: axles|METRES}` — the
+/// two wheel tracks of a model with contacts at both sides (default: isotropic, each axle's
+/// own track width); an error on a pitch-plane model, which runs on one track.
+fn read_tracks(r: &mut Reader, node: Option<&Node>, model: &Model) -> Option<Tracks> {
+    let default = Tracks::default_for(model);
+    let Some(node) = node else {
+        return default;
+    };
+    let Some(mut tracks) = default else {
+        r.error(
+            node.pos,
+            "tracks",
+            "every contact of this model is on the centre line, so it runs on one track (a pitch-plane model)",
+            Some("remove `tracks:`, or place the wheels at their sides (a beam axle, or `y` on the axle)".into()),
+        );
+        return None;
+    };
+    let fields = r.mapping(node, "tracks", &["coherence", "track_width"], &[])?;
+    if let Some(c) = fields.get("coherence") {
+        let options: Vec<(&str, Coherence)> = Coherence::ALL.iter().map(|c| (c.name(), *c)).collect();
+        tracks.coherence = r.choose(c, "tracks.coherence", "coherence", &options)?;
+    }
+    if let Some(w) = fields.get("track_width") {
+        if matches!(&w.value, Value::Str(s) if s == "axles") {
+            tracks.width = TrackWidth::PerAxle;
+        } else {
+            let b = r.positive(w, "tracks.track_width", "the track width (m), or `axles`")?;
+            tracks.width = TrackWidth::Uniform(b);
+        }
+    }
+    Some(tracks)
 }
 
 /// `vibration_totals:` of a study, as a model's (the model-spec reader), whose axes must be

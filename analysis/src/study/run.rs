@@ -20,7 +20,8 @@ use std::fmt;
 use nalgebra::Complex;
 use ridegen_runtime::float::max_nan;
 
-use crate::engine::{Backend, PhasorTable, all_parameters, frequency_loop};
+use crate::cases::{CaseInputs, Coherences, Combiner, Lines, case_loop};
+use crate::engine::{Backend, all_parameters};
 use crate::interpreted::modes_at;
 use crate::response::{LogGrid, ResponseError, contact_offsets, road_psd, speed_mps};
 
@@ -64,10 +65,26 @@ pub struct LoadAnalysis {
     pub modes: Vec<Mode>,
     /// Contacts and distances behind the front contact, m.
     pub contacts: Vec<(String, f64)>,
-    /// `transfer_squared[speed][output][k]`: wheelbase-filtered `|H_y(f_k)|²`.
-    pub transfer_squared: Vec<Vec<Vec<f64>>>,
+    /// `transfer_squared[road][speed][output][k]`: the wheelbase-filtered `|H_y(f_k)|²` on the
+    /// road's tracks (the output PSD over the road's; the same for every road on one track).
+    pub transfer_squared: Vec<Vec<Vec<Vec<f64>>>>,
     /// The front contact's `|H_y1(f_k)|²` (no wheelbase filtering) per output, for comparison.
     pub front_only_squared: Vec<Vec<f64>>,
+    /// Per output: zero by structure under the study's road input at this load (the tracks'
+    /// contributions cancel at every frequency and speed,
+    /// [`crate::cases::Combiner::zero_by_structure`]) — its values are round-off.
+    pub zero_by_structure: Vec<bool>,
+}
+
+impl StudyResults {
+    /// The study's outputs that are zero by structure at some load (indices into the study's
+    /// outputs).
+    pub fn zero_by_structure(&self) -> Vec<usize> {
+        let outputs = self.loads.first().map_or(0, |l| l.zero_by_structure.len());
+        (0..outputs)
+            .filter(|&o| self.loads.iter().any(|l| l.zero_by_structure[o]))
+            .collect()
+    }
 }
 
 /// One case's result for one output.
@@ -147,7 +164,7 @@ impl StudyResults {
         speed: usize,
         output: usize,
     ) -> impl ExactSizeIterator<Item = f64> + 'a {
-        let h2 = &self.loads[load].transfer_squared[speed][output];
+        let h2 = &self.loads[load].transfer_squared[road][speed][output];
         h2.iter().zip(&mode.road_psd[road][speed]).map(|(h, g)| h * g)
     }
 }
@@ -237,9 +254,10 @@ fn speeds_mps(study: &Study) -> Result<Vec<f64>, RunError> {
 }
 
 /// The frequency-domain part of a study, what depends on the load only: per load its modes,
-/// its contacts and the wheelbase-filtered transfer of every output at every speed (one
-/// factorisation per frequency, one solve per speed and one for the front contact alone,
-/// [`frequency_loop`]). [`run_with`] adds the cases (roads × loads × speeds) to it.
+/// its contacts and the wheelbase-filtered transfer of every output at every speed on every
+/// road's tracks (one factorisation per frequency, one solve per speed and line and one for
+/// the front contact alone, [`crate::cases::case_loop`]). [`run_with`] adds the cases
+/// (roads × loads × speeds) to it.
 pub fn analyse_loads<B: Backend>(
     study: &Study,
     backend: &mut B,
@@ -249,8 +267,24 @@ pub fn analyse_loads<B: Backend>(
     let indices: Vec<usize> = study.outputs.iter().map(|o| o.index).collect();
     let (nf, no, ns) = (grid.frequencies().len(), indices.len(), speeds.len());
     let speed_sets: Vec<usize> = (0..ns).collect();
+    // The roads' shapes differ only in waviness for the coherence of their tracks.
+    let mut wavinesses: Vec<f64> = Vec::new();
+    let road_wave: Vec<usize> = study
+        .roads
+        .iter()
+        .map(
+            |r| match wavinesses.iter().position(|&w| w == r.profile.waviness) {
+                Some(i) => i,
+                None => {
+                    wavinesses.push(r.profile.waviness);
+                    wavinesses.len() - 1
+                }
+            },
+        )
+        .collect();
     let mut responses = vec![Complex::new(0.0, 0.0); no];
-    let mut table: Option<(Vec<f64>, PhasorTable, usize)> = None;
+    let mut combiner = Combiner::default();
+    let mut table: Option<(CaseInputs, Coherences, usize)> = None;
     let mut loads = Vec::with_capacity(study.loads.len());
     for load in &study.loads {
         let model_err = |reason: String| RunError::Model {
@@ -260,8 +294,12 @@ pub fn analyse_loads<B: Backend>(
         let modes = modes_at(&study.derivation, &load.params).map_err(|e| model_err(e.to_string()))?;
         let contacts = contact_offsets(&study.model, &load.params)?;
         let offsets: Vec<f64> = contacts.iter().map(|c| c.1).collect();
+        let lines = Lines::new(&study.model, &load.params, study.tracks.as_ref()).map_err(model_err)?;
         // The phasors depend on the contacts only: shared by every load that leaves them.
-        if table.as_ref().is_none_or(|(o, _, _)| *o != offsets) {
+        if table
+            .as_ref()
+            .is_none_or(|(t, _, _)| t.offsets != offsets || t.lines != lines)
+        {
             let front = offsets
                 .iter()
                 .enumerate()
@@ -270,37 +308,36 @@ pub fn analyse_loads<B: Backend>(
                     |best, (j, &d)| if d < best.1 { (j, d) } else { best },
                 )
                 .0;
-            let mut t = PhasorTable::empty(nf, offsets.len());
-            t.reserve_sets(ns + 1);
-            for &v in &speeds {
-                t.push_delayed(grid.frequencies(), v, &offsets);
-            }
-            let front_set = t.push_single(front);
-            table = Some((offsets.clone(), t, front_set));
+            let mut inputs = CaseInputs::new(grid.frequencies(), &speeds, offsets.clone(), lines);
+            let front_set = inputs.push_single(front);
+            let coherences = inputs.coherences(grid.frequencies(), &wavinesses);
+            table = Some((inputs, coherences, front_set));
         }
-        let Some((_, phasors, front_set)) = table.as_ref() else {
+        let Some((inputs, coherences, front_set)) = table.as_ref() else {
             unreachable!("the phasor table was just built")
         };
-        let mut sets = speed_sets.clone();
-        sets.push(*front_set);
         backend
             .prepare(&all_parameters(&load.params), &indices)
             .map_err(|e| model_err(e.to_string()))?;
-        let mut transfer_squared = vec![vec![vec![0.0; nf]; no]; ns];
+        let mut by_wave = vec![vec![vec![vec![0.0; nf]; no]; ns]; wavinesses.len()];
         let mut front_only_squared = vec![vec![0.0; nf]; no];
-        frequency_loop(
+        case_loop(
             backend,
             grid.frequencies(),
-            phasors,
-            &sets,
+            inputs,
+            coherences,
+            &speed_sets,
+            &[*front_set],
             &mut responses,
-            |k, i, h| {
+            &mut combiner,
+            |k, w, i, h2| {
+                for (o, v) in h2.iter().enumerate() {
+                    by_wave[w][k][o][i] = *v;
+                }
+            },
+            |_, i, h| {
                 for (o, y) in h.iter().enumerate() {
-                    if k < ns {
-                        transfer_squared[k][o][i] = y.norm_sqr();
-                    } else {
-                        front_only_squared[o][i] = y.norm_sqr();
-                    }
+                    front_only_squared[o][i] = y.norm_sqr();
                 }
             },
         )
@@ -308,8 +345,9 @@ pub fn analyse_loads<B: Backend>(
         loads.push(LoadAnalysis {
             modes,
             contacts,
-            transfer_squared,
+            transfer_squared: road_wave.iter().map(|&w| by_wave[w].clone()).collect(),
             front_only_squared,
+            zero_by_structure: combiner.zero_by_structure(),
         });
     }
     Ok((grid, loads))
@@ -341,13 +379,14 @@ fn evaluate_mode(
         .collect::<Result<_, _>>()?;
     let values: CaseTable<OutputValue> = road_psd
         .iter()
-        .map(|by_speed| {
+        .enumerate()
+        .map(|(ri, by_speed)| {
             loads
                 .iter()
                 .map(|load| {
                     by_speed
                         .iter()
-                        .zip(&load.transfer_squared)
+                        .zip(&load.transfer_squared[ri])
                         .map(|(g, by_output)| {
                             by_output
                                 .iter()

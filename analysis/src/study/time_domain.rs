@@ -157,6 +157,7 @@ pub fn run(study: &Study, results: &StudyResults) -> Result<Option<TimeDomainRes
                 rate_hz: td.rate_hz,
                 seed: td.seed,
                 lead_in_s: DEFAULT_LEAD_IN_S,
+                tracks: study.tracks,
             };
             let road = road_input(&lin, params, &settings).map_err(|e| fail(l, e.to_string()))?;
             let value = |m: &crate::simulate::OutputHistory| match m.weighting {

@@ -28,8 +28,8 @@ use ridegen_model_spec::spec::ParameterSet;
 use ridegen_runtime::float::{max_nan, min_nan};
 
 use super::spec::{Aggregate, Measure, VariationStudy};
+use crate::cases::{CaseInputs, Coherences, Combiner, Lines, Tracks, case_loop};
 pub use crate::engine::{Backend, EvalError, Generated, Interpreted};
-use crate::engine::{PhasorTable, frequency_blocks};
 use crate::response::{LogGrid, contact_offsets};
 use crate::study::{Quantity, Study};
 
@@ -44,8 +44,13 @@ pub struct CasePlan {
     pub objective_weighting: Vec<f64>,
     /// Contacts.
     pub contacts: usize,
-    /// One phasor set per speed, at the model's values.
-    pub phasors: PhasorTable,
+    /// The phasor sets (per speed, one per line of the road's tracks) at the model's values.
+    pub inputs: CaseInputs,
+    /// The lines' coherence per speed and frequency at the model's values (the study's one
+    /// road shape).
+    pub coherences: Coherences,
+    /// The study's two-track input (`None`: one track).
+    pub tracks: Option<Tracks>,
     /// `shape[speed · points + i]`: the road PSD per unit Gd(n0), m²/Hz per m³.
     pub shape: Vec<f64>,
     /// Gd(n0) per road, m³.
@@ -66,12 +71,13 @@ pub struct CasePlan {
     pub statics: Vec<usize>,
     /// Constraints in study order.
     pub constraints: Vec<ConstraintPlan>,
-    /// Whether a design variable moves the contacts (then the phasors are per variant).
+    /// Whether a design variable moves the contacts, along or across (then the phasors are
+    /// per variant).
     pub geometry_varies: bool,
     /// Speeds, m/s.
     pub speeds_mps: Vec<f64>,
-    /// Contacts' distances behind the front one at the model's values, m (the phasors' delays).
-    pub offsets: Vec<f64>,
+    /// The road shape's waviness.
+    pub waviness: f64,
 }
 
 /// A constraint in slots of [`CasePlan::tracked`] and [`CasePlan::statics`].
@@ -112,16 +118,19 @@ impl CasePlan {
             vec![1.0; frequencies.len()]
         };
         let base = study.model.default_parameters();
-        let offsets_at = |p: &ParameterSet| -> Result<Vec<f64>, EvalError> {
-            Ok(contact_offsets(&study.model, p)
+        let tracks = study.tracks;
+        let geometry_at = |p: &ParameterSet| -> Result<(Vec<f64>, Lines), EvalError> {
+            let offsets = contact_offsets(&study.model, p)
                 .map_err(|e| EvalError(e.to_string()))?
                 .into_iter()
                 .map(|(_, d)| d)
-                .collect())
+                .collect();
+            let lines = Lines::new(&study.model, p, tracks.as_ref()).map_err(EvalError)?;
+            Ok((offsets, lines))
         };
-        let offsets = offsets_at(&base)?;
+        let (offsets, lines) = geometry_at(&base)?;
         for l in &study.loads {
-            if offsets_at(&l.params)? != offsets {
+            if geometry_at(&l.params)? != (offsets.clone(), lines.clone()) {
                 return Err(EvalError(format!(
                     "load '{}' moves the contacts; not supported in variation studies",
                     l.name
@@ -136,7 +145,10 @@ impl CasePlan {
                 for name in &var.parameters {
                     let _ = p.set(name, var.value(u));
                 }
-                if offsets_at(&p).map(|o| o != offsets).unwrap_or(true) {
+                if geometry_at(&p)
+                    .map(|g| g != (offsets.clone(), lines.clone()))
+                    .unwrap_or(true)
+                {
                     geometry_varies = true;
                 }
             }
@@ -165,7 +177,9 @@ impl CasePlan {
             let road = unit_shape.at_speed(speed).map_err(|e| EvalError(e.to_string()))?;
             shape.extend(frequencies.iter().map(|&f| road.displacement_psd(f)));
         }
-        let phasors = PhasorTable::delayed(&frequencies, &speeds_mps, &offsets);
+        let contacts = offsets.len();
+        let inputs = CaseInputs::new(&frequencies, &speeds_mps, offsets, lines);
+        let coherences = inputs.coherences(&frequencies, &[first.waviness]);
         let loads: Vec<Vec<(String, f64)>> = study
             .loads
             .iter()
@@ -223,8 +237,10 @@ impl CasePlan {
             frequencies,
             weights,
             objective_weighting,
-            contacts: offsets.len(),
-            phasors,
+            contacts,
+            inputs,
+            coherences,
+            tracks,
             shape,
             roads_gd: study.roads.iter().map(|r| r.profile.gd_n0).collect(),
             loads,
@@ -237,7 +253,7 @@ impl CasePlan {
             constraints,
             geometry_varies,
             speeds_mps,
-            offsets,
+            waviness: first.waviness,
         })
     }
 
@@ -282,7 +298,9 @@ pub struct Workspace {
     /// `[load][slot]` static values.
     statics: Vec<f64>,
     responses: Vec<Complex<f64>>,
-    phasors: Option<PhasorTable>,
+    /// A variant's own phasor sets and coherences (when it moves the contacts).
+    inputs: Option<(CaseInputs, Coherences)>,
+    combiner: Combiner,
     /// `[(load · speeds + speed) · tracked + slot]` per-unit-Gd mean squares.
     unit: Vec<f64>,
 }
@@ -320,7 +338,7 @@ pub fn evaluate_scaled<B: Backend>(
     work.responses.clear();
     work.responses.resize(nt, Complex::new(0.0, 0.0));
     // The contacts move only if a variable (or the scaled parameter) is a station's geometry.
-    let phasors: &PhasorTable = if plan.geometry_varies || scaled.is_some() {
+    let moved = if plan.geometry_varies || scaled.is_some() {
         let mut p = model.model.default_parameters();
         for (n, v) in values {
             p.set(n, *v).map_err(|e| EvalError(e.to_string()))?;
@@ -336,17 +354,26 @@ pub fn evaluate_scaled<B: Backend>(
             .into_iter()
             .map(|(_, d)| d)
             .collect();
-        if offsets == plan.offsets {
-            &plan.phasors
+        let lines = Lines::new(&model.model, &p, plan.tracks.as_ref()).map_err(EvalError)?;
+        if offsets == plan.inputs.offsets && lines == plan.inputs.lines {
+            false
         } else {
-            work.phasors.insert(PhasorTable::delayed(
-                &plan.frequencies,
-                &plan.speeds_mps,
-                &offsets,
-            ))
+            let same_lines = lines == plan.inputs.lines;
+            let inputs = CaseInputs::new(&plan.frequencies, &plan.speeds_mps, offsets, lines);
+            let coherences = if same_lines {
+                plan.coherences.clone()
+            } else {
+                inputs.coherences(&plan.frequencies, &[plan.waviness])
+            };
+            work.inputs = Some((inputs, coherences));
+            true
         }
     } else {
-        &plan.phasors
+        false
+    };
+    let (inputs, coherences) = match (&work.inputs, moved) {
+        (Some((i, c)), true) => (i, c),
+        _ => (&plan.inputs, &plan.coherences),
     };
     for (load, speeds) in &plan.load_speeds {
         work.overrides.clear();
@@ -373,24 +400,24 @@ pub fn evaluate_scaled<B: Backend>(
         work.sums.clear();
         work.sums.resize(speeds.len() * nt, 0.0);
         let sums = &mut work.sums;
-        frequency_blocks(
+        case_loop(
             backend,
             &plan.frequencies,
-            phasors,
+            inputs,
+            coherences,
             speeds,
+            &[],
             &mut work.responses,
-            |k, start, h| {
+            &mut work.combiner,
+            |k, _, i, h2| {
                 let sums = &mut sums[k * nt..(k + 1) * nt];
-                let shape = &plan.shape[speeds[k] * nf..];
-                for (l, h) in h.chunks_exact(nt).enumerate() {
-                    let i = start + l;
-                    let g = plan.weights[i] * shape[i];
-                    sums[0] += h[0].norm_sqr() * g * plan.objective_weighting[i];
-                    for (sum, y) in sums[1..].iter_mut().zip(&h[1..]) {
-                        *sum += y.norm_sqr() * g;
-                    }
+                let g = plan.weights[i] * plan.shape[speeds[k] * nf + i];
+                sums[0] += h2[0] * g * plan.objective_weighting[i];
+                for (sum, y) in sums[1..].iter_mut().zip(&h2[1..]) {
+                    *sum += y * g;
                 }
             },
+            |_, _, _| {},
         )?;
         for (k, &s) in speeds.iter().enumerate() {
             let at = (load * ns + s) * nt;

@@ -298,6 +298,7 @@ pub fn confirm_in_time_domain(
         rate_hz,
         seed,
         lead_in_s: DEFAULT_LEAD_IN_S,
+        tracks: study.tracks,
     };
     // With the study's `time_domain:`, the records are stepped with its nonlinear elements.
     let derivation = study

@@ -73,8 +73,8 @@ pub struct ParameterSensitivity {
     pub parameter: String,
     /// Its model value (SI).
     pub value: f64,
-    /// Exact `∂ln J/∂ln p`.
-    pub exact: f64,
+    /// Exact `∂ln J/∂ln p` (`None`: not derived, see [`exact`]).
+    pub exact: Option<f64>,
     /// By central differences.
     pub finite_difference: f64,
 }
@@ -119,8 +119,15 @@ struct AtFrequency {
 
 /// Exact sensitivities of the objective to each of `names`, at the baseline: the engine's loop
 /// ([`frequency_loop_with`]) on the interpreted model, whose factor at each frequency also
-/// solves every parameter's `∂X`.
-pub fn exact(v: &VariationStudy, plan: &CasePlan, names: &[String]) -> Result<Vec<f64>, EvalError> {
+/// solves every parameter's `∂X`, one solve per line of the road's tracks
+/// ([`crate::cases`]: `σ² = Σ g Σ_ab Γ_ab Re(y_a ȳ_b)`, `∂σ² = Σ g Σ_ab Γ_ab 2 Re(ȳ_b ∂y_a)`).
+///
+/// `None` for a parameter that moves wheels across the road on an isotropic surface of
+/// several lines: the coherence `Γ` depends on it, and its derivative is not derived (the
+/// finite difference covers it). An objective at round-off level — the mean square of `y` below
+/// `1e-20` of that of the sum of its terms' magnitudes, an output zero by structure in these
+/// cases (a roll output on identical tracks) — is an error: its sensitivities would be noise.
+pub fn exact(v: &VariationStudy, plan: &CasePlan, names: &[String]) -> Result<Vec<Option<f64>>, EvalError> {
     let study = &v.study;
     let d = &study.derivation;
     let nf = plan.points();
@@ -136,6 +143,27 @@ pub fn exact(v: &VariationStudy, plan: &CasePlan, names: &[String]) -> Result<Ve
     let mut in_use = vec![0.0; nl * np];
     let mut backend = Interpreted::new(d);
     let mut responses = [Complex::new(0.0, 0.0)];
+    let lines = plan.inputs.lines.count();
+    // The parameters the lines' positions depend on (the coherence's, when it has any).
+    let lateral: Vec<bool> = names
+        .iter()
+        .map(|n| {
+            lines > 1
+                && plan.inputs.lines.coherence == crate::cases::Coherence::Isotropic
+                && study.model.axles.iter().any(|a| {
+                    a.wheels
+                        .iter()
+                        .any(|w| w.y.symbols().iter().any(|s| s.name() == n.as_str()))
+                })
+        })
+        .collect();
+    // The mean square of the sum of the terms' magnitudes, per (load · ns + speed).
+    let mut gross2 = vec![0.0; nl * ns];
+    // Per line of the current speed and frequency: y and every parameter's ∂y.
+    let mut line_y = vec![Complex::new(0.0, 0.0); lines];
+    let mut line_gross = vec![0.0; lines];
+    let mut line_dy = vec![Complex::new(0.0, 0.0); lines * np];
+    let mut sets: Vec<usize> = Vec::new();
     for (load, speeds) in &plan.load_speeds {
         let mut p: ParameterSet = study.model.default_parameters();
         for (n, x) in &plan.loads[*load] {
@@ -180,14 +208,18 @@ pub fn exact(v: &VariationStudy, plan: &CasePlan, names: &[String]) -> Result<Ve
         // parameter's derivatives), built once per frequency for all its speeds.
         let mut at_frequency: Option<AtFrequency> = None;
         let mut failed = None;
+        sets.clear();
+        for &s in speeds {
+            sets.extend(plan.inputs.line_sets(s));
+        }
         frequency_loop_with(
             &mut backend,
             &plan.frequencies,
-            &plan.phasors,
-            speeds,
+            &plan.inputs.phasors,
+            &sets,
             &mut responses,
             |b, k, i, h| {
-                let s = speeds[k];
+                let (s, line, set) = (speeds[k / lines], k % lines, sets[k]);
                 let w = 2.0 * PI * plan.frequencies[i];
                 if at_frequency.as_ref().is_none_or(|a| a.index != i) {
                     let terms = dn
@@ -244,25 +276,78 @@ pub fn exact(v: &VariationStudy, plan: &CasePlan, names: &[String]) -> Result<Ve
                 };
                 let y = h[0];
                 let g = plan.weights[i] * plan.shape[s * nf + i] * plan.objective_weighting[i];
-                sigma2[load * ns + s] += y.norm_sqr() * g;
-                let u = DVector::from_iterator(ri, plan.phasors.at(s, i));
+                let u = DVector::from_iterator(ri, plan.inputs.phasors.at(set, i));
                 let x = b.solution();
+                line_y[line] = y;
+                line_gross[line] = c
+                    .iter()
+                    .zip(x.iter())
+                    .map(|(c, x)| c.norm() * x.norm())
+                    .sum::<f64>()
+                    + dcoef
+                        .iter()
+                        .zip(u.iter())
+                        .map(|(d, u)| d.norm() * u.norm())
+                        .sum::<f64>();
                 let v_ = plan.speeds_mps[s];
                 for (k, t) in terms.iter().enumerate() {
+                    if lateral[k] {
+                        continue;
+                    }
                     let du = DVector::from_fn(ri, |j, _| Complex::new(0.0, -w * doffsets[k][j] / v_) * u[j]);
                     let db = &t.dg * &u + g_in * &du;
                     let Some(dx) = b.solve_factored(&(db - &t.da * x)) else {
                         failed.get_or_insert(plan.frequencies[i]);
                         return;
                     };
-                    let dy = t.dc.dot(x) + c.dot(&dx) + t.dd.dot(&u) + dcoef.dot(&du);
-                    dsigma2[(load * ns + s) * np + k] += 2.0 * (y.conj() * dy).re * g;
+                    line_dy[line * np + k] = t.dc.dot(x) + c.dot(&dx) + t.dd.dot(&u) + dcoef.dot(&du);
+                }
+                if line + 1 < lines {
+                    return;
+                }
+                // The quadratic form over the lines (`|y|²` and `2 Re(ȳ ∂y)` on one line).
+                let gamma = plan.coherences.at(s, 0, i);
+                let at = |a: usize, b_: usize| if lines == 1 { 1.0 } else { gamma[a * lines + b_] };
+                let (mut sum, mut gross) = (0.0, 0.0);
+                for (a, (ya, ga)) in line_y.iter().zip(&line_gross).enumerate() {
+                    for (b_, (yb, gb)) in line_y.iter().zip(&line_gross).enumerate() {
+                        let gab = at(a, b_);
+                        sum += gab * (ya * yb.conj()).re;
+                        gross += gab.abs() * ga * gb;
+                    }
+                }
+                sigma2[load * ns + s] += sum * g;
+                gross2[load * ns + s] += gross * g;
+                for k in (0..np).filter(|&k| !lateral[k]) {
+                    let mut dsum = 0.0;
+                    for a in 0..lines {
+                        for (b_, yb) in line_y.iter().enumerate() {
+                            dsum += at(a, b_) * 2.0 * (yb.conj() * line_dy[a * np + k]).re;
+                        }
+                    }
+                    dsigma2[(load * ns + s) * np + k] += dsum * g;
                 }
             },
         )?;
         if let Some(f) = failed {
             return Err(Singular { frequency_hz: f }.into());
         }
+    }
+    // An objective at round-off level: every case's mean square a cancellation of its terms.
+    let excited = |l: usize, sp: usize| sigma2[l * ns + sp] > 1e-20 * gross2[l * ns + sp];
+    if let Some(&(r, l, sp, _)) = plan.cases.first()
+        && plan.cases.iter().all(|&(_, l, sp, _)| !excited(l, sp))
+    {
+        let at = l * ns + sp;
+        return Err(EvalError(format!(
+            "the objective is at round-off level: in case (road '{}', load '{}', {} km/h) its mean square {:.3e} is {:.1e} of that of its terms' magnitudes ({:.3e}), and likewise in every case — the output is zero by structure under this road input (e.g. a roll output on identical tracks, or a fore-aft output nothing excites), so its sensitivities would be noise; choose another objective or road input (`tracks:`)",
+            study.roads[r].name,
+            study.loads[l].name,
+            study.speeds_kmh[sp],
+            sigma2[at],
+            sigma2[at] / gross2[at],
+            gross2[at],
+        )));
     }
     // Cases.
     let mut out = vec![0.0; np];
@@ -295,7 +380,11 @@ pub fn exact(v: &VariationStudy, plan: &CasePlan, names: &[String]) -> Result<Ve
             }
         }
     }
-    Ok(out)
+    Ok(out
+        .into_iter()
+        .zip(&lateral)
+        .map(|(x, &lat)| (!lat).then_some(x))
+        .collect())
 }
 
 /// Central-difference sensitivities `(ln J(p e^h) − ln J(p e^{−h})) / 2h` on `backend`.

@@ -132,6 +132,19 @@ pub struct OutputMap {
 }
 
 impl OutputMap {
+    /// Whether it reads nothing: every coefficient identically zero.
+    pub fn is_zero(&self) -> bool {
+        [
+            &self.displacement,
+            &self.velocity,
+            &self.acceleration,
+            &self.road,
+            &self.road_rate,
+        ]
+        .iter()
+        .all(|row| row.iter().all(Expr::is_zero))
+    }
+
     /// An output of `kind` that reads nothing yet, over `n` coordinates and `r` road inputs.
     pub(crate) fn zero(name: &str, kind: crate::spec::OutputQuantity, n: usize, r: usize) -> OutputMap {
         OutputMap {
@@ -519,11 +532,33 @@ pub fn derive(model: &Model) -> Result<Derivation, Diagnostics> {
         joint_forces: &joint_forces,
         ..reduced
     };
-    let outputs = model
+    let outputs: Vec<OutputMap> = model
         .outputs
         .iter()
         .map(|o| kinds::output_map(&with_forces, &o.name, &o.kind))
         .collect();
+    // An output that reads nothing is zero by structure: every analysis would report 0 for it.
+    for (o, map) in model.outputs.iter().zip(&outputs) {
+        if map.is_zero() {
+            diags.push(Diagnostic {
+                severity: Severity::Error,
+                file: model.file.clone(),
+                pos: o.pos,
+                path: format!("outputs.{}", o.name),
+                message: format!(
+                    "output '{}' is zero by structure: none of the model's coordinates or road inputs moves it ({})",
+                    o.name,
+                    o.kind.zero_reason()
+                ),
+                hint: Some(
+                    "give the body the motion the output measures (e.g. pitch or fore_aft for a fore-aft acceleration), or remove the output".into(),
+                ),
+            });
+        }
+    }
+    if diags.iter().any(|d| d.severity == Severity::Error) {
+        return Err(finish(diags));
+    }
 
     let nonlinear = kinds::nonlinear_elements(&reduced);
 

@@ -197,6 +197,17 @@ pub enum OutputKind {
 }
 
 impl OutputKind {
+    /// Why an output of this kind can be zero by structure, for the error that says so.
+    pub fn zero_reason(&self) -> &'static str {
+        match self {
+            OutputKind::ForeAftAcceleration(_) => {
+                "nothing moves the point fore and aft: its body neither pitches nor moves fore and aft"
+            }
+            OutputKind::RelativeDisplacement(..) => "the two points always move together vertically",
+            _ => "it reads no coordinate and no road input",
+        }
+    }
+
     /// What it measures.
     pub fn quantity(&self) -> OutputQuantity {
         match self {

@@ -1267,6 +1267,7 @@ fn read_outputs(cx: &mut Cx, node: &Node, refs: &Refs, elements: &Elements) -> V
             out.push(Output {
                 name: key.name.clone(),
                 kind,
+                pos: key.pos,
             });
         }
     }

@@ -292,6 +292,8 @@ pub struct Output {
     pub name: String,
     /// What it measures.
     pub kind: OutputKind,
+    /// Where it is declared (its key under `outputs:`).
+    pub pos: Pos,
 }
 
 /// A physical displacement that may become a generalised coordinate.
