@@ -1307,7 +1307,7 @@ fn joint_force_outputs_are_checked_where_written() {
         "error: unknown joint force component 'lateral'
   --> demo.yaml:25:57
    = at: outputs.f.component
-   = hint: one of: vertical, fore_aft
+   = hint: one of: vertical, fore_aft, roll_moment
 1 error in demo.yaml",
     );
     assert_problems(
@@ -1315,7 +1315,16 @@ fn joint_force_outputs_are_checked_where_written() {
         "error: a joint_force output needs `component`
   --> demo.yaml:25:6
    = at: outputs.f
-   = hint: `component`: vertical or fore_aft
+   = hint: `component`: vertical or fore_aft or roll_moment
+1 error in demo.yaml",
+    );
+    // A pitch-plane joint couples no roll, so it has no roll moment.
+    assert_problems(
+        &artic_with_output("f: {kind: joint_force, joint: fifth_wheel, component: roll_moment}"),
+        "error: this joint does not couple roll (`roll: coupled` between two bodies that roll), so it transmits no roll moment
+  --> demo.yaml:25:57
+   = at: outputs.f.component
+   = hint: give both bodies the roll motion and the joint `roll: coupled`, or use `component: vertical`
 1 error in demo.yaml",
     );
     // Without fore-aft motion the model has no fore-aft force at the pin.

@@ -180,8 +180,13 @@ fn static_json_has_the_documented_shape_and_balances_the_weight() {
     // axles (33 400 + 3 × 690 kg, Table 3) that the trailer's tires (q_4..q_6) do not.
     let joints = v["joints"].as_array().expect("joints is a list");
     assert_eq!(joints.len(), 1);
-    assert_eq!(keys(&joints[0]), sorted(&["name", "vertical_n", "fore_aft_n"]));
+    assert_eq!(
+        keys(&joints[0]),
+        sorted(&["name", "vertical_n", "fore_aft_n", "roll_moment_nm"])
+    );
     assert_eq!(joints[0]["name"], "fifth_wheel");
+    // A pitch-plane fifth wheel couples no roll.
+    assert!(joints[0]["roll_moment_nm"].is_null(), "{}", joints[0]);
     let pin = number(&joints[0]["vertical_n"]);
     let trailer_tires: f64 = v["contacts"].as_array().unwrap()[3..]
         .iter()

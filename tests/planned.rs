@@ -431,6 +431,16 @@ fn assert_steps_as_file(
     file: &ridegen_analysis::simulate::Simulation,
     road: &ridegen_analysis::simulate::RoadInput,
 ) -> ridegen_analysis::simulate::Simulation {
+    assert_steps_as_file_to(stepper, file, road, 1e-9)
+}
+
+/// [`assert_steps_as_file`] to `rel` of each output's r.m.s.
+fn assert_steps_as_file_to(
+    stepper: &mut impl ridegen_analysis::simulate::Stepper,
+    file: &ridegen_analysis::simulate::Simulation,
+    road: &ridegen_analysis::simulate::RoadInput,
+    rel: f64,
+) -> ridegen_analysis::simulate::Simulation {
     use ridegen_analysis::simulate::{OutputInfo, simulate_with};
     let info: Vec<OutputInfo> = file
         .outputs
@@ -444,13 +454,13 @@ fn assert_steps_as_file(
     let compiled = simulate_with(stepper, &info, road).expect("simulates");
     assert_eq!(compiled.outputs.len(), file.outputs.len());
     for (a, b) in compiled.outputs.iter().zip(&file.outputs) {
-        let tol = 1e-9 * b.metrics.rms;
+        let tol = rel * b.metrics.rms;
         assert!(tol > 0.0, "{}", b.name);
         for (i, (x, y)) in a.raw.iter().zip(&b.raw).enumerate() {
             assert!((x - y).abs() <= tol, "{} at {i}: {x} vs {y}", a.name);
         }
         assert!(
-            (a.metrics.a_w - b.metrics.a_w).abs() <= 1e-9 * b.metrics.a_w,
+            (a.metrics.a_w - b.metrics.a_w).abs() <= rel * b.metrics.a_w,
             "{}: a_w {} vs {}",
             a.name,
             a.metrics.a_w,
@@ -549,4 +559,74 @@ fn a_compiled_nonlinear_model_steps_as_its_model_file() {
             a.fraction
         );
     }
+}
+
+ridegen::model!(ArticulatedNonlinear, "tests/models/articulated_nonlinear.yaml");
+
+/// A compiled model's joint forces in a nonlinear run: the generated `output_corrections`
+/// (each element's share of the fifth wheel's multiplier) equal the model file's to 1e-12,
+/// and the compiled run steps as the file's on a road on which the trailer's stops and its
+/// asymmetric damper leave their linear laws. The histories agree to 1e-7 of each output's
+/// r.m.s. — every output, the linear ones too: the stiff stops amplify the rounding
+/// differences of the two recurrences (a precomputed inverse against a solve per step); a
+/// missing or wrong correction would miss by the order of the force itself.
+#[test]
+fn a_compiled_nonlinear_joint_force_steps_as_its_model_file() {
+    use ridegen::runtime::Nonlinear;
+    use ridegen::runtime::road::RoadProfile;
+    use ridegen_analysis::response::default_requests;
+    use ridegen_analysis::simulate::{
+        GeneratedStepper, SimulationSettings, output_corrections, road_input, simulate_on,
+    };
+    let d = load(Path::new("tests/models/articulated_nonlinear.yaml"));
+    assert_eq!(d.nonlinear.len(), 6);
+    let params = d.model.default_parameters();
+    let model = InterpretedModel::new(&d, &params).expect("evaluates");
+    let gains = ArticulatedNonlinear::output_corrections(&ArticulatedNonlinearParams::default());
+    let mut joint_gains = 0;
+    for o in 0..d.outputs.len() {
+        let file: Vec<(usize, f64)> = output_corrections(&model, o);
+        for e in 0..d.nonlinear.len() {
+            let want = file.iter().find(|(k, _)| *k == e).map_or(0.0, |(_, g)| *g);
+            assert!(
+                (gains[(o, e)] - want).abs() <= 1e-12 * want.abs().max(1.0),
+                "output {o} element {e}: {} vs {want}",
+                gains[(o, e)]
+            );
+        }
+        if d.outputs[o].name.starts_with("fifth_wheel") {
+            joint_gains += file.len();
+        }
+    }
+    assert!(
+        joint_gains >= 3,
+        "the trailer's damper and stops reach the fifth wheel"
+    );
+    let requests = default_requests(&model);
+    let settings = SimulationSettings {
+        road: RoadProfile::parse("iso8608:C").expect("road"),
+        speed_mps: 60.0 / 3.6,
+        duration_s: 4.0,
+        rate_hz: 1000.0,
+        seed: 7,
+        lead_in_s: 1.0,
+    };
+    let road = road_input(&model, &params, &settings).expect("road");
+    let file = simulate_on(&model, &requests, &road).expect("simulates");
+    // The trailer's damper and stops leave their linear laws.
+    for e in file
+        .nonlinear
+        .iter()
+        .filter(|e| e.element == "tandem" && e.state != "airborne")
+    {
+        assert!(e.fraction > 0.0, "{} {} never", e.element, e.state);
+    }
+    let indices: Vec<usize> = requests.iter().map(|r| r.index).collect();
+    let mut stepper = GeneratedStepper::<ArticulatedNonlinear, 6, 3, 9, 6>::new(
+        &ArticulatedNonlinearParams::default(),
+        &indices,
+        1.0 / settings.rate_hz,
+    )
+    .expect("steps");
+    assert_steps_as_file_to(&mut stepper, &file, &road, 1e-7);
 }

@@ -75,8 +75,9 @@ pub struct StaticEquilibrium {
 }
 
 /// A joint's static force on its second body (docs/model-format.md, "Joint forces"): vertical
-/// up and fore-aft forward positive; `None` for a component the joint does not constrain in
-/// the model.
+/// up and fore-aft forward positive, the roll moment positive raising its left side; `None`
+/// for a component the joint does not constrain in the model (the roll moment of a joint that
+/// does not couple roll).
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointLoad {
     /// The joint's name.
@@ -85,6 +86,8 @@ pub struct JointLoad {
     pub vertical_n: Option<f64>,
     /// Fore-aft force, N.
     pub fore_aft_n: Option<f64>,
+    /// Roll moment, N·m (a `roll: coupled` joint's).
+    pub roll_moment_nm: Option<f64>,
 }
 
 /// Undamped and damped modes of `derivation` at `params`, sorted by undamped frequency: the
@@ -156,6 +159,7 @@ impl<'d> InterpretedModel<'d> {
                 name: j.name.clone(),
                 vertical_n: None,
                 fore_aft_n: None,
+                roll_moment_nm: None,
             })
             .collect();
         for (f, (gravity, row)) in self
@@ -169,6 +173,7 @@ impl<'d> InterpretedModel<'d> {
             match f.component {
                 JointComponent::Vertical => load.vertical_n = Some(value),
                 JointComponent::ForeAft => load.fore_aft_n = Some(value),
+                JointComponent::RollMoment => load.roll_moment_nm = Some(value),
             }
         }
         Ok(StaticEquilibrium {

@@ -113,12 +113,6 @@ pub enum SimulateError {
         /// What is not finite, e.g. `inf at t = 0.25 s` or `its r.m.s. overflows`.
         detail: String,
     },
-    /// A joint force is asked of a model with time-domain nonlinear elements: its map is the
-    /// linear model's, which the elements' corrections would falsify.
-    NonlinearJointForce {
-        /// The output.
-        output: String,
-    },
     /// A metric failed.
     Metric {
         /// The output.
@@ -163,12 +157,6 @@ impl fmt::Display for SimulateError {
                 f,
                 "the simulated '{output}' is not finite ({detail}): the parameters, road or \
                  speed make the response overflow"
-            ),
-            SimulateError::NonlinearJointForce { output } => write!(
-                f,
-                "'{output}' is a joint force, and this model has nonlinear elements (lift-off, \
-                 asymmetric dampers or stops): its time-domain value would miss their forces; \
-                 analyse it in the frequency domain (response) or without those elements"
             ),
             SimulateError::Metric { output, reason } => {
                 write!(f, "cannot evaluate the metrics of '{output}': {reason}")
@@ -639,9 +627,42 @@ pub struct DenseStepper {
     y4: Vec<lanes::F64x4>,
     outputs: usize,
     corrections: Option<Corrections>,
-    /// Per tracked output: the element (a lift-off tire) whose correction adds to it (its
-    /// dynamic force).
-    corrected_outputs: Vec<Option<usize>>,
+    /// Per tracked output: the elements whose corrections add to it, with their coefficients
+    /// ([`output_corrections`]).
+    corrected_outputs: Vec<Vec<(usize, f64)>>,
+}
+
+/// The time-domain elements' corrections `λ_e` that add to output `output` of `model`, with
+/// their coefficients: a lift-off tire's to its own dynamic force (coefficient 1), and every
+/// element whose force reaches a joint's eliminated coordinates to that joint's force
+/// ([`ridegen_model_spec::derive::JointForce::corrections`]). Empty for a linear output.
+pub fn output_corrections(model: &InterpretedModel, output: usize) -> Vec<(usize, f64)> {
+    use ridegen_model_spec::spec::OutputKind;
+    let d = model.derivation;
+    match d.model.outputs.get(output).map(|o| &o.kind) {
+        Some(OutputKind::DynamicTireForce(a)) => d
+            .nonlinear
+            .iter()
+            .position(|e| e.kind == NonlinearKind::LiftOff(*a))
+            .map(|e| (e, 1.0))
+            .into_iter()
+            .collect(),
+        Some(OutputKind::JointForce(j, c)) => d
+            .joint_forces
+            .iter()
+            .zip(&model.numeric.joint_force_corrections)
+            .find(|(f, _)| f.joint == *j && f.component == *c)
+            .map(|(_, gains)| {
+                gains
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, g)| **g != 0.0)
+                    .map(|(e, g)| (e, *g))
+                    .collect()
+            })
+            .unwrap_or_default(),
+        _ => Vec::new(),
+    }
 }
 
 /// The time domain's piecewise-linear elements ([`ridegen_runtime::nonlinear`]: tires that
@@ -651,8 +672,6 @@ pub struct DenseStepper {
 #[derive(Debug, Clone)]
 pub struct Corrections {
     names: Vec<(String, &'static str)>,
-    /// Per element, the contact of the tire whose output it corrects.
-    lift_off_contact: Vec<Option<usize>>,
     elements: Vec<nonlinear::Element>,
     /// `R` per element, its nonzero `(coordinate, coefficient)`s.
     reading: Vec<Vec<(usize, f64)>>,
@@ -716,7 +735,6 @@ impl Corrections {
         let m = d.nonlinear.len();
         let mut c = Corrections {
             names: Vec::with_capacity(m),
-            lift_off_contact: Vec::with_capacity(m),
             elements: Vec::with_capacity(m),
             reading: Vec::with_capacity(m),
             w: Vec::with_capacity(m),
@@ -741,10 +759,6 @@ impl Corrections {
             };
             c.elements.push(element(num, offset).ok_or(())?);
             c.names.push((e.name.clone(), e.kind.state()));
-            c.lift_off_contact.push(match e.kind {
-                NonlinearKind::LiftOff(a) => Some(a),
-                _ => None,
-            });
             c.reading.push(
                 num.reading
                     .iter()
@@ -865,14 +879,9 @@ impl DenseStepper {
         let corrections = Corrections::new(model, h).ok()?;
         let corrected_outputs = outputs
             .iter()
-            .map(|&o| {
-                let c = corrections.as_ref()?;
-                match &model.derivation.model.outputs.get(o)?.kind {
-                    ridegen_model_spec::spec::OutputKind::DynamicTireForce(a) => {
-                        c.lift_off_contact.iter().position(|t| *t == Some(*a))
-                    }
-                    _ => None,
-                }
+            .map(|&o| match corrections {
+                Some(_) => output_corrections(model, o),
+                None => Vec::new(),
             })
             .collect();
         Some(DenseStepper {
@@ -934,11 +943,12 @@ impl Stepper for DenseStepper {
             *y = self.y4[k / lanes::LANES].0[k % lanes::LANES];
         }
         // A lift-off tire's dynamic force is the linear one plus its correction (airborne:
-        // minus its static load, no force at all).
+        // minus its static load, no force at all); a joint's force gains the corrections of
+        // the elements whose forces reach its multiplier.
         if let Some(c) = &self.corrections {
-            for (y, e) in y.iter_mut().zip(&self.corrected_outputs) {
-                if let Some(e) = *e {
-                    *y += c.lambda[e];
+            for (y, gains) in y.iter_mut().zip(&self.corrected_outputs) {
+                for &(e, g) in gains {
+                    *y += g * c.lambda[e];
                 }
             }
         }
@@ -974,8 +984,9 @@ pub struct GeneratedStepper<
     maps: ridegen_runtime::OutputMaps<N, R, O>,
     corrections: nonlinear::Fixed<N, E>,
     tracked: Vec<usize>,
-    /// Per tracked output, the element whose correction adds to it.
-    corrected: Vec<Option<usize>>,
+    /// Per tracked output, the elements whose corrections add to it, with their
+    /// coefficients ([`ridegen_runtime::Nonlinear::output_corrections`]).
+    corrected: Vec<Vec<(usize, f64)>>,
 }
 
 impl<
@@ -995,13 +1006,14 @@ impl<
         let newmark = ridegen_runtime::time::Newmark::<T, N, R, O>::new(&T::matrices(params), h)?;
         let elements = T::nonlinear_elements(params)?;
         let corrections = nonlinear::Fixed::new(elements, newmark.scheme(), |f| newmark.effective_solve(f));
+        let gains = T::output_corrections(params);
         let corrected = outputs
             .iter()
             .map(|&o| {
-                T::CORRECTED_OUTPUTS
-                    .iter()
-                    .find(|(out, _)| *out == o)
-                    .map(|(_, e)| *e)
+                (0..E)
+                    .filter(|&e| gains[(o, e)] != 0.0)
+                    .map(|e| (e, gains[(o, e)]))
+                    .collect()
             })
             .collect();
         Some(GeneratedStepper {
@@ -1052,8 +1064,8 @@ impl<
         let (r, rd) = Self::split(u);
         for ((y, &o), e) in y.iter_mut().zip(&self.tracked).zip(&self.corrected) {
             *y = self.newmark.output(&self.maps, o, &r, &rd);
-            if let Some(e) = *e {
-                *y += self.corrections.lambda[e];
+            for &(e, g) in e {
+                *y += g * self.corrections.lambda[e];
             }
         }
     }
@@ -1087,18 +1099,6 @@ pub fn simulate_on(
     road: &RoadInput,
 ) -> Result<Simulation, SimulateError> {
     check_rate(requests, road.rate_hz)?;
-    if !model.derivation.nonlinear.is_empty()
-        && let Some(r) = requests.iter().find(|r| {
-            matches!(
-                model.derivation.model.outputs[r.index].kind,
-                ridegen_model_spec::spec::OutputKind::JointForce(..)
-            )
-        })
-    {
-        return Err(SimulateError::NonlinearJointForce {
-            output: model.derivation.outputs[r.index].name.clone(),
-        });
-    }
     let indices: Vec<usize> = requests.iter().map(|r| r.index).collect();
     let mut stepper =
         DenseStepper::new(model, &indices, 1.0 / road.rate_hz).ok_or(SimulateError::Integrator)?;
@@ -1268,12 +1268,18 @@ pub fn simulate_with<S: Stepper>(
 }
 
 /// Writes the simulation as CSV to `out`, a row at a time: `time_s`, each contact's elevation
-/// `r_<contact>_m`, then each output `<name>_<unit>` and, if weighted, `<name>_<W>_<unit>`.
+/// `r_<contact>_m`, then each output `<name>_<unit>` and, if weighted, `<name>_<W>_<unit>`
+/// (`m/s^2` as `m_s2`, `/` as `_per_`, `N*m` as `N_m`).
 /// Times in Rust's `{}` layout (`0.0025`), values in ryu's (`-0.00125`, `1.0`, `1e-300`), both
 /// the shortest digits that read back as the same number ([`crate::number`]). Fields are quoted
 /// by the `csv` crate where RFC 4180 needs it (a name with a comma or quote).
 pub fn write_csv<W: std::io::Write>(sim: &Simulation, out: W) -> std::io::Result<()> {
-    let unit = |u: &str| u.replace("/s^2", "_s2").replace('/', "_per_").replace('^', "");
+    let unit = |u: &str| {
+        u.replace("/s^2", "_s2")
+            .replace('/', "_per_")
+            .replace('^', "")
+            .replace('*', "_")
+    };
     let mut csv = csv::Writer::from_writer(out);
     csv.write_field("time_s")?;
     for (name, _, _) in &sim.contacts {

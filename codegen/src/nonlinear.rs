@@ -49,9 +49,52 @@ pub(crate) fn emit(
             Some(quote!((#oi, #ei)))
         })
         .collect();
+    // A joint force's coefficients of the elements' corrections (`JointForce::corrections`):
+    // generated only for a model that has such an output, so the default (from
+    // `CORRECTED_OUTPUTS`) serves every other.
+    let mut gains = SymMatrix {
+        rows: o,
+        cols: e,
+        entries: vec![Expr::zero(); o * e],
+    };
+    let mut joint_gains = false;
+    for (oi, out) in d.model.outputs.iter().enumerate() {
+        match out.kind {
+            ridegen_model_spec::spec::OutputKind::DynamicTireForce(a) => {
+                if let Some(ei) = d
+                    .nonlinear
+                    .iter()
+                    .position(|x| x.kind == NonlinearKind::LiftOff(a))
+                {
+                    gains.entries[oi * e + ei] = Expr::one();
+                }
+            }
+            ridegen_model_spec::spec::OutputKind::JointForce(j, c) => {
+                let Some(f) = d.joint_forces.iter().find(|f| f.joint == j && f.component == c) else {
+                    continue;
+                };
+                for (ei, g) in f.corrections.iter().enumerate() {
+                    if !g.is_zero() {
+                        gains.entries[oi * e + ei] = g.clone();
+                        joint_gains = true;
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    let gains_fn = if joint_gains {
+        let body = emit::matrix_fn(&gains, o, e, rt);
+        quote! {
+            fn output_corrections(p: &#params_ty) -> #rt::nalgebra::SMatrix<f64, #ol, #el> { #body }
+        }
+    } else {
+        quote!()
+    };
     let header = quote! {
         const NONLINEAR: [(&'static str, &'static str); #el] = [#(#names),*];
         const CORRECTED_OUTPUTS: &'static [(usize, usize)] = &[#(#corrected),*];
+        #gains_fn
     };
     if e == 0 {
         return quote! {

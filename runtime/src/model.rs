@@ -413,6 +413,21 @@ pub trait Nonlinear<const N: usize, const R: usize, const O: usize, const E: usi
     /// The elements at `params`; `None` if a law is not one at these values or a static load
     /// cannot be had.
     fn nonlinear_elements(params: &Self::Params) -> Option<crate::nonlinear::Elements<N, E>>;
+    /// The coefficient of each element's correction `λ_e` in each output at `params` (output
+    /// `o` of a nonlinear run is its linear map plus `Σ_e G[(o, e)] λ_e`): 1 for a lift-off
+    /// tire's dynamic force ([`Nonlinear::CORRECTED_OUTPUTS`], the default), and a joint
+    /// force's share of every element whose force reaches the joint's multiplier (generated
+    /// for a model with such outputs).
+    fn output_corrections(params: &Self::Params) -> SMatrix<f64, O, E> {
+        let _ = params;
+        let mut g = SMatrix::<f64, O, E>::zeros();
+        for &(o, e) in Self::CORRECTED_OUTPUTS {
+            if o < O && e < E {
+                g[(o, e)] = 1.0;
+            }
+        }
+        g
+    }
 }
 
 /// A parameter name that the model does not have (from a generated `Params::set`).

@@ -367,6 +367,7 @@ pub fn static_json(eq: &StaticEquilibrium) -> String {
                 name: &j.name,
                 vertical_n: j.vertical_n,
                 fore_aft_n: j.fore_aft_n,
+                roll_moment_nm: j.roll_moment_nm,
             })
             .collect(),
     })
@@ -398,20 +399,35 @@ pub fn static_text(d: &Derivation, eq: &StaticEquilibrium) -> String {
         let _ = writeln!(s, "{:<20} {:>10.3} {unit}", n, shown);
     }
     if !eq.joints.is_empty() {
-        let _ = writeln!(
-            s,
-            "\n{:<16} {:>14} {:>14}   (force on the joint's second body; up, forward positive)",
-            "joint", "vertical [N]", "fore-aft [N]"
-        );
+        // The roll moment's column only where a joint couples roll (a pitch-plane model's table
+        // stays as it was).
+        let roll = eq.joints.iter().any(|j| j.roll_moment_nm.is_some());
         let cell = |v: Option<f64>| v.map_or_else(|| "—".to_string(), |v| format!("{v:.1}"));
-        for j in &eq.joints {
+        if roll {
             let _ = writeln!(
+                s,
+                "\n{:<16} {:>14} {:>14} {:>16}   (force and moment on the joint's second body; up, forward, left side up positive)",
+                "joint", "vertical [N]", "fore-aft [N]", "roll [N*m]"
+            );
+        } else {
+            let _ = writeln!(
+                s,
+                "\n{:<16} {:>14} {:>14}   (force on the joint's second body; up, forward positive)",
+                "joint", "vertical [N]", "fore-aft [N]"
+            );
+        }
+        for j in &eq.joints {
+            let _ = write!(
                 s,
                 "{:<16} {:>14} {:>14}",
                 j.name,
                 cell(j.vertical_n),
                 cell(j.fore_aft_n)
             );
+            if roll {
+                let _ = write!(s, " {:>16}", cell(j.roll_moment_nm));
+            }
+            s.push('\n');
         }
     }
     s

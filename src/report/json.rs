@@ -253,8 +253,8 @@ pub struct Static<'a> {
     pub contacts: Vec<ContactLoad<'a>>,
     /// Static deflection by coordinate (m or rad).
     pub deflections: Named<&'a str, f64>,
-    /// Every joint's static force on its second body (up and forward positive; `null` for a
-    /// component the joint does not constrain in the model).
+    /// Every joint's static force on its second body (up and forward positive, the roll moment
+    /// left side up positive; `null` for a component the joint does not constrain in the model).
     pub joints: Vec<JointLoad<'a>>,
 }
 
@@ -267,6 +267,9 @@ pub struct JointLoad<'a> {
     pub vertical_n: Option<f64>,
     /// Fore-aft force, N, forward positive.
     pub fore_aft_n: Option<f64>,
+    /// Roll moment, N·m, positive raising the second body's left side; `null` unless the
+    /// joint couples roll (`roll: coupled`).
+    pub roll_moment_nm: Option<f64>,
 }
 
 /// A tire's static contact load.
@@ -871,11 +874,12 @@ mod tests {
                 name: "pin",
                 vertical_n: Some(3.0),
                 fore_aft_n: None,
+                roll_moment_nm: Some(-12.5),
             }],
         };
         assert_eq!(
             serde_json::to_string(&s).unwrap(),
-            r#"{"total_weight_n":1.0,"contacts":[{"name":"front","load_n":null}],"deflections":{"z":2.5,"theta":1e-7},"joints":[{"name":"pin","vertical_n":3.0,"fore_aft_n":null}]}"#
+            r#"{"total_weight_n":1.0,"contacts":[{"name":"front","load_n":null}],"deflections":{"z":2.5,"theta":1e-7},"joints":[{"name":"pin","vertical_n":3.0,"fore_aft_n":null,"roll_moment_nm":-12.5}]}"#
         );
         let m = Matrices {
             coordinates: vec!["z"],

@@ -668,24 +668,6 @@ fn read_time_domain(
             Some("write `lift_off: all` to let every tire leave the road".into()),
         );
     }
-    if let Some(o) = outputs.iter().find(|o| {
-        matches!(
-            d.model.outputs[o.index].kind,
-            ridegen_model_spec::spec::OutputKind::JointForce(..)
-        )
-    }) && !derivation.nonlinear.is_empty()
-    {
-        r.error(
-            node.pos,
-            "time_domain",
-            format!(
-                "'{}' is a joint force, which the nonlinear run cannot give (its map is the linear model's)",
-                o.name
-            ),
-            Some("leave joint forces out of a study with `time_domain:`".into()),
-        );
-        return None;
-    }
     Some(TimeDomain {
         duration_s,
         rate_hz,

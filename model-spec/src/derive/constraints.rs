@@ -76,22 +76,19 @@ fn constraint_rows(model: &Model, kin: &Kinematics) -> Vec<Row> {
             joint: Some((row.joint, row.component)),
         });
     }
-    // A roll-coupled joint: the two bodies' roll angles are equal (its moment is not reported
-    // as a joint force).
-    for joint in &model.joints {
-        if joint.roll == Some(crate::kinds::JointRoll::Coupled) {
-            let [a, b] = joint.bodies;
-            let roll = |body| kin.coordinate(CoordinateId::Body(body, Motion::Roll));
-            rows.push(Row {
-                lin: roll(a).sub(&roll(b)),
-                origin: Origin {
-                    what: format!("the roll coupling of joint '{}'", joint.name),
-                    pos: joint.pos,
-                    path: format!("joints.{}.roll", joint.name),
-                },
-                joint: None,
-            });
-        }
+    // A roll-coupled joint: the two bodies' roll angles are equal; the row's multiplier is the
+    // roll moment.
+    for row in crate::kinds::joint::roll_rows(model, kin) {
+        let joint = &model.joints[row.joint];
+        rows.push(Row {
+            lin: row.lin,
+            origin: Origin {
+                what: format!("the roll coupling of joint '{}'", joint.name),
+                pos: joint.pos,
+                path: format!("joints.{}.roll", joint.name),
+            },
+            joint: Some((row.joint, row.component)),
+        });
     }
     let fore_aft_bodies: Vec<usize> = (0..model.bodies.len())
         .filter(|&i| model.bodies[i].has(Motion::ForeAft))

@@ -304,6 +304,12 @@ pub struct JointForce {
     /// The force in the unloaded geometry (q = 0) under gravity: the static force is
     /// `gravity + dynamic.displacement · q_s`.
     pub gravity: Expr,
+    /// Per time-domain element ([`Derivation::nonlinear`], in order): the coefficient of its
+    /// correction `λ_e` in the force, so that in a nonlinear run the force is
+    /// `dynamic + Σ_e corrections[e] λ_e` (its force acts along the element's full-coordinate
+    /// row, and so on the multiplier; zero for an element whose force does not reach the
+    /// joint's eliminated coordinates).
+    pub corrections: Vec<Expr>,
 }
 
 /// The three energies of a model over the columns of a [`DeriveCx`].

@@ -36,6 +36,9 @@ pub struct NumericModel {
     /// unloaded geometry under gravity and its row over q, so the static force is
     /// `gravity + row · q_s`.
     pub joint_forces: Vec<(f64, Vec<f64>)>,
+    /// Per joint force component (as `joint_forces`): the coefficients of the time-domain
+    /// elements' corrections ([`crate::derive::JointForce::corrections`]).
+    pub joint_force_corrections: Vec<Vec<f64>>,
     /// The time domain's piecewise-linear elements ([`Derivation::nonlinear`], in order).
     pub nonlinear: Vec<NumericNonlinear>,
 }
@@ -164,6 +167,11 @@ impl Derivation {
                         eval_all(&f.dynamic.displacement, p, what)?,
                     ))
                 })
+                .collect::<Result<Vec<_>, EvalError>>()?,
+            joint_force_corrections: self
+                .joint_forces
+                .iter()
+                .map(|f| eval_all(&f.corrections, p, &f.dynamic.name))
                 .collect::<Result<Vec<_>, EvalError>>()?,
             nonlinear: self
                 .nonlinear

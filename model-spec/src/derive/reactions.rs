@@ -14,6 +14,14 @@
 //! The full-coordinate energies come from the same assembly as the reduced ones
 //! ([`super::energies`]) with the identity in place of the reduction, so no element kind is
 //! written twice.
+//!
+//! **The time domain's corrections.** A nonlinear element (lift-off, an asymmetric damper, a
+//! stop) adds the generalised force `F_f λ_e` along its full-coordinate force row `F_f` (the
+//! same row before the elimination: its reduced row is `Jᵀ F_f`), so the full equations read
+//! `R_f − Σ_e F_f,e λ_e = Aᵀ λ` and the multipliers gain `−B⁻¹ F_D,e λ_e`: the force on the
+//! second body gains `+ (B⁻¹ F_D,e)_c λ_e` per element ([`JointForce::corrections`]). The rows
+//! come from the same [`crate::kinds::nonlinear_elements`] as the reduced elements, over the
+//! full coordinates, so they are in the same order.
 
 use super::constraints::Solution;
 use super::kinematics::{Kinematics, Lin};
@@ -50,6 +58,7 @@ pub(crate) fn joint_forces(
         potential,
         dissipation,
     } = energies(&full, nr);
+    let full_elements = crate::kinds::nonlinear_elements(&full);
     // The generalised gravity force on each full coordinate: −g m on a bounce.
     let g = Expr::symbol(&Symbol::new("g"));
     let gravity = |id: CoordinateId| -> Expr {
@@ -130,11 +139,23 @@ pub(crate) fn joint_forces(
         dynamic.road = combine(&|r| &r.road, nr);
         dynamic.road_rate = combine(&|r| &r.road_rate, nr);
         let gravity_terms: Vec<Expr> = (0..k).map(|r| &binv[c][r] * &residuals[r].gravity).collect();
+        // Each element's correction λ_e: + Σ_r B⁻¹[c][r] F_e[pivot r].
+        let corrections = full_elements
+            .iter()
+            .map(|e| {
+                let terms: Vec<Expr> = (0..k)
+                    .filter(|&r| !binv[c][r].is_zero() && !e.force[rows[r].pivot].is_zero())
+                    .map(|r| &binv[c][r] * &e.force[rows[r].pivot])
+                    .collect();
+                Expr::sum(terms.iter())
+            })
+            .collect();
         out.push(JointForce {
             joint,
             component,
             dynamic,
             gravity: Expr::sum(gravity_terms.iter()).neg(),
+            corrections,
         });
     }
     out

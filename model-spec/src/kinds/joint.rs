@@ -39,13 +39,16 @@ pub enum JointRoll {
     Free,
 }
 
-/// A component of a joint's displacement (and of the force it transmits).
+/// A component of a joint's displacement (and of the force or moment it transmits).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum JointComponent {
     /// Along `z`, up positive.
     Vertical,
     /// Along `x`, forward positive.
     ForeAft,
+    /// The roll moment of a roll-coupled joint (`roll: coupled`): about `x`, positive raising
+    /// the second body's left side (N·m).
+    RollMoment,
 }
 
 impl JointComponent {
@@ -54,6 +57,15 @@ impl JointComponent {
         match self {
             JointComponent::Vertical => "vertical",
             JointComponent::ForeAft => "fore_aft",
+            JointComponent::RollMoment => "roll_moment",
+        }
+    }
+
+    /// The SI unit of what the joint transmits in this component.
+    pub fn unit(self) -> &'static str {
+        match self {
+            JointComponent::Vertical | JointComponent::ForeAft => "N",
+            JointComponent::RollMoment => "N*m",
         }
     }
 }
@@ -80,7 +92,13 @@ pub struct Joint {
 }
 
 impl Joint {
-    /// The components this joint constrains in `model`, in row order.
+    /// Whether the joint transmits a roll moment (`roll: coupled` between bodies that roll).
+    pub fn couples_roll(&self) -> bool {
+        self.roll == Some(JointRoll::Coupled)
+    }
+
+    /// The translational components this joint constrains in `model`, in row order (a
+    /// roll-coupled joint's roll moment besides: [`Joint::couples_roll`]).
     pub fn components(&self, model: &Model) -> Vec<JointComponent> {
         let [a, b] = self.bodies;
         let both_fore_aft = model.bodies[a].has(Motion::ForeAft) && model.bodies[b].has(Motion::ForeAft);
@@ -118,6 +136,8 @@ pub(crate) fn constraint_rows(model: &Model, kin: &Kinematics) -> Vec<JointRow> 
                 JointComponent::ForeAft => kin
                     .body_fore_aft(a, &joint.z.expr)
                     .sub(&kin.body_fore_aft(b, &joint.z.expr)),
+                // Not among `components`: the roll row is `roll_rows`'.
+                JointComponent::RollMoment => continue,
             };
             rows.push(JointRow {
                 joint: j,
@@ -127,6 +147,27 @@ pub(crate) fn constraint_rows(model: &Model, kin: &Kinematics) -> Vec<JointRow> 
         }
     }
     rows
+}
+
+/// Every roll-coupled joint's row `φ_first − φ_second` (the two roll angles are equal), in
+/// joint order; its multiplier is the roll moment (after every joint's translational rows in
+/// the constraint order, [`constraint_rows`]).
+pub(crate) fn roll_rows(model: &Model, kin: &Kinematics) -> Vec<JointRow> {
+    model
+        .joints
+        .iter()
+        .enumerate()
+        .filter(|(_, j)| j.couples_roll())
+        .map(|(j, joint)| {
+            let [a, b] = joint.bodies;
+            let roll = |body| kin.coordinate(CoordinateId::Body(body, Motion::Roll));
+            JointRow {
+                joint: j,
+                component: JointComponent::RollMoment,
+                lin: roll(a).sub(&roll(b)),
+            }
+        })
+        .collect()
 }
 
 /// The `joints:` section.
@@ -267,8 +308,8 @@ pub(crate) fn read_section(
 }
 
 /// `articulation_angle`: `joint: NAME` (at least one of its bodies pitches);
-/// `joint_force`: `joint: NAME, component: vertical | fore_aft` (a component the joint
-/// constrains in this model).
+/// `joint_force`: `joint: NAME, component: vertical | fore_aft | roll_moment` (a component the
+/// joint constrains in this model; `roll_moment` of a roll-coupled joint).
 pub(crate) fn read_output(q: OutputQuantity, fx: &mut OutputFields) -> Option<OutputKind> {
     match q {
         OutputQuantity::ArticulationAngle => {
@@ -292,6 +333,7 @@ pub(crate) fn read_output(q: OutputQuantity, fx: &mut OutputFields) -> Option<Ou
                 &[
                     ("vertical", JointComponent::Vertical),
                     ("fore_aft", JointComponent::ForeAft),
+                    ("roll_moment", JointComponent::RollMoment),
                 ],
             );
             let (j, c) = (j?, c?);
@@ -301,6 +343,7 @@ pub(crate) fn read_output(q: OutputQuantity, fx: &mut OutputFields) -> Option<Ou
             let constrained = match c {
                 JointComponent::Vertical => joint.kind == JointKind::Pin,
                 JointComponent::ForeAft => both_fore_aft,
+                JointComponent::RollMoment => joint.couples_roll(),
             };
             if !constrained {
                 let (msg, hint) = match c {
@@ -311,6 +354,10 @@ pub(crate) fn read_output(q: OutputQuantity, fx: &mut OutputFields) -> Option<Ou
                     JointComponent::ForeAft => (
                         "this joint's bodies have no fore_aft motion, so the model has no fore-aft force at it",
                         "give both bodies the fore_aft motion to model it",
+                    ),
+                    JointComponent::RollMoment => (
+                        "this joint does not couple roll (`roll: coupled` between two bodies that roll), so it transmits no roll moment",
+                        "give both bodies the roll motion and the joint `roll: coupled`, or use `component: vertical`",
                     ),
                 };
                 fx.error("component", msg, hint);
@@ -336,9 +383,9 @@ pub(crate) fn output_map(cx: &DeriveCx, kind: &OutputKind, map: &mut OutputMap) 
                 .iter()
                 .find(|f| f.joint == *j && f.component == *c)
             {
-                let (name, kind, unit) = (map.name.clone(), map.kind, map.unit);
+                let (name, kind) = (map.name.clone(), map.kind);
                 *map = f.dynamic.clone();
-                (map.name, map.kind, map.unit) = (name, kind, unit);
+                (map.name, map.kind, map.unit) = (name, kind, c.unit());
             }
         }
         _ => {}
