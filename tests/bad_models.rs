@@ -1595,6 +1595,69 @@ fn nonlinear_laws_are_checked_at_the_values() {
     );
 }
 
+/// Every mistake of an anti-roll bar between independent wheels (`wheels: [A, B]`) once, in
+/// one file: each reported in one run, at its key, with a hint.
+#[test]
+fn independent_wheel_bars_report_every_problem_at_once() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bad_models/independent_bar_errors.yaml");
+    let Err(LoadError::Invalid(d)) = load_file(&path) else {
+        panic!("independent_bar_errors.yaml must be invalid");
+    };
+    let file = path.display().to_string();
+    let expected = format!(
+        "error: give `axle` (a beam axle) or `wheels` (two independent wheels), not both
+  --> {file}:26:41
+   = at: anti_roll_bars.both.wheels
+   = hint: keep the one the bar's links reach
+error: anti-roll bar 'neither' reaches no axle
+  --> {file}:27:12
+   = at: anti_roll_bars.neither
+   = hint: give `axle: NAME` (a beam axle) or `wheels: [LEFT, RIGHT]` (two independent wheels)
+error: expected a list of two wheels, found a string
+  --> {file}:28:35
+   = at: anti_roll_bars.not_a_list.wheels
+   = hint: e.g. wheels: [front_left, front_right]
+error: an anti-roll bar joins exactly two wheels, found 3
+  --> {file}:29:30
+   = at: anti_roll_bars.three.wheels
+   = hint: e.g. wheels: [front_left, front_right]
+error: unknown axle 'fx'
+  --> {file}:30:37
+   = at: anti_roll_bars.unknown.wheels[1]
+   = hint: did you mean 'fl'?
+error: axle 'beam' is a beam axle, not an independent wheel
+  --> {file}:31:40
+   = at: anti_roll_bars.beam_wheel.wheels[1]
+   = hint: a bar on a beam axle is written `axle: beam`
+error: wheel 'pod_wheel' hangs from body 'pod', not from the bar's body 'car'
+  --> {file}:32:40
+   = at: anti_roll_bars.other_body.wheels[1]
+   = hint: a bar joins two wheels of the body that holds its bearings
+error: the bar names wheel 'fr' twice
+  --> {file}:33:30
+   = at: anti_roll_bars.twice.wheels
+   = hint: name the left and the right wheel of one axle line
+error: wheels 'rl' and 'rc' are at the same lateral position, so they have no relative roll
+  --> {file}:34:34
+   = at: anti_roll_bars.same_side.wheels
+   = hint: a bar joins a left and a right wheel (`y:` of opposite sides)
+error: wheels 'rl' and 'rr' are both at y = 0.75 m at the file's values, so they have no relative roll
+  --> {file}:35:3
+   = at: anti_roll_bars.same_value
+   = hint: a bar joins a left and a right wheel (`y:` of opposite sides)
+error: axle 'fl' is not a beam axle, so it has no roll for a bar to resist
+  --> {file}:36:34
+   = at: anti_roll_bars.single_axle.axle
+   = hint: give the axle `track` and `roll_inertia`, or join two independent wheels with `wheels: [LEFT, RIGHT]`
+11 errors in {file}"
+    );
+    let got = d.to_string();
+    assert!(
+        got == expected,
+        "diagnostics differ\n--- got:\n{got}\n--- expected:\n{expected}"
+    );
+}
+
 /// Every new key of the three-dimensional format (issue 13) broken once in one file: each
 /// mistake is reported in one run, at its key, with a hint.
 #[test]
@@ -1640,7 +1703,7 @@ error: axle 'single' does not roll, so a point on it moves with its centre
 error: axle 'single' is not a beam axle, so it has no roll for a bar to resist
   --> {file}:29:30
    = at: anti_roll_bars.bar.axle
-   = hint: give the axle `track` and `roll_inertia`
+   = hint: give the axle `track` and `roll_inertia`, or join two independent wheels with `wheels: [LEFT, RIGHT]`
 error: anti-roll bar 'bar2' needs `link_spacing` with torsional_stiffness, arm
   --> {file}:30:9
    = at: anti_roll_bars.bar2

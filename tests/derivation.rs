@@ -892,14 +892,36 @@ impl<'a> FullKinematics<'a> {
                 k += (&row * row.transpose()) * eval(&t.expr, self.p);
             }
         }
-        // Anti-roll bars: ½ k_φ (φ_body − φ_axle)².
+        // Anti-roll bars: ½ k_φ (φ_body − φ_axle)², or between two wheels ½ k_φ ψ² with
+        // ψ = (u_a − u_b)/(y_a − y_b), u = z_wheel − z_body at the wheel.
         if stiffness {
             for bar in &self.model.anti_roll_bars {
-                let mut r: DVector<f64> = DVector::zeros(self.n);
-                r[self
-                    .body_coordinate(&self.model.bodies[bar.body], Motion::Roll)
-                    .unwrap()] += 1.0;
-                r[self.axle_roll_coordinate(bar.axle).unwrap()] -= 1.0;
+                let r: DVector<f64> = match bar.links {
+                    ridegen_model_spec::spec::BarLinks::Axle(axle) => {
+                        let mut r = DVector::zeros(self.n);
+                        r[self
+                            .body_coordinate(&self.model.bodies[bar.body], Motion::Roll)
+                            .unwrap()] += 1.0;
+                        r[self.axle_roll_coordinate(axle).unwrap()] -= 1.0;
+                        r
+                    }
+                    ridegen_model_spec::spec::BarLinks::Wheels([a, b]) => {
+                        let travel = |i: usize| {
+                            let axle = &self.model.axles[i];
+                            self.anchor(&Anchor::Axle(i))
+                                - self.anchor(&Anchor::Body {
+                                    body: bar.body,
+                                    x: axle.x.clone(),
+                                    y: axle.y.clone(),
+                                })
+                        };
+                        let (ya, yb) = (
+                            eval(&self.model.axles[a].y.expr, self.p),
+                            eval(&self.model.axles[b].y.expr, self.p),
+                        );
+                        (travel(a) - travel(b)) / (ya - yb)
+                    }
+                };
                 k += (&r * r.transpose()) * eval(&bar.stiffness.expr, self.p);
             }
         }

@@ -898,3 +898,93 @@ fn measured_two_track_profile_in_anti_phase_rolls_at_the_frequency_response_ampl
         "line 2: left_m 'x' is not a finite number (metres)"
     );
 }
+
+/// A full car on four independent wheels with an anti-roll bar across each axle line (the
+/// front one by its roll stiffness, the rear one by its torsional stiffness, arm and link
+/// spacing), the body's CG `e` to the left of the centre line. `BAR_FRONT` / `BAR_REAR` are
+/// replaced by the bars' lines.
+const INDEPENDENT_CAR: &str = "model: independent_car
+parameters:
+  m: {value: 1400, unit: kg, source: test}
+  I_y: {value: 2200, unit: kg*m^2, source: test}
+  I_x: {value: 500, unit: kg*m^2, source: test}
+  m_w: {value: 40, unit: kg, source: test}
+  k_f: {value: 30, unit: kN/m, source: test}
+  k_r: {value: 26, unit: kN/m, source: test}
+  c: {value: 2, unit: kN*s/m, source: test}
+  k_t: {value: 220, unit: kN/m, source: test}
+  a: {value: 1.2, unit: m, source: test}
+  b: {value: 1.5, unit: m, source: test}
+  t_f: {value: 1.55, unit: m, source: test}
+  t_r: {value: 1.5, unit: m, source: test}
+  e: {value: 0.08, unit: m, source: test}
+  k_bar: {value: 25, unit: kN*m/rad, source: test}
+  k_theta: {value: 3, unit: kN*m/rad, source: test}
+  L: {value: 0.25, unit: m, source: test}
+  s: {value: 1.1, unit: m, source: test}
+bodies:
+  body: {mass: m, pitch_inertia: I_y, roll_inertia: I_x, cg: {x: 0, y: e}, motions: [bounce, pitch, roll]}
+axles:
+  fl: {body: body, x: a, y: t_f/2, mass: m_w, suspension: {stiffness: k_f, damping: c}, tire: {stiffness: k_t}}
+  fr: {body: body, x: a, y: -t_f/2, mass: m_w, suspension: {stiffness: k_f, damping: c}, tire: {stiffness: k_t}}
+  rl: {body: body, x: -b, y: t_r/2, mass: m_w, suspension: {stiffness: k_r, damping: c}, tire: {stiffness: k_t}}
+  rr: {body: body, x: -b, y: -t_r/2, mass: m_w, suspension: {stiffness: k_r, damping: c}, tire: {stiffness: k_t}}
+anti_roll_bars:
+BAR_FRONT
+BAR_REAR
+outputs:
+  roll: {kind: roll_acceleration, body: body}
+";
+
+/// Anti-roll bars between independent wheels against the closed-form roll stiffness. The
+/// springs, the bar and the tires are left–right symmetric, so the body's off-centre weight
+/// `m g` at `y = e` is a symmetric load on the centre line plus the roll moment `−m g e`, and
+/// roll decouples: the static roll angle is `φ = −m g e / (K_f + K_r)`, each axle line's roll
+/// stiffness its springs' `k t²/2` plus its bar's `k_φ` (in parallel: both act on the wheels'
+/// roll relative to the body) in series with its tires' `k_t t²/2`. The rear bar's
+/// `k_φ = k_θ (s/L)²`. Without bars, the springs alone.
+#[test]
+fn anti_roll_bars_between_independent_wheels_add_their_roll_stiffness() {
+    let front = "  front: {body: body, wheels: [fl, fr], roll_stiffness: k_bar}";
+    let rear =
+        "  rear: {body: body, wheels: [rr, rl], torsional_stiffness: k_theta, arm: L, link_spacing: s}";
+    let with_bars = INDEPENDENT_CAR
+        .replace("BAR_FRONT", front)
+        .replace("BAR_REAR", rear);
+    let without = INDEPENDENT_CAR.replace("anti_roll_bars:\nBAR_FRONT\nBAR_REAR\n", "");
+    for (text, bars) in [(&with_bars, true), (&without, false)] {
+        let (m, d) = inline(text);
+        let p = m.default_parameters();
+        let v = |n: &str| p.get(n).expect(n);
+        let series = |a: f64, b: f64| 1.0 / (1.0 / a + 1.0 / b);
+        let (bar_f, bar_r) = match bars {
+            true => (v("k_bar"), v("k_theta") * (v("s") / v("L")).powi(2)),
+            false => (0.0, 0.0),
+        };
+        let axle = |k: f64, t: f64, bar: f64| series(k * t * t / 2.0 + bar, v("k_t") * t * t / 2.0);
+        let roll_stiffness = axle(v("k_f"), v("t_f"), bar_f) + axle(v("k_r"), v("t_r"), bar_r);
+        let expected = -v("m") * v("g") * v("e") / roll_stiffness;
+        let eq = InterpretedModel::new(&d, &p)
+            .expect("evaluates")
+            .static_equilibrium()
+            .expect("static");
+        let phi = eq
+            .deflections
+            .iter()
+            .find(|(n, _)| n == "body.roll")
+            .expect("the body rolls")
+            .1;
+        assert!(
+            rel_close(phi, expected, 1e-9),
+            "bars {bars}: static roll {phi} rad vs closed form {expected} rad"
+        );
+        if bars {
+            // The bars stiffen the roll by more than a third: the comparison sees them.
+            let springs_only = axle(v("k_f"), v("t_f"), 0.0) + axle(v("k_r"), v("t_r"), 0.0);
+            assert!(
+                roll_stiffness > 1.3 * springs_only,
+                "{roll_stiffness} vs {springs_only}"
+            );
+        }
+    }
+}

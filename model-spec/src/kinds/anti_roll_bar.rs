@@ -1,4 +1,5 @@
-//! Anti-roll bars: a torsional stiffness between a body's roll and a beam axle's roll.
+//! Anti-roll bars: a torsional stiffness between a body's roll and a beam axle's roll, or the
+//! relative roll of two independent wheels.
 //!
 //! A U-shaped bar is held in bearings on the body; its arms, of length `L`, reach the axle
 //! through drop links `s` apart laterally. When the axle rolls by `φ_a` relative to the body's
@@ -8,26 +9,45 @@
 //! *Fundamentals of Vehicle Dynamics*, SAE 1992, ch. 8; Milliken & Milliken, *Race Car Vehicle
 //! Dynamics*, SAE 1995, ch. 17). A bar is given by that roll stiffness directly
 //! (`roll_stiffness`), or by `torsional_stiffness`, `arm` and `link_spacing`.
+//!
+//! **Between independent wheels** (`wheels: [a, b]`, two single-wheel axles of the body) the
+//! bar resists the wheels' relative roll: with each wheel's travel relative to the body above
+//! it, `u_w = z_w − z_body(x_w, y_w)`, the pair's roll relative to the body is
+//! `ψ = (u_a − u_b)/(y_a − y_b)` — for a beam axle exactly `φ_a − φ_b` — and the bar stores
+//! `½ k_φ ψ²`. Its torque `k_φ ψ` acts on the wheels as the force pair `∓ k_φ ψ/(y_a − y_b)`
+//! (and the opposite on the body). The links are taken to move with the wheels' relative roll,
+//! `± (s/2) ψ`, so the geometry gives the same `k_φ = k_θ (s/L)²`.
 
 use crate::derive::EnergyTerms;
 use crate::reader::join;
 use crate::spec::load::{Cx, Params, Refs, field, resolve_body};
 use crate::spec::{Axle, Body, CoordinateId, Field, Motion};
 use crate::suggest::did_you_mean;
+use crate::symbolic::Expr;
 use crate::units::Dimension;
-use crate::yaml::{Node, Pos};
+use crate::yaml::{Node, Pos, Value};
 
 use super::DeriveCx;
 
-/// An anti-roll bar between a body and a beam axle.
+/// What an anti-roll bar's links reach.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BarLinks {
+    /// A beam axle (index): the bar resists its roll relative to the body's.
+    Axle(usize),
+    /// Two independent (single-wheel) axles (indices, as written): the bar resists their
+    /// relative roll `(u_a − u_b)/(y_a − y_b)` (each wheel's travel relative to the body).
+    Wheels([usize; 2]),
+}
+
+/// An anti-roll bar between a body and a beam axle, or two independent wheels.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AntiRollBar {
     /// Name.
     pub name: String,
     /// The body (index) that holds the bar's bearings.
     pub body: usize,
-    /// The beam axle (index) its links reach.
-    pub axle: usize,
+    /// The beam axle or the two wheels its links reach.
+    pub links: BarLinks,
     /// Its roll stiffness `k_φ`, N·m/rad: as given, or `k_θ (s/L)²`.
     pub stiffness: Field,
     /// Where declared.
@@ -55,13 +75,14 @@ pub(crate) fn read_section(
             &[
                 "body",
                 "axle",
+                "wheels",
                 "roll_stiffness",
                 "torsional_stiffness",
                 "arm",
                 "link_spacing",
                 "description",
             ],
-            &["body", "axle"],
+            &["body"],
         ) else {
             continue;
         };
@@ -82,29 +103,65 @@ pub(crate) fn read_section(
                 Some("add roll to the body's motions (with `roll_inertia`)".into()),
             );
         }
-        let axle = f.get("axle").and_then(|n| {
-            let apath = join(&path, "axle");
-            let name = cx.string(n, &apath)?;
+        let axle_name = |cx: &mut Cx, n: &Node, apath: &str| -> Option<usize> {
+            let name = cx.string(n, apath)?;
             match refs.axles.iter().position(|a| *a == name) {
-                Some(i) if axles[i].rolls() => Some(i),
-                Some(_) => {
-                    cx.error(
-                        n.pos,
-                        &apath,
-                        format!("axle '{name}' is not a beam axle, so it has no roll for a bar to resist"),
-                        Some("give the axle `track` and `roll_inertia`".into()),
-                    );
-                    None
-                }
+                Some(i) => Some(i),
                 None if cx.poisoned.contains(&name) => None,
                 None => {
                     let hint = did_you_mean(&name, refs.axles.iter().map(String::as_str))
                         .map(|s| format!("did you mean '{s}'?"));
-                    cx.error(n.pos, &apath, format!("unknown axle '{name}'"), hint);
+                    cx.error(n.pos, apath, format!("unknown axle '{name}'"), hint);
                     None
                 }
             }
-        });
+        };
+        let links = match (f.get("axle"), f.get("wheels")) {
+            (Some(_), Some(w)) => {
+                cx.error(
+                    w.pos,
+                    &join(&path, "wheels"),
+                    "give `axle` (a beam axle) or `wheels` (two independent wheels), not both",
+                    Some("keep the one the bar's links reach".into()),
+                );
+                None
+            }
+            (None, None) => {
+                cx.error(
+                    f.pos,
+                    &path,
+                    format!("anti-roll bar '{}' reaches no axle", key.name),
+                    Some(
+                        "give `axle: NAME` (a beam axle) or `wheels: [LEFT, RIGHT]` (two independent wheels)"
+                            .into(),
+                    ),
+                );
+                None
+            }
+            (Some(n), None) => {
+                let apath = join(&path, "axle");
+                axle_name(cx, n, &apath).and_then(|i| {
+                    if axles[i].rolls() {
+                        Some(BarLinks::Axle(i))
+                    } else {
+                        cx.error(
+                            n.pos,
+                            &apath,
+                            format!(
+                                "axle '{}' is not a beam axle, so it has no roll for a bar to resist",
+                                axles[i].name
+                            ),
+                            Some(
+                                "give the axle `track` and `roll_inertia`, or join two independent wheels with `wheels: [LEFT, RIGHT]`"
+                                    .into(),
+                            ),
+                        );
+                        None
+                    }
+                })
+            }
+            (None, Some(n)) => read_wheels(cx, n, &join(&path, "wheels"), &axle_name, body, bodies, axles),
+        };
         let geometry = ["torsional_stiffness", "arm", "link_spacing"];
         let given: Vec<&str> = geometry.iter().copied().filter(|k| f.get(k).is_some()).collect();
         let stiffness = match (f.get("roll_stiffness"), given.is_empty()) {
@@ -178,11 +235,11 @@ pub(crate) fn read_section(
                 }
             }
         };
-        if let (Some(body), Some(axle), Some(stiffness)) = (body, axle, stiffness) {
+        if let (Some(body), Some(links), Some(stiffness)) = (body, links, stiffness) {
             out.push(AntiRollBar {
                 name: key.name.clone(),
                 body,
-                axle,
+                links,
                 stiffness,
                 pos: key.pos,
             });
@@ -191,14 +248,129 @@ pub(crate) fn read_section(
     out
 }
 
-/// `½ k_φ (φ_body − φ_axle)²` in V for every bar.
+/// `wheels: [A, B]`: two different single-wheel axles of the bar's body, at different lateral
+/// positions (at the file's values; checked again with the matrices at any other).
+fn read_wheels(
+    cx: &mut Cx,
+    n: &Node,
+    wpath: &str,
+    axle_name: &dyn Fn(&mut Cx, &Node, &str) -> Option<usize>,
+    body: Option<usize>,
+    bodies: &[Body],
+    axles: &[Axle],
+) -> Option<BarLinks> {
+    let Value::Seq(items) = &n.value else {
+        cx.error(
+            n.pos,
+            wpath,
+            format!("expected a list of two wheels, found {}", n.value.kind_name()),
+            Some("e.g. wheels: [front_left, front_right]".into()),
+        );
+        return None;
+    };
+    if items.len() != 2 {
+        cx.error(
+            n.pos,
+            wpath,
+            format!("an anti-roll bar joins exactly two wheels, found {}", items.len()),
+            Some("e.g. wheels: [front_left, front_right]".into()),
+        );
+        return None;
+    }
+    let mut pair = [0; 2];
+    let mut ok = true;
+    for (k, item) in items.iter().enumerate() {
+        let ipath = format!("{wpath}[{k}]");
+        let Some(i) = axle_name(cx, item, &ipath) else {
+            ok = false;
+            continue;
+        };
+        let axle = &axles[i];
+        if axle.rolls() {
+            cx.error(
+                item.pos,
+                &ipath,
+                format!("axle '{}' is a beam axle, not an independent wheel", axle.name),
+                Some(format!("a bar on a beam axle is written `axle: {}`", axle.name)),
+            );
+            ok = false;
+        } else if let Some(b) = body
+            && axle.body != b
+        {
+            cx.error(
+                item.pos,
+                &ipath,
+                format!(
+                    "wheel '{}' hangs from body '{}', not from the bar's body '{}'",
+                    axle.name, bodies[axle.body].name, bodies[b].name
+                ),
+                Some("a bar joins two wheels of the body that holds its bearings".into()),
+            );
+            ok = false;
+        }
+        pair[k] = i;
+    }
+    if !ok {
+        return None;
+    }
+    if pair[0] == pair[1] {
+        cx.error(
+            n.pos,
+            wpath,
+            format!("the bar names wheel '{}' twice", axles[pair[0]].name),
+            Some("name the left and the right wheel of one axle line".into()),
+        );
+        return None;
+    }
+    if axles[pair[0]].y.expr == axles[pair[1]].y.expr {
+        cx.error(
+            n.pos,
+            wpath,
+            format!(
+                "wheels '{}' and '{}' are at the same lateral position, so they have no relative roll",
+                axles[pair[0]].name, axles[pair[1]].name
+            ),
+            Some("a bar joins a left and a right wheel (`y:` of opposite sides)".into()),
+        );
+        return None;
+    }
+    Some(BarLinks::Wheels(pair))
+}
+
+/// The pair's relative roll `ψ = (u_a − u_b)/(y_a − y_b)` over the full coordinates, each
+/// wheel's travel `u_w = z_w − z_body(x_w, y_w)` relative to the body (see the module docs);
+/// `None` if the lateral distance is identically zero (refused when loading).
+fn wheel_pair_roll(cx: &DeriveCx, body: usize, [a, b]: [usize; 2]) -> Option<crate::derive::kinematics::Lin> {
+    let model = cx.model;
+    let travel = |w: usize| {
+        let axle = &model.axles[w];
+        cx.kin
+            .coordinate(CoordinateId::Axle(w))
+            .sub(&cx.kin.body_vertical(body, &axle.x.expr, &axle.y.expr))
+    };
+    let spacing = &model.axles[a].y.expr - &model.axles[b].y.expr;
+    let inverse = Expr::one().div(&spacing).ok()?;
+    let relative = travel(a).sub(&travel(b));
+    Some(crate::derive::kinematics::Lin(
+        relative.0.iter().map(|c| c * &inverse).collect(),
+    ))
+}
+
+/// `½ k_φ (φ_body − φ_axle)²` in V for every bar on a beam axle, `½ k_φ ψ²` for every bar
+/// between two wheels (`ψ` their roll relative to the body, [`wheel_pair_roll`]).
 pub(crate) fn add_energies(cx: &DeriveCx, e: &mut EnergyTerms) {
     for bar in &cx.model.anti_roll_bars {
-        let twist = cx
-            .kin
-            .coordinate(CoordinateId::Body(bar.body, Motion::Roll))
-            .sub(&cx.kin.coordinate(CoordinateId::AxleRoll(bar.axle)));
-        e.potential.add(&bar.stiffness.expr, cx.direction(&twist));
+        let twist = match bar.links {
+            BarLinks::Axle(axle) => Some(
+                cx.kin
+                    .coordinate(CoordinateId::Body(bar.body, Motion::Roll))
+                    .sub(&cx.kin.coordinate(CoordinateId::AxleRoll(axle))),
+            ),
+            BarLinks::Wheels(pair) => wheel_pair_roll(cx, bar.body, pair),
+        };
+        if let Some(twist) = twist {
+            e.potential.add(&bar.stiffness.expr, cx.direction(&twist));
+        }
     }
 }
 

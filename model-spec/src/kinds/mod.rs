@@ -10,7 +10,7 @@
 //! | [`suspension`] | springs and dampers (two-terminal, vertical line of action); bound/rebound and tabulated dampers, bump and rebound stops | `springs:`, `dampers:`, an axle's `suspension:` | `½ k Δ²` in V, `½ c Δ̇²` in D (a nonlinear damper's linear equivalent); the time domain's corrections | `suspension_deflection`, `suspension_velocity` |
 //! | [`tire`] | an axle's tire: the road contact; `lift_off` | an axle's `tire:`, `contact:` | `½ k_t (z_a − r)²` in V, `½ c_t (ż_a − ṙ)²` in D; lift-off's correction | `dynamic_tire_force` |
 //! | [`joint`] | pins and vertical guides between bodies, with their roll coupling | `joints:` | rows of `A q_full = 0` | `articulation_angle`, `joint_force` |
-//! | [`anti_roll_bar`] | torsional stiffness between a body's roll and a beam axle's | `anti_roll_bars:` | `½ k_φ (φ_b − φ_a)²` in V | — |
+//! | [`anti_roll_bar`] | torsional stiffness between a body's roll and a beam axle's, or two independent wheels' relative roll | `anti_roll_bars:` | `½ k_φ (φ_b − φ_a)²` in V (wheels: `½ k_φ ((u_a − u_b)/(y_a − y_b))²`) | — |
 //! | [`point`] | points on bodies (named points and CGs) | `points:` | — | `vertical_acceleration`, `fore_aft_acceleration`, `vertical_displacement`, `relative_displacement`, `pitch_acceleration`, `roll_acceleration` |
 //!
 //! A kind whose force is not linear contributes, besides its linear energy, a
@@ -36,7 +36,7 @@ use crate::spec::Model;
 use crate::spec::load::OutputFields;
 use crate::symbolic::Expr;
 
-pub use anti_roll_bar::AntiRollBar;
+pub use anti_roll_bar::{AntiRollBar, BarLinks};
 pub use joint::{Joint, JointComponent, JointKind, JointRoll};
 pub use point::PointRef;
 pub use suspension::{Anchor, DamperLaw, Element, Link, Stop};

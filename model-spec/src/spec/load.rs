@@ -1575,6 +1575,27 @@ fn check_positive(cx: &mut Cx, model: &Model) {
             None,
         );
     }
+    // A bar between two wheels divides by their lateral distance (identical expressions are
+    // refused where the bar is read).
+    for bar in &model.anti_roll_bars {
+        let crate::kinds::BarLinks::Wheels([a, b]) = bar.links else {
+            continue;
+        };
+        let y = |i: usize| model.axles[i].y.expr.eval(&|s| values.lookup(s)).ok();
+        if let (Some(ya), Some(yb)) = (y(a), y(b))
+            && ya == yb
+        {
+            cx.error(
+                bar.pos,
+                &format!("anti_roll_bars.{}", bar.name),
+                format!(
+                    "wheels '{}' and '{}' are both at y = {ya} m at the file's values, so they have no relative roll",
+                    model.axles[a].name, model.axles[b].name
+                ),
+                Some("a bar joins a left and a right wheel (`y:` of opposite sides)".into()),
+            );
+        }
+    }
     for b in &model.bodies {
         let (Some(iy), Some(ix), Some(field)) = (&b.pitch_inertia, &b.roll_inertia, &b.inertia_xy) else {
             continue;

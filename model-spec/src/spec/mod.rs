@@ -28,7 +28,7 @@ mod params;
 mod totals;
 
 pub use crate::kinds::{
-    Anchor, AntiRollBar, Element, Joint, JointComponent, JointKind, JointRoll, Link, OutputKind,
+    Anchor, AntiRollBar, BarLinks, Element, Joint, JointComponent, JointKind, JointRoll, Link, OutputKind,
     OutputQuantity, PointRef, Tire,
 };
 pub use load::{LoadError, load, load_file};
