@@ -833,6 +833,7 @@ fn nonlinear_fifth_wheel_force_is_the_trailers_newton_euler() {
             rate_hz: 1000.0,
             seed: 7,
             lead_in_s: 1.0,
+            tracks: None,
         };
         let a = trailer_newton_euler(file, &text, &settings, true);
         assert_agrees(file, &a);
