@@ -612,6 +612,7 @@ fn a_compiled_nonlinear_joint_force_steps_as_its_model_file() {
         rate_hz: 1000.0,
         seed: 7,
         lead_in_s: 1.0,
+        tracks: None,
     };
     let road = road_input(&model, &params, &settings).expect("road");
     let file = simulate_on(&model, &requests, &road).expect("simulates");
