@@ -1562,7 +1562,7 @@ error: expected a damping coefficient (kg*s^-1), but this expression is a stiffn
 fn nonlinear_laws_are_checked_at_the_values() {
     assert_problems(
         &nonlinear_quarter("damping: {table: [[v_1, f_1], [0, 0], [v_2, f_2]]}"),
-        "error: the table's velocities do not increase at the file's parameter values: row 1 has 0 m/s after 0.2 m/s
+        "error: the table's velocities do not increase: row 1 has 0 m/s after 0.2 m/s
   --> demo.yaml:17:100
    = at: axles.wheel.suspension.damping.table[1][0]
    = hint: order the rows by velocity, bound (negative) first
@@ -1570,7 +1570,7 @@ fn nonlinear_laws_are_checked_at_the_values() {
     );
     assert_problems(
         &nonlinear_quarter("bump_stop: {gap: g_0, stiffness: k_s}"),
-        "error: the stop's gap is 0 m at the file's parameter values; it is the travel from the static position to contact
+        "error: the stop's gap is 0 m; it is the travel from the static position to contact
   --> demo.yaml:17:86
    = at: axles.wheel.suspension.bump_stop.gap
    = hint: give a positive gap (a stop in contact at rest is part of the spring)
@@ -1578,7 +1578,7 @@ fn nonlinear_laws_are_checked_at_the_values() {
     );
     assert_problems(
         &nonlinear_quarter("damping: {bound: c_1, rebound: c_2}"),
-        "error: 'c_2' is -100 at the file's parameter values: a damper dissipates, its coefficient is not negative
+        "error: 'c_2' is -100: a damper dissipates, its coefficient is not negative
   --> demo.yaml:17:100
    = at: axles.wheel.suspension.damping.rebound
    = hint: check the value and sign of the coefficient
@@ -1677,7 +1677,7 @@ springs:
 ";
     assert_problems(
         yaml,
-        "error: the product of inertia -200 kg*m^2 is at least √(I_x I_y) = 200 kg*m^2 in magnitude, so the inertia tensor is not positive definite
+        "error: the product of inertia -200 kg*m^2 of body 'b' is at least √(I_x I_y) = 200 kg*m^2 in magnitude, so the inertia tensor is not positive definite; parameters involved: Ixy = -200 kg*m^2 (line 6), Iy = 400 kg*m^2 (line 4), Ix = 100 kg*m^2 (line 5)
   --> demo.yaml:10:65
    = at: bodies.b.inertia_xy
    = hint: check the value and its sign convention: I_xy = ∫ (x − x_g)(y − y_g) dm

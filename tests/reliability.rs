@@ -330,7 +330,7 @@ fn check_evaluates_the_matrices_and_names_the_parameters() {
     for command in ["check", "generate", "modes"] {
         let err = fails(&[command, &m]);
         assert!(
-            err.contains("is not a finite number at the file's parameter values")
+            err.contains("is not a finite number (")
                 && err.contains(&format!("long.yaml:{line}:"))
                 && err.contains("parameters.a_1")
                 && err.contains("a_1 = 1e200 m"),

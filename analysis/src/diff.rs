@@ -10,14 +10,14 @@
 //! Nothing here evaluates anything itself: modes and statics come from
 //! [`InterpretedModel`], the ride values from [`response::ride_response_with`] (what
 //! `ridegen response` runs) or, for a study's cases, [`study::run_with`], both on the model's
-//! run-time plan ([`Planned`]).
+//! run-time plan ([`Planned`](crate::planned::Planned)).
 
+use crate::front::{self, ModelFile, Override, Refusal};
 use crate::interpreted::InterpretedModel;
-use crate::planned::Planned;
 use crate::response::{self, LogGrid, OutputRequest};
 use crate::study::{self, Study};
 use ridegen_model_spec::derive::{Derivation, SymMatrix};
-use ridegen_model_spec::spec::{LoadError, Model, ParameterSet, load, load_file};
+use ridegen_model_spec::spec::{LoadError, Model, ParameterSet};
 use ridegen_model_spec::symbolic::Expr;
 use ridegen_runtime::metrics::Band;
 use ridegen_runtime::road::RoadProfile;
@@ -25,6 +25,7 @@ use ridegen_runtime::weighting::Weighting;
 use std::collections::{BTreeMap, HashMap, HashSet};
 use std::fmt;
 use std::path::Path;
+use std::sync::Arc;
 
 /// Which of the two models.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -101,13 +102,21 @@ impl fmt::Display for DiffError {
 
 impl std::error::Error for DiffError {}
 
-/// One version of a model: where it came from and its derivation (which holds the model).
+/// One version of a model: where it came from, and the model file through the front door
+/// (derived once, its plan built once for every ride case of the comparison).
 #[derive(Debug, Clone)]
 pub struct Version {
     /// The input as given (a path, or `REV:PATH`).
     pub spec: String,
-    /// The derived model.
-    pub derivation: Derivation,
+    /// The model file.
+    pub model: Arc<ModelFile>,
+}
+
+impl Version {
+    /// The derived model (which holds the model).
+    pub fn derivation(&self) -> &Derivation {
+        self.model.derivation()
+    }
 }
 
 /// Reads a side: a path that exists is a file; otherwise `REV:PATH` is read with
@@ -120,7 +129,7 @@ pub fn read_version(spec: &str, side: Side) -> Result<Version, DiffError> {
     };
     let path = Path::new(spec);
     let loaded = if path.exists() {
-        load_file(path)
+        ModelFile::open(path)
     } else if let Some((rev, file)) = spec.split_once(':')
         && !rev.is_empty()
         && !file.is_empty()
@@ -151,7 +160,7 @@ pub fn read_version(spec: &str, side: Side) -> Result<Version, DiffError> {
         }
         let text = String::from_utf8(out.stdout)
             .map_err(|e| read_err(format!("the file at this revision is not UTF-8 text: {e}")))?;
-        load(&text, spec)
+        ModelFile::from_source(&text, spec)
     } else {
         return Err(read_err(
             "no such file (and not a git revision REV:PATH)".to_string(),
@@ -168,15 +177,9 @@ pub fn read_version(spec: &str, side: Side) -> Result<Version, DiffError> {
         }
         Err(LoadError::Io { message, .. }) => return Err(read_err(message)),
     };
-    let derivation =
-        ridegen_model_spec::derive::derive(&model).map_err(|diagnostics| DiffError::Invalid {
-            side,
-            spec: spec.to_string(),
-            diagnostics,
-        })?;
     Ok(Version {
         spec: spec.to_string(),
-        derivation,
+        model: Arc::new(model),
     })
 }
 
@@ -498,7 +501,7 @@ fn analysis_err(side: Side) -> impl Fn(String) -> DiffError {
 
 /// Compares two versions on a case set.
 pub fn compare(old: &Version, new: &Version, cases: &CaseSet) -> Result<Comparison, DiffError> {
-    let (od, nd) = (&old.derivation, &new.derivation);
+    let (od, nd) = (old.derivation(), new.derivation());
     let (om, nm) = (&od.model, &nd.model);
     let parameters = parameter_changes(om, nm);
     let structure = structure(od, nd);
@@ -927,11 +930,11 @@ fn default_ride(
     let grid = LogGrid::new(band, points).map_err(|e| DiffError::Cases(format!("the grid: {e}")))?;
     let mut sides = Vec::new();
     for (side, v, interp) in [(Side::Old, old, oi), (Side::New, new, ni)] {
-        let d = &v.derivation;
+        let d = v.derivation();
         let err = analysis_err(side);
-        let params = d.model.default_parameters();
+        let params = v.model.at_file_values().parameters().clone();
         let requests = response::default_requests(interp);
-        let mut backend = Planned::from_derivation(d).map_err(|e| err(format!("solver plan: {e}")))?;
+        let mut backend = v.model.planned().map_err(|e| err(format!("solver plan: {e}")))?;
         let mut by_case: Vec<BTreeMap<String, SideValue>> = Vec::new();
         for (_, road) in roads {
             for &kmh in speeds_kmh {
@@ -963,8 +966,8 @@ fn default_ride(
     let order = |d: &Derivation| d.outputs.iter().map(|o| o.name.clone()).collect::<Vec<_>>();
     Ok(pair_outputs(
         cases,
-        &order(&old.derivation),
-        &order(&new.derivation),
+        &order(old.derivation()),
+        &order(new.derivation()),
         &sides[0].1,
         &sides[1].1,
         grid,
@@ -1036,17 +1039,29 @@ fn study_for(s: &Study, d: &Derivation, side: Side) -> Result<Study, DiffError> 
         })
         .collect();
     for load in &mut t.loads {
-        let mut params = d.model.default_parameters();
-        for (name, text) in &load.overrides {
-            params.apply(&format!("{name}={text}")).map_err(|e| {
+        // The load's overrides on this side's model, through the front door's validation.
+        let origin = format!("load '{}'", load.name);
+        let overrides: Vec<Override> = load
+            .overrides
+            .iter()
+            .map(|(name, text)| Override::text(name, text, origin.clone()))
+            .collect();
+        load.params = front::parameters_at(d, &overrides).map_err(|r| match r {
+            Refusal::Overrides(errors) => {
+                let (i, e) = &errors[0];
+                let (name, text) = &load.overrides[*i];
                 DiffError::Cases(format!(
                     "the study's load '{}' sets {name} = {text}, which the {} model does not take: {e}",
                     load.name,
                     side.name()
                 ))
-            })?;
-        }
-        load.params = params;
+            }
+            Refusal::Invalid(diags) => DiffError::Cases(format!(
+                "the study's load '{}' on the {} model:\n{diags}",
+                load.name,
+                side.name()
+            )),
+        })?;
     }
     Ok(t)
 }
@@ -1055,9 +1070,8 @@ fn study_ride(old: &Version, new: &Version, s: &Study) -> Result<Ride, DiffError
     let mut sides = Vec::new();
     for (side, v) in [(Side::Old, old), (Side::New, new)] {
         let err = analysis_err(side);
-        let t = study_for(s, &v.derivation, side)?;
-        let mut backend =
-            Planned::from_derivation(&v.derivation).map_err(|e| err(format!("solver plan: {e}")))?;
+        let t = study_for(s, v.derivation(), side)?;
+        let mut backend = v.model.planned().map_err(|e| err(format!("solver plan: {e}")))?;
         let results =
             study::run_with(&t, &mut backend).map_err(|e| err(format!("study '{}': {e}", s.name)))?;
         let mut by_case: Vec<BTreeMap<String, SideValue>> = Vec::new();
@@ -1114,7 +1128,7 @@ pub fn weighted_psd(
     output: &str,
 ) -> Result<(Vec<f64>, Vec<f64>), DiffError> {
     let err = analysis_err(side);
-    let d = &version.derivation;
+    let d = version.derivation();
     let c = comparison
         .cases
         .get(case)
@@ -1137,7 +1151,10 @@ pub fn weighted_psd(
             Side::New => o.weighting.1,
         });
     let requests = [OutputRequest { index, weighting }];
-    let mut backend = Planned::from_derivation(d).map_err(|e| err(format!("solver plan: {e}")))?;
+    let mut backend = version
+        .model
+        .planned()
+        .map_err(|e| err(format!("solver plan: {e}")))?;
     let speed = response::speed_mps(c.speed_kmh).map_err(|e| DiffError::Cases(e.to_string()))?;
     let r = response::ride_response_with(
         &mut backend,
@@ -1348,7 +1365,7 @@ mod tests {
 
     fn comparison(new_aw: f64) -> Comparison {
         let quarter = concat!(env!("CARGO_MANIFEST_DIR"), "/../models/quarter_car.yaml");
-        let model = load_file(Path::new(quarter)).unwrap_or_else(|e| panic!("{e}"));
+        let model = ridegen_model_spec::spec::load_file(Path::new(quarter)).unwrap_or_else(|e| panic!("{e}"));
         let params = model.default_parameters();
         let mode = |hz| ModeSummary {
             index: 0,

@@ -19,6 +19,7 @@
 
 pub mod diff;
 pub mod engine;
+pub mod front;
 pub mod interpreted;
 pub mod number;
 pub mod output;

@@ -21,11 +21,11 @@
 
 use crate::variables::{Role, Variables};
 use nalgebra::{DMatrix, DVector};
-use ridegen_analysis::interpreted::InterpretedModel;
+use ridegen_analysis::front::{ModelFile, Refusal};
 use ridegen_analysis::simulate::{DenseStepper, Stepper};
-use ridegen_model_spec::derive::{Derivation, derive};
-use ridegen_model_spec::spec::{LoadError, Model, ParameterSet, load_file};
+use ridegen_model_spec::spec::{LoadError, Model, ParameterSet};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// The model file in the FMU's `resources/`.
 pub const MODEL_FILE: &str = "model.yaml";
@@ -69,8 +69,8 @@ struct Committed {
 
 /// An FMU instance.
 pub struct Instance {
-    model: Model,
-    derivation: Derivation,
+    /// The model file, through the front door: loaded and derived once.
+    file: Arc<ModelFile>,
     /// The variables (value references).
     pub variables: Variables,
     starts: ParameterSet,
@@ -88,7 +88,7 @@ pub struct Instance {
 }
 
 /// Reads and derives the model in `resources` and its start values, checking the token.
-fn load(resources: &Path, token: &str) -> Result<(Model, Derivation, ParameterSet), String> {
+fn load(resources: &Path, token: &str) -> Result<(Arc<ModelFile>, ParameterSet), String> {
     let model_path = resources.join(MODEL_FILE);
     let starts_path = resources.join(STARTS_FILE);
     let read = |p: &PathBuf| std::fs::read(p).map_err(|e| format!("cannot read {}: {e}", p.display()));
@@ -101,13 +101,12 @@ fn load(resources: &Path, token: &str) -> Result<(Model, Derivation, ParameterSe
             resources.display()
         ));
     }
-    let model = match load_file(&model_path) {
-        Ok(m) => m,
+    let file = match ModelFile::open(&model_path) {
+        Ok(m) => Arc::new(m),
         Err(LoadError::Invalid(d)) => return Err(d.to_string()),
         Err(e) => return Err(e.to_string()),
     };
-    let derivation = derive(&model).map_err(|d| d.to_string())?;
-    let mut params = model.default_parameters();
+    let mut params = file.model().default_parameters();
     let text = String::from_utf8(starts).map_err(|_| format!("{} is not UTF-8", starts_path.display()))?;
     for (i, line) in text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty()) {
         let bad = |m: String| format!("{}:{}: {m}", starts_path.display(), i + 1);
@@ -120,19 +119,47 @@ fn load(resources: &Path, token: &str) -> Result<(Model, Derivation, ParameterSe
             .map_err(|_| bad(format!("'{}' is not a number", value.trim())))?;
         params.set(name.trim(), value).map_err(|e| bad(e.to_string()))?;
     }
-    Ok((model, derivation, params))
+    Ok((file, params))
+}
+
+/// Where a parameter's value came from, for the validation's messages: set through FMI
+/// (differs from the start value), or the FMU's start value (differs from the model file's).
+fn origin(model: &Model, starts: &ParameterSet, params: &ParameterSet, name: &str) -> Option<String> {
+    let file_value = model.parameters.iter().find(|p| p.name == name).map(|p| p.value);
+    if params.get(name) != starts.get(name) {
+        Some(format!("fmi3SetFloat64 {name}"))
+    } else if starts.get(name) != file_value {
+        Some(format!("the start value of {name} ({STARTS_FILE})"))
+    } else {
+        None
+    }
+}
+
+/// The validation's refusal as one message (the diagnostics, located in the model file).
+fn refusal(r: Refusal) -> String {
+    match r {
+        Refusal::Invalid(d) => d.to_string(),
+        other => other.to_string(),
+    }
 }
 
 impl Instance {
     /// An instance of the FMU whose resources are in `resources`, checking the instantiation
     /// token against them.
     pub fn new(resources: &Path, token: &str) -> Result<Instance, String> {
-        let (model, derivation, starts) = load(resources, token)?;
-        let variables = Variables::of(&model, &derivation)?;
+        let (file, starts) = load(resources, token)?;
+        // The start values, validated as `--set` values are (a hand-edited start-values.txt).
+        let file = file
+            .at_values(starts.clone(), &|name| {
+                origin(file.model(), &starts, &starts, name)
+            })
+            .map_err(refusal)?
+            .file()
+            .clone();
+        let variables = Variables::of(file.model(), file.derivation())?;
         let u = vec![0.0; 2 * variables.contacts];
         Ok(Instance {
-            model,
-            derivation,
+            file,
             variables,
             params: starts.clone(),
             starts,
@@ -219,7 +246,7 @@ impl Instance {
             }
             match v.role {
                 Role::Parameter(i) => {
-                    let pname = &self.model.parameters[i].name;
+                    let pname = &self.file.model().parameters[i].name;
                     if self.params.get(pname) != Some(value) {
                         self.params
                             .set(pname, value)
@@ -302,14 +329,16 @@ impl Instance {
         if self.built.as_ref().is_some_and(|b| b.h == h) {
             return Ok(());
         }
-        let bad = self.model.non_positive_fields(&self.params);
-        if let Some((f, what, v)) = bad.first() {
-            return Err(format!(
-                "{what} '{}' at {} must be positive, but is {v}",
-                f.text, f.path
-            ));
-        }
-        let model = InterpretedModel::new(&self.derivation, &self.params).map_err(|e| e.to_string())?;
+        // The model at these values only through the front door's one validation: a value that
+        // `--set` refuses is refused here with the same message.
+        let (starts, params) = (&self.starts, &self.params);
+        let at = self
+            .file
+            .at_values(params.clone(), &|name| {
+                origin(self.file.model(), starts, params, name)
+            })
+            .map_err(refusal)?;
+        let model = at.interpreted().map_err(|e| e.to_string())?;
         let outputs: Vec<usize> = (0..self.variables.outputs).collect();
         let stepper = DenseStepper::new(&model, &outputs, h).ok_or_else(|| {
             "the mass matrix or the effective stiffness K + 2/h C + 4/h² M is not positive \
@@ -339,7 +368,7 @@ impl Instance {
             let rebuilt = self.built.is_none();
             self.build()?;
             let b = self.built.as_mut().expect("built");
-            let n = self.derivation.coordinates.len();
+            let n = self.file.derivation().coordinates.len();
             match &mut self.committed {
                 None => b.stepper.start(&self.u),
                 Some(c) => {
@@ -370,7 +399,9 @@ impl Instance {
             if let Some(k) = y.iter().position(|y| !y.is_finite()) {
                 return Err(format!(
                     "output {} is {} at t = {} s: the inputs or parameters make the response overflow",
-                    self.derivation.outputs[k].name, y[k], self.time
+                    self.file.derivation().outputs[k].name,
+                    y[k],
+                    self.time
                 ));
             }
             self.current = Some((y, b.stepper.state().to_vec()));

@@ -33,4 +33,5 @@ pub mod spec;
 pub mod suggest;
 pub mod symbolic;
 pub mod units;
+pub mod validate;
 pub mod yaml;

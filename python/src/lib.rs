@@ -23,14 +23,14 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use ridegen_analysis::engine::{Backend, all_parameters};
+use ridegen_analysis::front::{ModelAt, ModelFile, Override, Refusal};
 use ridegen_analysis::interpreted::InterpretedModel;
 use ridegen_analysis::planned::{Planned, PlannedModel};
 use ridegen_analysis::response::{self, ContactTransfers, LogGrid, OutputRequest};
 use ridegen_analysis::simulate::{self, RoadInput};
 use ridegen_analysis::study as studies;
-use ridegen_model_spec::derive::{CONDITIONING_HZ, Derivation, derive};
 use ridegen_model_spec::diagnostics::{Diagnostics, Severity};
-use ridegen_model_spec::spec::{LoadError, ParameterSet, load_file};
+use ridegen_model_spec::spec::LoadError;
 use ridegen_model_spec::suggest::did_you_mean;
 use ridegen_runtime::metrics::Band;
 use ridegen_runtime::road::{RoadClass, RoadProfile};
@@ -194,22 +194,23 @@ fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> Outcome<T> + Send) -> P
     py.detach(f).map_err(|e| e.into_py(py))
 }
 
-/// A value for `set=`: a number (SI) or a string with a unit (`"400 N/mm"`).
-enum SetValue {
-    Si(f64),
-    Text(String),
-}
-
-impl SetValue {
-    fn describe(&self, name: &str) -> String {
-        match self {
-            SetValue::Si(v) => format!("{name}={v}"),
-            SetValue::Text(t) => format!("{name}={t}"),
-        }
+/// A value for `set=`: a number (SI) or a string with a unit (`"400 N/mm"`), as the front
+/// door's typed override, its origin worded as Python wrote it (`set={'k_1': 1e200}`).
+fn set_override(name: String, value: Bound<'_, PyAny>) -> PyResult<Override> {
+    if let Ok(text) = value.extract::<String>() {
+        let origin = format!("set={{'{name}': '{text}'}}");
+        Ok(Override::text(&name, &text, origin))
+    } else if let Ok(x) = value.extract::<f64>() {
+        let origin = format!("set={{'{name}': {x:?}}}");
+        Ok(Override::si(&name, x, origin))
+    } else {
+        Err(PyValueError::new_err(format!(
+            "set={{'{name}': …}}: the value must be a number (SI) or a string with a unit, e.g. '400 N/mm'"
+        )))
     }
 }
 
-fn read_set(set: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<(String, SetValue)>> {
+fn read_set(set: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<Override>> {
     let Some(set) = set else {
         return Ok(Vec::new());
     };
@@ -218,83 +219,29 @@ fn read_set(set: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<(String, SetValue)>
         let name: String = k
             .extract()
             .map_err(|_| PyValueError::new_err("set=: parameter names must be strings"))?;
-        let value = if let Ok(text) = v.extract::<String>() {
-            SetValue::Text(text)
-        } else if let Ok(x) = v.extract::<f64>() {
-            SetValue::Si(x)
-        } else {
-            return Err(PyValueError::new_err(format!(
-                "set={{'{name}': …}}: the value must be a number (SI) or a string with a unit, e.g. '400 N/mm'"
-            )));
-        };
-        out.push((name, value));
+        out.push(set_override(name, v)?);
     }
     Ok(out)
 }
 
-/// Load, derive, apply `set`, check the values as the command line's `--set` does.
-fn prepare(path: &Path, set: &[(String, SetValue)]) -> Outcome<(Derivation, ParameterSet, Vec<Diagnostic>)> {
+/// The model file through the front door (load and derive once), at the `set` values through
+/// its one validation: the command line's `--set` checks, with the same messages.
+fn prepare(path: &Path, set: &[Override]) -> Outcome<(ModelAt, Vec<Diagnostic>)> {
     let file = path.display().to_string();
-    let model = match load_file(path) {
-        Ok(m) => m,
+    let model = match ModelFile::open(path) {
+        Ok(m) => Arc::new(m),
         Err(LoadError::Invalid(d)) => return Err(diagnostics(&d)),
         Err(e) => return Err(Failure::model(&file, e.to_string().trim_start_matches("error: "))),
     };
-    let warnings = model.warnings.iter().map(located).collect();
-    let derivation = derive(&model).map_err(|d| diagnostics(&d))?;
-    let mut params = model.default_parameters();
-    for (name, value) in set {
-        let applied = match value {
-            SetValue::Si(v) => params.set(name, *v),
-            SetValue::Text(t) => params.apply(&format!("{name}={t}")),
-        };
-        applied.map_err(|e| Failure::model(&file, format!("set {}: {e}", value.describe(name))))?;
-    }
-    let bad = model.non_positive_fields(&params);
-    if !bad.is_empty() {
-        let lines: Vec<String> = bad
-            .iter()
-            .map(|(f, what, v)| format!("{what} '{}' at {} must be positive, but is {v}", f.text, f.path))
-            .collect();
-        return Err(Failure::model(
-            &file,
-            format!("with the set values: {}", lines.join("; ")),
-        ));
-    }
-    if !set.is_empty() {
-        // What `check` evaluates at the file's values, at these (as the CLI's `--set`).
-        let diags = derivation.check_values(&params, "the set values");
-        let errors: Vec<&str> = diags
-            .iter()
-            .filter(|d| d.severity == ridegen_model_spec::diagnostics::Severity::Error)
-            .map(|d| d.message.as_str())
-            .collect();
-        if !errors.is_empty() {
-            return Err(Failure::model(
-                &file,
-                format!("with the set values: {}", errors.join("; ")),
-            ));
+    let warnings = model.warnings().iter().map(located).collect();
+    let at = model.at(set).map_err(|r| match r {
+        Refusal::Overrides(errors) => {
+            let (i, e) = &errors[0];
+            Failure::model(&file, format!("{}: {e}", set[*i].origin))
         }
-        let found = derivation
-            .degeneracies(&params, &CONDITIONING_HZ)
-            .map_err(|e| Failure::model(&file, format!("with the set values: {e}")))?;
-        if !found.is_empty() {
-            let origin = |p: &str| {
-                set.iter()
-                    .find(|(n, _)| n == p)
-                    .map_or_else(String::new, |(n, v)| format!(" (set {})", v.describe(n)))
-            };
-            let lines: Vec<String> = found.iter().map(|g| g.describe(&derivation, &origin)).collect();
-            return Err(Failure::model(
-                &file,
-                format!(
-                    "with the set values: {} (the values are too far apart for double precision; no analysis would be meaningful)",
-                    lines.join("; ")
-                ),
-            ));
-        }
-    }
-    Ok((derivation, params, warnings))
+        Refusal::Invalid(d) => diagnostics(&d),
+    })?;
+    Ok((at, warnings))
 }
 
 /// A derived model at one parameter set (`ridegen.load`).
@@ -302,8 +249,9 @@ fn prepare(path: &Path, set: &[(String, SetValue)]) -> Outcome<(Derivation, Para
 struct PyModel {
     file: String,
     warnings: Vec<Diagnostic>,
-    derivation: Derivation,
-    params: ParameterSet,
+    /// The model at its validated parameter set.
+    at: ModelAt,
+    /// The file's shared run-time plan.
     plan: Arc<PlannedModel>,
 }
 
@@ -336,7 +284,7 @@ fn road_dict<'py>(py: Python<'py>, spec: &str, road: &RoadProfile) -> PyResult<B
 
 impl PyModel {
     fn model(&self) -> Outcome<InterpretedModel<'_>> {
-        InterpretedModel::new(&self.derivation, &self.params).map_err(|e| Failure::model(&self.file, e))
+        self.at.interpreted().map_err(|e| Failure::model(&self.file, e))
     }
 
     /// The outputs with their default weightings, then `weighting` overrides
@@ -346,7 +294,13 @@ impl PyModel {
         weighting: &[(String, Option<String>)],
         only: Option<&[String]>,
     ) -> Outcome<Vec<OutputRequest>> {
-        let names: Vec<&str> = self.derivation.outputs.iter().map(|o| o.name.as_str()).collect();
+        let names: Vec<&str> = self
+            .at
+            .derivation()
+            .outputs
+            .iter()
+            .map(|o| o.name.as_str())
+            .collect();
         let index = |name: &str, what: &str| {
             names.iter().position(|n| *n == name).ok_or_else(|| {
                 let hint = did_you_mean(name, names.iter().copied())
@@ -356,7 +310,8 @@ impl PyModel {
             })
         };
         let mut reqs: Vec<OutputRequest> = self
-            .derivation
+            .at
+            .derivation()
             .outputs
             .iter()
             .enumerate()
@@ -463,7 +418,7 @@ impl PyModel {
     /// The model's name.
     #[getter]
     fn name(&self) -> &str {
-        &self.derivation.model.name
+        &self.at.derivation().model.name
     }
 
     /// The file it was loaded from, as given.
@@ -481,7 +436,8 @@ impl PyModel {
     /// Generalised coordinates, in declared order (the rows of M, C, K).
     #[getter]
     fn coordinates(&self) -> Vec<String> {
-        self.derivation
+        self.at
+            .derivation()
             .coordinates
             .iter()
             .map(|c| c.name.clone())
@@ -491,30 +447,41 @@ impl PyModel {
     /// Road inputs (one per tire contact), in order (the columns of Kq, Cq).
     #[getter]
     fn inputs(&self) -> Vec<String> {
-        self.derivation.inputs.iter().map(|c| c.name.clone()).collect()
+        self.at
+            .derivation()
+            .inputs
+            .iter()
+            .map(|c| c.name.clone())
+            .collect()
     }
 
     /// Output names, in order.
     #[getter]
     fn outputs(&self) -> Vec<String> {
-        self.derivation.outputs.iter().map(|o| o.name.clone()).collect()
+        self.at
+            .derivation()
+            .outputs
+            .iter()
+            .map(|o| o.name.clone())
+            .collect()
     }
 
     /// Every parameter's value at this parameter set, SI.
     #[getter]
     fn parameters(&self) -> Vec<(String, f64)> {
-        self.params
+        self.at
+            .parameters()
             .names()
             .iter()
             .cloned()
-            .zip(self.params.values().iter().copied())
+            .zip(self.at.parameters().values().iter().copied())
             .collect()
     }
 
     /// Each contact's distance behind the front contact, m (the wheelbase delays).
     #[getter]
     fn input_offsets_m<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
-        let c = response::contact_offsets(&self.derivation.model, &self.params)
+        let c = response::contact_offsets(&self.at.derivation().model, self.at.parameters())
             .map_err(|e| Failure::model(&self.file, e).into_py(py))?;
         Ok(Array1::from_iter(c.into_iter().map(|(_, d)| d)).into_pyarray(py))
     }
@@ -650,8 +617,8 @@ impl PyModel {
             let mut backend = Planned::new(self.plan.clone());
             response::ride_response_with(
                 &mut backend,
-                &self.derivation,
-                &self.params,
+                self.at.derivation(),
+                self.at.parameters(),
                 &reqs,
                 &profile,
                 v,
@@ -700,7 +667,10 @@ impl PyModel {
                 &copied
             }
         };
-        let (o, r) = (self.derivation.outputs.len(), self.derivation.inputs.len());
+        let (o, r) = (
+            self.at.derivation().outputs.len(),
+            self.at.derivation().inputs.len(),
+        );
         let data = detached(py, || {
             if let Some(bad) = f.iter().find(|x| !(x.is_finite() && **x >= 0.0)) {
                 return Err(Failure::value(format!(
@@ -710,7 +680,7 @@ impl PyModel {
             let tracked: Vec<usize> = (0..o).collect();
             let mut backend = Planned::new(self.plan.clone());
             backend
-                .prepare(&all_parameters(&self.params), &tracked)
+                .prepare(&all_parameters(self.at.parameters()), &tracked)
                 .map_err(|e| Failure::model(&self.file, e))?;
             let t = ContactTransfers::compute_with(&mut backend, &tracked, r, f)
                 .map_err(|e| Failure::model(&self.file, e))?;
@@ -753,7 +723,7 @@ impl PyModel {
             .map(|a| float_array(a, "elevation_rate"))
             .transpose()?;
         let weighting = read_weighting(weighting)?;
-        let r = self.derivation.inputs.len();
+        let r = self.at.derivation().inputs.len();
         let z = columns(&elevation, "elevation", r)?;
         let zd = match &elevation_rate {
             Some(a) => {
@@ -777,7 +747,7 @@ impl PyModel {
             let reqs = self.requests(&weighting, outputs.as_deref())?;
             simulate::check_rate(&reqs, rate_hz).map_err(|e| Failure::value(format!("rate_hz: {e}")))?;
             let zd = zd.unwrap_or_else(|| z.iter().map(|s| gradient(s, rate_hz)).collect());
-            let contacts = response::contact_offsets(&self.derivation.model, &self.params)
+            let contacts = response::contact_offsets(&self.at.derivation().model, self.at.parameters())
                 .map_err(|e| Failure::model(&self.file, e))?;
             let road = RoadInput::from_histories(contacts, z, zd, rate_hz).map_err(Failure::value)?;
             let model = self.model()?;
@@ -814,11 +784,11 @@ impl PyModel {
     fn __repr__(&self) -> String {
         format!(
             "<ridegen.Model '{}' from {}: {} coordinates, {} inputs, {} outputs>",
-            self.derivation.model.name,
+            self.at.derivation().model.name,
             self.file,
-            self.derivation.coordinates.len(),
-            self.derivation.inputs.len(),
-            self.derivation.outputs.len()
+            self.at.derivation().coordinates.len(),
+            self.at.derivation().inputs.len(),
+            self.at.derivation().outputs.len()
         )
     }
 }
@@ -830,16 +800,17 @@ impl PyModel {
 fn load(py: Python<'_>, path: PathBuf, set: Option<&Bound<'_, PyDict>>) -> PyResult<PyModel> {
     let set = read_set(set)?;
     let model = detached(py, || {
-        let (derivation, params, warnings) = prepare(&path, &set)?;
+        let (at, warnings) = prepare(&path, &set)?;
         let file = path.display().to_string();
-        let plan = PlannedModel::new(&derivation)
+        let plan = at
+            .file()
+            .plan()
             .map_err(|e| Failure::model(&file, format!("the model's solver plan cannot be built: {e}")))?;
         Ok(PyModel {
             file,
             warnings,
-            derivation,
-            params,
-            plan: Arc::new(plan),
+            at,
+            plan,
         })
     })?;
     // The model's warnings (usable, but suspicious), as the command line prints them.

@@ -116,7 +116,7 @@ pub fn diff_command(args: &DiffArgs) -> Result<(), Reported> {
     let old = diff::read_version(&args.old, Side::Old).map_err(|e| side_error(e, json, specs))?;
     let new = diff::read_version(&args.new, Side::New).map_err(|e| side_error(e, json, specs))?;
     for (side, v) in [(Side::Old, &old), (Side::New, &new)] {
-        for w in &v.derivation.model.warnings {
+        for w in &v.derivation().model.warnings {
             eprintln!("({} model) {w}", side.name());
         }
     }
@@ -177,7 +177,7 @@ fn write_plot(old: &Version, new: &Version, c: &diff::Comparison, path: &Path) -
     // The first output of the old model that both compare (the driver seat in the bundled
     // models).
     let Some(output) = old
-        .derivation
+        .derivation()
         .outputs
         .iter()
         .map(|o| o.name.as_str())

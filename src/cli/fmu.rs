@@ -105,9 +105,10 @@ pub fn fmu_command(
             )));
         }
     }
-    let (model, derivation, params) = prepare(args)?;
+    let at = prepare(args)?;
+    let (model, derivation, params) = (at.model(), at.derivation(), at.parameters());
     // The model must be steppable at the start values: the same evaluation the FMU makes.
-    let numeric = ridegen_analysis::interpreted::InterpretedModel::new(&derivation, &params).map_err(fail)?;
+    let numeric = at.interpreted().map_err(fail)?;
     ridegen_analysis::simulate::DenseStepper::new(&numeric, &[], experiment.step).ok_or_else(|| {
         fail(format!(
             "the model cannot be stepped at --step {}: M or the effective stiffness is not positive definite",
@@ -115,10 +116,10 @@ pub fn fmu_command(
         ))
     })?;
     let library = locate_library(binary)?;
-    let variables = Variables::of(&model, &derivation).map_err(fail)?;
+    let variables = Variables::of(model, derivation).map_err(fail)?;
     let yaml =
         std::fs::read(&args.model).map_err(|e| fail(format!("cannot read {}: {e}", args.model.display())))?;
-    let starts = description::start_values(&params);
+    let starts = description::start_values(params);
     let token = description::instantiation_token(&yaml, starts.as_bytes());
     let identifier = description::model_identifier(&model.name);
     let options = Options {
@@ -131,7 +132,7 @@ pub fn fmu_command(
         &model.name,
         model.description.as_deref(),
         &variables,
-        &params,
+        params,
         &options,
     );
     let lib_bytes = std::fs::read(&library)

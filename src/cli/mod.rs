@@ -12,12 +12,12 @@ mod ride;
 mod variation;
 
 use clap::{Parser, Subcommand, ValueEnum};
-use ridegen_analysis::interpreted::InterpretedModel;
-use ridegen_model_spec::derive::{Derivation, derive};
+use ridegen_analysis::front::{ModelAt, ModelFile, Override, Refusal};
 use ridegen_model_spec::diagnostics::Diagnostics;
-use ridegen_model_spec::spec::{LoadError, Model, ParameterSet, load_file};
+use ridegen_model_spec::spec::LoadError;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -445,106 +445,54 @@ fn no_latex(args: &ModelArgs, command: &str) -> Result<(), Reported> {
     Ok(())
 }
 
-/// Loads, derives and applies --set overrides.
-fn prepare(args: &ModelArgs) -> Result<(Model, Derivation, ParameterSet), Reported> {
-    let model = match load_file(&args.model) {
-        Ok(m) => m,
-        Err(LoadError::Invalid(d)) => return Err(report_diagnostics(&d, args.format)),
+/// Opens a model file through the front door (load and derive once), printing its warnings.
+fn open(path: &std::path::Path, format: Format) -> Result<Arc<ModelFile>, Reported> {
+    let file = match ModelFile::open(path) {
+        Ok(f) => f,
+        Err(LoadError::Invalid(d)) => return Err(report_diagnostics(&d, format)),
         Err(e) => return Err(fail(e.to_string().trim_start_matches("error: "))),
     };
-    for w in &model.warnings {
+    for w in file.warnings() {
         eprintln!("{w}");
     }
-    let derivation = derive(&model).map_err(|d| report_diagnostics(&d, args.format))?;
-    let mut params = model.default_parameters();
-    for s in &args.set {
-        params.apply(s).map_err(|e| fail(format!("--set {s}: {e}")))?;
-    }
-    let bad = model.non_positive_fields(&params);
-    if !bad.is_empty() {
-        let lines: Vec<String> = bad
-            .iter()
-            .map(|(f, what, v)| format!("{what} '{}' at {} must be positive, but is {v}", f.text, f.path))
-            .collect();
-        return Err(fail(format!("with the --set values: {}", lines.join("; "))));
-    }
-    if !args.set.is_empty() {
-        // What `check` evaluates at the file's values, at these: finite entries within the
-        // solvers' range, the time-domain laws; then the conditioning.
-        let diags = derivation.check_values(&params, "the --set values");
-        let errors: Vec<&str> = diags
-            .iter()
-            .filter(|d| d.severity == ridegen_model_spec::diagnostics::Severity::Error)
-            .map(|d| d.message.as_str())
-            .collect();
-        if !errors.is_empty() {
-            let flags: Vec<&str> = args.set.iter().map(String::as_str).collect();
-            return Err(fail(format!(
-                "with --set {}: {}",
-                flags.join(", --set "),
-                errors.join("; ")
-            )));
-        }
-        conditioning(&derivation, &params, &args.set)?;
-    }
-    Ok((model, derivation, params))
+    Ok(Arc::new(file))
 }
 
-use ridegen_model_spec::derive::CONDITIONING_HZ;
-
-/// With `--set` values, the matrices must still be usable: a value that makes the stiffness or
-/// dynamic stiffness ill-conditioned (or a mechanism) is an error naming the `--set` flags of
-/// the parameters involved, before any analysis reports a singular matrix.
-fn conditioning(derivation: &Derivation, params: &ParameterSet, set: &[String]) -> Result<(), Reported> {
-    let origin = |p: &str| {
-        set.iter()
-            .find(|s| s.split_once('=').is_some_and(|(n, _)| n.trim() == p))
-            .map_or_else(String::new, |s| format!(" (--set {s})"))
-    };
-    let found = match derivation.degeneracies(params, &CONDITIONING_HZ) {
-        Ok(found) => found,
-        Err(e) => return Err(fail(format!("with the --set values: {e}"))),
-    };
-    if found.is_empty() {
-        return Ok(());
-    }
-    let lines: Vec<String> = found.iter().map(|g| g.describe(derivation, &origin)).collect();
-    let flags: Vec<String> = found
+/// The model at the `--set` values, through the front door's one validation: a value no
+/// analysis could use is refused with located diagnostics naming the `--set` flag.
+fn prepare(args: &ModelArgs) -> Result<ModelAt, Reported> {
+    let file = open(&args.model, args.format)?;
+    let overrides = args
+        .set
         .iter()
-        .flat_map(|g| g.parameters())
-        .filter_map(|p| {
-            let o = origin(&p);
-            (!o.is_empty()).then(|| o.trim().trim_matches(['(', ')']).to_string())
-        })
-        .fold(Vec::new(), |mut acc, f| {
-            if !acc.contains(&f) {
-                acc.push(f);
-            }
-            acc
-        });
-    let cause = if flags.is_empty() {
-        "with the --set values".to_string()
-    } else {
-        format!("with {}", flags.join(", "))
-    };
-    Err(fail(format!(
-        "{cause}: {} (the values are too far apart for double precision; no analysis would be meaningful)",
-        lines.join("; ")
-    )))
+        .map(|s| Override::assignment(s).map_err(|e| fail(format!("--set {s}: {e}"))))
+        .collect::<Result<Vec<_>, _>>()?;
+    file.at(&overrides).map_err(|r| match r {
+        Refusal::Overrides(errors) => {
+            let lines: Vec<String> = errors
+                .iter()
+                .map(|(i, e)| format!("--set {}: {e}", args.set[*i]))
+                .collect();
+            fail(lines.join("\nerror: "))
+        }
+        Refusal::Invalid(d) => report_diagnostics(&d, args.format),
+    })
 }
 
 fn check(args: &ModelArgs) -> Result<(), Reported> {
     no_latex(args, "check")?;
-    let (model, derivation, _) = prepare(args)?;
+    let at = prepare(args)?;
+    let (model, derivation) = (at.model(), at.derivation());
     match args.format {
-        Format::Json => emit(&format!("{}\n", render::check_json(&model, &derivation)))?,
-        _ => emit(&render::check_text(&model, &derivation))?,
+        Format::Json => emit(&format!("{}\n", render::check_json(model, derivation)))?,
+        _ => emit(&render::check_text(model, derivation))?,
     }
     Ok(())
 }
 
 fn matrices(args: &ModelArgs, symbolic: bool) -> Result<(), Reported> {
-    let (_, derivation, params) = prepare(args)?;
+    let at = prepare(args)?;
+    let (derivation, params) = (at.derivation(), at.parameters());
     if symbolic {
         if !args.set.is_empty() {
             eprintln!("note: --set has no effect with --symbolic");
@@ -552,14 +500,14 @@ fn matrices(args: &ModelArgs, symbolic: bool) -> Result<(), Reported> {
         match args.format {
             Format::Text => emit(&derivation.symbolic_text())?,
             Format::Latex => emit(&derivation.symbolic_latex())?,
-            Format::Json => emit(&format!("{}\n", render::symbolic_json(&derivation)))?,
+            Format::Json => emit(&format!("{}\n", render::symbolic_json(derivation)))?,
         }
         return Ok(());
     }
-    let numeric = InterpretedModel::new(&derivation, &params).map_err(fail)?;
+    let numeric = at.interpreted().map_err(fail)?;
     match args.format {
         Format::Text => emit(&render::matrices_text(&numeric))?,
-        Format::Json => emit(&format!("{}\n", render::matrices_json(&numeric, &params)))?,
+        Format::Json => emit(&format!("{}\n", render::matrices_json(&numeric, params)))?,
         Format::Latex => emit(&render::matrices_latex(&numeric))?,
     }
     Ok(())
@@ -567,24 +515,24 @@ fn matrices(args: &ModelArgs, symbolic: bool) -> Result<(), Reported> {
 
 fn modes(args: &ModelArgs) -> Result<(), Reported> {
     no_latex(args, "modes")?;
-    let (_, derivation, params) = prepare(args)?;
-    let numeric = InterpretedModel::new(&derivation, &params).map_err(fail)?;
+    let at = prepare(args)?;
+    let numeric = at.interpreted().map_err(fail)?;
     let modes = numeric.modes().map_err(fail)?;
     match args.format {
-        Format::Json => emit(&format!("{}\n", render::modes_json(&derivation, &modes)))?,
-        _ => emit(&render::modes_text(&derivation, &modes))?,
+        Format::Json => emit(&format!("{}\n", render::modes_json(at.derivation(), &modes)))?,
+        _ => emit(&render::modes_text(at.derivation(), &modes))?,
     }
     Ok(())
 }
 
 fn statics(args: &ModelArgs) -> Result<(), Reported> {
     no_latex(args, "static")?;
-    let (_, derivation, params) = prepare(args)?;
-    let numeric = InterpretedModel::new(&derivation, &params).map_err(fail)?;
+    let at = prepare(args)?;
+    let numeric = at.interpreted().map_err(fail)?;
     let eq = numeric.static_equilibrium().map_err(fail)?;
     match args.format {
         Format::Json => emit(&format!("{}\n", render::static_json(&eq)))?,
-        _ => emit(&render::static_text(&derivation, &eq))?,
+        _ => emit(&render::static_text(at.derivation(), &eq))?,
     }
     Ok(())
 }
@@ -596,22 +544,21 @@ fn card(args: &ModelArgs) -> Result<(), Reported> {
             "card is a text report; for JSON use `modes`, `static` and `response --format json`",
         ));
     }
-    let (_, derivation, params) = prepare(args)?;
-    let numeric = InterpretedModel::new(&derivation, &params).map_err(fail)?;
+    let at = prepare(args)?;
+    let numeric = at.interpreted().map_err(fail)?;
     let modes = numeric.modes().map_err(fail)?;
-    emit(&ridegen_cli::report::card::review_card(&numeric, &params, &modes).map_err(fail)?)
+    emit(&ridegen_cli::report::card::review_card(&numeric, at.parameters(), &modes).map_err(fail)?)
 }
 
 fn generate(path: &std::path::Path, type_name: Option<&str>) -> Result<(), Reported> {
-    let model = match load_file(path) {
-        Ok(m) => m,
-        Err(LoadError::Invalid(d)) => return Err(report_diagnostics(&d, Format::Text)),
-        Err(e) => return Err(fail(e.to_string().trim_start_matches("error: "))),
-    };
-    let derivation = derive(&model).map_err(|d| report_diagnostics(&d, Format::Text))?;
-    let name = type_name.map_or_else(|| ridegen_codegen::type_name_for(&model.name), str::to_string);
-    let code = ridegen_codegen::generate_pretty(&derivation, &name, &ridegen_codegen::Options::default())
-        .map_err(fail)?;
+    let file = open(path, Format::Text)?;
+    let name = type_name.map_or_else(
+        || ridegen_codegen::type_name_for(&file.model().name),
+        str::to_string,
+    );
+    let code =
+        ridegen_codegen::generate_pretty(file.derivation(), &name, &ridegen_codegen::Options::default())
+            .map_err(fail)?;
     emit(&code)?;
     Ok(())
 }

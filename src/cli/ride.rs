@@ -4,7 +4,6 @@ use super::{Format, ModelArgs, Reported, emit, fail, prepare};
 use ridegen::runtime::road::{RoadClass, RoadProfile};
 use ridegen::runtime::weighting::Weighting;
 use ridegen_analysis::interpreted::InterpretedModel;
-use ridegen_analysis::planned::Planned;
 use ridegen_analysis::response::{self, LogGrid, OutputRequest, RideResponse};
 use ridegen_analysis::simulate::{self, Simulation, SimulationSettings};
 use ridegen_analysis::study;
@@ -183,16 +182,17 @@ pub fn response(
     let grid = LogGrid::new(band, points).map_err(|e| fail(format!("--points: {e}")))?;
     response::road_band_at_speed(&profile, v, band)
         .map_err(|e| fail(format!("--speed {}: {e}", road.speed)))?;
-    let (_, derivation, params) = prepare(args)?;
-    let model = InterpretedModel::new(&derivation, &params).map_err(fail)?;
+    let at = prepare(args)?;
+    let (derivation, params) = (at.derivation(), at.parameters());
+    let model = at.interpreted().map_err(fail)?;
     let reqs = requests(&model, &road.weighting)?;
     // The model's run-time plan: the solver the code generator would emit for it.
-    let mut backend = Planned::from_derivation(&derivation).map_err(fail)?;
-    let two = tracks(&derivation, &params, road.coherence.as_deref(), road.track_width)?;
+    let mut backend = at.planned().map_err(fail)?;
+    let two = tracks(derivation, params, road.coherence.as_deref(), road.track_width)?;
     let resp = response::ride_response_on_tracks(
         &mut backend,
-        &derivation,
-        &params,
+        derivation,
+        params,
         &reqs,
         &profile,
         v,
@@ -200,14 +200,14 @@ pub fn response(
         two.as_ref(),
     )
     .map_err(fail)?;
-    let totals = response::vibration_totals(&derivation, &|name| {
+    let totals = response::vibration_totals(derivation, &|name| {
         resp.outputs
             .iter()
             .find(|o| o.name == name)
             .map(|o| o.weighted_rms)
     });
     if let Some(path) = plot_path {
-        plot::write_figure_to(&response_figure(&derivation, &resp, road), path).map_err(fail)?;
+        plot::write_figure_to(&response_figure(derivation, &resp, road), path).map_err(fail)?;
     }
     match args.format {
         Format::Json => {
@@ -230,7 +230,7 @@ pub fn response(
         _ => emit(&format!(
             "{}{}{}",
             tracks_text(two.as_ref()),
-            response_text(&derivation, &resp, road),
+            response_text(derivation, &resp, road),
             totals_text(&totals)
         ))?,
     }
@@ -459,10 +459,11 @@ pub fn simulate(
             "--lead-in: must be a non-negative finite number of seconds, got {lead_in}"
         )));
     }
-    let (spec, derivation, params) = prepare(args)?;
-    let model = InterpretedModel::new(&derivation, &params).map_err(fail)?;
+    let at = prepare(args)?;
+    let (spec, derivation, params) = (at.model(), at.derivation(), at.parameters());
+    let model = at.interpreted().map_err(fail)?;
     let mut reqs = requests(&model, &road.weighting)?;
-    select_outputs(&derivation, only, &mut reqs)?;
+    select_outputs(derivation, only, &mut reqs)?;
     simulate::check_rate(&reqs, rate).map_err(|e| fail(format!("--rate: {e}")))?;
     let settings = SimulationSettings {
         road: profile,
@@ -472,13 +473,13 @@ pub fn simulate(
         seed,
         lead_in_s: lead_in,
     };
-    let two = tracks(&derivation, &params, road.coherence.as_deref(), road.track_width)?;
+    let two = tracks(derivation, params, road.coherence.as_deref(), road.track_width)?;
     let result = match &two {
-        None => simulate::simulate(&model, &params, &reqs, &settings),
+        None => simulate::simulate(&model, params, &reqs, &settings),
         Some(t) => {
             let lead = (lead_in * rate).round() as usize;
             let samples = lead + ((duration * rate).round() as usize).max(1);
-            two_track::road_input(&model, &params, &profile, t, v, rate, samples, seed)
+            two_track::road_input(&model, params, &profile, t, v, rate, samples, seed)
                 .map_err(|e| {
                     simulate::SimulateError::Road(format!(
                         "--speed {} --rate {rate} --duration {duration}: {e}",
@@ -532,7 +533,7 @@ pub fn simulate(
         }
         e => fail(e),
     })?;
-    let totals = response::vibration_totals(&derivation, &|name| {
+    let totals = response::vibration_totals(derivation, &|name| {
         sim.outputs.iter().find(|o| o.name == name).map(|o| o.metrics.a_w)
     });
     if let Some(out) = out {
@@ -559,7 +560,7 @@ pub fn simulate(
         }
         _ => emit(&format!(
             "{}{}",
-            simulate_text(&derivation, &sim, Some(road), duration, rate, seed, out),
+            simulate_text(derivation, &sim, Some(road), duration, rate, seed, out),
             totals_text(&totals)
         ))?,
     }
@@ -1026,19 +1027,20 @@ pub fn simulate_on_input(
         ridegen_analysis::output::check_output(out, &[&args.model, input])
             .map_err(|e| fail(format!("--out: {e}")))?;
     }
-    let (_, derivation, params) = prepare(args)?;
-    let model = InterpretedModel::new(&derivation, &params).map_err(fail)?;
+    let at = prepare(args)?;
+    let (derivation, params) = (at.derivation(), at.parameters());
+    let model = at.interpreted().map_err(fail)?;
     let mut reqs = requests(&model, weighting)?;
-    select_outputs(&derivation, only, &mut reqs)?;
+    select_outputs(derivation, only, &mut reqs)?;
     simulate::check_rate(&reqs, rate).map_err(|e| fail(format!("--rate: {e}")))?;
-    let contacts = response::contact_offsets(&derivation.model, &params).map_err(fail)?;
+    let contacts = response::contact_offsets(&derivation.model, params).map_err(fail)?;
     let (elevation, velocity) = read_road_input(input, &contacts, rate).map_err(|e| match e {
         RoadInputError::Located(d) => super::report_diagnostics(&d, args.format),
         RoadInputError::Io(message) => fail(message),
     })?;
     let road = simulate::RoadInput::from_histories(contacts, elevation, velocity, rate)
         .map_err(|e| fail(format!("--road-input {}: {e}", input.display())))?;
-    report_on_input(args, &derivation, &model, &reqs, &road, input, rate, out)
+    report_on_input(args, derivation, &model, &reqs, &road, input, rate, out)
 }
 
 /// `simulate --road-profile`: the model driven at `speed_kmh` over a measured two-track
@@ -1059,10 +1061,11 @@ pub fn simulate_on_profile(
             .map_err(|e| fail(format!("--out: {e}")))?;
     }
     let v = parse_speed(speed_kmh)?;
-    let (_, derivation, params) = prepare(args)?;
-    let model = InterpretedModel::new(&derivation, &params).map_err(fail)?;
+    let at = prepare(args)?;
+    let (derivation, params) = (at.derivation(), at.parameters());
+    let model = at.interpreted().map_err(fail)?;
     let mut reqs = requests(&model, weighting)?;
-    select_outputs(&derivation, only, &mut reqs)?;
+    select_outputs(derivation, only, &mut reqs)?;
     simulate::check_rate(&reqs, rate).map_err(|e| fail(format!("--rate: {e}")))?;
     if !two_track::has_two_tracks(&derivation.model) {
         return Err(fail(format!(
@@ -1074,9 +1077,9 @@ pub fn simulate_on_profile(
         .map_err(|e| fail(format!("cannot read {}: {e}", profile.display())))?;
     let tracks = two_track::MeasuredTracks::parse_csv(&text)
         .map_err(|e| fail(format!("--road-profile {}: {e}", profile.display())))?;
-    let road = two_track::measured_road_input(&model, &params, &tracks, v, rate)
+    let road = two_track::measured_road_input(&model, params, &tracks, v, rate)
         .map_err(|e| fail(format!("--road-profile {}: {e}", profile.display())))?;
-    report_on_input(args, &derivation, &model, &reqs, &road, profile, rate, out)
+    report_on_input(args, derivation, &model, &reqs, &road, profile, rate, out)
 }
 
 /// Simulates on a given road input (`input` names it in the report) and reports.

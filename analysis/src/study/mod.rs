@@ -40,6 +40,7 @@ pub mod time_domain;
 
 pub use run::{StudyResults, analyse_loads, run, run_with};
 
+use crate::front::{Override, Refusal};
 use ridegen_model_spec::derive::{Derivation, derive};
 use ridegen_model_spec::diagnostics::{Diagnostic, Diagnostics, Severity};
 use ridegen_model_spec::reader::{Map, Reader, is_identifier, join, suggestion};
@@ -485,7 +486,7 @@ pub(crate) fn read_base(r: &mut Reader, top: &Map, path: &Path) -> Base {
         }
     }
     let loads = match (&model, top.get("loads")) {
-        (Some((_, m, d)), Some(n)) => read_loads(r, m, d, n),
+        (Some((_, _, d)), Some(n)) => read_loads(r, d, n),
         _ => Vec::new(),
     };
 
@@ -787,7 +788,7 @@ fn read_roads(r: &mut Reader, node: &Node) -> Vec<StudyRoad> {
     out
 }
 
-fn read_loads(r: &mut Reader, model: &Model, d: &Derivation, node: &Node) -> Vec<StudyLoad> {
+fn read_loads(r: &mut Reader, d: &Derivation, node: &Node) -> Vec<StudyLoad> {
     let entries = r.named(node, "loads", "load");
     if lists_nothing(node) {
         r.error(
@@ -807,10 +808,13 @@ fn read_loads(r: &mut Reader, model: &Model, d: &Derivation, node: &Node) -> Vec
             .get("label")
             .and_then(|n| r.string(n, &join(&path, "label")));
         let note = fields.get("note").and_then(|n| r.string(n, &join(&path, "note")));
-        let mut params = model.default_parameters();
-        let mut overrides = Vec::new();
+        // Every override read first (each problem at its key), then applied and validated
+        // through the front door, as `--set` is: a refusal is located at this load's `set:`.
+        let mut overrides: Vec<(String, String)> = Vec::new();
+        let mut positions = Vec::new();
         let mut ok = true;
-        if let Some(set) = fields.get("set") {
+        let set = fields.get("set");
+        if let Some(set) = set {
             let set_path = join(&path, "set");
             if let Some(items) = r.entries(set, &set_path) {
                 for (pk, pv) in items.iter() {
@@ -819,61 +823,69 @@ fn read_loads(r: &mut Reader, model: &Model, d: &Derivation, node: &Node) -> Vec
                         ok = false;
                         continue;
                     };
-                    match params.apply(&format!("{}={text}", pk.name)) {
-                        Ok(()) => overrides.push((pk.name.clone(), text)),
-                        Err(e) => {
-                            ok = false;
-                            match &e {
-                                SetError::Unknown { name, suggestion } => r.error(
-                                    pk.pos,
-                                    &p_path,
-                                    format!("unknown parameter '{name}' (not in the model)"),
-                                    suggestion
-                                        .as_ref()
-                                        .map(|s| format!("did you mean '{s}'?"))
-                                        .or_else(|| {
-                                            Some("loads override the model's base parameters".into())
-                                        }),
-                                ),
-                                _ => r.error(pv.pos, &p_path, e.to_string(), None),
-                            }
-                        }
-                    }
+                    overrides.push((pk.name.clone(), text));
+                    positions.push((pk.pos, pv.pos, p_path));
                 }
             } else {
                 ok = false;
             }
         }
-        if ok {
-            let bad = model.non_positive_fields(&params);
-            for (field, what, v) in bad {
-                r.error(
-                    value.pos,
-                    &path,
-                    format!(
-                        "with this load, {what} '{}' at {} is {v}, but must be positive",
-                        field.text, field.path
-                    ),
-                    None,
-                );
-                ok = false;
+        let origin = format!("load '{}'", key.name);
+        let typed: Vec<Override> = overrides
+            .iter()
+            .map(|(name, text)| Override::text(name, text, origin.clone()))
+            .collect();
+        let refusal = if ok {
+            crate::front::parameters_at(d, &typed)
+        } else {
+            Err(Refusal::Overrides(Vec::new()))
+        };
+        let params = match refusal {
+            Ok(params) => Some(params),
+            Err(Refusal::Overrides(errors)) => {
+                for (i, e) in errors {
+                    let (key_pos, value_pos, p_path) = &positions[i];
+                    match &e {
+                        SetError::Unknown { name, suggestion } => r.error(
+                            *key_pos,
+                            p_path,
+                            format!("unknown parameter '{name}' (not in the model)"),
+                            suggestion
+                                .as_ref()
+                                .map(|s| format!("did you mean '{s}'?"))
+                                .or_else(|| Some("loads override the model's base parameters".into())),
+                        ),
+                        _ => r.error(*value_pos, p_path, e.to_string(), None),
+                    }
+                }
+                None
             }
-        }
-        // What `check` makes sure of at the file's values, at this load's: finite matrices, no
-        // mechanism, no ill-conditioning (a load is an analysis's parameter set).
-        if ok && !overrides.is_empty() {
-            let set = fields.get("set").unwrap_or(value);
-            for diag in d.check_values(&params, &format!("load '{}''s values", key.name)) {
-                r.error(
-                    set.pos,
-                    &join(&path, "set"),
-                    format!("with this load: {}", diag.message),
-                    diag.hint,
-                );
-                ok = false;
+            Err(Refusal::Invalid(diags)) => {
+                // Located at the load's `set:`; the model file's place is in the message.
+                let (pos, at) = match set {
+                    Some(set) => (set.pos, join(&path, "set")),
+                    None => (value.pos, path.clone()),
+                };
+                for diag in diags.items {
+                    let place = if diag.path.is_empty() {
+                        format!("{}:{}:{}", diag.file, diag.pos.line, diag.pos.column)
+                    } else {
+                        format!(
+                            "{}:{}:{}, {}",
+                            diag.file, diag.pos.line, diag.pos.column, diag.path
+                        )
+                    };
+                    r.error(
+                        pos,
+                        &at,
+                        format!("{} (in the model: {place})", diag.message),
+                        diag.hint,
+                    );
+                }
+                None
             }
-        }
-        if ok {
+        };
+        if let (true, Some(params)) = (ok, params) {
             out.push(StudyLoad {
                 label: label.unwrap_or_else(|| key.name.clone()),
                 name: key.name.clone(),

@@ -35,6 +35,7 @@ mod reactions;
 pub mod structure;
 
 pub use energy::{EnergyTerm, QuadraticForm};
+pub(crate) use numeric::numeric_checks;
 pub use numeric::{
     CONDITIONING_HZ, Contribution, DEGENERATE_PIVOT, Degeneracy, EvalError, NumericModel, NumericNonlinear,
     short,
@@ -558,7 +559,8 @@ pub fn derive(model: &Model) -> Result<Derivation, Diagnostics> {
         joint_forces,
         nonlinear,
     };
-    numeric::check_numeric(&derivation, &mut diags);
+    // `check` at the file's values: the one validation every interface runs at its values.
+    diags.extend(derivation.validate(&model.default_parameters(), &crate::validate::file_values));
     if diags.iter().any(|d| d.severity == Severity::Error) {
         return Err(finish(diags));
     }

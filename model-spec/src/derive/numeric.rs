@@ -5,6 +5,7 @@ use super::{Derivation, SymMatrix};
 use crate::diagnostics::{Diagnostic, Severity};
 use crate::spec::ParameterSet;
 use crate::symbolic::SymError;
+use crate::validate::{Origin, parameter_diagnostic};
 use std::fmt;
 
 /// The equations of motion evaluated at one parameter set; dense, row-major, SI.
@@ -523,31 +524,20 @@ impl Derivation {
 /// rate that swamps the stiffness is found before an analysis meets a singular matrix.
 pub const CONDITIONING_HZ: [f64; 2] = [0.5, 80.0];
 
-/// Evaluates everything an analysis will at the file's parameter values — M, C, K, Kq, Cq,
-/// the output maps, gravity, the contacts and their stations — and reports each quantity that
-/// is not a finite number, with the parameters in the failing entry (located at the most
-/// extreme of them). Then the mechanism and conditioning check of K
-/// ([`Derivation::degeneracies`]) runs on the evaluated model; it is never skipped silently:
-/// if K cannot be evaluated, that is the error reported.
-pub(super) fn check_numeric(d: &Derivation, diags: &mut Vec<Diagnostic>) {
-    check_values(
-        d,
-        d.model.default_parameters(),
-        "the file's parameter values",
-        diags,
-    );
-}
-
-impl Derivation {
-    /// The checks `check` makes at the file's values, at `params`: every
-    /// quantity an analysis evaluates is a finite number, and K has no mechanism or
-    /// ill-conditioning. A study runs it for each load's parameter set; `values` names the set
-    /// in the messages ("load 'low''s values").
-    pub fn check_values(&self, params: &ParameterSet, values: &str) -> Vec<Diagnostic> {
-        let mut diags = Vec::new();
-        check_values(self, params.clone(), values, &mut diags);
-        diags
-    }
+/// Steps 2–4 of [`Derivation::validate`](crate::validate): evaluates everything an analysis
+/// will at `params` — M, C, K, Kq, Cq, the output maps, gravity, the contacts and their
+/// stations, the time-domain laws — and reports each quantity that is not a finite number (or
+/// a matrix entry beyond the solvers' range), with the parameters in the failing entry
+/// (located at the most extreme of them). Then the laws, and the mechanism and conditioning
+/// check ([`Derivation::degeneracies`]); it is never skipped silently: if K cannot be
+/// evaluated, that is the error reported.
+pub(crate) fn numeric_checks(
+    d: &Derivation,
+    params: &ParameterSet,
+    origin: Origin,
+    diags: &mut Vec<Diagnostic>,
+) {
+    check_values(d, params, origin, diags);
 }
 
 /// The largest magnitude of a matrix entry or output coefficient an analysis accepts: the
@@ -555,7 +545,7 @@ impl Derivation {
 /// `f64` overflows beyond about 1.3e154.
 const MAX_MATRIX_ENTRY: f64 = 1e150;
 
-fn check_values(d: &Derivation, params: ParameterSet, values: &str, diags: &mut Vec<Diagnostic>) {
+fn check_values(d: &Derivation, params: &ParameterSet, origin: Origin, diags: &mut Vec<Diagnostic>) {
     let coord = |i: usize| d.coordinates[i].name.as_str();
     let input = |j: usize| d.inputs[j].name.as_str();
     let mut quantities: Vec<(String, Vec<(String, &crate::symbolic::Expr)>)> = Vec::new();
@@ -652,7 +642,7 @@ fn check_values(d: &Derivation, params: ParameterSet, values: &str, diags: &mut 
             Ok(v) if is_matrix && v.abs() > MAX_MATRIX_ENTRY => Some((
                 what,
                 *e,
-                format!("is too large at {values}: {v:e}, beyond {MAX_MATRIX_ENTRY:e}, whose square overflows in the solvers"),
+                format!("is too large: {v:e}, beyond {MAX_MATRIX_ENTRY:e}, whose square overflows in the solvers"),
             )),
             Ok(_) => None,
             Err(err) => {
@@ -664,15 +654,16 @@ fn check_values(d: &Derivation, params: ParameterSet, values: &str, diags: &mut 
                     }
                     _ => text,
                 };
-                Some((what, *e, format!("is not a finite number at {values} ({reason})")))
+                Some((what, *e, format!("is not a finite number ({reason})")))
             }
         }) else {
             continue;
         };
         failed = true;
         diags.push(parameter_diagnostic(
-            d,
-            &params,
+            &d.model,
+            params,
+            origin,
             &expr.symbols().iter().map(|s| s.name().to_string()).collect::<Vec<_>>(),
             format!("{what} {reason}"),
             "no analysis can use this model: a value this large or small overflows in the equations of motion; check the value and unit of the parameters named",
@@ -681,11 +672,12 @@ fn check_values(d: &Derivation, params: ParameterSet, values: &str, diags: &mut 
     if failed {
         return;
     }
-    check_laws(d, &params, values, diags);
-    match d.degeneracies(&params, &CONDITIONING_HZ) {
+    check_laws(d, params, origin, diags);
+    match d.degeneracies(params, &CONDITIONING_HZ) {
         Err(e) => diags.push(parameter_diagnostic(
-            d,
-            &params,
+            &d.model,
+            params,
+            origin,
             &[],
             e.to_string(),
             "check the parameter values",
@@ -710,13 +702,18 @@ fn check_values(d: &Derivation, params: ParameterSet, values: &str, diags: &mut 
                             file: d.model.file.clone(),
                             pos,
                             path,
-                            message: g.describe(d, &|_| String::new()),
+                            message: format!(
+                                "{}{}",
+                                crate::validate::prefix(&d.model, &[], origin),
+                                g.describe(d, &|_| String::new())
+                            ),
                             hint: Some("connect it with a spring (or tire) to the ground through the structure, or remove the motion".into()),
                         });
                     }
                     Degeneracy::IllConditioned { .. } => diags.push(parameter_diagnostic(
-                        d,
-                        &params,
+                        &d.model,
+                        params,
+                        origin,
                         &g.parameters(),
                         g.describe(d, &|_| String::new()),
                         "the values are too far apart for double precision; check the values and units of the parameters named",
@@ -724,54 +721,6 @@ fn check_values(d: &Derivation, params: ParameterSet, values: &str, diags: &mut 
                 }
             }
         }
-    }
-}
-
-/// A diagnostic about the values of `names`, located at the most extreme of them (the one
-/// farthest from 1 in orders of magnitude) and listing each with its value and line.
-fn parameter_diagnostic(
-    d: &Derivation,
-    params: &ParameterSet,
-    names: &[String],
-    message: String,
-    hint: &str,
-) -> Diagnostic {
-    let found: Vec<&crate::spec::Parameter> = names
-        .iter()
-        .filter_map(|n| d.model.parameters.iter().find(|p| &p.name == n))
-        .collect();
-    let extreme = found.iter().filter(|p| p.pos.is_some()).max_by(|a, b| {
-        let mag = |p: &crate::spec::Parameter| params.get(&p.name).map_or(0.0, |v| v.abs().log10().abs());
-        mag(a).total_cmp(&mag(b))
-    });
-    let listed: Vec<String> = found
-        .iter()
-        .map(|p| {
-            let v = params.get(&p.name).unwrap_or(p.value);
-            match p.pos {
-                Some(pos) => format!(
-                    "{} = {} {} (line {})",
-                    p.name,
-                    short(v),
-                    p.dimension.si_unit(),
-                    pos.line
-                ),
-                None => format!("{} = {} {}", p.name, short(v), p.dimension.si_unit()),
-            }
-        })
-        .collect();
-    let message = if listed.is_empty() {
-        message
-    } else {
-        format!("{message}; parameters involved: {}", listed.join(", "))
-    };
-    Diagnostic {
-        severity: Severity::Error,
-        file: d.model.file.clone(),
-        pos: extreme.and_then(|p| p.pos).unwrap_or_default(),
-        path: extreme.map_or_else(String::new, |p| format!("parameters.{}", p.name)),
-        message,
-        hint: Some(hint.into()),
     }
 }
 
@@ -788,17 +737,23 @@ fn non_negative(x: f64) -> bool {
 /// The time-domain laws at `params`: a damper table's velocities increase, a stop's gap is
 /// positive, and no correction makes a damper or stop push the wrong way (a negative
 /// coefficient or stop stiffness).
-fn check_laws(d: &Derivation, params: &ParameterSet, values: &str, diags: &mut Vec<Diagnostic>) {
+fn check_laws(d: &Derivation, params: &ParameterSet, origin: Origin, diags: &mut Vec<Diagnostic>) {
     use crate::derive::NonlinearKind;
     use crate::kinds::DamperLaw;
     let value = |e: &crate::symbolic::Expr| e.eval(&|s| params.lookup(s)).unwrap_or(f64::NAN);
-    let mut error = |pos, path: &str, message: String, hint: &str| {
+    let mut error = |pos, path: &str, exprs: &[&crate::symbolic::Expr], message: String, hint: &str| {
+        let mut names: Vec<String> = Vec::new();
+        for s in exprs.iter().flat_map(|e| e.symbols()) {
+            if !names.iter().any(|n| n == s.name()) {
+                names.push(s.name().to_string());
+            }
+        }
         diags.push(Diagnostic {
             severity: Severity::Error,
             file: d.model.file.clone(),
             pos,
             path: path.to_string(),
-            message,
+            message: format!("{}{message}", crate::validate::prefix(&d.model, &names, origin)),
             hint: Some(hint.into()),
         })
     };
@@ -811,8 +766,9 @@ fn check_laws(d: &Derivation, params: &ParameterSet, values: &str, diags: &mut V
                             error(
                                 f.pos,
                                 &f.path,
+                                &[&f.expr],
                                 format!(
-                                    "'{}' is {} at {values}: a damper dissipates, its coefficient is not negative",
+                                    "'{}' is {}: a damper dissipates, its coefficient is not negative",
                                     f.text,
                                     value(&f.expr)
                                 ),
@@ -828,8 +784,9 @@ fn check_laws(d: &Derivation, params: &ParameterSet, values: &str, diags: &mut V
                         error(
                             f.pos,
                             &f.path,
+                            &[&rows[k - 1][0].expr, &f.expr],
                             format!(
-                                "the table's velocities do not increase at {values}: row {k} has {} m/s after {} m/s",
+                                "the table's velocities do not increase: row {k} has {} m/s after {} m/s",
                                 v[k],
                                 v[k - 1]
                             ),
@@ -840,8 +797,9 @@ fn check_laws(d: &Derivation, params: &ParameterSet, values: &str, diags: &mut V
                         error(
                             r[1].pos,
                             &r[1].path,
+                            &[&r[0].expr, &r[1].expr],
                             format!(
-                                "'{}' opposes its velocity '{}' at {values}: the damper would feed energy in",
+                                "'{}' opposes its velocity '{}': the damper would feed energy in",
                                 r[1].text, r[0].text
                             ),
                             "a damper's force has its velocity's sign (tension in rebound, compression in bound)",
@@ -862,8 +820,9 @@ fn check_laws(d: &Derivation, params: &ParameterSet, values: &str, diags: &mut V
                         error(
                             stop.gap.pos,
                             &stop.gap.path,
+                            &[&stop.gap.expr],
                             format!(
-                                "the stop's gap is {} m at {values}; it is the travel from the static position to contact",
+                                "the stop's gap is {} m; it is the travel from the static position to contact",
                                 value(&stop.gap.expr)
                             ),
                             "give a positive gap (a stop in contact at rest is part of the spring)",
@@ -873,10 +832,8 @@ fn check_laws(d: &Derivation, params: &ParameterSet, values: &str, diags: &mut V
                         error(
                             stop.stiffness.pos,
                             &stop.stiffness.path,
-                            format!(
-                                "the stop's stiffness is {} N/m at {values}",
-                                value(&stop.stiffness.expr)
-                            ),
+                            &[&stop.stiffness.expr],
+                            format!("the stop's stiffness is {} N/m", value(&stop.stiffness.expr)),
                             "give a positive stiffness",
                         );
                     }

@@ -1564,36 +1564,12 @@ fn read_coordinates(cx: &mut Cx, node: &Node, model: &Model) -> Option<Vec<Locat
 }
 
 /// Masses, inertias, stiffnesses and damping must be positive at the default values, and a
-/// body's pitch–roll inertia tensor positive definite (`I_xy² < I_x I_y`).
+/// body's pitch–roll inertia tensor positive definite: the first step of the one validation
+/// ([`crate::validate::fields`]), run here so that these problems come with the file's others.
 fn check_positive(cx: &mut Cx, model: &Model) {
-    let values = model.default_parameters();
-    for (f, what, v) in model.non_positive_fields(&values) {
-        cx.error(
-            f.pos,
-            &f.path,
-            format!("{what} must be positive, but '{}' is {v}", f.text),
-            None,
-        );
-    }
-    for b in &model.bodies {
-        let (Some(iy), Some(ix), Some(field)) = (&b.pitch_inertia, &b.roll_inertia, &b.inertia_xy) else {
-            continue;
-        };
-        let eval = |f: &Field| f.expr.eval(&|s| values.lookup(s)).ok();
-        if let (Some(iy), Some(ix), Some(ixy)) = (eval(iy), eval(ix), eval(field))
-            && iy > 0.0
-            && ix > 0.0
-            && ixy * ixy >= ix * iy
-        {
-            cx.error(
-                field.pos,
-                &field.path,
-                format!(
-                    "the product of inertia {ixy} kg*m^2 is at least √(I_x I_y) = {} kg*m^2 in magnitude, so the inertia tensor is not positive definite",
-                    (ix * iy).sqrt()
-                ),
-                Some("check the value and its sign convention: I_xy = ∫ (x − x_g)(y − y_g) dm".into()),
-            );
-        }
-    }
+    cx.extend(crate::validate::fields(
+        model,
+        &model.default_parameters(),
+        &crate::validate::file_values,
+    ));
 }
