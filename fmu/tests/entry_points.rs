@@ -488,3 +488,52 @@ fn misuse_is_an_error_not_a_panic() {
         "3.0"
     );
 }
+
+/// The FMU refuses what `ridegen … --set` refuses, with the same message body (the one
+/// validation, `Derivation::validate`), naming where the value came from: a 1e200 N/m spring
+/// set through `fmi3SetFloat64` (it was refused as "the mass matrix or the effective
+/// stiffness … is not positive definite"), and the same value as a start value, at
+/// instantiation.
+#[test]
+fn a_value_set_refuses_is_refused_through_fmi_with_the_same_body() {
+    let file = "tractor_semitrailer.yaml";
+    let (model, d) = load(file);
+    let defaults = model.default_parameters();
+    let mut stiff = defaults.clone();
+    stiff.set("k_1", 1e200).unwrap();
+    let found = d.validate(&stiff, &ridegen_model_spec::validate::file_values);
+    let body = found.first().expect("refused").message.clone();
+    assert!(
+        body.contains("K[1, 1]") && body.contains("k_1 = 1e200 N/m"),
+        "{body}"
+    );
+
+    let (dir, token) = resources(file, &defaults);
+    let fmu = Fmu::new(dir.path(), &token).expect("instantiates");
+    let vars = Variables::of(&model, &d).unwrap();
+    let k1 = vars
+        .list
+        .iter()
+        .find(|v| v.name == "k_1")
+        .unwrap()
+        .value_reference;
+    assert_eq!(fmu.init(0.0), OK);
+    assert_eq!(fmu.set(&[k1], &[1e200]), OK);
+    assert_eq!(fmu.exit_init(), ERROR);
+    let m = fmu.last_message();
+    assert!(m.contains(&format!("with fmi3SetFloat64 k_1: {body}")), "{m}");
+    assert!(
+        m.contains("parameters.k_1") && !m.contains("positive definite"),
+        "{m}"
+    );
+    // Back to a usable value, the instance goes on.
+    assert_eq!(fmu.set(&[k1], &[defaults.get("k_1").unwrap()]), OK);
+    assert_eq!(fmu.exit_init(), OK);
+
+    let (dir, token) = resources(file, &stiff);
+    let log = Fmu::new(dir.path(), &token)
+        .err()
+        .expect("refused at instantiation");
+    let m = log.join("\n");
+    assert!(m.contains(&body) && m.contains("the start value of k_1"), "{m}");
+}

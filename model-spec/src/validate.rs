@@ -102,10 +102,11 @@ pub fn fields(model: &Model, params: &ParameterSet, origin: Origin) -> Vec<Diagn
                 pos: field.pos,
                 path: field.path.clone(),
                 message: format!(
-                    "{}the product of inertia {ixy} kg*m^2 of body '{}' is at least √(I_x I_y) = {} kg*m^2 in magnitude, so the inertia tensor is not positive definite{}",
+                    "{}the product of inertia {} kg*m^2 of body '{}' is at least √(I_x I_y) = {} kg*m^2 in magnitude, so the inertia tensor is not positive definite{}",
                     prefix(model, &names, origin),
+                    short(ixy),
                     b.name,
-                    (ix_v * iy_v).sqrt(),
+                    short((ix_v * iy_v).sqrt()),
                     involved(model, params, &names)
                 ),
                 hint: Some("check the value and its sign convention: I_xy = ∫ (x − x_g)(y − y_g) dm".into()),

@@ -115,3 +115,27 @@ def test_bad_arguments_raise_value_errors_not_panics():
         m.simulate(np.full((100, 1), np.nan), 1000.0)
     with pytest.raises(ValueError):
         m.simulate(np.zeros((0, 1)), 1000.0)
+
+
+def test_a_value_set_refuses_is_refused_by_load_with_the_same_body(cli):
+    """`set={'k_1': 1e200}` is refused as `--set k_1=1e200` is: the one validation's body,
+    located at the parameter's declaration, after the origin as Python wrote it."""
+    doc = cli.json("check", "models/tractor_semitrailer.yaml", "--set", "k_1=1e200", check=False)
+    assert doc["ok"] is False
+    (expected,) = doc["diagnostics"]
+    prefix = "with --set k_1=1e200: "
+    assert expected["message"].startswith(prefix)
+    body = expected["message"][len(prefix):]
+    assert "K[1, 1]" in body and "k_1 = 1e200 N/m" in body
+    with pytest.raises(ridegen.ModelError) as caught:
+        ridegen.load("models/tractor_semitrailer.yaml", set={"k_1": 1e200})
+    assert body in str(caught.value)
+    (d,) = caught.value.diagnostics
+    assert d.message == "with set={'k_1': 1e200}: " + body
+    assert (d.file, d.line, d.column, d.path, d.hint) == (
+        expected["file"],
+        expected["line"],
+        expected["column"],
+        expected["path"],
+        expected["hint"],
+    )
