@@ -20,6 +20,7 @@
 pub mod cases;
 pub mod diff;
 pub mod engine;
+pub mod front;
 pub mod interpreted;
 pub mod number;
 pub mod output;

@@ -5,7 +5,6 @@ use ridegen::runtime::road::{RoadClass, RoadProfile};
 use ridegen::runtime::weighting::Weighting;
 use ridegen_analysis::cases::{self, TrackOption, Tracks};
 use ridegen_analysis::interpreted::InterpretedModel;
-use ridegen_analysis::planned::Planned;
 use ridegen_analysis::response::{self, LogGrid, OutputRequest, RideResponse};
 use ridegen_analysis::simulate::{self, Simulation, SimulationSettings};
 use ridegen_analysis::study;
@@ -159,16 +158,17 @@ pub fn response(
     let grid = LogGrid::new(band, points).map_err(|e| fail(format!("--points: {e}")))?;
     response::road_band_at_speed(&profile, v, band)
         .map_err(|e| fail(format!("--speed {}: {e}", road.speed)))?;
-    let (_, derivation, params) = prepare(args)?;
-    let model = InterpretedModel::new(&derivation, &params).map_err(fail)?;
+    let at = prepare(args)?;
+    let (derivation, params) = (at.derivation(), at.parameters());
+    let model = at.interpreted().map_err(fail)?;
     let reqs = requests(&model, &road.weighting)?;
     // The model's run-time plan: the solver the code generator would emit for it.
-    let mut backend = Planned::from_derivation(&derivation).map_err(fail)?;
-    let two = tracks(&derivation, &params, road.coherence.as_deref(), road.track_width)?;
+    let mut backend = at.planned().map_err(fail)?;
+    let two = tracks(derivation, params, road.coherence.as_deref(), road.track_width)?;
     let resp = response::ride_response_with(
         &mut backend,
-        &derivation,
-        &params,
+        derivation,
+        params,
         &reqs,
         &profile,
         v,
@@ -176,7 +176,7 @@ pub fn response(
         two.as_ref(),
     )
     .map_err(fail)?;
-    let totals = response::vibration_totals(&derivation, &|name| {
+    let totals = response::vibration_totals(derivation, &|name| {
         resp.outputs
             .iter()
             .find(|o| o.name == name)
@@ -186,7 +186,7 @@ pub fn response(
         eprintln!("{}", zero_by_structure_warning(&o.name, two.as_ref()));
     }
     if let Some(path) = plot_path {
-        plot::write_figure_to(&response_figure(&derivation, &resp, road), path).map_err(fail)?;
+        plot::write_figure_to(&response_figure(derivation, &resp, road), path).map_err(fail)?;
     }
     match args.format {
         Format::Json => {
@@ -203,14 +203,14 @@ pub fn response(
                     (o.name.as_str(), rms)
                 })),
                 vibration_totals: totals_json(&totals),
-                tracks: tracks_json(&derivation, &params, two.as_ref()),
+                tracks: tracks_json(derivation, params, two.as_ref()),
             };
             emit(&format!("{}\n", pretty(&v)))?;
         }
         _ => emit(&format!(
             "{}{}{}",
             tracks_text(two.as_ref()),
-            response_text(&derivation, &resp, road),
+            response_text(derivation, &resp, road),
             totals_text(&totals)
         ))?,
     }
@@ -439,10 +439,11 @@ pub fn simulate(
             "--lead-in: must be a non-negative finite number of seconds, got {lead_in}"
         )));
     }
-    let (spec, derivation, params) = prepare(args)?;
-    let model = InterpretedModel::new(&derivation, &params).map_err(fail)?;
+    let at = prepare(args)?;
+    let (spec, derivation, params) = (at.model(), at.derivation(), at.parameters());
+    let model = at.interpreted().map_err(fail)?;
     let mut reqs = requests(&model, &road.weighting)?;
-    select_outputs(&derivation, only, &mut reqs)?;
+    select_outputs(derivation, only, &mut reqs)?;
     simulate::check_rate(&reqs, rate).map_err(|e| fail(format!("--rate: {e}")))?;
     let settings = SimulationSettings {
         road: profile,
@@ -453,12 +454,12 @@ pub fn simulate(
         lead_in_s: lead_in,
         tracks: None,
     };
-    let two = tracks(&derivation, &params, road.coherence.as_deref(), road.track_width)?;
+    let two = tracks(derivation, params, road.coherence.as_deref(), road.track_width)?;
     let settings = SimulationSettings {
         tracks: two,
         ..settings
     };
-    let result = simulate::simulate(&model, &params, &reqs, &settings);
+    let result = simulate::simulate(&model, params, &reqs, &settings);
     if let Some(t) = &two {
         eprint!("{}", tracks_text(Some(t)));
     }
@@ -503,7 +504,7 @@ pub fn simulate(
         }
         e => fail(e),
     })?;
-    let totals = response::vibration_totals(&derivation, &|name| {
+    let totals = response::vibration_totals(derivation, &|name| {
         sim.outputs.iter().find(|o| o.name == name).map(|o| o.metrics.a_w)
     });
     if let Some(out) = out {
@@ -530,7 +531,7 @@ pub fn simulate(
         }
         _ => emit(&format!(
             "{}{}",
-            simulate_text(&derivation, &sim, Some(road), duration, rate, seed, out),
+            simulate_text(derivation, &sim, Some(road), duration, rate, seed, out),
             totals_text(&totals)
         ))?,
     }
@@ -1000,19 +1001,20 @@ pub fn simulate_on_input(
         ridegen_analysis::output::check_output(out, &[&args.model, input])
             .map_err(|e| fail(format!("--out: {e}")))?;
     }
-    let (_, derivation, params) = prepare(args)?;
-    let model = InterpretedModel::new(&derivation, &params).map_err(fail)?;
+    let at = prepare(args)?;
+    let (derivation, params) = (at.derivation(), at.parameters());
+    let model = at.interpreted().map_err(fail)?;
     let mut reqs = requests(&model, weighting)?;
-    select_outputs(&derivation, only, &mut reqs)?;
+    select_outputs(derivation, only, &mut reqs)?;
     simulate::check_rate(&reqs, rate).map_err(|e| fail(format!("--rate: {e}")))?;
-    let contacts = response::contact_offsets(&derivation.model, &params).map_err(fail)?;
+    let contacts = response::contact_offsets(&derivation.model, params).map_err(fail)?;
     let (elevation, velocity) = read_road_input(input, &contacts, rate).map_err(|e| match e {
         RoadInputError::Located(d) => super::report_diagnostics(&d, args.format),
         RoadInputError::Io(message) => fail(message),
     })?;
     let road = simulate::RoadInput::from_histories(contacts, elevation, velocity, rate)
         .map_err(|e| fail(format!("--road-input {}: {e}", input.display())))?;
-    report_on_input(args, &derivation, &model, &reqs, &road, input, rate, out)
+    report_on_input(args, derivation, &model, &reqs, &road, input, rate, out)
 }
 
 /// `simulate --road-profile`: the model driven at `speed_kmh` over a measured two-track
@@ -1033,10 +1035,11 @@ pub fn simulate_on_profile(
             .map_err(|e| fail(format!("--out: {e}")))?;
     }
     let v = parse_speed(speed_kmh)?;
-    let (_, derivation, params) = prepare(args)?;
-    let model = InterpretedModel::new(&derivation, &params).map_err(fail)?;
+    let at = prepare(args)?;
+    let (derivation, params) = (at.derivation(), at.parameters());
+    let model = at.interpreted().map_err(fail)?;
     let mut reqs = requests(&model, weighting)?;
-    select_outputs(&derivation, only, &mut reqs)?;
+    select_outputs(derivation, only, &mut reqs)?;
     simulate::check_rate(&reqs, rate).map_err(|e| fail(format!("--rate: {e}")))?;
     if !cases::has_two_tracks(&derivation.model) {
         return Err(fail(format!(
@@ -1048,9 +1051,9 @@ pub fn simulate_on_profile(
         .map_err(|e| fail(format!("cannot read {}: {e}", profile.display())))?;
     let tracks = two_track::MeasuredTracks::parse_csv(&text)
         .map_err(|e| fail(format!("--road-profile {}: {e}", profile.display())))?;
-    let road = two_track::measured_road_input(&model, &params, &tracks, v, rate)
+    let road = two_track::measured_road_input(&model, params, &tracks, v, rate)
         .map_err(|e| fail(format!("--road-profile {}: {e}", profile.display())))?;
-    report_on_input(args, &derivation, &model, &reqs, &road, profile, rate, out)
+    report_on_input(args, derivation, &model, &reqs, &road, profile, rate, out)
 }
 
 /// Simulates on a given road input (`input` names it in the report) and reports.
