@@ -49,6 +49,8 @@ struct Case {
     outputs: &'static [(&'static str, &'static str)],
     /// A parameter for the one-variable design.
     parameter: &'static str,
+    /// Whether it runs on two wheel tracks.
+    two_tracks: bool,
 }
 
 const CASES: &[Case] = &[
@@ -56,16 +58,19 @@ const CASES: &[Case] = &[
         model: "models/tractor_semitrailer.yaml",
         outputs: &[("driver_seat_fore_aft", "Wd"), ("driver_seat_vertical", "Wk")],
         parameter: "k_1",
+        two_tracks: false,
     },
     Case {
         model: "models/tractor_semitrailer_nonlinear.yaml",
         outputs: &[("driver_seat_vertical", "Wk")],
         parameter: "k_1",
+        two_tracks: false,
     },
     Case {
         model: "models/tractor_semitrailer_3d.yaml",
         outputs: &[("driver_seat_vertical", "Wk"), ("tractor_roll", "We")],
         parameter: "k_1",
+        two_tracks: true,
     },
     Case {
         model: "models/rigid_truck_cab_3d.yaml",
@@ -75,6 +80,15 @@ const CASES: &[Case] = &[
             ("cab_roll", "We"),
         ],
         parameter: "k_f",
+        two_tracks: true,
+    },
+    // A user-written 7-DOF full car with roll (independent wheels, a front anti-roll bar, the
+    // seat off the centre line): its roll objective in the variation commands.
+    Case {
+        model: "tests/models/full_car.yaml",
+        outputs: &[("driver_seat_vertical", "Wk"), ("body_roll", "We")],
+        parameter: "k_f",
+        two_tracks: true,
     },
 ];
 
@@ -139,8 +153,12 @@ fn every_bundled_model_gives_the_same_ride_values_in_every_command() {
         let response = json(&["response", m, "--road", "iso8608:B", "--speed", "60"]);
         let a_w = |o: &str| number(&response["outputs"][o]["weighted_rms"]);
         let rms = |o: &str| number(&response["outputs"][o]["rms"]);
-        let three_d = case.model.contains("3d");
-        assert_eq!(response["tracks"].is_object(), three_d, "{}: tracks", case.model);
+        assert_eq!(
+            response["tracks"].is_object(),
+            case.two_tracks,
+            "{}: tracks",
+            case.model
+        );
         for (o, _) in case.outputs {
             assert!(a_w(o) > 0.0, "{}: {o} is excited", case.model);
         }

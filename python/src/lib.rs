@@ -245,6 +245,21 @@ fn prepare(path: &Path, set: &[Override]) -> Outcome<(ModelAt, Vec<Diagnostic>)>
     Ok((at, warnings))
 }
 
+/// The tracks of `coherence=` and `track_width=` (`ridegen_analysis::cases::Tracks::choose`),
+/// an error naming the argument.
+fn chosen_tracks(
+    model: &ridegen_model_spec::spec::Model,
+    coherence: Option<&str>,
+    track_width: Option<f64>,
+) -> Outcome<Option<Tracks>> {
+    Tracks::choose(model, coherence, track_width).map_err(|(which, e)| {
+        Failure::value(match which {
+            TrackOption::Coherence => format!("coherence={coherence:?}: {e}"),
+            TrackOption::TrackWidth => format!("track_width={track_width:?}: {e}"),
+        })
+    })
+}
+
 /// A derived model at one parameter set (`ridegen.load`).
 #[pyclass(frozen, module = "ridegen", name = "Model")]
 struct PyModel {
@@ -628,14 +643,7 @@ impl PyModel {
             response::road_band_at_speed(&profile, v, band)
                 .map_err(|e| Failure::value(format!("speed_kmh={speed_kmh}: {e}")))?;
             let reqs = self.requests(&weighting, None)?;
-            let tracks = Tracks::choose(&self.at.derivation().model, coherence, track_width).map_err(
-                |(which, e)| {
-                    Failure::value(match which {
-                        TrackOption::Coherence => format!("coherence={coherence:?}: {e}"),
-                        TrackOption::TrackWidth => format!("track_width={track_width:?}: {e}"),
-                    })
-                },
-            )?;
+            let tracks = chosen_tracks(self.at.model(), coherence, track_width)?;
             let mut backend = Planned::new(self.plan.clone());
             response::ride_response_with(
                 &mut backend,
@@ -758,14 +766,7 @@ impl PyModel {
             let profile =
                 RoadProfile::parse(road).map_err(|e| Failure::value(format!("road={road:?}: {e}")))?;
             let v = response::speed_mps(speed_kmh).map_err(|e| Failure::value(format!("speed_kmh: {e}")))?;
-            let tracks = Tracks::choose(&self.at.derivation().model, coherence, track_width).map_err(
-                |(which, e)| {
-                    Failure::value(match which {
-                        TrackOption::Coherence => format!("coherence={coherence:?}: {e}"),
-                        TrackOption::TrackWidth => format!("track_width={track_width:?}: {e}"),
-                    })
-                },
-            )?;
+            let tracks = chosen_tracks(self.at.model(), coherence, track_width)?;
             let settings = ridegen_analysis::simulate::SimulationSettings {
                 road: profile,
                 speed_mps: v,

@@ -187,7 +187,7 @@ pub fn run(study: &Study) -> Result<StudyResults, RunError> {
 
 /// Runs a study on any [`Backend`] of its model (a `model!` type through
 /// [`Generated`](crate::engine::Generated), the run-time plan, or the interpreted reference):
-/// per load one factorisation per frequency, per speed one solve ([`frequency_loop`]).
+/// per load one factorisation per frequency, per speed one solve ([`crate::cases::case_loop`]).
 pub fn run_with<B: Backend>(study: &Study, backend: &mut B) -> Result<StudyResults, RunError> {
     let (grid, loads) = analyse_loads(study, backend)?;
     let speeds = speeds_mps(study)?;
