@@ -601,6 +601,7 @@ impl PyModel {
             item.set_item("name", &j.name)?;
             item.set_item("vertical_n", j.vertical_n)?;
             item.set_item("fore_aft_n", j.fore_aft_n)?;
+            item.set_item("roll_moment_nm", j.roll_moment_nm)?;
             joints.append(item)?;
         }
         let d = PyDict::new(py);

@@ -291,9 +291,11 @@ def test_road_input_has_the_iso_8608_variance_and_the_chosen_track_coherence():
             assert abs(corr) < 0.2, corr
         else:
             assert 0.2 < corr < 0.999, corr
-        # The elevation rate is the time derivative of the elevation.
-        rd = np.gradient(z[:, 0], 1 / 200)
-        assert np.corrcoef(rd[1:-1], r["elevation_rate"][1:-1, 0])[0, 1] > 0.99
+    # The elevation rate is the time derivative of the elevation (central differences at
+    # 2 kHz, far above the road's 57 Hz at this speed).
+    fine = m.road_input(road="iso8608:C", speed_kmh=72, duration_s=5, rate_hz=2000, seed=4)
+    rd = np.gradient(fine["elevation"][:, 0], 1 / 2000)
+    assert np.corrcoef(rd[1:-1], fine["elevation_rate"][1:-1, 0])[0, 1] > 0.999
     # Wheelbase delay: on one track width the rear left contact reads the front left's
     # profile 4.5 m (45 samples at 20 m/s and 200 Hz) later.
     r = m.road_input(road="iso8608:C", speed_kmh=72, duration_s=20, rate_hz=200, seed=4, track_width=1.93)
