@@ -430,6 +430,30 @@ fn git(dir: &Path, args: &[&str]) {
     assert!(out.status.success(), "git {args:?}: {}", text(&out.stderr));
 }
 
+/// A side that looks like an option is never passed to git as one: `diff -- --output=victim:x
+/// q.yaml` used to run `git show --output=victim:x`, which creates or truncates `victim:x`. It
+/// is refused as a revision, and no file is written.
+#[test]
+fn a_revision_that_looks_like_an_option_is_refused_and_writes_nothing() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let d = dir.path();
+    let q = std::fs::read_to_string(Path::new(ROOT).join(QUARTER)).unwrap();
+    write(d, "q.yaml", &q);
+    write(d, "victim:x", "precious");
+    commit_all(d);
+    for side in ["--output=victim:x", "-p:q.yaml"] {
+        let out = run_in(d, &["diff", "--", side, "q.yaml"]);
+        assert_eq!(out.status.code(), Some(1), "{side}");
+        let err = text(&out.stderr);
+        assert!(
+            err.contains("is not a revision") && err.contains("'-"),
+            "{side}: {err}"
+        );
+    }
+    assert_eq!(std::fs::read_to_string(d.join("victim:x")).unwrap(), "precious");
+    assert!(!d.join("victim").exists());
+}
+
 #[test]
 fn a_git_revision_is_read_with_git_show() {
     let dir = tempfile::tempdir().expect("temp dir");

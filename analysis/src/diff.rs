@@ -135,8 +135,17 @@ pub fn read_version(spec: &str, side: Side) -> Result<Version, DiffError> {
         && !rev.is_empty()
         && !file.is_empty()
     {
+        // The revision is an argument, never an option: one that starts with '-' is refused
+        // here, and `--end-of-options` keeps git from reading anything after it as one
+        // (`diff -- --output=victim:x q.yaml` would otherwise truncate a file).
+        if rev.starts_with('-') || spec.chars().any(char::is_control) {
+            return Err(read_err(format!(
+                "'{rev}' is not a revision: a revision neither starts with '-' nor contains control characters"
+            )));
+        }
         let out = std::process::Command::new("git")
             .arg("show")
+            .arg("--end-of-options")
             .arg(spec)
             .stdin(std::process::Stdio::null())
             .output()
