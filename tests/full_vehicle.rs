@@ -1040,3 +1040,92 @@ fn anti_roll_bars_between_independent_wheels_add_their_roll_stiffness() {
         }
     }
 }
+
+/// A waviness outside the range where the isotropic coherence is evaluated is refused at once
+/// (it used to hang: the quadrature's work grew as 1/w, `w=1e-300` never finished), by
+/// `response` and `simulate` naming the road, and by a study at the road's key; identical
+/// tracks still take it.
+#[test]
+fn an_isotropic_road_of_extreme_waviness_is_refused_at_once() {
+    use std::process::{Command, Stdio};
+    use std::time::{Duration, Instant};
+    let run = |args: &[&str]| {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_ridegen"))
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("runs");
+        let start = Instant::now();
+        while child.try_wait().expect("waits").is_none() {
+            if start.elapsed() > Duration::from_secs(60) {
+                let _ = child.kill();
+                panic!("ridegen {args:?} did not finish in 60 s");
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let out = child.wait_with_output().expect("output");
+        (
+            out.status.code(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    let m = "models/rigid_truck_cab_3d.yaml";
+    for w in ["1e-300", "1e-3", "20"] {
+        let road = format!("gd0=1e-4,w={w}");
+        for cmd in [
+            vec!["response", m, "--road", &road, "--speed", "60"],
+            vec![
+                "simulate",
+                m,
+                "--road",
+                &road,
+                "--speed",
+                "60",
+                "--duration",
+                "1",
+                "--rate",
+                "500",
+            ],
+        ] {
+            let (code, err) = run(&cmd);
+            assert_eq!(code, Some(1), "{cmd:?}: {err}");
+            assert!(
+                err.contains("waviness") && err.contains("isotropic") && !err.contains("panicked"),
+                "{cmd:?}: {err}"
+            );
+        }
+        let (code, err) = run(&[
+            "response",
+            m,
+            "--road",
+            &road,
+            "--speed",
+            "60",
+            "--coherence",
+            "identical",
+        ]);
+        assert_eq!(code, Some(0), "identical tracks take w = {w}: {err}");
+    }
+    let dir = tempfile::tempdir().expect("temp dir");
+    let study = dir.path().join("s.yaml");
+    std::fs::write(
+        &study,
+        format!(
+            "study: w\nmodel: {}\noutputs:\n  chassis_roll: {{weighting: We}}\nspeeds_kmh: [60]\nroads:\n  flat: {{road: \"gd0=1e-4,w=1e-3\"}}\nloads:\n  base: {{label: base}}\n",
+            Path::new(env!("CARGO_MANIFEST_DIR")).join(m).display()
+        ),
+    )
+    .unwrap();
+    let (code, err) = run(&[
+        "study",
+        study.to_str().unwrap(),
+        "--out",
+        dir.path().join("out").to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("s.yaml:7:3") && err.contains("roads.flat") && err.contains("waviness"),
+        "{err}"
+    );
+}

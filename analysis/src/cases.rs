@@ -164,6 +164,21 @@ impl Tracks {
         Ok(Some(tracks))
     }
 
+    /// Checks that a road of waviness `w` can run on these tracks: the isotropic surface's
+    /// coherence is evaluated for [`ridegen_runtime::road::COHERENCE_WAVINESS`] (bounded work;
+    /// ISO 8608's `w` is 2).
+    pub fn check_road(&self, waviness: f64) -> Result<(), String> {
+        let range = ridegen_runtime::road::COHERENCE_WAVINESS;
+        if self.coherence != Coherence::Isotropic || range.contains(&waviness) {
+            return Ok(());
+        }
+        Err(format!(
+            "the road's waviness w = {waviness} is outside {} to {}, where the coherence of an isotropic surface's two tracks is evaluated (ISO 8608: w = 2); give a waviness in that range, or identical or uncorrelated tracks",
+            range.start(),
+            range.end()
+        ))
+    }
+
     /// Checks a track width: positive and finite.
     pub fn check_width(width_m: f64) -> Result<(), String> {
         if width_m > 0.0 && width_m.is_finite() {

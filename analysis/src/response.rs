@@ -571,6 +571,9 @@ pub fn ride_response_with<B: Backend>(
         .map_err(|e| ResponseError::Road(e.to_string()))?;
     let gr = road_psd(&temporal, grid.frequencies());
     let nf = grid.frequencies().len();
+    if let Some(t) = tracks {
+        t.check_road(road.waviness).map_err(ResponseError::Road)?;
+    }
     let lines = Lines::new(&derivation.model, params, tracks).map_err(ResponseError::Road)?;
     let inputs = CaseInputs::new(grid.frequencies(), &[speed_mps], offsets, lines);
     let coherences = inputs.coherences(grid.frequencies(), &[road.waviness]);

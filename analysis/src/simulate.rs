@@ -511,6 +511,10 @@ pub fn road_input(
     let dx = v * dt;
     let distance = dx * total as f64 + (behind - ahead);
     let grid = road_grid(&settings.road, dx, distance, total as f64, per_sample)?;
+    if let Some(t) = &settings.tracks {
+        t.check_road(settings.road.waviness)
+            .map_err(SimulateError::Road)?;
+    }
     let lines =
         Lines::new(&model.derivation.model, params, settings.tracks.as_ref()).map_err(SimulateError::Road)?;
     let road_err = |e: ridegen_runtime::road::RoadError| SimulateError::Road(e.to_string());

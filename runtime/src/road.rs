@@ -1071,6 +1071,10 @@ mod with_std {
     // Two wheel tracks
     // -----------------------------------------------------------------------------------------
 
+    /// The wavinesses `w` for which [`isotropic_coherence`] is evaluated (`ν = w/2` from 0.25
+    /// to 4).
+    pub const COHERENCE_WAVINESS: core::ops::RangeInclusive<f64> = 0.5..=8.0;
+
     /// The coherence `γ(n) = G_lr(n) / G(n)` of two parallel tracks `track_m` apart on an
     /// **isotropic** surface (Dodds and Robson, "The description of road surface roughness",
     /// J. Sound Vib. 31(2), 175–183, 1973) whose tracks have the ISO 8608 law `G ∝ n^−w`.
@@ -1089,16 +1093,19 @@ mod with_std {
     /// `∫ u^{ν−1} e^{−u − x²/4u} du / ∫ u^{ν−1} e^{−u} du` (the integral form
     /// `x^ν K_ν(x) = 2^{ν−1} ∫₀^∞ u^{ν−1} e^{−u − x²/(4u)} du`), both by the trapezoidal rule
     /// in `ln u`, whose error for these smooth, doubly exponentially decaying integrands is far
-    /// below 1e-12. A non-finite or negative argument gives NaN.
+    /// below 1e-12. A non-finite or negative argument gives NaN, and so does a waviness outside
+    /// [`COHERENCE_WAVINESS`] (ISO 8608's is 2; measured roads lie within 1.5–3.5), which keeps
+    /// the rule's work bounded: at most about 5 300 points.
     pub fn isotropic_coherence(n: f64, track_m: f64, waviness: f64) -> f64 {
         let x = 2.0 * PI * n * track_m;
-        if !(x >= 0.0 && x.is_finite() && waviness > 0.0 && waviness.is_finite()) {
+        if !(x >= 0.0 && x.is_finite() && COHERENCE_WAVINESS.contains(&waviness)) {
             return f64::NAN;
         }
         let nu = waviness / 2.0;
         let quarter_x2 = 0.25 * x * x;
-        // s = ln u from where u^ν = e^{νs} is below e^−40 to where e^{−u} is below e^−54.
-        let (lo, hi, h) = (-40.0 / nu, 4.0, 1.0 / 32.0);
+        // s = ln u from where u^ν = e^{νs} is below e^−40 to where u^ν e^{−u} is below e^−40
+        // (u = 55 + 10ν: e^{-50} at ν = 1, e^{-76} at ν = 4).
+        let (lo, hi, h) = (-40.0 / nu, (55.0 + 10.0 * nu).ln(), 1.0 / 32.0);
         let steps = ((hi - lo) / h).ceil() as usize;
         let (mut num, mut den) = (0.0, 0.0);
         for i in 0..=steps {
@@ -1737,9 +1744,13 @@ mod tests {
         assert!((isotropic_coherence(2.0, b, 2.0) - 2.0 * 0.1398658818).abs() < 2e-10);
         assert_eq!(isotropic_coherence(0.0, 1.8, 2.0), 1.0);
         assert!(isotropic_coherence(-1.0, 1.8, 2.0).is_nan());
+        // Outside the evaluated wavinesses: NaN at once (the rule's work would grow as 1/w).
+        for w in [1e-300, 1e-3, 0.49, 8.01, 1e300, f64::NAN] {
+            assert!(isotropic_coherence(0.1, 1.8, w).is_nan(), "w = {w}");
+        }
         // (The trapezoidal rule resolves the oscillation where the weight matters: at the step
         // 2.5e-4 it is unresolved only where cosh t > 1100, weight below 1e-6.)
-        for w in [2.0, 2.5, 3.0] {
+        for w in [1.5, 2.0, 2.5, 3.0, 5.0, 8.0] {
             for n in [0.01, 0.05, 0.1, 0.3, 1.0] {
                 let track = 1.8;
                 let h = 2.5e-4;

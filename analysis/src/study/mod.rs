@@ -533,6 +533,26 @@ pub(crate) fn read_base(r: &mut Reader, top: &Map, path: &Path) -> Base {
         Some((_, m, _)) => read_tracks(r, top.get("tracks"), m),
         None => None,
     };
+    // Every road must be one the tracks can carry, said at the road.
+    if let (Some(t), Some(node)) = (&tracks, top.get("roads")) {
+        for road in &roads {
+            if let Err(e) = t.check_road(road.profile.waviness) {
+                let pos = match &node.value {
+                    Value::Map(entries) => entries
+                        .iter()
+                        .find(|(k, _)| k.name == road.name)
+                        .map_or(node.pos, |(k, _)| k.pos),
+                    _ => node.pos,
+                };
+                r.error(
+                    pos,
+                    &format!("roads.{}", road.name),
+                    e,
+                    Some("or run the study on `tracks: {coherence: identical}`".into()),
+                );
+            }
+        }
+    }
 
     Base {
         time_domain,
