@@ -511,6 +511,8 @@ pub struct Combiner {
     /// Per tracked output: whether some frequency's `|H|²` exceeded round-off of its lines'
     /// magnitudes.
     excited: Vec<bool>,
+    /// The phasor sets solved (the speeds' line sets, then the extra ones).
+    sets: Vec<usize>,
 }
 
 /// Below this fraction of `(Σ_pq |Γ_pq| |T_p| |T_q|)` an output's `|H|²` is round-off.
@@ -547,7 +549,9 @@ pub fn case_loop<B: Backend>(
 ) -> Result<(), Singular> {
     let p = inputs.lines.count();
     let t = responses.len();
-    let mut sets: Vec<usize> = Vec::with_capacity(speeds.len() * p + extra.len());
+    // The set list is the combiner's buffer, reused (a variant's evaluation allocates nothing).
+    let mut sets = std::mem::take(&mut combiner.sets);
+    sets.clear();
     for &s in speeds {
         sets.extend(inputs.line_sets(s));
     }
@@ -562,9 +566,10 @@ pub fn case_loop<B: Backend>(
         block,
         values,
         excited,
+        sets: kept,
     } = combiner;
     let waves = coherences.wavinesses().max(1);
-    frequency_blocks(
+    let result = frequency_blocks(
         backend,
         frequencies,
         &inputs.phasors,
@@ -618,5 +623,7 @@ pub fn case_loop<B: Backend>(
                 }
             }
         },
-    )
+    );
+    *kept = sets;
+    result
 }
