@@ -1601,6 +1601,34 @@ fn nonlinear_laws_are_checked_at_the_values() {
    = hint: order the rows by velocity, bound (negative) first
 1 error in demo.yaml",
     );
+    // A repeated velocity is the rows' error, not an overflow of the law's slope at one of
+    // its parameters (issue 24 item 10).
+    assert_problems(
+        &nonlinear_quarter("damping: {table: [[-v_1, -f_1], [0, 0], [v_1, f_1], [v_1, f_2]]}"),
+        "error: the table's velocities do not increase: row 3 has 0.2 m/s after 0.2 m/s
+  --> demo.yaml:17:122
+   = at: axles.wheel.suspension.damping.table[3][0]
+   = hint: order the rows by velocity, bound (negative) first
+1 error in demo.yaml",
+    );
+    // An end segment that falls away from the origin is continued past the table to a force
+    // of the wrong sign (issue 24 item 9: `check` passed it and `simulate` diverged).
+    assert_problems(
+        &nonlinear_quarter("damping: {table: [[-v_1, -f_1], [0, 0], [v_1, f_2], [v_2, f_1]]}"),
+        "error: the table's last segment, from [0.2, 300] to [0.5, 100], loses force away from the origin: continued beyond the table its force crosses zero at 0.65 m/s and the damper would feed energy in
+  --> demo.yaml:17:127
+   = at: axles.wheel.suspension.damping.table[3][1]
+   = hint: end the table with a segment whose force keeps or gains magnitude away from the origin (the law continues along its end segments)
+1 error in demo.yaml",
+    );
+    assert_problems(
+        &nonlinear_quarter("damping: {table: [[-v_2, -f_1], [-v_1, -f_2], [0, 0], [v_1, f_1]]}"),
+        "error: the table's first segment, from [-0.5, -100] to [-0.2, -300], loses force away from the origin: continued beyond the table its force crosses zero at -0.65 m/s and the damper would feed energy in
+  --> demo.yaml:17:94
+   = at: axles.wheel.suspension.damping.table[0][1]
+   = hint: end the table with a segment whose force keeps or gains magnitude away from the origin (the law continues along its end segments)
+1 error in demo.yaml",
+    );
     assert_problems(
         &nonlinear_quarter("bump_stop: {gap: g_0, stiffness: k_s}"),
         "error: the stop's gap is 0 m; it is the travel from the static position to contact

@@ -1129,3 +1129,86 @@ fn an_isotropic_road_of_extreme_waviness_is_refused_at_once() {
         "{err}"
     );
 }
+
+/// Tracks too far apart for `n B` to be a double are uncorrelated, the limit of the isotropic
+/// coherence (issue 24 item 9: `--track-width 1e308` gave a NaN coherence above 0.16 cycle/m,
+/// those harmonics were dropped and a_w fell by 3 % with exit 0, and `response` refused it
+/// blaming the road or the parameters): every output's a_w at 1e308 m equals
+/// `--coherence uncorrelated`'s, as at 1e300 m.
+#[test]
+fn tracks_beyond_the_doubles_range_apart_are_uncorrelated() {
+    use std::process::Command;
+    let a_w = |extra: &[&str]| -> Vec<f64> {
+        let mut args = vec![
+            "response",
+            "models/rigid_truck_cab_3d.yaml",
+            "--road",
+            "iso8608:C",
+            "--speed",
+            "60",
+            "--points",
+            "300",
+            "--format",
+            "json",
+        ];
+        args.extend_from_slice(extra);
+        let out = Command::new(env!("CARGO_BIN_EXE_ridegen"))
+            .args(&args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .expect("runs");
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+        v["outputs"]
+            .as_object()
+            .expect("outputs")
+            .values()
+            .filter_map(|o| o["a_w"].as_f64().or(o["rms"].as_f64()))
+            .collect()
+    };
+    let uncorrelated = a_w(&["--coherence", "uncorrelated"]);
+    assert!(!uncorrelated.is_empty());
+    for width in ["1e300", "1e308"] {
+        let got = a_w(&["--track-width", width]);
+        assert_eq!(got.len(), uncorrelated.len());
+        for (g, u) in got.iter().zip(&uncorrelated) {
+            assert!(
+                (g - u).abs() <= 1e-12 * u.abs(),
+                "--track-width {width}: {g} against uncorrelated {u}"
+            );
+        }
+    }
+}
+
+/// A measured profile too long for memory is refused before anything is allocated (issue 24
+/// item 2: a two-row profile 1e9 m long aborted with "memory allocation of 399999998208 bytes
+/// failed", and one spanning ±1e308 said "no samples").
+#[test]
+fn a_profile_too_long_for_memory_is_refused_before_allocation() {
+    use std::process::Command;
+    let dir = std::env::temp_dir().join(format!("ridegen-long-profile-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (name, rows) in [("long", "0,0,0\n1e9,0,0\n"), ("huge", "-1e308,0,0\n1e308,0,0\n")] {
+        let p = dir.join(format!("{name}.csv"));
+        std::fs::write(&p, format!("distance_m,left_m,right_m\n{rows}")).unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_ridegen"))
+            .args(["simulate", "models/rigid_truck_cab_3d.yaml", "--road-profile"])
+            .arg(&p)
+            .args(["--speed", "36", "--rate", "500"])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .expect("runs");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{name}: {err}");
+        assert!(
+            err.contains("memory cap") && !err.contains("panicked"),
+            "{name}: {err}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

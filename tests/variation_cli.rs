@@ -437,3 +437,54 @@ fn an_optimum_survives_a_failed_confirmation() {
     assert!(v["time_domain"].is_null(), "unconfirmed: {v}");
     assert!(out.join("optimize.md").exists());
 }
+
+/// `optimize` confirms in the time domain as the study's `time_domain:` says (issue 24 item 9:
+/// the study's record length was ignored in favour of `--confirm-seconds`'s default); a flag
+/// given overrides the study.
+#[test]
+fn optimize_confirms_as_the_studys_time_domain_says() {
+    let dir = scratch("optimize-time-domain");
+    let s = study(&dir, 10, 200);
+    let text = read(&s).replace("values: [30 kg, 35 kg, 45 kg]", "range: [30 kg, 45 kg]");
+    let text = text.replace("max: 12 mm", "max: 20 mm");
+    std::fs::write(
+        &s,
+        format!("{text}time_domain: {{duration_s: 4, rate_hz: 400, seed: 3}}\n"),
+    )
+    .unwrap();
+    let run = |extra: &[&str]| -> Value {
+        let out = dir.join("o");
+        let mut args = vec![
+            "optimize",
+            s.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--format",
+            "json",
+        ];
+        args.extend_from_slice(extra);
+        serde_json::from_str(&ok(&args)).unwrap()
+    };
+    let v = run(&[]);
+    let td = &v["time_domain"];
+    assert_eq!(
+        (
+            td["duration_s"].as_f64(),
+            td["rate_hz"].as_f64(),
+            td["seed"].as_u64()
+        ),
+        (Some(4.0), Some(400.0), Some(3)),
+        "{td}"
+    );
+    let v = run(&["--confirm-seconds", "2", "--confirm-seed", "5"]);
+    let td = &v["time_domain"];
+    assert_eq!(
+        (
+            td["duration_s"].as_f64(),
+            td["rate_hz"].as_f64(),
+            td["seed"].as_u64()
+        ),
+        (Some(2.0), Some(400.0), Some(5)),
+        "{td}"
+    );
+}

@@ -16,7 +16,7 @@
 use crate::cases::{Lines, contact_lateral};
 use crate::interpreted::InterpretedModel;
 use crate::response::contact_offsets;
-use crate::simulate::RoadInput;
+use crate::simulate::{self, RoadInput};
 use ridegen_model_spec::spec::{Model, ParameterSet};
 use ridegen_runtime::road::{FftGrid, GridRealisation, Realisation, RoadError, RoadProfile, SampledProfile};
 
@@ -211,7 +211,21 @@ pub fn measured_road_input(
             end - start
         ));
     }
-    let samples = (span / dx).floor() as usize + 1;
+    // Counted in floating point and checked against the memory cap before anything is
+    // allocated: a profile spanning 1e9 m at 500 Hz is 5e11 samples (an allocation abort), and
+    // one spanning ±1e308 overflows the span itself (infinite, not "no samples").
+    let count = (span / dx).floor() + 1.0;
+    let held = simulate::held_values(contacts.len(), 0, 0.0, count);
+    if !count.is_finite() || held > simulate::MAX_VALUES {
+        return Err(format!(
+            "the profile ({} m) driven at {speed_mps} m/s and sampled at {rate_hz} Hz gives \
+             {count:.3e} samples, more than a simulation's memory cap of {:.0e} values holds; \
+             simulate a shorter stretch of the profile or use a lower --rate",
+            end - start,
+            simulate::MAX_VALUES
+        ));
+    }
+    let samples = count as usize;
     let (mut elevation, mut velocity) = (Vec::new(), Vec::new());
     for ((_, d), side) in contacts.iter().zip(&sides) {
         let track = if *side > 0.0 { &tracks.left } else { &tracks.right };

@@ -58,6 +58,8 @@ impl Derivation {
 pub fn fields(model: &Model, params: &ParameterSet, origin: Origin) -> Vec<Diagnostic> {
     let mut out = Vec::new();
     for (f, what, v) in model.non_positive_fields(params) {
+        // `-0` is zero to a reader.
+        let v = if v == 0.0 { 0.0 } else { v };
         let names = symbols(f);
         let involved = if names.len() == 1 && names[0] == f.text.trim() {
             // `mass: m_w`: the message names it already.

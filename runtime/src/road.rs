@@ -1093,13 +1093,18 @@ mod with_std {
     /// `∫ u^{ν−1} e^{−u − x²/4u} du / ∫ u^{ν−1} e^{−u} du` (the integral form
     /// `x^ν K_ν(x) = 2^{ν−1} ∫₀^∞ u^{ν−1} e^{−u − x²/(4u)} du`), both by the trapezoidal rule
     /// in `ln u`, whose error for these smooth, doubly exponentially decaying integrands is far
-    /// below 1e-12. A non-finite or negative argument gives NaN, and so does a waviness outside
+    /// below 1e-12. A negative or NaN argument gives NaN, and so does a waviness outside
     /// [`COHERENCE_WAVINESS`] (ISO 8608's is 2; measured roads lie within 1.5–3.5), which keeps
-    /// the rule's work bounded: at most about 5 300 points.
+    /// the rule's work bounded: at most about 5 300 points. `x = ∞` (an infinite width, or a
+    /// product `n B` beyond the largest double) is the limit `γ = 0`: tracks that far apart
+    /// are uncorrelated.
     pub fn isotropic_coherence(n: f64, track_m: f64, waviness: f64) -> f64 {
         let x = 2.0 * PI * n * track_m;
-        if !(x >= 0.0 && x.is_finite() && COHERENCE_WAVINESS.contains(&waviness)) {
+        if !(x >= 0.0 && COHERENCE_WAVINESS.contains(&waviness)) {
             return f64::NAN;
+        }
+        if x == f64::INFINITY {
+            return 0.0;
         }
         let nu = waviness / 2.0;
         let quarter_x2 = 0.25 * x * x;
@@ -1744,6 +1749,12 @@ mod tests {
         assert!((isotropic_coherence(2.0, b, 2.0) - 2.0 * 0.1398658818).abs() < 2e-10);
         assert_eq!(isotropic_coherence(0.0, 1.8, 2.0), 1.0);
         assert!(isotropic_coherence(-1.0, 1.8, 2.0).is_nan());
+        assert!(isotropic_coherence(f64::NAN, 1.8, 2.0).is_nan());
+        // Far-apart tracks are uncorrelated, up to and past the double's range of n B (issue 24
+        // item 9: 1e308 gave NaN above 0.16 cycle/m, whose harmonics were then dropped).
+        assert_eq!(isotropic_coherence(0.1, 1e300, 2.0), 0.0);
+        assert_eq!(isotropic_coherence(0.2, 1e308, 2.0), 0.0);
+        assert_eq!(isotropic_coherence(0.2, f64::INFINITY, 2.0), 0.0);
         // Outside the evaluated wavinesses: NaN at once (the rule's work would grow as 1/w).
         for w in [1e-300, 1e-3, 0.49, 8.01, 1e300, f64::NAN] {
             assert!(isotropic_coherence(0.1, 1.8, w).is_nan(), "w = {w}");

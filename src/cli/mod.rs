@@ -195,15 +195,18 @@ enum Command {
     Optimize {
         #[command(flatten)]
         args: variation::VariationArgs,
-        /// Length of each time-domain confirmation record, s (0: skip the confirmation).
-        #[arg(long = "confirm-seconds", default_value_t = 60.0, allow_hyphen_values = true)]
-        confirm_seconds: f64,
-        /// Sampling rate of the confirmation, Hz.
-        #[arg(long = "confirm-rate", default_value_t = 1000.0, allow_hyphen_values = true)]
-        confirm_rate: f64,
-        /// Seed of the confirmation's road realisations.
-        #[arg(long = "confirm-seed", default_value_t = 1, allow_hyphen_values = true)]
-        confirm_seed: u64,
+        /// Length of each time-domain confirmation record, s (0: skip the confirmation)
+        /// [default: the study's `time_domain.duration_s`, else 60].
+        #[arg(long = "confirm-seconds", allow_hyphen_values = true)]
+        confirm_seconds: Option<f64>,
+        /// Sampling rate of the confirmation, Hz [default: the study's `time_domain.rate_hz`,
+        /// else 1000].
+        #[arg(long = "confirm-rate", allow_hyphen_values = true)]
+        confirm_rate: Option<f64>,
+        /// Seed of the confirmation's road realisations [default: the study's
+        /// `time_domain.seed`, else 1].
+        #[arg(long = "confirm-seed", allow_hyphen_values = true)]
+        confirm_seed: Option<u64>,
     },
     /// Normalised sensitivities ∂ln J/∂ln p of the objective to every model parameter (exact,
     /// checked by finite differences), ranked, with a bar chart.

@@ -361,11 +361,21 @@ impl WithBackend for OptimizeJob<'_> {
 /// `ridegen optimize`.
 pub fn optimize_command(
     args: &VariationArgs,
-    confirm_seconds: f64,
-    confirm_rate: f64,
-    seed: u64,
+    confirm_seconds: Option<f64>,
+    confirm_rate: Option<f64>,
+    seed: Option<u64>,
 ) -> Result<(), Reported> {
     let (v, plan, out) = load(args)?;
+    // The confirmation runs as the study's `time_domain:` says, unless a flag says otherwise.
+    use ridegen_analysis::study::time_domain::TimeDomain;
+    let td = v.study.time_domain.as_ref();
+    let confirm_seconds = confirm_seconds
+        .or(td.map(|t| t.duration_s))
+        .unwrap_or(TimeDomain::DEFAULT_DURATION_S);
+    let confirm_rate = confirm_rate
+        .or(td.map(|t| t.rate_hz))
+        .unwrap_or(TimeDomain::DEFAULT_RATE_HZ);
+    let seed = seed.or(td.map(|t| t.seed)).unwrap_or(1);
     if !(confirm_seconds >= 0.0 && confirm_seconds.is_finite()) {
         return Err(fail(format!(
             "--confirm-seconds must be 0 or positive, got {confirm_seconds}"

@@ -628,7 +628,13 @@ fn check_values(d: &Derivation, params: &ParameterSet, origin: Origin, diags: &m
         }
         quantities.push((c.name.clone(), entries));
     }
-    for e in &d.nonlinear {
+    // The laws first: a table whose velocities do not increase makes its segments' slopes
+    // divide by zero, and that is the error to report (at the row), not an overflow at a
+    // parameter of the law.
+    let before = diags.len();
+    check_laws(d, params, origin, diags);
+    let laws_failed = diags.len() > before;
+    for e in d.nonlinear.iter().filter(|_| !laws_failed) {
         let mut entries: Vec<(String, &crate::symbolic::Expr)> = vec![
             (format!("the law of '{}' ({})", e.name, e.path), &e.below),
             (format!("the law of '{}' ({})", e.name, e.path), &e.above),
@@ -677,10 +683,9 @@ fn check_values(d: &Derivation, params: &ParameterSet, origin: Origin, diags: &m
             "no analysis can use this model: a value this large or small overflows in the equations of motion; check the value and unit of the parameters named",
         ));
     }
-    if failed {
+    if failed || laws_failed {
         return;
     }
-    check_laws(d, params, origin, diags);
     match d.degeneracies(params, &CONDITIONING_HZ) {
         Err(e) => diags.push(parameter_diagnostic(
             &d.model,
@@ -732,19 +737,10 @@ fn check_values(d: &Derivation, params: &ParameterSet, origin: Origin, diags: &m
     }
 }
 
-/// `x > 0`, false for NaN.
-fn positive(x: f64) -> bool {
-    x > 0.0
-}
-
-/// `x ≥ 0`, false for NaN.
-fn non_negative(x: f64) -> bool {
-    x >= 0.0
-}
-
-/// The time-domain laws at `params`: a damper table's velocities increase, a stop's gap is
-/// positive, and no correction makes a damper or stop push the wrong way (a negative
-/// coefficient or stop stiffness).
+/// The time-domain laws at `params`: a damper table's velocities increase, its end segments
+/// do not fall away from the origin (the law continues along them), a stop's gap is positive,
+/// and no correction makes a damper or stop push the wrong way (a negative coefficient or stop
+/// stiffness). A value that is not a finite number is left to the value checks.
 fn check_laws(d: &Derivation, params: &ParameterSet, origin: Origin, diags: &mut Vec<Diagnostic>) {
     use crate::derive::NonlinearKind;
     use crate::kinds::DamperLaw;
@@ -770,7 +766,7 @@ fn check_laws(d: &Derivation, params: &ParameterSet, origin: Origin, diags: &mut
             NonlinearKind::Damper(i) => match &d.model.dampers[i].law {
                 DamperLaw::BoundRebound { bound, rebound } => {
                     for f in [bound, rebound] {
-                        if !non_negative(value(&f.expr)) {
+                        if value(&f.expr) < 0.0 {
                             error(
                                 f.pos,
                                 &f.path,
@@ -787,7 +783,10 @@ fn check_laws(d: &Derivation, params: &ParameterSet, origin: Origin, diags: &mut
                 }
                 DamperLaw::Table { rows, .. } => {
                     let v: Vec<f64> = rows.iter().map(|r| value(&r[0].expr)).collect();
-                    if let Some(k) = (1..v.len()).find(|&k| !positive(v[k] - v[k - 1])) {
+                    let f: Vec<f64> = rows.iter().map(|r| value(&r[1].expr)).collect();
+                    let ordered =
+                        (1..v.len()).find(|&k| v[k].is_finite() && v[k - 1].is_finite() && v[k] <= v[k - 1]);
+                    if let Some(k) = ordered {
                         let f = &rows[k][0];
                         error(
                             f.pos,
@@ -813,6 +812,38 @@ fn check_laws(d: &Derivation, params: &ParameterSet, origin: Origin, diags: &mut
                             "a damper's force has its velocity's sign (tension in rebound, compression in bound)",
                         );
                     }
+                    // The law continues along its end segments: one whose force falls away from
+                    // the origin crosses zero beyond the table, where the damper would feed
+                    // energy in (and a simulation diverges).
+                    let n = v.len();
+                    if ordered.is_none() && n >= 2 {
+                        for (a, b, end) in [(n - 2, n - 1, "last"), (1, 0, "first")] {
+                            let slope = (f[b] - f[a]) / (v[b] - v[a]);
+                            if slope < 0.0 {
+                                let zero = v[b] - f[b] / slope;
+                                error(
+                                    rows[b][1].pos,
+                                    &rows[b][1].path,
+                                    &[
+                                        &rows[a][0].expr,
+                                        &rows[a][1].expr,
+                                        &rows[b][0].expr,
+                                        &rows[b][1].expr,
+                                    ],
+                                    format!(
+                                        "the table's {end} segment, from [{}, {}] to [{}, {}], loses force away from the origin: \
+                                         continued beyond the table its force crosses zero at {} m/s and the damper would feed energy in",
+                                        v[a.min(b)],
+                                        f[a.min(b)],
+                                        v[a.max(b)],
+                                        f[a.max(b)],
+                                        short(zero)
+                                    ),
+                                    "end the table with a segment whose force keeps or gains magnitude away from the origin (the law continues along its end segments)",
+                                );
+                            }
+                        }
+                    }
                 }
                 DamperLaw::Linear => {}
             },
@@ -824,7 +855,7 @@ fn check_laws(d: &Derivation, params: &ParameterSet, origin: Origin, diags: &mut
                     &s.rebound_stop
                 };
                 if let Some(stop) = stop {
-                    if !positive(value(&stop.gap.expr)) {
+                    if value(&stop.gap.expr) <= 0.0 {
                         error(
                             stop.gap.pos,
                             &stop.gap.path,
@@ -836,7 +867,7 @@ fn check_laws(d: &Derivation, params: &ParameterSet, origin: Origin, diags: &mut
                             "give a positive gap (a stop in contact at rest is part of the spring)",
                         );
                     }
-                    if !non_negative(value(&stop.stiffness.expr)) {
+                    if value(&stop.stiffness.expr) < 0.0 {
                         error(
                             stop.stiffness.pos,
                             &stop.stiffness.path,
