@@ -9,7 +9,9 @@
 //! agree to 1e-9: they are one case assembly (`analysis/src/cases.rs`), and a command that ran a
 //! 3-D model on identical tracks — the defect this test was written for — is off by 10 % in the
 //! seat and by everything in roll. The time domain (`simulate`) agrees within its statistical
-//! error. Python and the FMU have their own tests (`python/tests`, `fmu/tests/check_fmu.py`).
+//! error. Python and the FMU have their own tests on the same models (`python/tests`;
+//! `fmu/tests/check_fmu.py`, run by CI: the pitch-plane, nonlinear and both 3-D models'
+//! FMUs, driven by fmpy, against `simulate --road-input` on one input to 1e-9 of each r.m.s.).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

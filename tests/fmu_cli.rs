@@ -191,6 +191,47 @@ fn fmu_writes_the_archive_and_a_complete_model_description() {
     );
 }
 
+/// An angular output keeps its radians in the description (a roll acceleration was declared
+/// `s^-2`): the 3-D tractor's `tractor_roll` is `rad/s^2`, whose unit definition has `rad="1"`
+/// and `s="-2"`.
+#[test]
+fn angular_outputs_are_declared_in_radians() {
+    let dir = tempfile::tempdir().unwrap();
+    let lib = fake_library(dir.path());
+    let out = dir.path().join("t3.fmu");
+    let o = ridegen(
+        &[
+            "fmu",
+            "models/tractor_semitrailer_3d.yaml",
+            "--out",
+            out.to_str().unwrap(),
+            "--binary",
+            lib.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let xml = text(&archive(&out)["modelDescription.xml"]);
+    let doc = roxmltree::Document::parse(&xml).expect("well-formed XML");
+    let roll = doc
+        .descendants()
+        .find(|n| n.has_tag_name("Float64") && n.attribute("name") == Some("tractor_roll"))
+        .expect("tractor_roll");
+    assert_eq!(roll.attribute("unit"), Some("rad/s^2"));
+    let unit = doc
+        .descendants()
+        .find(|n| n.has_tag_name("Unit") && n.attribute("name") == Some("rad/s^2"))
+        .expect("rad/s^2 defined");
+    let base = unit
+        .children()
+        .find(|n| n.has_tag_name("BaseUnit"))
+        .expect("BaseUnit");
+    assert_eq!(
+        (base.attribute("rad"), base.attribute("s"), base.attribute("m")),
+        (Some("1"), Some("-2"), None)
+    );
+}
+
 /// The errors: no library (beside the binary, by --binary, by the environment variable), a
 /// file that is not the library, a bad --set, a wrong extension — each names the fix, with
 /// --format json the documented error object, and no FMU is written.

@@ -108,6 +108,22 @@ fn unit_of(text: &str, dimension: Dimension) -> Option<FmiUnit> {
     }
 }
 
+/// The unit of an output, whose unit text the derivation writes in SI (`m/s^2`, `N`, `rad`,
+/// `rad/s`, `rad/s^2`): an angular one keeps its radians (FMI's `rad` exponent; without it a
+/// roll acceleration would be declared `s^-2`).
+fn output_unit(text: &str, dimension: Dimension) -> Option<FmiUnit> {
+    let t = text.trim();
+    let (numerator, denominator) = t.split_once('/').unwrap_or((t, ""));
+    let radians = |part: &str| part.split('*').filter(|f| f.trim() == "rad").count() as i8;
+    let rad = radians(numerator) - radians(denominator);
+    if rad == 0 {
+        return unit_of(t, dimension);
+    }
+    let mut unit = FmiUnit::of(dimension, t.to_string());
+    unit.rad = rad;
+    Some(unit)
+}
+
 /// A parameter's description: what it is, where its value comes from, whether it is assumed.
 fn parameter_description(p: &ridegen_model_spec::spec::Parameter) -> String {
     let mut parts = Vec::new();
@@ -185,7 +201,7 @@ impl Variables {
             push(
                 o.name.clone(),
                 Role::Output(k),
-                unit_of(o.unit, dimension),
+                output_unit(o.unit, dimension),
                 format!("{} ({})", o.kind.name().replace('_', " "), o.unit),
             );
         }

@@ -91,7 +91,7 @@ def road_input(contacts, path):
 
 def csv_column(name, unit):
     """The `ridegen simulate` CSV column of an output (simulate::write_csv)."""
-    return name + "_" + unit.replace("/s^2", "_s2").replace("/", "_per_").replace("^", "")
+    return name + "_" + unit.replace("/s^2", "_s2").replace("/", "_per_").replace("*", "_").replace("^", "")
 
 
 class Instance:
@@ -239,7 +239,8 @@ def main():
     args = p.parse_args()
     work = args.workdir or tempfile.mkdtemp(prefix="ridegen-fmu-check-")
     os.makedirs(work, exist_ok=True)
-    for model in ("tractor_semitrailer.yaml", "quarter_car.yaml", "tractor_semitrailer_nonlinear.yaml"):
+    for model in ("tractor_semitrailer.yaml", "quarter_car.yaml", "tractor_semitrailer_nonlinear.yaml",
+                  "tractor_semitrailer_3d.yaml", "rigid_truck_cab_3d.yaml"):
         compare_with_simulate(args.ridegen, args.root, work, model)
     mass_changes_the_mode(args.ridegen, args.root, work)
     if failures:
