@@ -488,3 +488,95 @@ fn optimize_confirms_as_the_studys_time_domain_says() {
         "{td}"
     );
 }
+
+/// A variable's values are checked as `--set` checks a value (issue 23: the front door): a
+/// stiffness range crossing zero is refused at the variable's `range:` key, with the model's
+/// field named, before anything runs.
+#[test]
+fn a_range_outside_the_model_is_refused_at_its_key() {
+    let dir = scratch("range-refused");
+    let s = study(&dir, 10, 60);
+    let text = read(&s).replace(
+        "range: [10 N/mm, 40 N/mm], scale: log",
+        "range: [-10 N/mm, 40 N/mm]",
+    );
+    std::fs::write(&s, &text).unwrap();
+    let line = 1 + text
+        .lines()
+        .position(|l| l.contains("[-10 N/mm"))
+        .expect("the edited line");
+    let out = dir.join("out");
+    for command in ["sweep", "optimize", "sensitivity"] {
+        let e = fails(&[command, s.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        assert!(
+            e.contains(&format!("qc_sweep.yaml:{line}:")) && e.contains("variables.k_s.range"),
+            "{command}: {e}"
+        );
+        assert!(
+            e.contains("quarter_car.yaml:") && e.contains("stiffness must be positive"),
+            "{command}: {e}"
+        );
+        assert!(!out.exists(), "{command} wrote {}", out.display());
+    }
+}
+
+/// A variant whose values are each valid but together make a field invalid (here a spring
+/// `k_s - k_x`) is a failed row with the `--set` reason, not a number; the other variants run.
+#[test]
+fn a_variant_that_makes_the_model_invalid_is_a_failed_row() {
+    let dir = scratch("variant-refused");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let model = read(&root.join("models/quarter_car.yaml"))
+        .replace("stiffness: k_s, damping: c_s", "stiffness: k_s - k_x, damping: c_s")
+        .replace(
+            "  c_s: {value: 1000",
+            "  k_x: {value: 5, unit: N/mm, assumed: true, note: \"test\", description: \"Preload relief\"}\n  c_s: {value: 1000",
+        );
+    let model_path = dir.join("qc.yaml");
+    std::fs::write(&model_path, model).unwrap();
+    let study = dir.join("s.yaml");
+    std::fs::write(
+        &study,
+        format!(
+            r#"study: relief
+model: {}
+outputs:
+  body_vertical: {{weighting: Wk}}
+grid: {{points: 40}}
+speeds_kmh: [60]
+roads:
+  b: {{road: "iso8608:B"}}
+loads:
+  nominal: {{set: {{}}}}
+variables:
+  k_s: {{set: [k_s], values: [10 N/mm, 40 N/mm]}}
+  k_x: {{set: [k_x], values: [1 N/mm, 14 N/mm]}}
+sampling: {{method: grid}}
+objective: {{output: body_vertical, aggregate: worst}}
+"#,
+            model_path.display()
+        ),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let _ = ridegen(&["sweep", study.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let csv = read(&out.join("sweep.csv"));
+    let rows: Vec<&str> = csv.lines().filter(|l| !l.starts_with('#')).skip(1).collect();
+    assert_eq!(rows.len(), 4, "{csv}");
+    for row in &rows {
+        let cells: Vec<&str> = row.split(',').collect();
+        let (k_s, k_x): (f64, f64) = (cells[1].parse().unwrap(), cells[2].parse().unwrap());
+        let refused = k_s - k_x <= 0.0;
+        assert_eq!(
+            row.contains("stiffness must be positive"),
+            refused,
+            "k_s = {k_s}, k_x = {k_x}: {row}"
+        );
+        if refused {
+            assert!(row.contains("k_s - k_x") && row.contains("qc.yaml:"), "{row}");
+        } else {
+            let objective: f64 = cells[3].parse().unwrap();
+            assert!(objective > 0.0 && objective.is_finite(), "{row}");
+        }
+    }
+}

@@ -78,6 +78,24 @@ pub struct CasePlan {
     pub speeds_mps: Vec<f64>,
     /// The road shape's waviness.
     pub waviness: f64,
+    /// The model's values (what a variant does not set).
+    pub base: ParameterSet,
+    /// The fields that must be positive (masses, stiffnesses, …) and involve a design
+    /// variable: every variant is checked on them, as `--set` checks its values, before it is
+    /// evaluated.
+    pub guarded: Vec<Guard>,
+}
+
+/// A field that must be positive at every variant: what it is, and where it is in the model
+/// file (for the refusal's message).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Guard {
+    /// The field (its expression, text, position and key path).
+    pub field: ridegen_model_spec::spec::Field,
+    /// What it is (`stiffness`, `mass`).
+    pub what: &'static str,
+    /// The model file.
+    pub file: String,
 }
 
 /// A constraint in slots of [`CasePlan::tracked`] and [`CasePlan::statics`].
@@ -254,7 +272,65 @@ impl CasePlan {
             geometry_varies,
             speeds_mps,
             waviness: first.waviness,
+            guarded: {
+                let varied: Vec<&str> = v
+                    .variables
+                    .iter()
+                    .flat_map(|x| x.parameters.iter().map(String::as_str))
+                    .collect();
+                study
+                    .model
+                    .positive_fields()
+                    .into_iter()
+                    .filter(|(f, _)| f.expr.symbols().iter().any(|s| varied.contains(&s.name())))
+                    .map(|(f, what)| Guard {
+                        field: f.clone(),
+                        what,
+                        file: study.model.file.to_string(),
+                    })
+                    .collect()
+            },
+            base,
         })
+    }
+
+    /// The first guarded field that is not positive at `values` (a variant's, on top of the
+    /// model's) under any load, as the message `--set` gives for it; `None` when all are.
+    fn refused(&self, values: &[(&str, f64)]) -> Option<String> {
+        let none = [Vec::new()];
+        let loads: &[Vec<(String, f64)>] = if self.loads.is_empty() { &none } else { &self.loads };
+        for load in loads {
+            for g in &self.guarded {
+                let lookup = |s: &ridegen_model_spec::symbolic::Symbol| {
+                    let n = s.name();
+                    load.iter()
+                        .find(|(l, _)| l == n)
+                        .map(|x| x.1)
+                        .or_else(|| values.iter().rev().find(|(v, _)| *v == n).map(|x| x.1))
+                        .or_else(|| self.base.get(n))
+                };
+                let v = g.field.expr.eval(&lookup).unwrap_or(f64::NAN);
+                if v.is_nan() || v <= 0.0 {
+                    let set: Vec<String> = values
+                        .iter()
+                        .filter(|(n, _)| g.field.expr.symbols().iter().any(|s| s.name() == *n))
+                        .map(|(n, x)| format!("{n} = {x}"))
+                        .collect();
+                    let v = if v == 0.0 { 0.0 } else { v };
+                    return Some(format!(
+                        "with the variant's {}: {} must be positive, but '{}' is {v} ({}:{}:{}, {})",
+                        set.join(", "),
+                        g.what,
+                        g.field.text,
+                        g.file,
+                        g.field.pos.line,
+                        g.field.pos.column,
+                        g.field.path
+                    ));
+                }
+            }
+        }
+        None
     }
 
     /// Grid points.
@@ -327,6 +403,11 @@ pub fn evaluate_scaled<B: Backend>(
     scaled: Option<(&str, f64)>,
     work: &mut Workspace,
 ) -> Result<Evaluation, EvalError> {
+    // A variant is refused as `--set` would refuse its values: a mass or stiffness that is not
+    // positive is an error of that variant, not a number.
+    if let Some(message) = plan.refused(values) {
+        return Err(EvalError(message));
+    }
     let nf = plan.points();
     let ns = plan.speeds_mps.len();
     let nt = plan.tracked.len();

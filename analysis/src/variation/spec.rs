@@ -762,16 +762,75 @@ fn read_variables(r: &mut Reader, study: &Base, model: &Model, node: &Node) -> V
             let _ = n;
             r.error(k, &join(&path, "scale"), "'scale' applies to ranges only", None);
         }
-        out.push(Variable {
+        let variable = Variable {
             name: key.name.clone(),
             label,
             parameters,
             domain,
             unit,
             baseline,
-        });
+        };
+        if let Some((_, _, d)) = &study.model {
+            refuse_invalid_ends(r, d, &variable, &fields, &path);
+        }
+        out.push(variable);
     }
     out
+}
+
+/// The ends of a variable's values — a range's bounds, every listed value, a distribution's
+/// extreme quantiles — validated as `--set` validates a value (the front door's checks), each
+/// refusal located at the variable's `range:` (`values:`, `distribution:`) with the model
+/// file's place in the message: a sweep over `[-10 N/mm, 40 N/mm]` of a spring's stiffness is
+/// refused here, not run on a negative spring.
+fn refuse_invalid_ends(r: &mut Reader, d: &Derivation, v: &Variable, fields: &Map, path: &str) {
+    let Some((key, node)) = ["range", "values", "distribution"]
+        .iter()
+        .find_map(|k| fields.entry(k))
+    else {
+        return;
+    };
+    let at = join(path, &key.name);
+    let ends: Vec<(String, f64)> = match &v.domain {
+        Domain::Range { lo, hi, .. } => vec![("lower bound".into(), *lo), ("upper bound".into(), *hi)],
+        Domain::Values(values) => values
+            .iter()
+            .enumerate()
+            .map(|(i, x)| (format!("value [{i}]"), *x))
+            .collect(),
+        Domain::Normal { .. } | Domain::LogNormal { .. } => vec![
+            ("lowest quantile".into(), v.value(0.0)),
+            ("highest quantile".into(), v.value(1.0)),
+        ],
+    };
+    for (which, value) in ends {
+        let mut params = d.model.default_parameters();
+        for p in &v.parameters {
+            let _ = params.set(p, value);
+        }
+        let origin = |name: &str| {
+            v.parameters.iter().any(|p| p == name).then(|| {
+                format!(
+                    "variable '{}' at its {which}, {}",
+                    v.name,
+                    ridegen_model_spec::derive::short(value)
+                )
+            })
+        };
+        if let Err(crate::front::Refusal::Invalid(diags)) = crate::front::check(d, &params, &origin) {
+            for diag in diags.items.into_iter().filter(|x| x.severity == Severity::Error) {
+                r.error(
+                    node.pos,
+                    &at,
+                    format!(
+                        "{} (in the model: {}:{}:{}, {})",
+                        diag.message, diag.file, diag.pos.line, diag.pos.column, diag.path
+                    ),
+                    Some("keep the variable's values where the model is valid".into()),
+                );
+            }
+        }
+    }
 }
 
 /// The largest sweep accepted (variants), so a typo cannot ask for years of work.

@@ -347,6 +347,18 @@ impl Model {
     /// values: `(field, what it is, value)`. Loading checks the defaults; callers that override
     /// parameters check their values with this.
     pub fn non_positive_fields(&self, values: &ParameterSet) -> Vec<(&Field, &'static str, f64)> {
+        self.positive_fields()
+            .into_iter()
+            .filter_map(|(f, what)| match f.expr.eval(&|s| values.lookup(s)) {
+                Ok(v) if v <= 0.0 => Some((f, what, v)),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// Every field that must be positive — masses, inertias, tracks, stiffnesses and damping
+    /// coefficients — with what it is.
+    pub fn positive_fields(&self) -> Vec<(&Field, &'static str)> {
         let mut fields: Vec<(&Field, &'static str)> = Vec::new();
         for b in &self.bodies {
             fields.push((&b.mass, "mass"));
@@ -372,12 +384,6 @@ impl Model {
         fields.extend(self.dampers.iter().map(|d| (&d.coefficient, "damping")));
         fields.extend(self.anti_roll_bars.iter().map(|b| (&b.stiffness, "stiffness")));
         fields
-            .into_iter()
-            .filter_map(|(f, what)| match f.expr.eval(&|s| values.lookup(s)) {
-                Ok(v) if v <= 0.0 => Some((f, what, v)),
-                _ => None,
-            })
-            .collect()
     }
 
     /// Every physical displacement in the default order: for each body its bounce, pitch, roll
