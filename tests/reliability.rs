@@ -213,10 +213,14 @@ fn study_results_are_not_mixed_or_left_stale() {
         String::from_utf8_lossy(&run.stderr)
     );
     let stale = out.join("left_by_an_earlier_run.svg");
-    // Record a file as the first study's, as an earlier version of it might have written.
+    // Record a file as the first study's, as an earlier run of it might have written: its name
+    // and the SHA-256 of its content (the manifest proves only such files ridegen's).
     let manifest = out.join(".ridegen-study");
     let mut m = std::fs::read_to_string(&manifest).expect("the run records what it wrote");
-    m.push_str("left_by_an_earlier_run.svg\n");
+    // sha256("old")
+    m.push_str(
+        "cba06b5736faf67e54b07b561eae94395e774c517a7d910a54369e1263ccfbd4  left_by_an_earlier_run.svg\n",
+    );
     std::fs::write(&manifest, m).unwrap();
     std::fs::write(&stale, "old").unwrap();
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();

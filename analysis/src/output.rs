@@ -15,13 +15,30 @@
 //! versions). A live run's temporary is never removed: its process exists, and a file that is
 //! being written is fresh.
 //!
-//! Only a regular file (or nothing) at the destination is replaced: a directory, FIFO,
-//! device node, socket or dangling symbolic link there is refused with an error before
-//! anything is written.
+//! # The file-safety policy
+//!
+//! This module is the one place that decides whether a path may be written; every writer of
+//! every command goes through it:
+//!
+//! - **never an input**: [`check_output`] refuses a destination that is the same file (same
+//!   device and inode, or the same canonical path) as any file the command reads;
+//! - **never through a link**: a symbolic link at the destination — dangling or not — is
+//!   refused, as is a directory, FIFO, device node or socket ([`check_target`]); only a regular
+//!   file (or nothing) is replaced, and a file that is appended to ([`open_append`]) must be a
+//!   regular file, not a link;
+//! - **never a file ridegen did not write**, in a folder it owns: a [`Manifest`] records the
+//!   name and SHA-256 of every file a run wrote, and a later run replaces or removes only the
+//!   files whose content still has that hash ([`Manifest::proves`]); a folder holding anything
+//!   else is refused unless the user says so ([`claim_folder`]);
+//! - **one run at a time**: [`lock`] takes an advisory lock (`flock`) on a lock file per
+//!   output folder or shard, so a second run at the same place refuses at once instead of
+//!   interleaving; the lock is released when the run ends, however it ends (the kernel drops
+//!   it with the process).
 
+use sha2::{Digest, Sha256};
 use std::fs::{self, File};
-use std::io::{self, BufWriter, Write};
-use std::path::Path;
+use std::io::{self, BufWriter, Read, Write};
+use std::path::{Path, PathBuf};
 use std::time::{Duration, SystemTime};
 use tempfile::NamedTempFile;
 
@@ -193,17 +210,14 @@ fn sync_directory(_dir: &Path) -> io::Result<()> {
     Ok(())
 }
 
-/// Checks, before any work, that `path` may be written: it is not an existing non-regular file
-/// (FIFO, device, directory, dangling link), its folder exists, and it is none of `inputs`
-/// (the model or study the command read). Commands call this first, so a long run never ends
-/// in an error that was known at its start, and never overwrites what it read.
+/// Checks, before any work, that `path` may be written: it is not an existing symbolic link
+/// or non-regular file (FIFO, device, directory), its folder exists, and it is none of
+/// `inputs` (every file the command reads: the same device and inode, or the same canonical
+/// path). Commands call this first, so a long run never ends in an error that was known at its
+/// start, and never overwrites what it read.
 pub fn check_output(path: &Path, inputs: &[&Path]) -> io::Result<()> {
     check_target(path)?;
-    let same = |a: &Path, b: &Path| match (fs::canonicalize(a), fs::canonicalize(b)) {
-        (Ok(a), Ok(b)) => a == b,
-        _ => false,
-    };
-    if let Some(input) = inputs.iter().find(|i| same(path, i)) {
+    if let Some(input) = inputs.iter().find(|i| same_file(path, i)) {
         return Err(io::Error::new(
             io::ErrorKind::InvalidInput,
             format!(
@@ -213,10 +227,7 @@ pub fn check_output(path: &Path, inputs: &[&Path]) -> io::Result<()> {
             ),
         ));
     }
-    let parent = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
+    let parent = directory(path);
     if !parent.is_dir() {
         return Err(io::Error::new(
             io::ErrorKind::NotFound,
@@ -230,33 +241,329 @@ pub fn check_output(path: &Path, inputs: &[&Path]) -> io::Result<()> {
     Ok(())
 }
 
-/// Refuses a destination that exists and is not a regular file, or a symbolic link to one
-/// (which, like a file, is replaced by the new file; its target is left alone).
-fn check_target(path: &Path) -> io::Result<()> {
+/// Whether `a` and `b` are the same existing file (after following links): the same device
+/// and inode on Unix, the same canonical path elsewhere.
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let (Ok(x), Ok(y)) = (fs::metadata(a), fs::metadata(b)) {
+            return x.dev() == y.dev() && x.ino() == y.ino();
+        }
+    }
+    match (fs::canonicalize(a), fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    }
+}
+
+/// Refuses a destination that exists and is not a regular file: a symbolic link (to
+/// anything, or dangling: ridegen never writes through a link), a directory, FIFO, device or
+/// socket.
+pub fn check_target(path: &Path) -> io::Result<()> {
     let link = match fs::symlink_metadata(path) {
         Ok(m) => m,
         Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(()),
         Err(e) => return Err(e),
     };
-    let kind = if link.file_type().is_symlink() {
-        match fs::metadata(path) {
-            Ok(m) if m.is_file() => return Ok(()),
-            Ok(m) => kind_name(&m.file_type()),
-            Err(e) if e.kind() == io::ErrorKind::NotFound => "dangling symbolic link",
-            Err(e) => return Err(e),
-        }
-    } else if link.is_file() {
+    if link.file_type().is_symlink() {
+        let to = match fs::metadata(path) {
+            Ok(m) => format!("a link to a {}", kind_name(&m.file_type())),
+            Err(_) => "a dangling symbolic link".into(),
+        };
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!(
+                "{} exists and is {to}; ridegen never writes through a symbolic link (remove the link, or give the path of its target)",
+                path.display()
+            ),
+        ));
+    }
+    if link.is_file() {
         return Ok(());
-    } else {
-        kind_name(&link.file_type())
-    };
+    }
     Err(io::Error::new(
         io::ErrorKind::InvalidInput,
         format!(
-            "{} exists and is a {kind}, not a regular file; ridegen replaces only regular files",
-            path.display()
+            "{} exists and is a {}, not a regular file; ridegen replaces only regular files",
+            path.display(),
+            kind_name(&link.file_type())
         ),
     ))
+}
+
+/// Opens `path` to append to it (a resumed sweep): it must exist and be a regular file, not a
+/// symbolic link.
+pub fn open_append(path: &Path) -> io::Result<File> {
+    match fs::symlink_metadata(path) {
+        Ok(m) if m.is_file() => {}
+        Ok(_) => check_target(path)?,
+        Err(e) => return Err(e),
+    }
+    let f = fs::OpenOptions::new().append(true).open(path)?;
+    // The file opened must be the one checked (not swapped for a link meanwhile).
+    if !same_file_handle(&f, path) {
+        return Err(io::Error::other(format!(
+            "{} changed while it was opened",
+            path.display()
+        )));
+    }
+    Ok(f)
+}
+
+/// Creates `path`, which must not exist (not even as a dangling link: the creation is
+/// exclusive, so it never follows one).
+pub fn create_new(path: &Path) -> io::Result<File> {
+    check_target(path)?;
+    fs::OpenOptions::new().write(true).create_new(true).open(path)
+}
+
+/// Whether the open file `f` is the file now at `path` (not a link).
+fn same_file_handle(f: &File, path: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        match (f.metadata(), fs::symlink_metadata(path)) {
+            (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino() && b.is_file(),
+            _ => false,
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = f;
+        fs::symlink_metadata(path).is_ok_and(|m| m.is_file())
+    }
+}
+
+/// An advisory lock on an output folder or shard, held until dropped (or the process ends).
+#[derive(Debug)]
+pub struct Lock {
+    _file: File,
+    /// The lock file.
+    pub path: PathBuf,
+}
+
+/// The start of every lock file's name.
+pub const LOCK_PREFIX: &str = ".ridegen-lock-";
+
+/// Takes the lock `dir/.ridegen-lock-<name>` (created if needed; never through a link) for
+/// `what` (the output it guards, for the message), or refuses at once if another run holds
+/// it. The lock file stays in the folder (removing it would race with a run taking it).
+pub fn lock(dir: &Path, name: &str, what: &str) -> io::Result<Lock> {
+    let path = dir.join(format!("{LOCK_PREFIX}{name}"));
+    check_target(&path)?;
+    let file = fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(&path)?;
+    match file.try_lock() {
+        Ok(()) => {}
+        Err(fs::TryLockError::WouldBlock) => {
+            let mut holder = String::new();
+            let _ = (&file).take(32).read_to_string(&mut holder);
+            let holder = holder.trim();
+            let by = if holder.chars().all(|c| c.is_ascii_digit()) && !holder.is_empty() {
+                format!(" (process {holder})")
+            } else {
+                String::new()
+            };
+            return Err(io::Error::new(
+                io::ErrorKind::WouldBlock,
+                format!(
+                    "another ridegen run{by} is writing {what} (it holds the lock {}); wait for it to finish, or use another --out (nothing was written)",
+                    path.display()
+                ),
+            ));
+        }
+        Err(fs::TryLockError::Error(e)) => {
+            return Err(io::Error::new(
+                e.kind(),
+                format!("cannot lock {}: {e}", path.display()),
+            ));
+        }
+    }
+    // Who holds it, for the message of a run that is refused.
+    let _ = file.set_len(0);
+    let _ = (&file).write_all(std::process::id().to_string().as_bytes());
+    Ok(Lock { _file: file, path })
+}
+
+/// The SHA-256 of a file's content, in lower-case hex (the file read in pieces).
+pub fn sha256_file(path: &Path) -> io::Result<String> {
+    let mut f = File::open(path)?;
+    let mut hasher = Sha256::new();
+    let mut buf = vec![0u8; 64 * 1024];
+    loop {
+        let n = f.read(&mut buf)?;
+        if n == 0 {
+            break;
+        }
+        hasher.update(&buf[..n]);
+    }
+    Ok(hasher.finalize().iter().map(|b| format!("{b:02x}")).collect())
+}
+
+/// The record of what a run wrote into a folder: a first line `<head><owner>`, then one line
+/// per file, `<sha256>  <name>` (the form `sha256sum` writes and checks). Only a file whose
+/// content still has the recorded hash counts as ridegen's ([`Manifest::proves`]): a planted
+/// or edited manifest cannot make ridegen replace or remove anything else.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Manifest {
+    /// Who wrote the folder (for a study: its name).
+    pub owner: String,
+    /// The files and their hashes.
+    pub files: Vec<(String, String)>,
+}
+
+/// The largest manifest read.
+const MAX_MANIFEST_BYTES: u64 = 1024 * 1024;
+
+/// Whether `name` is a plain file name (no folder, not `.`/`..`, no control character).
+fn plain_name(name: &str) -> bool {
+    !name.is_empty()
+        && name != "."
+        && name != ".."
+        && !name.contains(['/', '\\'])
+        && !name.chars().any(char::is_control)
+}
+
+impl Manifest {
+    /// Reads the manifest at `path` whose first line starts with `head`; `None` if there is
+    /// none. Lines that are not `<64 hex>  <plain name>` (earlier versions listed bare names)
+    /// prove nothing and are dropped.
+    pub fn read(path: &Path, head: &str) -> io::Result<Option<Manifest>> {
+        match fs::symlink_metadata(path) {
+            Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => return Err(e),
+            Ok(m) if !m.is_file() => {
+                return Err(io::Error::new(
+                    io::ErrorKind::InvalidInput,
+                    format!(
+                        "{} is not a regular file (ridegen writes its manifests as files)",
+                        path.display()
+                    ),
+                ));
+            }
+            Ok(m) if m.len() > MAX_MANIFEST_BYTES => {
+                return Err(io::Error::new(
+                    io::ErrorKind::InvalidInput,
+                    format!("{} is too large to be ridegen's manifest", path.display()),
+                ));
+            }
+            Ok(_) => {}
+        }
+        let bytes = fs::read(path)?;
+        let text = String::from_utf8_lossy(&bytes);
+        let mut lines = text.lines();
+        let owner = lines
+            .next()
+            .and_then(|l| l.strip_prefix(head))
+            .unwrap_or("")
+            .to_string();
+        let files = lines
+            .filter_map(|l| {
+                let (hash, name) = l.split_once("  ")?;
+                let hex = hash.len() == 64 && hash.bytes().all(|b| b.is_ascii_hexdigit());
+                (hex && plain_name(name)).then(|| (name.to_string(), hash.to_ascii_lowercase()))
+            })
+            .collect();
+        Ok(Some(Manifest { owner, files }))
+    }
+
+    /// The manifest of `names` in `dir` as written now: each file's hash.
+    pub fn of(dir: &Path, owner: &str, names: &[String]) -> io::Result<Manifest> {
+        let files = names
+            .iter()
+            .map(|n| Ok((n.clone(), sha256_file(&dir.join(n))?)))
+            .collect::<io::Result<_>>()?;
+        Ok(Manifest {
+            owner: owner.into(),
+            files,
+        })
+    }
+
+    /// The manifest's text, its first line `<head><owner>`.
+    pub fn render(&self, head: &str) -> String {
+        let mut s = format!("{head}{}\n", self.owner);
+        for (name, hash) in &self.files {
+            s.push_str(&format!("{hash}  {name}\n"));
+        }
+        s
+    }
+
+    /// Whether `dir/name` is a file this manifest proves ridegen wrote: listed, a regular file
+    /// (not a link), and its content has the recorded hash.
+    pub fn proves(&self, dir: &Path, name: &str) -> bool {
+        let Some((_, hash)) = self.files.iter().find(|(n, _)| n == name) else {
+            return false;
+        };
+        let path = dir.join(name);
+        fs::symlink_metadata(&path).is_ok_and(|m| m.is_file()) && sha256_file(&path).is_ok_and(|h| &h == hash)
+    }
+}
+
+/// Checks that a run may write into folder `dir`: every entry in it that a run could replace
+/// — anything but a subfolder or a hidden (`.`) file, which ridegen never writes there — must
+/// be proven ridegen's by `manifest`; otherwise, unless `force`, the folder is refused, naming
+/// the files and `flag`. A symbolic link is refused even with `force`.
+pub fn claim_folder(dir: &Path, manifest: Option<&Manifest>, force: bool, flag: &str) -> io::Result<()> {
+    let Ok(entries) = fs::read_dir(dir) else {
+        return Ok(()); // created by the run
+    };
+    let mut foreign = Vec::new();
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if name.starts_with('.') {
+            continue;
+        }
+        let Ok(meta) = fs::symlink_metadata(entry.path()) else {
+            continue;
+        };
+        if meta.is_dir() {
+            continue;
+        }
+        if meta.file_type().is_symlink() && !force {
+            foreign.push(name);
+            continue;
+        }
+        if !manifest.is_some_and(|m| m.proves(dir, &name)) {
+            foreign.push(name);
+        }
+    }
+    if foreign.is_empty() || force {
+        return Ok(());
+    }
+    foreign.sort();
+    let shown: Vec<String> = foreign.iter().take(5).map(|n| escape_control(n)).collect();
+    let more = if foreign.len() > 5 {
+        format!(" and {} more", foreign.len() - 5)
+    } else {
+        String::new()
+    };
+    Err(io::Error::new(
+        io::ErrorKind::AlreadyExists,
+        format!(
+            "{} holds files ridegen did not write (or that were changed since): {}{more}; nothing was written (hint: choose an empty folder, or pass {flag} to replace them)",
+            dir.display(),
+            shown.join(", ")
+        ),
+    ))
+}
+
+/// `text` with control characters (NUL, ESC, …) escaped, so a message quoting a file's content
+/// or name never sends them to the terminal.
+pub fn escape_control(text: &str) -> String {
+    let mut s = String::with_capacity(text.len());
+    for c in text.chars() {
+        if c.is_control() && c != '\t' {
+            s.extend(c.escape_default());
+        } else {
+            s.push(c);
+        }
+    }
+    s
 }
 
 /// What a file that is not a regular file is, for the error message.
@@ -369,7 +676,7 @@ mod tests {
 
     #[cfg(unix)]
     #[test]
-    fn refuses_a_fifo_and_a_dangling_link_but_replaces_a_link_to_a_file() {
+    fn refuses_a_fifo_a_dangling_link_and_a_link_to_a_file() {
         let d = dir();
         let fifo = d.path().join("fifo.csv");
         let status = std::process::Command::new("mkfifo")
@@ -387,18 +694,31 @@ mod tests {
         std::os::unix::fs::symlink(d.path().join("missing"), &dangling).unwrap();
         let e = write_atomic(&dangling, b"x").unwrap_err();
         assert!(e.to_string().contains("is a dangling symbolic link"), "{e}");
+        let e = create_new(&dangling).unwrap_err();
+        assert!(e.to_string().contains("dangling symbolic link"), "{e}");
+        assert!(!d.path().join("missing").exists());
 
         let to_dir = d.path().join("to_dir");
         std::os::unix::fs::symlink(d.path(), &to_dir).unwrap();
         let e = write_atomic(&to_dir, b"x").unwrap_err();
-        assert!(e.to_string().contains("is a directory"), "{e}");
+        assert!(e.to_string().contains("a link to a directory"), "{e}");
 
         let target = d.path().join("target.csv");
         fs::write(&target, b"old").unwrap();
         let link = d.path().join("link.csv");
         std::os::unix::fs::symlink(&target, &link).unwrap();
-        write_atomic(&link, b"new").unwrap();
-        assert_eq!(fs::read(&link).unwrap(), b"new");
+        let e = write_atomic(&link, b"new").unwrap_err();
+        assert!(
+            e.to_string().contains("never writes through a symbolic link"),
+            "{e}"
+        );
+        let e = open_append(&link).unwrap_err();
+        assert!(
+            e.to_string().contains("never writes through a symbolic link"),
+            "{e}"
+        );
+        assert_eq!(fs::read(&target).unwrap(), b"old");
+        assert!(fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
         assert_eq!(
             entries(d.path()),
             ["dangling.csv", "fifo.csv", "link.csv", "target.csv", "to_dir"]
@@ -477,6 +797,69 @@ mod tests {
             fs::write(tmp, b"x")
         })
         .unwrap();
+    }
+
+    #[test]
+    fn an_input_is_recognised_by_its_file_not_its_spelling() {
+        let d = dir();
+        let a = d.path().join("m.yaml");
+        fs::write(&a, b"x").unwrap();
+        let again = d.path().join(".").join("m.yaml");
+        let e = check_output(&again, &[&a]).unwrap_err();
+        assert!(e.to_string().contains("is an input of this command"), "{e}");
+        #[cfg(unix)]
+        {
+            let hard = d.path().join("hard.yaml");
+            fs::hard_link(&a, &hard).unwrap();
+            assert!(check_output(&hard, &[&a]).is_err());
+        }
+        check_output(&d.path().join("other.svg"), &[&a]).unwrap();
+    }
+
+    #[test]
+    fn a_second_lock_on_the_same_place_is_refused_until_the_first_is_dropped() {
+        let d = dir();
+        let first = lock(d.path(), "sweep.csv", "sweep.csv").unwrap();
+        let e = lock(d.path(), "sweep.csv", "sweep.csv").unwrap_err();
+        assert_eq!(e.kind(), io::ErrorKind::WouldBlock);
+        let own = format!("process {}", std::process::id());
+        assert!(
+            e.to_string().contains("another ridegen run") && e.to_string().contains(&own),
+            "{e}"
+        );
+        // Another shard is another lock.
+        let _other = lock(d.path(), "sweep.shard-1-of-2.csv", "x").unwrap();
+        drop(first);
+        lock(d.path(), "sweep.csv", "sweep.csv").unwrap();
+    }
+
+    #[test]
+    fn a_manifest_proves_only_files_with_their_recorded_content() {
+        let d = dir();
+        fs::write(d.path().join("report.md"), b"ridegen's").unwrap();
+        let m = Manifest::of(d.path(), "s", &["report.md".into()]).unwrap();
+        let text = m.render("head: ");
+        assert!(text.starts_with("head: s\n"), "{text}");
+        let p = d.path().join(".manifest");
+        fs::write(&p, format!("{text}notes.txt\n{}  ../escape\n", "0".repeat(64))).unwrap();
+        let read = Manifest::read(&p, "head: ").unwrap().unwrap();
+        assert_eq!(read, m, "bare names and paths prove nothing");
+        assert!(read.proves(d.path(), "report.md"));
+        fs::write(d.path().join("report.md"), b"the user's").unwrap();
+        assert!(!read.proves(d.path(), "report.md"));
+        assert!(!read.proves(d.path(), "notes.txt"));
+        let e = claim_folder(d.path(), Some(&read), false, "--force").unwrap_err();
+        assert!(
+            e.to_string().contains("report.md") && e.to_string().contains("--force"),
+            "{e}"
+        );
+        claim_folder(d.path(), Some(&read), true, "--force").unwrap();
+    }
+
+    #[test]
+    fn control_characters_are_escaped() {
+        assert_eq!(escape_control("a\u{0}b\u{1b}[31m"), "a\\u{0}b\\u{1b}[31m");
+        assert_eq!(escape_control("é\tok"), "é\tok");
     }
 
     #[test]

@@ -130,55 +130,144 @@ pub struct MeasuredTracks {
 
 impl MeasuredTracks {
     /// Reads `distance_m,left_m,right_m` rows (m; a first line that is not numbers is a header;
-    /// `#` starts a comment). Errors name the line and the column.
+    /// `#` starts a comment). Errors name the line and the column ([`parse_csv_located`]
+    /// with its place in the message).
+    ///
+    /// [`parse_csv_located`]: MeasuredTracks::parse_csv_located
     pub fn parse_csv(text: &str) -> Result<MeasuredTracks, String> {
+        Self::parse_csv_located(text).map_err(|p| format!("line {}: {}", p.line, p.message))
+    }
+
+    /// [`parse_csv`](MeasuredTracks::parse_csv) with the problem's place apart. A header
+    /// maps the columns by name (in any order: `distance_m,right_m,left_m` is read as named);
+    /// a header with other names is refused, naming the expected ones. Without a header the
+    /// columns are `distance_m,left_m,right_m` in that order. A UTF-8 byte-order mark is
+    /// skipped.
+    pub fn parse_csv_located(text: &str) -> Result<MeasuredTracks, CsvProblem> {
+        const NAMES: [&str; 3] = ["distance_m", "left_m", "right_m"];
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let mut columns: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+        // Field index of distance, left, right.
+        let mut order = [0usize, 1, 2];
         let mut first = true;
         for (i, raw) in text.lines().enumerate() {
+            let line_no = i as u64 + 1;
             let line = raw.split('#').next().unwrap_or_default().trim();
             if line.is_empty() {
                 continue;
             }
             let fields: Vec<&str> = line.split(',').map(str::trim).collect();
             if std::mem::replace(&mut first, false) && fields[0].parse::<f64>().is_err() {
+                order = header_order(&fields, line_no, &NAMES)?;
                 continue;
             }
             if fields.len() != 3 {
-                return Err(format!(
-                    "line {}: expected 3 fields 'distance_m,left_m,right_m', found {}",
-                    i + 1,
-                    fields.len()
-                ));
+                return Err(CsvProblem {
+                    line: line_no,
+                    column: fields.len().min(3) as u64 + 1,
+                    message: format!(
+                        "expected 3 fields 'distance_m,left_m,right_m', found {}",
+                        fields.len()
+                    ),
+                    hint: Some("every row is distance_m, left_m, right_m in metres".into()),
+                });
             }
-            for (k, name) in ["distance_m", "left_m", "right_m"].into_iter().enumerate() {
-                let v = fields[k]
+            for (k, name) in NAMES.into_iter().enumerate() {
+                let field = order[k];
+                let v = fields[field]
                     .parse::<f64>()
                     .ok()
                     .filter(|v| v.is_finite())
-                    .ok_or_else(|| {
-                        format!(
-                            "line {}: {name} '{}' is not a finite number (metres)",
-                            i + 1,
-                            fields[k]
-                        )
+                    .ok_or_else(|| CsvProblem {
+                        line: line_no,
+                        column: field as u64 + 1,
+                        message: format!(
+                            "{name} '{}' is not a finite number (metres)",
+                            crate::output::escape_control(fields[field])
+                        ),
+                        hint: None,
                     })?;
                 columns[k].push(v);
             }
             let d = &columns[0];
             if d.len() > 1 && d[d.len() - 1] <= d[d.len() - 2] {
-                return Err(format!(
-                    "line {}: distance {} m does not increase on the previous {} m",
-                    i + 1,
-                    d[d.len() - 1],
-                    d[d.len() - 2]
-                ));
+                return Err(CsvProblem {
+                    line: line_no,
+                    column: order[0] as u64 + 1,
+                    message: format!(
+                        "distance {} m does not increase on the previous {} m",
+                        d[d.len() - 1],
+                        d[d.len() - 2]
+                    ),
+                    hint: Some("rows are in increasing distance".into()),
+                });
             }
         }
         let [distance, left, right] = columns;
-        let left = SampledProfile::from_points(distance.clone(), left).map_err(|e| e.to_string())?;
-        let right = SampledProfile::from_points(distance, right).map_err(|e| e.to_string())?;
+        let whole = |message: String| CsvProblem {
+            line: 1,
+            column: 1,
+            message,
+            hint: None,
+        };
+        let left = SampledProfile::from_points(distance.clone(), left).map_err(|e| whole(e.to_string()))?;
+        let right = SampledProfile::from_points(distance, right).map_err(|e| whole(e.to_string()))?;
         Ok(MeasuredTracks { left, right })
     }
+}
+
+/// A problem at a place in a CSV file: line, column (the field's 1-based number), what is
+/// wrong and what to do.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CsvProblem {
+    /// 1-based line.
+    pub line: u64,
+    /// 1-based field number.
+    pub column: u64,
+    /// What is wrong (control characters escaped).
+    pub message: String,
+    /// What to do, when known.
+    pub hint: Option<String>,
+}
+
+/// The field index of each of `names` in a header row, every name exactly once and no other.
+fn header_order(fields: &[&str], line: u64, names: &[&str; 3]) -> Result<[usize; 3], CsvProblem> {
+    let expected = names.join(",");
+    let mut order = [usize::MAX; 3];
+    for (k, f) in fields.iter().enumerate() {
+        let column = k as u64 + 1;
+        let Some(j) = names.iter().position(|n| n == f) else {
+            return Err(CsvProblem {
+                line,
+                column,
+                message: format!(
+                    "unknown column '{}' in the header",
+                    crate::output::escape_control(f)
+                ),
+                hint: Some(format!(
+                    "the header names the columns {expected} (any order), or leave the header out"
+                )),
+            });
+        };
+        if order[j] != usize::MAX {
+            return Err(CsvProblem {
+                line,
+                column,
+                message: format!("column '{f}' appears twice in the header"),
+                hint: Some(format!("the columns are {expected}")),
+            });
+        }
+        order[j] = k;
+    }
+    if let Some(j) = order.iter().position(|&k| k == usize::MAX) {
+        return Err(CsvProblem {
+            line,
+            column: fields.len() as u64 + 1,
+            message: format!("the header has no column '{}'", names[j]),
+            hint: Some(format!("the columns are {expected}")),
+        });
+    }
+    Ok(order)
 }
 
 /// The road input of a measured two-track profile driven at `speed_mps`, sampled at
@@ -217,8 +306,11 @@ pub fn measured_road_input(
         let track = if *side > 0.0 { &tracks.left } else { &tracks.right };
         let (mut z, mut v) = (Vec::with_capacity(samples), Vec::with_capacity(samples));
         for i in 0..samples {
-            // The front contact at start + behind + i dx (clamped at the end against rounding).
-            let x = (start + behind + i as f64 * dx - d).min(end);
+            // The front contact at start + behind + i dx, so contact `d` behind it at
+            // start + (behind - d) + i dx: the rear-most one at the start exactly (formed as
+            // start + behind - d, rounding could put it just before the start); clamped to the
+            // profile against rounding.
+            let x = (start + ((behind - d) + i as f64 * dx)).clamp(start, end);
             z.push(track.elevation(x).unwrap_or(f64::NAN));
             v.push(speed_mps * track.slope(x).unwrap_or(f64::NAN));
         }
@@ -226,4 +318,37 @@ pub fn measured_road_input(
         velocity.push(v);
     }
     RoadInput::from_histories(contacts, elevation, velocity, rate_hz).map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_byte_order_mark_without_a_header_keeps_the_first_row() {
+        let t = MeasuredTracks::parse_csv("\u{feff}0,1,2\n1,3,4\n").unwrap();
+        assert_eq!(t.left.range(), (0.0, 1.0));
+        assert_eq!(t.left.elevation(0.0), Some(1.0));
+        assert_eq!(t.right.elevation(0.0), Some(2.0));
+        let t = MeasuredTracks::parse_csv("\u{feff}distance_m,left_m,right_m\n0,1,2\n1,3,4\n").unwrap();
+        assert_eq!(t.left.elevation(0.0), Some(1.0));
+    }
+
+    #[test]
+    fn a_header_maps_the_columns_by_name() {
+        let t = MeasuredTracks::parse_csv("right_m,distance_m,left_m\n2,0,1\n4,1,3\n").unwrap();
+        assert_eq!(t.left.elevation(1.0), Some(3.0));
+        assert_eq!(t.right.elevation(1.0), Some(4.0));
+        let e = MeasuredTracks::parse_csv_located("time_s,foo,bar\n0,0,0\n1,0,0\n").unwrap_err();
+        assert_eq!((e.line, e.column), (1, 1));
+        assert!(e.message.contains("'time_s'"), "{e:?}");
+        assert!(e.hint.unwrap().contains("distance_m,left_m,right_m"));
+        let e = MeasuredTracks::parse_csv_located("distance_m,left_m\n0,0\n").unwrap_err();
+        assert!(e.message.contains("no column 'right_m'"), "{e:?}");
+        let e = MeasuredTracks::parse_csv_located("distance_m,left_m,left_m\n").unwrap_err();
+        assert_eq!((e.line, e.column), (1, 3));
+        let e = MeasuredTracks::parse_csv_located("0,0,0\n1,\u{1b}[2J,0\n").unwrap_err();
+        assert_eq!((e.line, e.column), (2, 2));
+        assert!(!e.message.contains('\u{1b}'), "{e:?}");
+    }
 }

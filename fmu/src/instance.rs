@@ -91,7 +91,12 @@ pub struct Instance {
 fn load(resources: &Path, token: &str) -> Result<(Arc<ModelFile>, ParameterSet), String> {
     let model_path = resources.join(MODEL_FILE);
     let starts_path = resources.join(STARTS_FILE);
-    let read = |p: &PathBuf| std::fs::read(p).map_err(|e| format!("cannot read {}: {e}", p.display()));
+    // The one input policy: regular files of bounded size (a FIFO planted in an unpacked FMU
+    // never blocks the importer).
+    let read = |p: &PathBuf| {
+        ridegen_model_spec::source::read_bytes(p, ridegen_model_spec::source::MAX_SOURCE_BYTES)
+            .map_err(|e| e.to_string())
+    };
     let (yaml, starts) = (read(&model_path)?, read(&starts_path)?);
     let expected = crate::description::instantiation_token(&yaml, &starts);
     if token != expected {

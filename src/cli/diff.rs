@@ -102,12 +102,16 @@ pub fn diff_command(args: &DiffArgs) -> Result<(), Reported> {
     };
     if let Some(p) = &args.plot {
         check_plot_extension(p)?;
+        // Never onto a file this command reads: either side given as a file, or the study.
+        let mut inputs = vec![Path::new(&args.old), Path::new(&args.new)];
+        inputs.extend(args.study.as_deref());
+        ridegen_analysis::output::check_output(p, &inputs).map_err(|e| fail(format!("--plot: {e}")))?;
     }
     let cases = match &args.study {
         Some(path) => {
             let s = study::load_study(path).map_err(|e| match e {
                 study::StudyError::Invalid(d) => super::report_diagnostics(&d, super::Format::Text),
-                other => fail(format!("--study: {other}")),
+                other => super::fail_in(path, format!("--study: {other}")),
             })?;
             CaseSet::Study(Box::new(s))
         }

@@ -38,7 +38,7 @@ fn platform() -> String {
 /// Where the library is: `--binary`, else `$RIDEGEN_FMU_LIBRARY`, else beside this executable
 /// (cargo puts `libridegen_fmu.so` next to `ridegen` in the same target folder). An absent or
 /// foreign file is an error saying how to build it.
-fn locate_library(binary: Option<&Path>) -> Result<PathBuf, Reported> {
+fn locate_library(binary: Option<&Path>) -> Result<(PathBuf, Vec<u8>), Reported> {
     let build = "build it with `cargo build --release -p ridegen-fmu` (or without --release for a \
                  debug ridegen: the library is looked for beside the ridegen executable), or give \
                  its path with --binary PATH or RIDEGEN_FMU_LIBRARY";
@@ -52,21 +52,15 @@ fn locate_library(binary: Option<&Path>) -> Result<PathBuf, Reported> {
         let dir = exe.parent().map(Path::to_path_buf).unwrap_or_default();
         (dir.join(library_file_name()), format!("beside {}", exe.display()))
     };
-    let bytes = match std::fs::read(&path) {
-        Ok(b) => b,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            return Err(fail(format!(
-                "the FMU library {} ({origin}) does not exist; {build}",
-                path.display()
-            )));
-        }
-        Err(e) => {
-            return Err(fail(format!(
-                "cannot read the FMU library {} ({origin}): {e}",
-                path.display()
-            )));
-        }
-    };
+    if !path.exists() {
+        return Err(fail(format!(
+            "the FMU library {} ({origin}) does not exist; {build}",
+            path.display()
+        )));
+    }
+    // The input policy: a regular file (a FIFO is refused, never opened) of bounded size.
+    let bytes = ridegen_model_spec::source::read_bytes(&path, MAX_LIBRARY_BYTES)
+        .map_err(|e| fail(format!("the FMU library ({origin}): {e}")))?;
     // A cheap guard against packing the wrong file: the library exports the FMI entry points.
     let marker = b"fmi3InstantiateCoSimulation";
     if !bytes.windows(marker.len()).any(|w| w == marker) {
@@ -76,8 +70,11 @@ fn locate_library(binary: Option<&Path>) -> Result<PathBuf, Reported> {
             path.display()
         )));
     }
-    Ok(path)
+    Ok((path, bytes))
 }
+
+/// The largest FMU library packed: 1 GiB (a release build is a few MiB).
+const MAX_LIBRARY_BYTES: u64 = 1 << 30;
 
 /// Settings of the FMU's default experiment.
 pub struct Experiment {
@@ -115,10 +112,14 @@ pub fn fmu_command(
             experiment.step
         ))
     })?;
-    let library = locate_library(binary)?;
+    let (library, lib_bytes) = locate_library(binary)?;
+    // Never over the library it packs (nor the model).
+    ridegen_analysis::output::check_output(out, &[&args.model, &library])
+        .map_err(|e| fail(format!("--out: {e}")))?;
     let variables = Variables::of(model, derivation).map_err(fail)?;
     let yaml =
-        std::fs::read(&args.model).map_err(|e| fail(format!("cannot read {}: {e}", args.model.display())))?;
+        ridegen_model_spec::source::read_bytes(&args.model, ridegen_model_spec::source::MAX_SOURCE_BYTES)
+            .map_err(fail)?;
     let starts = description::start_values(params);
     let token = description::instantiation_token(&yaml, starts.as_bytes());
     let identifier = description::model_identifier(&model.name);
@@ -135,8 +136,6 @@ pub fn fmu_command(
         params,
         &options,
     );
-    let lib_bytes = std::fs::read(&library)
-        .map_err(|e| fail(format!("cannot read the FMU library {}: {e}", library.display())))?;
     let platform = platform();
     let binary_name = format!("binaries/{platform}/{identifier}{}", std::env::consts::DLL_SUFFIX);
     let write = |tmp: &Path| -> std::io::Result<()> {

@@ -177,6 +177,10 @@ enum Command {
         /// Output format of the summary printed.
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
+        /// Replace files in --out that ridegen cannot prove it wrote (by default a folder
+        /// holding files not in ridegen's manifest, or changed since, is refused).
+        #[arg(long)]
+        force: bool,
     },
     /// Evaluates a study's sampling design (grid, lhs, halton, random) in parallel, streaming
     /// every variant to sweep.csv; resumable and shardable.
@@ -384,7 +388,12 @@ pub fn run() -> ExitCode {
             },
         ),
         Some(Command::Weighting { name, format }) => ride::weighting(name, *format),
-        Some(Command::Study { study, out, format }) => ride::study(study, out, *format),
+        Some(Command::Study {
+            study,
+            out,
+            format,
+            force,
+        }) => ride::study(study, out, *format, *force),
         Some(Command::Sweep { args, resume, shard }) => {
             variation::sweep_command(args, *resume, shard.as_deref())
         }
@@ -422,6 +431,20 @@ fn fail(message: impl std::fmt::Display) -> Reported {
         let _ = emit(&format!(
             "{}\n",
             render::error_json(sink.file.as_deref(), &message.to_string())
+        ));
+    }
+    Reported(ExitCode::from(1))
+}
+
+/// [`fail`] for an error about one input file other than the command's own (a `--study`, a
+/// `--road-profile`): the JSON error object names that file.
+fn fail_in(file: &std::path::Path, message: impl std::fmt::Display) -> Reported {
+    eprintln!("error: {message}");
+    if ERROR_SINK.get().is_some_and(|s| s.json) {
+        let file = file.display().to_string();
+        let _ = emit(&format!(
+            "{}\n",
+            render::error_json(Some(&file), &message.to_string())
         ));
     }
     Reported(ExitCode::from(1))

@@ -5,6 +5,7 @@ use ridegen::runtime::road::{RoadClass, RoadProfile};
 use ridegen::runtime::weighting::Weighting;
 use ridegen_analysis::cases::{self, TrackOption, Tracks};
 use ridegen_analysis::interpreted::InterpretedModel;
+use ridegen_analysis::output;
 use ridegen_analysis::response::{self, LogGrid, OutputRequest, RideResponse};
 use ridegen_analysis::simulate::{self, Simulation, SimulationSettings};
 use ridegen_analysis::study;
@@ -149,6 +150,10 @@ pub fn response(
     plot_path: Option<&Path>,
 ) -> Result<(), Reported> {
     super::no_latex(args, "response")?;
+    if let Some(path) = plot_path {
+        ridegen_analysis::output::check_output(path, &[&args.model])
+            .map_err(|e| fail(format!("--plot: {e}")))?;
+    }
     let profile = parse_road(&road.road)?;
     let v = parse_speed(road.speed)?;
     let band = match band {
@@ -658,31 +663,31 @@ pub fn weighting_points(w: Weighting) -> Vec<(f64, f64)> {
 const MANIFEST: &str = ".ridegen-study";
 const MANIFEST_HEAD: &str = "ridegen study results: ";
 
-/// The files a previous run of study `name` wrote into `out` (none if `out` has no manifest);
-/// an error if `out` holds another study's results, which a run must not mix with or replace.
-fn results_manifest(out: &Path, name: &str) -> Result<Vec<PathBuf>, Reported> {
-    let path = out.join(MANIFEST);
-    let Ok(text) = std::fs::read_to_string(&path) else {
-        return Ok(Vec::new());
-    };
-    let mut lines = text.lines();
-    let owner = lines
-        .next()
-        .and_then(|l| l.strip_prefix(MANIFEST_HEAD))
-        .unwrap_or("");
-    if owner != name {
+/// Takes `out` for study `name` (the one file-safety policy, `ridegen_analysis::output`): the
+/// folder's lock (a concurrent run into it refuses), and its manifest, which must be this
+/// study's; every file in the folder must be one the manifest proves ridegen wrote (its
+/// recorded SHA-256), unless `force`. Returns the lock and the previous manifest.
+fn claim_results(
+    out: &Path,
+    name: &str,
+    force: bool,
+) -> Result<(output::Lock, Option<output::Manifest>), Reported> {
+    std::fs::create_dir_all(out).map_err(|e| fail(format!("cannot create {}: {e}", out.display())))?;
+    let lock = output::lock(out, "study", &out.display().to_string()).map_err(fail)?;
+    let manifest = output::Manifest::read(&out.join(MANIFEST), MANIFEST_HEAD)
+        .map_err(|e| fail(format!("{}: {e}", out.join(MANIFEST).display())))?;
+    if let Some(m) = manifest.as_ref().filter(|m| m.owner != name) {
         return Err(fail(format!(
-            "{} holds the results of study '{owner}'; this is study '{name}': use another --out (nothing was written)",
-            out.display()
+            "{} holds the results of study '{}'; this is study '{name}': use another --out (nothing was written)",
+            out.display(),
+            output::escape_control(&m.owner)
         )));
     }
-    Ok(lines
-        .filter(|l| !l.is_empty() && !l.contains('/') && !l.contains('\\') && *l != "..")
-        .map(|l| out.join(l))
-        .collect())
+    output::claim_folder(out, manifest.as_ref(), force, "--force").map_err(fail)?;
+    Ok((lock, manifest))
 }
 
-pub fn study(path: &Path, out: &Path, format: Format) -> Result<(), Reported> {
+pub fn study(path: &Path, out: &Path, format: Format, force: bool) -> Result<(), Reported> {
     if format == Format::Latex {
         return Err(fail(
             "--format latex is available for `matrices` only, not `study`",
@@ -692,27 +697,30 @@ pub fn study(path: &Path, out: &Path, format: Format) -> Result<(), Reported> {
         study::StudyError::Invalid(d) => super::report_diagnostics(&d, format),
         other => fail(other),
     })?;
-    let previous = results_manifest(out, &spec.name)?;
+    let (_lock, previous) = claim_results(out, &spec.name, force)?;
     let mut results = study::run(&spec).map_err(fail)?;
     for w in ridegen_cli::report::study::zero_by_structure_warnings(&spec, &results) {
         eprintln!("{w}");
     }
     results.time_domain = study::time_domain::run(&spec, &results).map_err(fail)?;
     let written = ridegen_cli::report::study::write_all(&spec, &results, out).map_err(fail)?;
-    // Files of this study's previous run that this run did not write again are stale: remove
-    // them, so the folder holds one run; then record what this run wrote.
-    for stale in previous.iter().filter(|p| !written.contains(p)) {
-        let _ = std::fs::remove_file(stale);
-    }
-    let manifest: String = std::iter::once(format!("{MANIFEST_HEAD}{}\n", spec.name))
-        .chain(
-            written
-                .iter()
-                .filter_map(|p| p.file_name())
-                .map(|n| format!("{}\n", n.to_string_lossy())),
-        )
+    let names: Vec<String> = written
+        .iter()
+        .filter_map(|p| p.file_name())
+        .map(|n| n.to_string_lossy().into_owned())
         .collect();
-    ridegen_analysis::output::write_atomic(&out.join(MANIFEST), manifest.as_bytes())
+    // Files of this study's previous run that this run did not write again are stale: remove
+    // them — only those the manifest proves ridegen wrote — so the folder holds one run; then
+    // record what this run wrote, with its hashes.
+    if let Some(previous) = &previous {
+        for (stale, _) in previous.files.iter().filter(|(n, _)| !names.contains(n)) {
+            if previous.proves(out, stale) {
+                let _ = std::fs::remove_file(out.join(stale));
+            }
+        }
+    }
+    output::Manifest::of(out, &spec.name, &names)
+        .and_then(|m| output::write_atomic(&out.join(MANIFEST), m.render(MANIFEST_HEAD).as_bytes()))
         .map_err(|e| fail(format!("{}: {e}", out.join(MANIFEST).display())))?;
     match format {
         Format::Json => {
@@ -748,7 +756,7 @@ pub fn default_study() -> Result<(), Reported> {
              ridegen repository root, or see `ridegen --help`",
         ));
     }
-    study(&path, Path::new("results"), Format::Text)
+    study(&path, Path::new("results"), Format::Text, false)
 }
 
 /// `simulate`'s road: a synthesised realisation (`--road`, `--speed`) or a given input
@@ -828,6 +836,9 @@ fn csv_problem(
     }
 }
 
+/// The largest road input or measured profile read: 1 GiB.
+const MAX_ROAD_FILE_BYTES: u64 = 1 << 30;
+
 /// Per contact: the elevation series and the rate series.
 pub type Histories = (Vec<Vec<f64>>, Vec<Vec<f64>>);
 
@@ -851,13 +862,23 @@ pub fn read_road_input(
             file, line, column, path, message, hint,
         )))
     };
+    // The input policy: a regular file of bounded size (a FIFO is refused, never opened),
+    // UTF-8 (located).
+    let text = ridegen_model_spec::source::read_text(file, MAX_ROAD_FILE_BYTES).map_err(|e| {
+        match e.diagnostics(&file.display().to_string()) {
+            Some(d) => RoadInputError::Located(d),
+            None => RoadInputError::Io(format!("--road-input: {e}")),
+        }
+    })?;
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(true)
-        .from_path(file)
-        .map_err(|e| RoadInputError::Io(format!("cannot read {}: {e}", file.display())))?;
+        .from_reader(text.as_bytes());
     let headers = match reader.headers() {
         Ok(h) => h.clone(),
-        Err(e) => return located(1, 0, "", format!("cannot read the header row: {e}"), None),
+        Err(e) => {
+            let message = output::escape_control(&format!("cannot read the header row: {e}"));
+            return located(1, 1, "", message, None);
+        }
     };
     // What each column is: time, or (contact, rate?).
     let mut expected: Vec<String> = vec!["time_s".into()];
@@ -883,7 +904,8 @@ pub fn read_road_input(
             let hint = did_you_mean(name, expected.iter().map(String::as_str))
                 .map(|s| format!("did you mean '{s}'?"))
                 .unwrap_or_else(|| format!("the columns are {}", expected.join(", ")));
-            return located(1, col, name, format!("unknown column '{name}'"), Some(hint));
+            let shown = output::escape_control(name);
+            return located(1, col, &shown, format!("unknown column '{shown}'"), Some(hint));
         };
         let duplicate = match role {
             None => time_column.replace(k).is_some(),
@@ -894,7 +916,8 @@ pub fn read_road_input(
             }
         };
         if duplicate {
-            return located(1, col, name, format!("column '{name}' appears twice"), None);
+            let shown = output::escape_control(name);
+            return located(1, col, &shown, format!("column '{shown}' appears twice"), None);
         }
     }
     for (j, (c, _)) in contacts.iter().enumerate() {
@@ -925,13 +948,24 @@ pub fn read_road_input(
         let record = match record {
             Ok(r) => r,
             Err(e) => {
-                let line = e.position().map_or(0, |p| p.line());
+                let line = e.position().map_or(i as u64 + 2, |p| p.line());
+                // The field where the row goes wrong: one past its last for a short row, the
+                // first extra one for a long row.
+                let column = match e.kind() {
+                    csv::ErrorKind::UnequalLengths {
+                        expected_len, len, ..
+                    } => (*len).min(*expected_len) + 1,
+                    _ => 1,
+                };
                 return located(
                     line,
-                    0,
+                    column,
                     "",
-                    format!("unreadable row: {e}"),
-                    Some("every row has one value per column".into()),
+                    output::escape_control(&format!("unreadable row: {e}")),
+                    Some(format!(
+                        "every row has one value per column ({} columns)",
+                        headers.len()
+                    )),
                 );
             }
         };
@@ -945,7 +979,7 @@ pub fn read_road_input(
                     line,
                     k as u64 + 1,
                     headers.get(k).unwrap_or("").trim(),
-                    format!("'{text}' is not a finite number"),
+                    format!("'{}' is not a finite number", output::escape_control(text)),
                     Some("values are numbers in SI: m for r_<contact>_m, m/s for rd_<contact>_m_per_s, s for time_s".into()),
                 ))),
             }
@@ -1047,12 +1081,22 @@ pub fn simulate_on_profile(
             profile.display()
         )));
     }
-    let text = std::fs::read_to_string(profile)
-        .map_err(|e| fail(format!("cannot read {}: {e}", profile.display())))?;
-    let tracks = two_track::MeasuredTracks::parse_csv(&text)
-        .map_err(|e| fail(format!("--road-profile {}: {e}", profile.display())))?;
+    // The input policy: a regular file of bounded size, UTF-8 (located), columns by name.
+    let file = profile.display().to_string();
+    let text = ridegen_model_spec::source::read_text(profile, MAX_ROAD_FILE_BYTES).map_err(|e| {
+        match e.diagnostics(&file) {
+            Some(d) => super::report_diagnostics(&d, args.format),
+            None => super::fail_in(profile, format!("--road-profile: {e}")),
+        }
+    })?;
+    let tracks = two_track::MeasuredTracks::parse_csv_located(&text).map_err(|p| {
+        super::report_diagnostics(
+            &csv_problem(profile, p.line, p.column, "", p.message, p.hint),
+            args.format,
+        )
+    })?;
     let road = two_track::measured_road_input(&model, params, &tracks, v, rate)
-        .map_err(|e| fail(format!("--road-profile {}: {e}", profile.display())))?;
+        .map_err(|e| super::fail_in(profile, format!("--road-profile {}: {e}", profile.display())))?;
     report_on_input(args, derivation, &model, &reqs, &road, profile, rate, out)
 }
 

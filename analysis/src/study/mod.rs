@@ -251,9 +251,13 @@ pub fn load_study_str(source: &str, path: &Path) -> Result<Study, StudyError> {
 }
 
 pub(crate) fn read_source(path: &Path) -> Result<String, StudyError> {
-    ridegen_model_spec::source::read_source(path).map_err(|e| StudyError::Io {
-        file: path.display().to_string(),
-        message: e.to_string(),
+    let file = path.display().to_string();
+    ridegen_model_spec::source::read_source(path).map_err(|e| match e.diagnostics(&file) {
+        Some(d) => StudyError::Invalid(d),
+        None => StudyError::Io {
+            file,
+            message: e.to_string(),
+        },
     })
 }
 

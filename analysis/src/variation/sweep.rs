@@ -24,8 +24,8 @@
 //! at the end, from the rows in the file.
 
 use rayon::prelude::*;
-use std::fs::{File, OpenOptions};
-use std::io::{Read, Seek, SeekFrom, Write};
+use std::fs::OpenOptions;
+use std::io::{Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -309,6 +309,23 @@ pub struct SweepRun {
     pub evaluated: usize,
     /// Wall time of this invocation's evaluations.
     pub elapsed: Duration,
+    /// The shard's lock, held while this value lives (so the summary written after the run is
+    /// this run's too).
+    pub lock: std::sync::Arc<crate::output::Lock>,
+}
+
+/// The largest sweep file read (a resumed shard, a shard to merge): 4 GiB, some ten million
+/// variants of a study with a few cases.
+pub const MAX_SWEEP_BYTES: u64 = 4 * 1024 * 1024 * 1024;
+
+/// A sweep file's text through the one input policy (a regular file, at most
+/// [`MAX_SWEEP_BYTES`], UTF-8): a FIFO is refused at once, never opened.
+fn read_sweep_file(path: &Path) -> Result<String, SweepError> {
+    ridegen_model_spec::source::read_text(path, MAX_SWEEP_BYTES).map_err(|e| match e.pos {
+        // Only the encoding error does not name the file.
+        Some((line, column)) => SweepError::Mismatch(format!("{}:{line}:{column}: {e}", path.display())),
+        None => SweepError::Mismatch(e.to_string()),
+    })
 }
 
 /// Reads the rows already in `path` for a resume: checks the identification and header lines,
@@ -319,10 +336,8 @@ fn resume_point(
     head: &str,
     range: &std::ops::Range<usize>,
 ) -> Result<usize, SweepError> {
-    let mut text = String::new();
-    File::open(path)
-        .and_then(|mut f| f.read_to_string(&mut text))
-        .map_err(io(path))?;
+    crate::output::check_target(path).map_err(io(path))?;
+    let text = read_sweep_file(path)?;
     // A run killed while writing its first two lines leaves a prefix of them (possibly
     // nothing): write them again, whole, and start from the first variant.
     let preamble = format!("{ident}\n{head}\n");
@@ -418,9 +433,18 @@ pub fn run<B: Backend + Sync>(
     }
     std::fs::create_dir_all(&options.out).map_err(io(&options.out))?;
     let csv = options.out.join(options.shard.file_name());
+    // One run per shard file at a time: a second one (a re-submitted batch job) refuses here,
+    // before it reads or writes anything.
+    let lock = crate::output::lock(
+        &options.out,
+        &options.shard.file_name(),
+        &csv.display().to_string(),
+    )
+    .map_err(|e| SweepError::Mismatch(e.to_string()))?;
     let ident = identification(v, design.total(), options.shard);
     let head = header(v);
-    let start = if csv.exists() {
+    crate::output::check_target(&csv).map_err(io(&csv))?;
+    let start = if std::fs::symlink_metadata(&csv).is_ok() {
         if !options.resume {
             return Err(SweepError::Mismatch(format!(
                 "{} exists; pass --resume to continue that run, or move it away (nothing is overwritten)",
@@ -430,13 +454,13 @@ pub fn run<B: Backend + Sync>(
         resume_point(&csv, &ident, &head, &range)?
     } else {
         // One write, so a kill leaves a prefix of it, which a resume rewrites.
-        let mut f = File::create(&csv).map_err(io(&csv))?;
+        let mut f = crate::output::create_new(&csv).map_err(io(&csv))?;
         f.write_all(format!("{ident}\n{head}\n").as_bytes())
             .map_err(io(&csv))?;
         f.sync_all().map_err(io(&csv))?;
         range.start
     };
-    let mut file = OpenOptions::new().append(true).open(&csv).map_err(io(&csv))?;
+    let mut file = crate::output::open_append(&csv).map_err(io(&csv))?;
     progress.start(
         "variants",
         (range.end - range.start) as u64,
@@ -469,6 +493,7 @@ pub fn run<B: Backend + Sync>(
         variants: range.end - range.start,
         evaluated: range.end - start,
         elapsed: began.elapsed(),
+        lock: std::sync::Arc::new(lock),
     })
 }
 
@@ -495,7 +520,7 @@ pub struct Row {
 /// be this study's (so the variables are the study's, whatever their names — a variable may be
 /// called `objective`); a last row without its newline is a run that was cut off.
 pub fn read_csv(path: &Path, v: &VariationStudy) -> Result<(String, String, Vec<Row>, String), SweepError> {
-    let text = std::fs::read_to_string(path).map_err(io(path))?;
+    let text = read_sweep_file(path)?;
     let mut lines = text.lines();
     let ident = lines.next().unwrap_or("").to_string();
     let head = lines.next().unwrap_or("").to_string();
@@ -642,6 +667,15 @@ pub fn merge(v: &VariationStudy, shards: &[PathBuf], out: &Path) -> Result<PathB
     }
     std::fs::create_dir_all(out).map_err(io(out))?;
     let path = out.join(Shard::WHOLE.file_name());
+    // The same lock a whole sweep into `out` takes: a merge and a sweep never write one file.
+    let _lock = crate::output::lock(out, &Shard::WHOLE.file_name(), &path.display().to_string())
+        .map_err(|e| SweepError::Mismatch(e.to_string()))?;
+    if std::fs::symlink_metadata(&path).is_ok() {
+        return Err(SweepError::Mismatch(format!(
+            "{} exists; merge writes a new file and overwrites nothing — move it away or choose another --out",
+            path.display()
+        )));
+    }
     crate::output::write_atomic(&path, text.as_bytes()).map_err(io(&path))?;
     Ok(path)
 }

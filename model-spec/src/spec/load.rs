@@ -43,9 +43,12 @@ impl std::error::Error for LoadError {}
 /// Reads and validates a model file.
 pub fn load_file(path: &Path) -> Result<Model, LoadError> {
     let file = path.display().to_string();
-    let source = crate::source::read_source(path).map_err(|e| LoadError::Io {
-        file: file.clone(),
-        message: e.to_string(),
+    let source = crate::source::read_source(path).map_err(|e| match e.diagnostics(&file) {
+        Some(d) => LoadError::Invalid(d),
+        None => LoadError::Io {
+            file: file.clone(),
+            message: e.to_string(),
+        },
     })?;
     load(&source, &file)
 }
