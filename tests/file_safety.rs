@@ -645,3 +645,43 @@ fn a_diff_study_error_names_the_study_in_json() {
     assert_eq!(d["file"].as_str(), Some(s(&missing)), "{d}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A study whose `time_domain:` record is beyond the memory cap, or whose speed aliases at its
+/// rate, is refused when it is read, located at the study file's key (`file:line:column`, JSON
+/// line and column), in the study's words: no `--duration`, `--rate` or `--speed`, flags a
+/// study file does not have.
+#[test]
+fn study_time_domain_limits_are_located_at_the_study_keys() {
+    let dir = scratch("study-record");
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join(QUARTER);
+    let cases = [
+        ("60", "1e7", (11, 27), "time_domain.duration_s"),
+        ("20000", "10", (6, 14), "speeds_kmh[0]"),
+    ];
+    for (k, (speed, duration, (line, column), path)) in cases.into_iter().enumerate() {
+        let p = dir.join(format!("s{k}.yaml"));
+        std::fs::write(
+            &p,
+            format!(
+                "study: s\nmodel: {}\noutputs:\n  body_vertical: {{weighting: Wk}}\ngrid: {{points: 50}}\nspeeds_kmh: [{speed}]\nroads:\n  r: {{road: \"iso8608:B\"}}\nloads:\n  nominal: {{set: {{}}}}\ntime_domain: {{duration_s: {duration}, rate_hz: 1000}}\n",
+                model.display()
+            ),
+        )
+        .unwrap();
+        let out = dir.join(format!("out{k}"));
+        let err = fails(&["study", s(&p), "--out", s(&out)]);
+        assert!(err.contains(&format!("{}:{line}:{column}", s(&p))), "{err}");
+        for flag in ["--duration", "--rate", "--speed"] {
+            assert!(!err.contains(flag), "{flag} named: {err}");
+        }
+        let o = ridegen(&["study", s(&p), "--out", s(&out), "--format", "json"]);
+        let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+        let d = &v["diagnostics"][0];
+        assert_eq!(
+            (d["line"].as_u64(), d["column"].as_u64(), d["path"].as_str()),
+            (Some(line), Some(column), Some(path)),
+            "{d}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

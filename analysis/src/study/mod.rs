@@ -528,6 +528,19 @@ pub(crate) fn read_base(r: &mut Reader, top: &Map, path: &Path) -> Base {
         _ => None,
     };
 
+    if let (Some(td), Some(node), Some((_, _, d))) = (&time_domain, top.get("time_domain"), &model) {
+        check_record(
+            r,
+            node,
+            td,
+            d.inputs.len(),
+            outputs.len(),
+            &roads,
+            &speeds_kmh,
+            &speed_pos,
+        );
+    }
+
     let vibration_totals = match (top.get("vibration_totals"), &model) {
         (Some(node), Some((_, m, _))) => read_totals(r, node, m, &outputs),
         _ => Vec::new(),
@@ -659,6 +672,67 @@ fn read_totals(
         kept.push(t);
     }
     kept
+}
+
+/// The time-domain comparison's record, checked when the study is read (where the study file
+/// can say where the problem is, and in the study's own words — its keys, not `simulate`'s
+/// flags): a record beyond the simulation's memory cap is an error at
+/// `time_domain.duration_s`, a speed at which a road's band aliases at `time_domain.rate_hz` an
+/// error at that speed.
+#[allow(clippy::too_many_arguments)]
+fn check_record(
+    r: &mut Reader,
+    node: &Node,
+    td: &time_domain::TimeDomain,
+    contacts: usize,
+    outputs: usize,
+    roads: &[StudyRoad],
+    speeds_kmh: &[f64],
+    speed_pos: &[Pos],
+) {
+    use crate::simulate::{DEFAULT_LEAD_IN_S, MAX_VALUES, held_values};
+    let field = |name: &str| match &node.value {
+        Value::Map(entries) => entries
+            .iter()
+            .find(|(k, _)| k.name == name)
+            .map_or(node.pos, |(_, v)| v.pos),
+        _ => node.pos,
+    };
+    let rate = td.rate_hz;
+    let lead = (DEFAULT_LEAD_IN_S * rate).round();
+    let record = (td.duration_s * rate).round().max(1.0);
+    if held_values(contacts, outputs, lead, record) > MAX_VALUES {
+        r.error(
+            field("duration_s"),
+            "time_domain.duration_s",
+            format!(
+                "a time-domain record of {} s at {rate} Hz is {:.0} samples with the {DEFAULT_LEAD_IN_S} s lead-in, more than a simulation's memory cap of {MAX_VALUES:.0e} values holds",
+                td.duration_s,
+                lead + record
+            ),
+            Some("shorten time_domain.duration_s or lower time_domain.rate_hz".into()),
+        );
+    }
+    for (i, (&v, &pos)) in speeds_kmh.iter().zip(speed_pos).enumerate() {
+        for road in roads {
+            let road_hz = road.profile.n_max * v / 3.6;
+            if road_hz > rate / 2.0 {
+                r.error(
+                    pos,
+                    &format!("speeds_kmh[{i}]"),
+                    format!(
+                        "road '{}': at {v} km/h the road's spatial band reaches {road_hz:.4e} Hz, above the Nyquist frequency {:.4e} Hz of time_domain.rate_hz {rate} Hz: the sampled road input of the time-domain comparison would alias",
+                        road.name,
+                        rate / 2.0
+                    ),
+                    Some(format!(
+                        "lower the speed, raise time_domain.rate_hz above {:.4e} Hz, or lower the road's nmax",
+                        2.0 * road_hz
+                    )),
+                );
+            }
+        }
+    }
 }
 
 /// `time_domain: {duration_s?, rate_hz?, seed?, lift_off?}`.
