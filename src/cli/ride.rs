@@ -1044,10 +1044,10 @@ pub fn simulate_on_input(
     let contacts = response::contact_offsets(&derivation.model, params).map_err(fail)?;
     let (elevation, velocity) = read_road_input(input, &contacts, rate).map_err(|e| match e {
         RoadInputError::Located(d) => super::report_diagnostics(&d, args.format),
-        RoadInputError::Io(message) => fail(message),
+        RoadInputError::Io(message) => super::fail_in(input, message),
     })?;
     let road = simulate::RoadInput::from_histories(contacts, elevation, velocity, rate)
-        .map_err(|e| fail(format!("--road-input {}: {e}", input.display())))?;
+        .map_err(|e| super::fail_in(input, format!("--road-input {}: {e}", input.display())))?;
     report_on_input(args, derivation, &model, &reqs, &road, input, rate, out)
 }
 
