@@ -1,12 +1,8 @@
-//! Reports for people and scripts: a model's review card ([`card`]), the comparison of two
-//! versions of a model ([`diff`]), a study's report, CSV and plots ([`study`]), the
-//! summaries of sweeps, optimisations and sensitivities ([`variation`]), the
-//! ISO 2631:1978 boundaries the study report draws ([`boundary`]), and every JSON document
-//! ridegen prints or writes, as a type ([`json`]).
+//! Reports for people and scripts. The typed documents, their builders and their text and
+//! Markdown renderings are the `ridegen-report` crate, re-exported here; this module adds what
+//! draws: a study's plots and writer ([`study`]) and the `diff` PSD plot ([`diff`]).
 
-pub mod boundary;
-pub mod card;
+pub use ridegen_report::{boundary, card, json, variation};
+
 pub mod diff;
-pub mod json;
 pub mod study;
-pub mod variation;

@@ -379,7 +379,7 @@ pub fn sensitivity_json<'a>(
 pub fn max_abs_difference(s: &[ParameterSensitivity]) -> f64 {
     s.iter()
         .filter_map(|p| p.exact.map(|e| (e - p.finite_difference).abs()))
-        .fold(0.0, ridegen::runtime::float::max_nan)
+        .fold(0.0, ridegen_runtime::float::max_nan)
 }
 
 /// Writes the sensitivity table as CSV to `out`: `parameter,value,exact,finite_difference`,

@@ -13,12 +13,12 @@
 
 use std::fmt::Write;
 
-use ridegen::runtime::metrics::Band;
-use ridegen::runtime::modes::Mode;
-use ridegen::runtime::road::RoadProfile;
 use ridegen_analysis::interpreted::InterpretedModel;
 use ridegen_analysis::response::{self, LogGrid};
 use ridegen_model_spec::spec::ParameterSet;
+use ridegen_runtime::metrics::Band;
+use ridegen_runtime::modes::Mode;
+use ridegen_runtime::road::RoadProfile;
 
 /// Coordinates holding at least this share of a mode's kinetic energy are named.
 pub const NAMED_SHARE: f64 = 0.10;
