@@ -18,5 +18,7 @@ pub mod boundary;
 pub mod card;
 pub mod diff;
 pub mod json;
+pub mod model;
+pub mod ride;
 pub mod study;
 pub mod variation;

@@ -401,6 +401,81 @@ pub fn write_sensitivity_csv<W: std::io::Write>(s: &[ParameterSensitivity], out:
 /// Files written, for the CLI to list.
 pub type Written = Vec<PathBuf>;
 
+/// `ridegen sweep` and `merge` as text: the counts and the best variant.
+pub fn sweep_text(v: &VariationStudy, summary: &json::Sweep) -> String {
+    let mut s = String::new();
+    let o = &v.study.outputs[v.objective.output];
+    let _ = writeln!(
+        s,
+        "{} variants evaluated ({} feasible, {} failed)",
+        summary.evaluated, summary.feasible, summary.failed
+    );
+    if let Some(best) = &summary.best {
+        let _ = writeln!(
+            s,
+            "best: variant {} — {} {} = {:.5} {}{}",
+            best.index,
+            v.objective.aggregate.name(),
+            v.objective.quantity.name(),
+            best.objective,
+            o.unit,
+            if best.feasible { "" } else { " (infeasible)" }
+        );
+        for x in &v.variables {
+            let _ = writeln!(
+                s,
+                "  {:<20} {:>14.6e} {}",
+                x.name,
+                best.values.get(x.name.as_str()).copied().unwrap_or(f64::NAN),
+                x.unit
+            );
+        }
+    }
+    s
+}
+
+/// `ridegen sensitivity` as text: the objective, the ranked table of exact and finite-difference
+/// sensitivities (the finite differences with relative `step` on the `backend` named).
+pub fn sensitivity_text(
+    v: &VariationStudy,
+    rows: &[ParameterSensitivity],
+    baseline: f64,
+    step: f64,
+    kind: &str,
+) -> String {
+    let o = &v.study.outputs[v.objective.output];
+    let mut s = format!(
+        "sensitivities of J = {} {} of {} over {} case(s), J = {:.5} {} at the model's values\n\
+         exact: symbolic derivatives through the matrices; check: central differences in ln p (step {step}) on the {kind} backend\n\n\
+         {:<14} {:>14} {:>14} {:>14}\n",
+        v.objective.aggregate.name(),
+        v.objective.quantity.name(),
+        o.name,
+        v.objective.cases.len(),
+        baseline,
+        o.unit,
+        "parameter",
+        "value",
+        "exact",
+        "finite diff."
+    );
+    for r in rows {
+        let exact = r.exact.map_or_else(|| "—".to_string(), |e| format!("{e:.6}"));
+        let _ = writeln!(
+            s,
+            "{:<14} {:>14.6e} {:>14} {:>14.6}",
+            r.parameter, r.value, exact, r.finite_difference
+        );
+    }
+    if rows.iter().any(|r| r.exact.is_none()) {
+        let _ = writeln!(
+            s,
+            "— : the parameter moves wheels across the road, whose isotropic coherence it changes; that derivative is not derived, the finite difference covers it"
+        );
+    }
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

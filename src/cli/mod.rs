@@ -7,9 +7,10 @@
 
 mod diff;
 mod fmu;
-mod render;
 mod ride;
 mod variation;
+
+use ridegen_cli::report::model as render;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use ridegen_analysis::front::{ModelAt, ModelFile, Override, Refusal};

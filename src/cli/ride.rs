@@ -1,16 +1,17 @@
 //! The ride-comfort commands: `response`, `simulate`, `weighting`, `study`.
 
 use super::{Format, ModelArgs, Reported, emit, fail, prepare};
-use ridegen::runtime::road::{RoadClass, RoadProfile};
+use ridegen::runtime::road::RoadProfile;
 use ridegen::runtime::weighting::Weighting;
 use ridegen_analysis::cases::{self, TrackOption, Tracks};
 use ridegen_analysis::interpreted::InterpretedModel;
 use ridegen_analysis::response::{self, LogGrid, OutputRequest, RideResponse};
-use ridegen_analysis::simulate::{self, Simulation, SimulationSettings};
+use ridegen_analysis::simulate::{self, SimulationSettings};
 use ridegen_analysis::study;
 use ridegen_analysis::two_track;
 use ridegen_cli::plot::{self, Figure, Legend, Panel, Series, Stroke};
-use ridegen_cli::report::json::{self, named, pretty};
+use ridegen_cli::report::json::pretty;
+use ridegen_cli::report::ride::{self as report, totals_text, tracks_json, tracks_text};
 use ridegen_model_spec::derive::Derivation;
 use ridegen_model_spec::suggest::did_you_mean;
 use std::fmt::Write;
@@ -67,24 +68,6 @@ pub(crate) fn zero_by_structure_warning(output: &str, tracks: Option<&Tracks>) -
     )
 }
 
-/// One line saying which two-track road ran (empty for one track).
-fn tracks_text(t: Option<&Tracks>) -> String {
-    t.map_or_else(String::new, |t| format!("{}\n", t.describe()))
-}
-
-/// The two-track road's JSON contract.
-fn tracks_json(
-    derivation: &Derivation,
-    params: &ridegen_model_spec::spec::ParameterSet,
-    t: Option<&Tracks>,
-) -> Option<json::Tracks> {
-    t.map(|t| json::Tracks {
-        track_width_m: cases::stated_track_m(&derivation.model, params, t.width),
-        coherence: t.coherence.name(),
-        track_width: cases::track_width_name(t.width),
-    })
-}
-
 fn parse_road(text: &str) -> Result<RoadProfile, Reported> {
     RoadProfile::parse(text).map_err(|e| fail(format!("--road {text}: {e}")))
 }
@@ -123,23 +106,6 @@ fn requests(model: &InterpretedModel, overrides: &[String]) -> Result<Vec<Output
     Ok(reqs)
 }
 
-/// The road's JSON contract.
-pub fn road_json<'a>(spec: &'a str, road: &RoadProfile) -> json::Road<'a> {
-    json::Road {
-        spec,
-        class: RoadClass::classify(road.gd_n0).map(|c| c.letter().to_string()),
-        gd_n0_m3: road.gd_n0,
-        n0_cycle_per_m: road.n0,
-        waviness: road.waviness,
-        n_min_cycle_per_m: road.n_min,
-        n_max_cycle_per_m: road.n_max,
-    }
-}
-
-fn weighting_name(w: Option<Weighting>) -> &'static str {
-    w.map_or("none", Weighting::name)
-}
-
 #[allow(clippy::too_many_arguments)]
 pub fn response(
     args: &ModelArgs,
@@ -176,12 +142,7 @@ pub fn response(
         two.as_ref(),
     )
     .map_err(fail)?;
-    let totals = response::vibration_totals(derivation, &|name| {
-        resp.outputs
-            .iter()
-            .find(|o| o.name == name)
-            .map(|o| o.weighted_rms)
-    });
+    let totals = report::response_totals(derivation, &resp);
     for o in resp.outputs.iter().filter(|o| o.zero_by_structure) {
         eprintln!("{}", zero_by_structure_warning(&o.name, two.as_ref()));
     }
@@ -190,27 +151,20 @@ pub fn response(
     }
     match args.format {
         Format::Json => {
-            let v = json::Response {
-                speed_kmh: road.speed,
-                road: road_json(&road.road, &profile),
-                outputs: named(resp.outputs.iter().map(|o| {
-                    let rms = json::OutputRms {
-                        rms: o.rms,
-                        weighted_rms: o.weighted_rms,
-                        weighting: weighting_name(o.weighting),
-                        zero_by_structure: o.zero_by_structure,
-                    };
-                    (o.name.as_str(), rms)
-                })),
-                vibration_totals: totals_json(&totals),
-                tracks: tracks_json(derivation, params, two.as_ref()),
-            };
+            let v = report::response(
+                road.speed,
+                &road.road,
+                &profile,
+                &resp,
+                &totals,
+                tracks_json(derivation, params, two.as_ref()),
+            );
             emit(&format!("{}\n", pretty(&v)))?;
         }
         _ => emit(&format!(
             "{}{}{}",
             tracks_text(two.as_ref()),
-            response_text(derivation, &resp, road),
+            report::response_text(derivation, &resp, road.speed, &road.road),
             totals_text(&totals)
         ))?,
     }
@@ -234,131 +188,6 @@ fn select_outputs(d: &Derivation, only: &[String], reqs: &mut Vec<OutputRequest>
     }
     reqs.retain(|r| only.iter().any(|n| *n == names[r.index]));
     Ok(())
-}
-
-/// A simulation's output metrics as JSON.
-fn simulated_json(sim: &Simulation) -> json::Named<&str, json::SimulatedOutput> {
-    named(sim.outputs.iter().map(|o| {
-        let m = &o.metrics;
-        let metrics = json::SimulatedOutput {
-            weighting: weighting_name(o.weighting),
-            rms: m.rms,
-            a_w: m.a_w,
-            vdv: m.vdv,
-            mtvv: m.mtvv,
-            crest_factor: m.crest_factor,
-        };
-        (o.name.as_str(), metrics)
-    }))
-}
-
-/// A simulation's nonlinear elements as JSON.
-fn nonlinear_json(sim: &Simulation) -> Vec<json::NonlinearElement<'_>> {
-    sim.nonlinear
-        .iter()
-        .map(|n| json::NonlinearElement {
-            element: &n.element,
-            state: n.state,
-            fraction: n.fraction,
-        })
-        .collect()
-}
-
-/// The vibration totals as JSON.
-fn totals_json(totals: &[response::TotalValue]) -> json::Named<&str, json::VibrationTotal<'_>> {
-    named(totals.iter().map(|t| {
-        let axes = named(t.axes.iter().map(|a| {
-            (
-                a.axis,
-                json::TotalAxis {
-                    output: &a.output,
-                    k: a.k,
-                    a_w: a.a_w,
-                },
-            )
-        }));
-        (
-            t.name.as_str(),
-            json::VibrationTotal {
-                a_v: t.a_v,
-                factors: t.factors,
-                axes,
-            },
-        )
-    }))
-}
-
-/// The vibration totals as text: a line each, with its axes' terms.
-fn totals_text(totals: &[response::TotalValue]) -> String {
-    let mut s = String::new();
-    if !totals.is_empty() {
-        s.push_str("\nvibration total values (ISO 2631-1 6.5: a_v = √Σ (k a_w)²)\n");
-    }
-    for t in totals {
-        let terms: Vec<String> = t
-            .axes
-            .iter()
-            .map(|a| format!("{} {} = {:.4} × {:.4e}", a.axis, a.output, a.k, a.a_w))
-            .collect();
-        let _ = writeln!(
-            s,
-            "{}: a_v = {:.4} m/s² ({}; {})",
-            t.name,
-            t.a_v,
-            t.factors,
-            terms.join(", ")
-        );
-    }
-    s
-}
-
-fn response_text(d: &Derivation, r: &RideResponse, args: &RoadArgs) -> String {
-    let mut s = format!(
-        "model: {} — ride response at {} km/h on {} (Gd(n0) = {:.3e} m³, w = {}, n = {}–{} cycle/m)\n",
-        d.model.name, args.speed, args.road, r.road.gd_n0, r.road.waviness, r.road.n_min, r.road.n_max
-    );
-    let _ = writeln!(
-        s,
-        "band {}–{} Hz, {} log-spaced points; contacts behind the front one: {}\n",
-        r.grid.band().lo_hz(),
-        r.grid.band().hi_hz(),
-        r.grid.frequencies().len(),
-        r.contacts
-            .iter()
-            .map(|(n, x)| format!("{n} {x:.3} m"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    let w = r.outputs.iter().map(|o| o.name.len()).max().unwrap_or(6).max(6);
-    let _ = writeln!(
-        s,
-        "{:w$}  {:>12}  {:>12}  {:>9}  unit",
-        "output", "rms", "weighted", "weighting"
-    );
-    for o in &r.outputs {
-        let _ = writeln!(
-            s,
-            "{:w$}  {:>12.5e}  {:>12.5e}  {:>9}  {}",
-            o.name,
-            o.rms,
-            o.weighted_rms,
-            weighting_name(o.weighting),
-            o.unit
-        );
-    }
-    if let Some(seat) = r
-        .outputs
-        .iter()
-        .find(|o| o.unit == "m/s^2" && o.weighting == Some(Weighting::Wk))
-    {
-        let labels = ridegen::runtime::metrics::comfort_reactions(seat.weighted_rms);
-        let _ = writeln!(
-            s,
-            "\n{}: a_w = {:.3} m/s² — ISO 2631-1 Annex C: {labels}",
-            seat.name, seat.weighted_rms
-        );
-    }
-    s
 }
 
 fn response_figure(d: &Derivation, r: &RideResponse, args: &RoadArgs) -> Figure {
@@ -504,101 +333,33 @@ pub fn simulate(
         }
         e => fail(e),
     })?;
-    let totals = response::vibration_totals(derivation, &|name| {
-        sim.outputs.iter().find(|o| o.name == name).map(|o| o.metrics.a_w)
-    });
+    let totals = report::simulation_totals(derivation, &sim);
     if let Some(out) = out {
         ridegen_analysis::output::write_atomic_to(out, |w| simulate::write_csv(&sim, w))
             .map_err(|e| fail(format!("cannot write {}: {e}", out.display())))?;
     }
     match args.format {
         Format::Json => {
-            let v = json::Simulation {
-                speed_kmh: road.speed,
-                road: road_json(&road.road, &profile),
-                duration_s: duration,
-                rate_hz: rate,
-                seed,
-                lead_in_s: lead_in,
-                harmonics: sim.harmonics,
-                repeats: sim.repeats,
-                csv: out.map(|o| o.display().to_string()),
-                outputs: simulated_json(&sim),
-                vibration_totals: totals_json(&totals),
-                nonlinear: nonlinear_json(&sim),
-            };
+            let v = report::simulation(
+                road.speed, &road.road, &profile, duration, rate, seed, lead_in, out, &sim, &totals,
+            );
             emit(&format!("{}\n", pretty(&v)))?;
         }
         _ => emit(&format!(
             "{}{}",
-            simulate_text(derivation, &sim, Some(road), duration, rate, seed, out),
+            report::simulate_text(
+                derivation,
+                &sim,
+                Some((road.speed, &road.road)),
+                duration,
+                rate,
+                seed,
+                out
+            ),
             totals_text(&totals)
         ))?,
     }
     Ok(())
-}
-
-fn simulate_text(
-    d: &Derivation,
-    sim: &Simulation,
-    road: Option<&RoadArgs>,
-    duration: f64,
-    rate: f64,
-    seed: u64,
-    out: Option<&Path>,
-) -> String {
-    let (speed, road) = road.map_or((0.0, ""), |r| (r.speed, r.road.as_str()));
-    let mut s = format!(
-        "model: {} — {duration} s at {rate} Hz, {speed} km/h on {road}, seed {seed} ({} harmonics{})\n",
-        d.model.name,
-        sim.harmonics,
-        if sim.repeats {
-            "; the realisation repeats within the record"
-        } else {
-            ""
-        }
-    );
-    match out {
-        Some(out) => {
-            let _ = writeln!(s, "time histories: {}\n", out.display());
-        }
-        None => s.push_str("time histories: not written (no --out)\n\n"),
-    }
-    let w = sim.outputs.iter().map(|o| o.name.len()).max().unwrap_or(6).max(6);
-    let _ = writeln!(
-        s,
-        "{:w$}  {:>9}  {:>11}  {:>11}  {:>11}  {:>11}  {:>6}  unit",
-        "output", "weighting", "rms", "a_w", "VDV", "MTVV", "crest"
-    );
-    for o in &sim.outputs {
-        let m = &o.metrics;
-        let _ = writeln!(
-            s,
-            "{:w$}  {:>9}  {:>11.4e}  {:>11.4e}  {:>11.4e}  {:>11}  {:>6.2}  {}",
-            o.name,
-            weighting_name(o.weighting),
-            m.rms,
-            m.a_w,
-            m.vdv,
-            m.mtvv.map_or_else(|| "-".to_string(), |v| format!("{v:.4e}")),
-            m.crest_factor,
-            o.unit
-        );
-    }
-    s.push_str("(a_w, VDV, MTVV and crest factor of the weighted history; VDV in unit·s^0.25)\n");
-    if !sim.nonlinear.is_empty() {
-        s.push_str("\nnonlinear elements (time domain only; the frequency domain is linear):\n");
-        for n in &sim.nonlinear {
-            let _ = writeln!(
-                s,
-                "  {} {} {:.1} % of the time",
-                n.element,
-                n.state,
-                100.0 * n.fraction
-            );
-        }
-    }
-    s
 }
 
 pub fn weighting(name: &str, format: Format) -> Result<(), Reported> {
@@ -609,31 +370,9 @@ pub fn weighting(name: &str, format: Format) -> Result<(), Reported> {
             names.join(", ")
         ))
     })?;
-    let points = weighting_points(w);
     match format {
-        Format::Json => {
-            let v = json::Weighting {
-                weighting: w.name(),
-                points: points
-                    .iter()
-                    .map(|&(f_hz, magnitude)| json::WeightingPoint { f_hz, magnitude })
-                    .collect(),
-            };
-            emit(&format!("{}\n", pretty(&v)))?;
-        }
-        Format::Text => {
-            let mut s = format!(
-                "ISO 2631-1 weighting {} at the nominal one-third-octave band frequencies (analog definition, band limiting included)\n\n{:>8}  {:>10}  {:>8}\n",
-                w.name(),
-                "f [Hz]",
-                "|W|",
-                "dB"
-            );
-            for (f, m) in &points {
-                let _ = writeln!(s, "{f:>8}  {m:>10.5}  {:>8.2}", 20.0 * m.log10());
-            }
-            emit(&s)?;
-        }
+        Format::Json => emit(&format!("{}\n", pretty(&report::weighting(w))))?,
+        Format::Text => emit(&report::weighting_text(w))?,
         Format::Latex => {
             return Err(fail(
                 "--format latex is available for `matrices` only, not `weighting`",
@@ -641,17 +380,6 @@ pub fn weighting(name: &str, format: Format) -> Result<(), Reported> {
         }
     }
     Ok(())
-}
-
-/// `|W(f)|` at the nominal third-octave band frequencies the standard tabulates the weighting
-/// over (computed at the nominal frequencies, as ISO 2631-1's tables are).
-pub fn weighting_points(w: Weighting) -> Vec<(f64, f64)> {
-    w.tabulated_bands()
-        .map(|n| {
-            let f = response::nominal_band_hz(n);
-            (f, w.magnitude(f))
-        })
-        .collect()
 }
 
 /// The file in a study's output folder that names the study and the files its run wrote.
@@ -1074,28 +802,17 @@ fn report_on_input(
         ridegen_analysis::output::write_atomic_to(out, |w| simulate::write_csv(&sim, w))
             .map_err(|e| fail(format!("cannot write {}: {e}", out.display())))?;
     }
-    let totals = response::vibration_totals(derivation, &|name| {
-        sim.outputs.iter().find(|o| o.name == name).map(|o| o.metrics.a_w)
-    });
+    let totals = report::simulation_totals(derivation, &sim);
     let samples = road.record_len();
     let duration = samples as f64 / rate;
     match args.format {
         Format::Json => {
             let input_text = input.display().to_string();
-            let v = json::SimulationOnInput {
-                road_input: &input_text,
-                samples,
-                duration_s: duration,
-                rate_hz: rate,
-                csv: out.map(|o| o.display().to_string()),
-                outputs: simulated_json(&sim),
-                vibration_totals: totals_json(&totals),
-                nonlinear: nonlinear_json(&sim),
-            };
+            let v = report::simulation_on_input(&input_text, samples, rate, out, &sim, &totals);
             emit(&format!("{}\n", pretty(&v)))?;
         }
         _ => {
-            let text = simulate_text(derivation, &sim, None, duration, rate, 0, out);
+            let text = report::simulate_text(derivation, &sim, None, duration, rate, 0, out);
             // The first line names the input instead of a realisation.
             let rest = text.split_once('\n').map_or("", |(_, r)| r);
             emit(&format!(

@@ -223,38 +223,6 @@ fn finish_sweep<'a>(
     Ok((summary, written))
 }
 
-fn summary_text(v: &VariationStudy, summary: &json::Sweep) -> String {
-    let mut s = String::new();
-    let o = &v.study.outputs[v.objective.output];
-    let _ = writeln!(
-        s,
-        "{} variants evaluated ({} feasible, {} failed)",
-        summary.evaluated, summary.feasible, summary.failed
-    );
-    if let Some(best) = &summary.best {
-        let _ = writeln!(
-            s,
-            "best: variant {} — {} {} = {:.5} {}{}",
-            best.index,
-            v.objective.aggregate.name(),
-            v.objective.quantity.name(),
-            best.objective,
-            o.unit,
-            if best.feasible { "" } else { " (infeasible)" }
-        );
-        for x in &v.variables {
-            let _ = writeln!(
-                s,
-                "  {:<20} {:>14.6e} {}",
-                x.name,
-                best.values.get(x.name.as_str()).copied().unwrap_or(f64::NAN),
-                x.unit
-            );
-        }
-    }
-    s
-}
-
 /// `ridegen sweep`.
 pub fn sweep_command(args: &VariationArgs, resume: bool, shard: Option<&str>) -> Result<(), Reported> {
     let (v, plan, out) = load(args)?;
@@ -299,7 +267,7 @@ pub fn sweep_command(args: &VariationArgs, resume: bool, shard: Option<&str>) ->
     let mut written = vec![run.csv.clone()];
     let json = if shard == Shard::WHOLE {
         let (summary, w) = finish_sweep(&v, &run.csv, &out)?;
-        text.push_str(&summary_text(&v, &summary));
+        text.push_str(&report::sweep_text(&v, &summary));
         written = w;
         json::pretty(&summary)
     } else {
@@ -339,7 +307,7 @@ pub fn merge_command(args: &VariationArgs, shards: &[PathBuf]) -> Result<(), Rep
         _ => emit(&format!(
             "merged {} shard(s)\n{}written to {}: {}\n",
             shards.len(),
-            summary_text(&v, &summary),
+            report::sweep_text(&v, &summary),
             out.display(),
             file_names(&written)
         )),
@@ -528,35 +496,7 @@ pub fn sensitivity_command(args: &VariationArgs, step: f64) -> Result<(), Report
             emit(&format!("{}\n", json::pretty(&json)))
         }
         _ => {
-            let mut s = format!(
-                "sensitivities of J = {} {} of {} over {} case(s), J = {:.5} {} at the model's values\n\
-                 exact: symbolic derivatives through the matrices; check: central differences in ln p (step {step}) on the {kind} backend\n\n\
-                 {:<14} {:>14} {:>14} {:>14}\n",
-                v.objective.aggregate.name(),
-                v.objective.quantity.name(),
-                o.name,
-                v.objective.cases.len(),
-                baseline,
-                o.unit,
-                "parameter",
-                "value",
-                "exact",
-                "finite diff."
-            );
-            for r in &rows {
-                let exact = r.exact.map_or_else(|| "—".to_string(), |e| format!("{e:.6}"));
-                let _ = writeln!(
-                    s,
-                    "{:<14} {:>14.6e} {:>14} {:>14.6}",
-                    r.parameter, r.value, exact, r.finite_difference
-                );
-            }
-            if rows.iter().any(|r| r.exact.is_none()) {
-                let _ = writeln!(
-                    s,
-                    "— : the parameter moves wheels across the road, whose isotropic coherence it changes; that derivative is not derived, the finite difference covers it"
-                );
-            }
+            let mut s = report::sensitivity_text(&v, &rows, baseline, step, &kind.to_string());
             let _ = writeln!(
                 s,
                 "\nlargest |exact − finite difference|: {:.2e}\nwritten to {}: {}",

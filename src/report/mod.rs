@@ -2,7 +2,7 @@
 //! Markdown renderings are the `ridegen-report` crate, re-exported here; this module adds what
 //! draws: a study's plots and writer ([`study`]) and the `diff` PSD plot ([`diff`]).
 
-pub use ridegen_report::{boundary, card, json, variation};
+pub use ridegen_report::{boundary, card, json, model, ride, variation};
 
 pub mod diff;
 pub mod study;

@@ -1,17 +1,21 @@
-//! Rendering of CLI results. JSON field names here are a contract (see the README).
+//! A model's documents — `check`, `matrices` (numeric and `--symbolic`), `modes`, `static` —
+//! and the error documents of `--format json`: each built as its [`json`] type from the
+//! analysis results, and rendered as JSON text, plain text or LaTeX. JSON field names are a
+//! contract (see the README).
 
+use crate::json::{self, named, pretty};
 use nalgebra::DMatrix;
-use ridegen::runtime::modes::Mode;
 use ridegen_analysis::interpreted::{InterpretedModel, StaticEquilibrium};
-use ridegen_cli::report::json::{self, named, pretty};
 use ridegen_model_spec::derive::{Derivation, SymMatrix};
 use ridegen_model_spec::diagnostics::{Diagnostics, Severity};
 use ridegen_model_spec::spec::Model;
 use ridegen_model_spec::symbolic::latex_name;
+use ridegen_runtime::modes::Mode;
 use std::fmt::Write;
 
-pub fn diagnostics_json(d: &Diagnostics) -> String {
-    pretty(&json::Failure {
+/// The failure document of located diagnostics.
+pub fn diagnostics(d: &Diagnostics) -> json::Failure<'_> {
+    json::Failure {
         ok: false,
         diagnostics: d
             .items
@@ -30,13 +34,18 @@ pub fn diagnostics_json(d: &Diagnostics) -> String {
                 hint: x.hint.as_deref(),
             })
             .collect(),
-    })
+    }
+}
+
+/// [`diagnostics`] as JSON text.
+pub fn diagnostics_json(d: &Diagnostics) -> String {
+    pretty(&diagnostics(d))
 }
 
 /// The error object for an error without a location in a file: `line`, `column`, `path` and
 /// `hint` are null, `file` the command's input.
-pub fn error_json(file: Option<&str>, message: &str) -> String {
-    pretty(&json::UnlocatedFailure {
+pub fn error<'a>(file: Option<&'a str>, message: &'a str) -> json::UnlocatedFailure<'a> {
+    json::UnlocatedFailure {
         ok: false,
         diagnostics: [json::Unlocated {
             severity: "error",
@@ -47,7 +56,12 @@ pub fn error_json(file: Option<&str>, message: &str) -> String {
             message,
             hint: None,
         }],
-    })
+    }
+}
+
+/// [`error`] as JSON text.
+pub fn error_json(file: Option<&str>, message: &str) -> String {
+    pretty(&error(file, message))
 }
 
 fn names(d: &Derivation) -> (Vec<&str>, Vec<&str>) {
@@ -93,9 +107,10 @@ pub fn check_text(model: &Model, d: &Derivation) -> String {
     s
 }
 
-pub fn check_json(model: &Model, d: &Derivation) -> String {
+/// `ridegen check --format json`.
+pub fn check<'a>(model: &'a Model, d: &'a Derivation) -> json::Check<'a> {
     let (coordinates, inputs) = names(d);
-    pretty(&json::Check {
+    json::Check {
         ok: true,
         model: &model.name,
         coordinates,
@@ -116,7 +131,12 @@ pub fn check_json(model: &Model, d: &Derivation) -> String {
             })
             .collect(),
         warnings: model.warnings.iter().map(|w| w.to_string()).collect(),
-    })
+    }
+}
+
+/// [`check`] as JSON text.
+pub fn check_json(model: &Model, d: &Derivation) -> String {
+    pretty(&check(model, d))
 }
 
 fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
@@ -125,12 +145,16 @@ fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
         .collect()
 }
 
-pub fn matrices_json(m: &InterpretedModel, params: &ridegen_model_spec::spec::ParameterSet) -> String {
+/// `ridegen matrices --format json`.
+pub fn matrices<'a>(
+    m: &'a InterpretedModel,
+    params: &ridegen_model_spec::spec::ParameterSet,
+) -> json::Matrices<'a> {
     let (coordinates, inputs) = names(m.derivation);
     let offsets = ridegen_analysis::response::contact_offsets(&m.derivation.model, params)
         .ok()
         .map(|c| c.into_iter().map(|(_, d)| d).collect());
-    pretty(&json::Matrices {
+    json::Matrices {
         coordinates,
         inputs,
         m: rows(&m.mass),
@@ -154,7 +178,12 @@ pub fn matrices_json(m: &InterpretedModel, params: &ridegen_model_spec::spec::Pa
                 road_rate: &o.road_rate,
             })
             .collect(),
-    })
+    }
+}
+
+/// [`matrices`] as JSON text.
+pub fn matrices_json(m: &InterpretedModel, params: &ridegen_model_spec::spec::ParameterSet) -> String {
+    pretty(&matrices(m, params))
 }
 
 /// Numbers for people: 6 significant digits, aligned.
@@ -248,7 +277,8 @@ pub fn matrices_latex(m: &InterpretedModel) -> String {
     s
 }
 
-pub fn symbolic_json(d: &Derivation) -> String {
+/// `ridegen matrices --symbolic --format json`.
+pub fn symbolic(d: &Derivation) -> json::SymbolicMatrices<'_> {
     let (coordinates, inputs) = names(d);
     let set = |entry: &dyn Fn(&SymMatrix, usize, usize) -> String| {
         let rows = |m: &SymMatrix| -> Vec<Vec<String>> {
@@ -264,17 +294,23 @@ pub fn symbolic_json(d: &Derivation) -> String {
             cq: rows(&d.input_damping),
         }
     };
-    pretty(&json::SymbolicMatrices {
+    json::SymbolicMatrices {
         coordinates,
         inputs,
         text: set(&|m, i, j| m.get(i, j).to_text()),
         latex: set(&|m, i, j| m.get(i, j).to_latex(&latex_name)),
-    })
+    }
 }
 
-pub fn modes_json(d: &Derivation, modes: &[Mode]) -> String {
+/// [`symbolic`] as JSON text.
+pub fn symbolic_json(d: &Derivation) -> String {
+    pretty(&symbolic(d))
+}
+
+/// `ridegen modes --format json`.
+pub fn modes<'a>(d: &'a Derivation, modes: &[Mode]) -> json::Modes<'a> {
     let (q, _) = names(d);
-    pretty(&json::Modes {
+    json::Modes {
         model: &d.model.name,
         modes: modes
             .iter()
@@ -287,7 +323,12 @@ pub fn modes_json(d: &Derivation, modes: &[Mode]) -> String {
             })
             .collect(),
         coordinates: q,
-    })
+    }
+}
+
+/// [`modes`] as JSON text.
+pub fn modes_json(d: &Derivation, modes: &[Mode]) -> String {
+    pretty(&self::modes(d, modes))
 }
 
 pub fn modes_text(d: &Derivation, modes: &[Mode]) -> String {
@@ -348,8 +389,9 @@ pub fn modes_text(d: &Derivation, modes: &[Mode]) -> String {
     s
 }
 
-pub fn static_json(eq: &StaticEquilibrium) -> String {
-    pretty(&json::Static {
+/// `ridegen static --format json`.
+pub fn statics(eq: &StaticEquilibrium) -> json::Static<'_> {
+    json::Static {
         total_weight_n: eq.total_weight,
         contacts: eq
             .contact_loads
@@ -370,7 +412,12 @@ pub fn static_json(eq: &StaticEquilibrium) -> String {
                 roll_moment_nm: j.roll_moment_nm,
             })
             .collect(),
-    })
+    }
+}
+
+/// [`statics`] as JSON text.
+pub fn static_json(eq: &StaticEquilibrium) -> String {
+    pretty(&statics(eq))
 }
 
 pub fn static_text(d: &Derivation, eq: &StaticEquilibrium) -> String {
