@@ -2,8 +2,10 @@
 
 A model file is loaded and its equations of motion derived exactly once
 (``ridegen.load``); the analyses then run in Rust, on the same library calls as
-the ``ridegen`` command line, and return NumPy arrays and plain dicts whose
-field names are those of the command line's JSON output::
+the ``ridegen`` command line, and return NumPy arrays and plain dicts. A dict
+that mirrors a ``--format json`` document of the command line (``modes``,
+``static``, ``response``, ``study``, ``diff``) is that document, built by the
+same code::
 
     import ridegen
     m = ridegen.load("models/tractor_semitrailer.yaml", set={"m_s": 17790})
@@ -17,6 +19,6 @@ whose ``diagnostics`` are located (file, line, column, key path, hint).
 See docs/python.md.
 """
 
-from ridegen._ridegen import Diagnostic, Model, ModelError, load, study
+from ridegen._ridegen import Diagnostic, Model, ModelError, diff, load, study
 
-__all__ = ["Diagnostic", "Model", "ModelError", "load", "study"]
+__all__ = ["Diagnostic", "Model", "ModelError", "diff", "load", "study"]

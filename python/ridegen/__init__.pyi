@@ -60,8 +60,12 @@ class Model:
         """``{"M", "C", "K", "Kq", "Cq"}``."""
     def output_maps(self) -> Dict[str, npt.NDArray[np.float64]]:
         """``{"displacement", "velocity", "acceleration", "road", "road_rate"}``."""
-    def modes(self) -> Dict[str, Any]: ...
-    def static(self) -> Dict[str, Any]: ...
+    def modes(self) -> Dict[str, Any]:
+        """The document ``ridegen modes --format json`` prints."""
+    def static(self) -> Dict[str, Any]:
+        """The document ``ridegen static --format json`` prints."""
+    def card(self) -> str:
+        """The review card ``ridegen card`` prints."""
     def response(
         self,
         road: str = "iso8608:B",
@@ -71,7 +75,9 @@ class Model:
         weighting: Optional[_Weighting] = None,
         coherence: Optional[str] = None,
         track_width: Optional[float] = None,
-    ) -> Dict[str, Any]: ...
+    ) -> Dict[str, Any]:
+        """The document ``ridegen response --format json`` prints, plus the arrays
+        ``frequencies_hz``, ``road_psd`` and each output's ``psd``."""
     def road_input(
         self,
         road: str = "iso8608:B",
@@ -97,4 +103,12 @@ class Model:
     ) -> Dict[str, Any]: ...
 
 def load(path: _Path, set: Optional[_Set] = None) -> Model: ...
-def study(path: _Path) -> Dict[str, Any]: ...
+def study(path: _Path) -> Dict[str, Any]:
+    """The document ``ridegen study --format json`` prints (``files`` empty: nothing is written)."""
+def diff(
+    old: str,
+    new: str,
+    study: Optional[_Path] = None,
+    fail_on: Optional[str] = None,
+) -> Dict[str, Any]:
+    """The document ``ridegen diff OLD NEW --format json`` prints."""

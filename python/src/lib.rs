@@ -7,9 +7,12 @@
 //! The binding computes nothing of its own: every number comes from the same library calls the
 //! `ridegen` command line makes (`ridegen_model_spec` to load and derive,
 //! `ridegen_analysis` for the analyses, on the model's run-time plan where the command line
-//! uses it). What is here is argument checking, the conversion to and from NumPy, errors as
+//! uses it), and every document the command line prints with `--format json` (modes, static,
+//! response, study, diff) is built by the same `ridegen_report` function and serialised by the
+//! same `serde_json`, then read by Python's `json.loads`: the same keys and the same numbers.
+//! What is here is argument checking, the conversion to and from NumPy, errors as
 //! `ridegen.ModelError` with the located diagnostics, and releasing the GIL around the work
-//! that loops (frequency response, ride response, simulation, studies).
+//! that loops (frequency response, ride response, simulation, studies, diff).
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -22,7 +25,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use ridegen_analysis::cases::{TrackOption, Tracks, stated_track_m, track_width_name};
+use ridegen_analysis::cases::{TrackOption, Tracks};
 use ridegen_analysis::engine::{Backend, all_parameters};
 use ridegen_analysis::front::{ModelAt, ModelFile, Override, Refusal};
 use ridegen_analysis::interpreted::InterpretedModel;
@@ -33,8 +36,9 @@ use ridegen_analysis::study as studies;
 use ridegen_model_spec::diagnostics::{Diagnostics, Severity};
 use ridegen_model_spec::spec::LoadError;
 use ridegen_model_spec::suggest::did_you_mean;
+use ridegen_report::{card, diff as diff_report, model as model_report, ride as ride_report};
 use ridegen_runtime::metrics::Band;
-use ridegen_runtime::road::{RoadClass, RoadProfile};
+use ridegen_runtime::road::RoadProfile;
 use ridegen_runtime::weighting::Weighting;
 
 create_exception!(
@@ -283,19 +287,11 @@ fn weighting_name(w: Option<Weighting>) -> &'static str {
     w.map_or("none", Weighting::name)
 }
 
-fn road_dict<'py>(py: Python<'py>, spec: &str, road: &RoadProfile) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("spec", spec)?;
-    d.set_item(
-        "class",
-        RoadClass::classify(road.gd_n0).map(|c| c.letter().to_string()),
-    )?;
-    d.set_item("gd_n0_m3", road.gd_n0)?;
-    d.set_item("n0_cycle_per_m", road.n0)?;
-    d.set_item("waviness", road.waviness)?;
-    d.set_item("n_min_cycle_per_m", road.n_min)?;
-    d.set_item("n_max_cycle_per_m", road.n_max)?;
-    Ok(d)
+/// A `ridegen_report` document as Python objects: serialised by `serde_json` as the command
+/// line prints it (NaN and infinities as `null`), read back by `json.loads`.
+fn document<'py>(py: Python<'py>, doc: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(doc).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    py.import("json")?.call_method1("loads", (text,))
 }
 
 impl PyModel {
@@ -547,75 +543,42 @@ impl PyModel {
         Ok(d)
     }
 
-    /// Undamped and damped modes, as `ridegen modes --format json`: `{"model", "coordinates",
-    /// "modes": [{"undamped_hz", "damped_hz", "damping_ratio", "rigid_body", "shape"}]}`,
-    /// `shape` an array in coordinate order.
-    fn modes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    /// Undamped and damped modes: the document `ridegen modes --format json` prints,
+    /// `{"model", "coordinates", "modes": [{"undamped_hz", "damped_hz", "damping_ratio",
+    /// "rigid_body", "shape": {coordinate: value}}]}`.
+    fn modes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let modes = detached(py, || {
             let m = self.model()?;
             m.modes().map_err(|e| Failure::model(&self.file, e))
         })?;
-        let list = PyList::empty(py);
-        for mode in &modes {
-            let d = PyDict::new(py);
-            d.set_item("undamped_hz", mode.undamped_hz)?;
-            d.set_item("damped_hz", mode.damped_hz)?;
-            d.set_item("damping_ratio", mode.damping_ratio)?;
-            d.set_item("rigid_body", mode.rigid_body)?;
-            d.set_item(
-                "shape",
-                Array1::from_iter(mode.shape.iter().copied()).into_pyarray(py),
-            )?;
-            list.append(d)?;
-        }
-        let d = PyDict::new(py);
-        d.set_item("model", self.name())?;
-        d.set_item("coordinates", self.coordinates())?;
-        d.set_item("modes", list)?;
-        Ok(d)
+        document(py, &model_report::modes(self.at.derivation(), &modes))
     }
 
-    /// Static equilibrium under gravity, as `ridegen static --format json`:
+    /// Static equilibrium under gravity: the document `ridegen static --format json` prints,
     /// `{"total_weight_n", "contacts": [{"name", "load_n"}], "deflections": {coordinate: value},
-    /// "joints": [{"name", "vertical_n", "fore_aft_n"}]}`.
+    /// "joints": [{"name", "vertical_n", "fore_aft_n", "roll_moment_nm"}]}`.
     #[pyo3(name = "static")]
-    fn statics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn statics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let eq = self
             .model()
             .and_then(|m| m.static_equilibrium().map_err(|e| Failure::model(&self.file, e)))
             .map_err(|e| e.into_py(py))?;
-        let contacts = PyList::empty(py);
-        for (name, load) in &eq.contact_loads {
-            let c = PyDict::new(py);
-            c.set_item("name", name)?;
-            c.set_item("load_n", load)?;
-            contacts.append(c)?;
-        }
-        let deflections = PyDict::new(py);
-        for (name, v) in &eq.deflections {
-            deflections.set_item(name, v)?;
-        }
-        let joints = PyList::empty(py);
-        for j in &eq.joints {
-            let item = PyDict::new(py);
-            item.set_item("name", &j.name)?;
-            item.set_item("vertical_n", j.vertical_n)?;
-            item.set_item("fore_aft_n", j.fore_aft_n)?;
-            item.set_item("roll_moment_nm", j.roll_moment_nm)?;
-            joints.append(item)?;
-        }
-        let d = PyDict::new(py);
-        d.set_item("total_weight_n", eq.total_weight)?;
-        d.set_item("contacts", contacts)?;
-        d.set_item("deflections", deflections)?;
-        d.set_item("joints", joints)?;
-        Ok(d)
+        document(py, &model_report::statics(&eq))
     }
 
-    /// Frequency-domain ride response on a road at a speed (`ridegen response`): the same
-    /// fields as its JSON (`speed_kmh`, `road`, `outputs: {name: {rms, weighted_rms,
-    /// weighting}}`), plus the grid `frequencies_hz`, the temporal road PSD `road_psd` and
-    /// each output's `psd`. A model with contacts at both sides runs on two wheel tracks
+    /// The review card `ridegen card` prints: the model's physical summary as text.
+    fn card(&self, py: Python<'_>) -> PyResult<String> {
+        detached(py, || {
+            let m = self.model()?;
+            let modes = m.modes().map_err(|e| Failure::model(&self.file, e))?;
+            card::review_card(&m, self.at.parameters(), &modes).map_err(|e| Failure::model(&self.file, e))
+        })
+    }
+
+    /// Frequency-domain ride response on a road at a speed: the document `ridegen response
+    /// --format json` prints (`speed_kmh`, `road`, `outputs: {name: {rms, weighted_rms,
+    /// weighting[, zero_by_structure]}}`, `vibration_totals`, `tracks`), plus the NumPy arrays
+    /// of the grid `frequencies_hz`, the temporal road PSD `road_psd` and each output's `psd`. A model with contacts at both sides runs on two wheel tracks
     /// (`coherence`: "isotropic" (default), "identical" or "uncorrelated"; `track_width`: one
     /// width for every axle, m, default each axle's own), reported as `tracks`.
     #[pyo3(signature = (road = "iso8608:B", speed_kmh = 60.0, band = None, points = response::DEFAULT_POINTS, weighting = None, coherence = None, track_width = None))]
@@ -630,7 +593,7 @@ impl PyModel {
         weighting: Option<&Bound<'py, PyDict>>,
         coherence: Option<&str>,
         track_width: Option<f64>,
-    ) -> PyResult<Bound<'py, PyDict>> {
+    ) -> PyResult<Bound<'py, PyAny>> {
         let weighting = read_weighting(weighting)?;
         let resp = detached(py, || {
             let profile =
@@ -656,38 +619,28 @@ impl PyModel {
                 &grid,
                 tracks.as_ref(),
             )
-            .map(|r| (r, tracks))
+            .map(|r| (r, tracks, profile))
             .map_err(|e| Failure::model(&self.file, e))
         })?;
-        let (resp, tracks) = resp;
-        let outputs = PyDict::new(py);
+        let (resp, tracks, profile) = resp;
+        let (derivation, params) = (self.at.derivation(), self.at.parameters());
+        let totals = ride_report::response_totals(derivation, &resp);
+        let tracks = ride_report::tracks_json(derivation, params, tracks.as_ref());
+        let d = document(
+            py,
+            &ride_report::response(speed_kmh, road, &profile, &resp, &totals, tracks),
+        )?;
+        let outputs = d.get_item("outputs")?;
         for o in &resp.outputs {
-            let d = PyDict::new(py);
-            d.set_item("rms", o.rms)?;
-            d.set_item("weighted_rms", o.weighted_rms)?;
-            d.set_item("weighting", weighting_name(o.weighting))?;
-            d.set_item("psd", o.psd.clone().into_pyarray(py))?;
-            outputs.set_item(&o.name, d)?;
+            outputs
+                .get_item(&o.name)?
+                .set_item("psd", o.psd.clone().into_pyarray(py))?;
         }
-        let d = PyDict::new(py);
-        d.set_item("speed_kmh", speed_kmh)?;
-        d.set_item("road", road_dict(py, road, &resp.road)?)?;
         d.set_item(
             "frequencies_hz",
             resp.grid.frequencies().to_vec().into_pyarray(py),
         )?;
         d.set_item("road_psd", resp.road_psd.clone().into_pyarray(py))?;
-        d.set_item("outputs", outputs)?;
-        if let Some(t) = tracks {
-            let td = PyDict::new(py);
-            td.set_item("coherence", t.coherence.name())?;
-            td.set_item(
-                "track_width_m",
-                stated_track_m(&self.at.derivation().model, self.at.parameters(), t.width),
-            )?;
-            td.set_item("track_width", track_width_name(t.width))?;
-            d.set_item("tracks", td)?;
-        }
         Ok(d)
     }
 
@@ -919,107 +872,95 @@ fn load(py: Python<'_>, path: PathBuf, set: Option<&Bound<'_, PyDict>>) -> PyRes
     })?;
     // The model's warnings (usable, but suspicious), as the command line prints them.
     for w in &model.warnings {
-        let text = std::ffi::CString::new(w.text().replace('\0', " "))
-            .map_err(|e| PyValueError::new_err(e.to_string()))?;
-        PyErr::warn(py, &py.get_type::<pyo3::exceptions::PyUserWarning>(), &text, 1)?;
+        warn(py, &w.text())?;
     }
     Ok(model)
 }
 
-/// Runs a study file (`ridegen study`) without writing anything: a dict of names and arrays.
+/// Runs a study file as `ridegen study` does (the frequency-domain cases and the study's
+/// `time_domain:` comparison) without writing anything: the document `ridegen study --format
+/// json` prints, with `files` empty. Each output zero by structure under the study's road
+/// input is a `UserWarning`, as the command line prints it.
 #[pyfunction]
-fn study<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+fn study<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyAny>> {
     let file = path.display().to_string();
-    let (spec, results) = detached(py, || {
+    let (text, warnings) = detached(py, || {
         let spec = studies::load_study(&path).map_err(|e| match e {
             studies::StudyError::Invalid(d) => diagnostics(&d),
             other => Failure::model(&file, other),
         })?;
-        let results = studies::run(&spec).map_err(|e| Failure::model(&file, e))?;
-        Ok((spec, results))
+        let mut results = studies::run(&spec).map_err(|e| Failure::model(&file, e))?;
+        let warnings = ridegen_report::study::zero_by_structure_warnings(&spec, &results);
+        results.time_domain =
+            studies::time_domain::run(&spec, &results).map_err(|e| Failure::model(&file, e))?;
+        let doc = ridegen_report::study::results_json(&spec, &results, &[]);
+        let text = serde_json::to_string(&doc).map_err(|e| Failure::model(&file, e))?;
+        Ok((text, warnings))
     })?;
-    let (nr, nl, ns, no) = (
-        spec.roads.len(),
-        spec.loads.len(),
-        spec.speeds_kmh.len(),
-        spec.outputs.len(),
-    );
-    let modes = PyDict::new(py);
-    for m in std::iter::once(&results.iso).chain(results.calibrated.as_ref()) {
-        let value = |f: fn(&studies::run::OutputValue) -> f64| {
-            numpy::ndarray::Array4::from_shape_fn((nr, nl, ns, no), |(r, l, s, o)| f(&m.values[r][l][s][o]))
-                .into_pyarray(py)
+    for w in &warnings {
+        warn(py, w)?;
+    }
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+/// Issues `text` as a Python `UserWarning`.
+fn warn(py: Python<'_>, text: &str) -> PyResult<()> {
+    let text =
+        std::ffi::CString::new(text.replace('\0', " ")).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    PyErr::warn(py, &py.get_type::<pyo3::exceptions::PyUserWarning>(), &text, 1)
+}
+
+/// Compares two versions of a model by their consequences, as `ridegen diff OLD NEW` does:
+/// the document `ridegen diff --format json` prints. `old` and `new` are files or git
+/// revisions `REV:PATH`; `study` compares on that study's cases instead of ISO 8608 class B at
+/// 40, 60, 80 km/h; `fail_on` (`"modes>2%,aw>5%,static>1%"`) fills `failed_rules`.
+#[pyfunction]
+#[pyo3(signature = (old, new, study = None, fail_on = None))]
+fn diff<'py>(
+    py: Python<'py>,
+    old: String,
+    new: String,
+    study: Option<PathBuf>,
+    fail_on: Option<String>,
+) -> PyResult<Bound<'py, PyAny>> {
+    use ridegen_analysis::diff::{self as diffs, CaseSet, DiffError, Side};
+    let text = detached(py, || {
+        let rules = match &fail_on {
+            Some(text) => diffs::parse_rules(text).map_err(|e| Failure::value(format!("fail_on: {e}")))?,
+            None => Vec::new(),
         };
-        let d = PyDict::new(py);
-        d.set_item(
-            "gd_n0_m3",
-            m.roads
-                .iter()
-                .map(|p| p.gd_n0)
-                .collect::<Vec<_>>()
-                .into_pyarray(py),
-        )?;
-        d.set_item("rms", value(|v| v.rms))?;
-        d.set_item("weighted_rms", value(|v| v.weighted_rms))?;
-        modes.set_item(m.name, d)?;
-    }
-    let d = PyDict::new(py);
-    d.set_item("study", &spec.name)?;
-    d.set_item("model", spec.model_path.display().to_string())?;
-    d.set_item(
-        "roads",
-        spec.roads.iter().map(|r| r.name.clone()).collect::<Vec<_>>(),
-    )?;
-    d.set_item(
-        "loads",
-        spec.loads.iter().map(|r| r.name.clone()).collect::<Vec<_>>(),
-    )?;
-    let load_set = PyList::empty(py);
-    for l in &spec.loads {
-        let set = PyDict::new(py);
-        for (name, text) in &l.overrides {
-            set.set_item(name, text)?;
-        }
-        load_set.append(set)?;
-    }
-    d.set_item("load_set", load_set)?;
-    let profiles = PyList::empty(py);
-    for r in &spec.roads {
-        profiles.append(road_dict(py, &r.spec, &r.profile)?)?;
-    }
-    d.set_item("road_profiles", profiles)?;
-    d.set_item("speeds_kmh", spec.speeds_kmh.clone().into_pyarray(py))?;
-    d.set_item(
-        "outputs",
-        spec.outputs.iter().map(|o| o.name.clone()).collect::<Vec<_>>(),
-    )?;
-    d.set_item(
-        "weightings",
-        spec.outputs
-            .iter()
-            .map(|o| weighting_name(o.weighting))
-            .collect::<Vec<_>>(),
-    )?;
-    d.set_item(
-        "frequencies_hz",
-        results.grid.frequencies().to_vec().into_pyarray(py),
-    )?;
-    match &spec.reference {
-        Some(r) => {
-            let rd = PyDict::new(py);
-            rd.set_item("source", &r.source)?;
-            rd.set_item("output", spec.outputs.get(r.output).map(|o| o.name.clone()))?;
-            rd.set_item("quantity", r.quantity.name())?;
-            let values = numpy::ndarray::Array3::from_shape_fn((nr, nl, ns), |(a, b, c)| {
-                r.values[a][b][c].unwrap_or(f64::NAN)
-            });
-            rd.set_item("values", values.into_pyarray(py))?;
-            d.set_item("reference", rd)?;
-        }
-        None => d.set_item("reference", py.None())?,
-    }
-    d.set_item("modes", modes)?;
-    Ok(d)
+        let cases = match &study {
+            Some(path) => CaseSet::Study(Box::new(studies::load_study(path).map_err(|e| match e {
+                studies::StudyError::Invalid(d) => diagnostics(&d),
+                other => Failure::model(&path.display().to_string(), other),
+            })?)),
+            None => CaseSet::standard(),
+        };
+        let side_error = |e: DiffError| match e {
+            DiffError::Invalid {
+                side,
+                mut diagnostics,
+                ..
+            } => {
+                for d in &mut diagnostics.items {
+                    d.message = format!("{} model: {}", side.name(), d.message);
+                }
+                self::diagnostics(&diagnostics)
+            }
+            DiffError::Read { ref spec, .. } => Failure::model(&spec.clone(), e),
+            DiffError::Analysis { side, .. } => {
+                Failure::model(if side == Side::Old { &old } else { &new }, e)
+            }
+            other => Failure::model(&old, other),
+        };
+        let a = diffs::read_version(&old, Side::Old).map_err(side_error)?;
+        let b = diffs::read_version(&new, Side::New).map_err(side_error)?;
+        let comparison = diffs::compare(&a, &b, &cases).map_err(side_error)?;
+        let violations = comparison.violations(&rules);
+        serde_json::to_string(&diff_report::to_json(&old, &new, &comparison, &violations))
+            .map_err(|e| Failure::model(&old, e))
+    })?;
+    py.import("json")?.call_method1("loads", (text,))
 }
 
 /// The compiled module; `import ridegen` re-exports it.
@@ -1030,5 +971,6 @@ fn _ridegen(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyModel>()?;
     m.add_function(wrap_pyfunction!(load, m)?)?;
     m.add_function(wrap_pyfunction!(study, m)?)?;
+    m.add_function(wrap_pyfunction!(diff, m)?)?;
     Ok(())
 }

@@ -28,12 +28,10 @@ def test_modes_equal_the_command_line_and_the_eigenvalues_of_the_matrices(cli, p
     m = ridegen.load(path)
     got = m.modes()
     want = cli.json("modes", path)
-    assert got["coordinates"] == want["coordinates"] == m.coordinates
-    assert len(got["modes"]) == len(want["modes"]) == len(m.coordinates)
-    for g, w in zip(got["modes"], want["modes"]):
-        for key in ("undamped_hz", "damped_hz", "damping_ratio", "rigid_body"):
-            assert g[key] == w[key], key
-        assert np.array_equal(g["shape"], [w["shape"][c] for c in m.coordinates])
+    assert got == want
+    assert got["coordinates"] == m.coordinates
+    assert len(got["modes"]) == len(m.coordinates)
+    assert all(list(x["shape"]) == m.coordinates for x in got["modes"])
     # Independently: the undamped frequencies are the eigenvalues of M⁻¹K.
     mats = m.matrices()
     lam = np.sort(np.linalg.eigvals(np.linalg.solve(mats["M"], mats["K"])).real)
@@ -132,27 +130,17 @@ def test_simulate_computes_the_rate_by_numpy_gradient():
     assert np.array_equal(only["outputs"]["tire_force"]["history"], a["outputs"]["tire_force"]["history"])
 
 
-def test_study_equals_the_command_line(cli, tmp_path):
+def test_study_has_every_case_of_the_study_file():
+    # Equality with the command line's document: test_documents.py.
     got = ridegen.study("studies/table5.yaml")
-    want = cli.json("study", "studies/table5.yaml", "--out", tmp_path / "results")
-    assert got["study"] == want["study"]
-    shape = (len(got["roads"]), len(got["loads"]), len(got["speeds_kmh"]), len(got["outputs"]))
-    assert shape == (3, 3, 3, 3)
-    assert list(got["modes"]) == list(want["modes"])
-    for mode, w in want["modes"].items():
-        g = got["modes"][mode]
-        assert g["rms"].shape == g["weighted_rms"].shape == shape
-        assert [x["gd_n0_m3"] for x in w["roads"]] == list(g["gd_n0_m3"])
-        assert len(w["cases"]) == 27
-        for case in w["cases"]:
-            ri, li = got["roads"].index(case["road"]), got["loads"].index(case["load"])
-            si = list(got["speeds_kmh"]).index(case["speed_kmh"])
-            ref = got["reference"]["values"][ri, li, si]
-            assert (case["reference"] is None and np.isnan(ref)) or case["reference"] == ref
-            for oi, name in enumerate(got["outputs"]):
-                assert g["rms"][ri, li, si, oi] == case["outputs"][name]["rms"]
-                assert g["weighted_rms"][ri, li, si, oi] == case["outputs"][name]["weighted_rms"]
-                assert got["weightings"][oi] == case["outputs"][name]["weighting"]
+    assert got["study"] == "table5" and got["files"] == []
+    assert list(got["modes"]) == ["iso8608", "calibrated"]
+    for mode in got["modes"].values():
+        assert len(mode["roads"]) == 3 and len(mode["cases"]) == 27
+        cases = {(c["road"], c["load"], c["speed_kmh"]) for c in mode["cases"]}
+        assert len(cases) == 27
+        assert all(c["outputs"] and all(o["weighted_rms"] > 0 for o in c["outputs"].values()) for c in mode["cases"])
+    assert len(got["time_domain"]["cases"]) == 27
 
 
 def test_the_gil_is_released_while_a_study_runs(tmp_path):
