@@ -90,10 +90,17 @@ fn expand(input: &Input) -> syn::Result<proc_macro2::TokenStream> {
             let text = ridegen_model_spec::source::read_source(&path).map_err(|e| {
                 syn::Error::new(
                     lit.span(),
-                    format!(
-                        "cannot read model file {}: {e}\n  = hint: the path is relative to the crate's CARGO_MANIFEST_DIR ({dir})",
-                        path.display()
-                    ),
+                    // The input policy's message names the file and what is wrong with it.
+                    match &e.hint {
+                        Some(h) => format!(
+                            "model file: {}\n  = hint: {h}; the path is relative to the crate's CARGO_MANIFEST_DIR ({dir})",
+                            e.message
+                        ),
+                        None => format!(
+                            "model file: {}\n  = hint: the path is relative to the crate's CARGO_MANIFEST_DIR ({dir})",
+                            e.message
+                        ),
+                    },
                 )
             })?;
             (
