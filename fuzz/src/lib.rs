@@ -1,12 +1,16 @@
 //! Structure-aware fuzzing of the `ridegen` binary.
 //!
-//! Each case takes a bundled model (`models/*.yaml`) or study (`studies/*.yaml`), applies one
-//! to three mutations that keep most of the structure (a number replaced by a value at the
-//! f64 limits, a unit swapped or garbled, a line duplicated or deleted, a key renamed,
-//! non-UTF-8 bytes, deep nesting, a second document, truncation, a flag value at the limits),
-//! runs one cheap command of the binary on it under a timeout and a memory cap, and
-//! classifies the outcome ([`Outcome`]). Everything is drawn from one seeded generator
-//! ([`Rng`]), so a seed and a case number reproduce a case exactly.
+//! Each case belongs to one [`Class`] of input — a bundled model (`models/*.yaml`, every one:
+//! pitch-plane, 3-D and nonlinear), a study (`studies/*.yaml`, with their `time_domain:`), a
+//! measured two-track profile, a road-input CSV, a model `diff`ed against a git revision, an
+//! FMU export — applies one to three mutations that keep most of the structure (a number
+//! replaced by a value at the f64 limits, a unit swapped or garbled, a line duplicated or
+//! deleted, a key renamed, non-UTF-8 bytes, deep nesting, a second document, truncation, a flag
+//! value at the limits, a hostile git revision, an output path onto an input, a link or a
+//! folder), runs one cheap command of the binary on it under a timeout and a memory cap, and
+//! classifies the outcome ([`Outcome`]), including whether it changed a file it must not
+//! have. Everything is drawn from one seeded generator ([`Rng`]), so a seed and a case number
+//! reproduce a case exactly.
 
 use std::fmt;
 
@@ -478,6 +482,71 @@ pub fn apply(m: &Mutation, text: &[u8]) -> Vec<u8> {
     }
 }
 
+/// What a case feeds the binary.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Class {
+    /// A mutated model through `check`, `modes`, `static`, `card`, `diff`, `response`,
+    /// `simulate`.
+    Model,
+    /// A mutated study through `study`, `sweep`, `optimize`, `sensitivity`.
+    Study,
+    /// A mutated two-track profile CSV through `simulate --road-profile` (3-D models).
+    Profile,
+    /// A mutated road-input CSV through `simulate --road-input`.
+    RoadInput,
+    /// `diff` of a mutated model against its committed version, by (sometimes hostile) git
+    /// revisions.
+    Diff,
+    /// `fmu` export of a mutated model, with (sometimes hostile) `--out` and `--binary` paths.
+    Fmu,
+}
+
+impl Class {
+    /// Every class, in report order.
+    pub const ALL: [Class; 6] = [
+        Class::Model,
+        Class::Study,
+        Class::Profile,
+        Class::RoadInput,
+        Class::Diff,
+        Class::Fmu,
+    ];
+
+    /// The name used on the command line and in the summary.
+    pub fn name(self) -> &'static str {
+        match self {
+            Class::Model => "model",
+            Class::Study => "study",
+            Class::Profile => "profile",
+            Class::RoadInput => "road-input",
+            Class::Diff => "diff",
+            Class::Fmu => "fmu",
+        }
+    }
+
+    /// The class called `name`.
+    pub fn parse(name: &str) -> Option<Class> {
+        Class::ALL.into_iter().find(|c| c.name() == name)
+    }
+}
+
+/// Git revisions a hostile or careless user might give `diff` (besides the good ones): options
+/// in disguise, paths out of the repository, revisions that do not exist, shell syntax.
+pub const HOSTILE_REVISIONS: &[&str] = &[
+    "--output=victim:x",
+    "-p",
+    "HEAD~99:model.yaml",
+    "HEAD:../model.yaml",
+    "HEAD:/etc/passwd",
+    "HEAD:missing.yaml",
+    ":model.yaml",
+    "HEAD^{tree}",
+    "$(touch victim):model.yaml",
+    "HEAD:",
+    "nope:model.yaml",
+    "HEAD:model.yaml\n",
+];
+
 /// How a run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Outcome {
@@ -497,11 +566,14 @@ pub enum Outcome {
     NonFinite,
     /// `--format json` asked for, and stdout is not the documented document.
     JsonBroken,
+    /// A file the command must not write (an input, a link's target, a file outside its
+    /// outputs) was changed or created.
+    UnsafeWrite,
 }
 
 impl Outcome {
     /// Every outcome, in report order.
-    pub const ALL: [Outcome; 8] = [
+    pub const ALL: [Outcome; 9] = [
         Outcome::Ok,
         Outcome::Located,
         Outcome::Unlocated,
@@ -510,6 +582,7 @@ impl Outcome {
         Outcome::Timeout,
         Outcome::NonFinite,
         Outcome::JsonBroken,
+        Outcome::UnsafeWrite,
     ];
 
     /// Whether this outcome breaks one of ridegen's promises.
@@ -528,6 +601,7 @@ impl Outcome {
             Outcome::Timeout => "timeout",
             Outcome::NonFinite => "non-finite",
             Outcome::JsonBroken => "json-broken",
+            Outcome::UnsafeWrite => "unsafe-write",
         }
     }
 
@@ -560,6 +634,9 @@ pub struct Run {
     pub outputs: String,
     /// The mutant's text (labels copied from it into the output are not results).
     pub input: String,
+    /// The protected files the run changed or created (inputs, a link's target, files outside
+    /// its outputs).
+    pub unsafe_writes: Vec<String>,
 }
 
 /// Whether `text` has `inf` or `NaN` as a token that is not text copied from `input` (a label
@@ -617,6 +694,9 @@ pub fn located_in(stderr: &str, file: &str) -> bool {
 
 /// Classifies a run.
 pub fn classify(run: &Run) -> Outcome {
+    if !run.unsafe_writes.is_empty() {
+        return Outcome::UnsafeWrite;
+    }
     if run.timed_out {
         return Outcome::Timeout;
     }
@@ -754,6 +834,7 @@ mod tests {
             flag: Some("--rate".into()),
             outputs: String::new(),
             input: "label: GVW inf t".into(),
+            unsafe_writes: Vec::new(),
         };
         assert_eq!(classify(&run(Some(0), "", "a_w 0.5 info", false)), Outcome::Ok);
         assert_eq!(
@@ -782,6 +863,12 @@ mod tests {
             Outcome::Unlocated
         );
         assert_eq!(classify(&run(Some(101), "", "", false)), Outcome::Panic);
+        let mut wrote = run(Some(1), "error: case.yaml:3:7: bad", "", false);
+        wrote.unsafe_writes.push("canary.txt".into());
+        assert_eq!(classify(&wrote), Outcome::UnsafeWrite);
+        for c in Class::ALL {
+            assert_eq!(Class::parse(c.name()), Some(c));
+        }
         assert_eq!(classify(&run(None, "", "", false)), Outcome::Crash);
         assert_eq!(classify(&run(Some(1), "error: x", "", true)), Outcome::JsonBroken);
         let doc = r#"{"ok": false, "diagnostics": [{"line": 2, "column": 3}]}"#;
