@@ -949,6 +949,18 @@ fn measured_two_track_profile_in_anti_phase_rolls_at_the_frequency_response_ampl
         MeasuredTracks::parse_csv("0,0,0\n1,x,0\n").unwrap_err(),
         "line 2: left_m 'x' is not a finite number (metres)"
     );
+    // A segment steeper than any road (its rate V dz/dx could overflow) is refused at its row
+    // and column; a steep but finite one and a header in another order are read.
+    let steep =
+        MeasuredTracks::parse_csv_located("distance_m,right_m,left_m\n0,0,0\n0.1,-1e308,0\n").unwrap_err();
+    assert_eq!((steep.line, steep.column), (3, 2), "{}", steep.message);
+    assert!(
+        steep.message.starts_with("right_m rises -1e308 m"),
+        "{}",
+        steep.message
+    );
+    assert!(MeasuredTracks::parse_csv("0,0,0\n0.1,0,100\n").is_ok());
+    assert!(MeasuredTracks::parse_csv("0,0,0\n0.1,0,100.1\n").is_err());
 }
 
 /// A full car on four independent wheels with an anti-roll bar across each axle line (the

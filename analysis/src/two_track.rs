@@ -144,6 +144,9 @@ impl MeasuredTracks {
     /// columns are `distance_m,left_m,right_m` in that order. A UTF-8 byte-order mark is
     /// skipped.
     pub fn parse_csv_located(text: &str) -> Result<MeasuredTracks, CsvProblem> {
+        // The steepest segment a profile may have (rise over run): far beyond any road, low
+        // enough that the rate `V dz/dx` stays finite at any speed a simulation accepts.
+        const MAX_SLOPE: f64 = 1e3;
         const NAMES: [&str; 3] = ["distance_m", "left_m", "right_m"];
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let mut columns: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
@@ -201,6 +204,28 @@ impl MeasuredTracks {
                     ),
                     hint: Some("rows are in increasing distance".into()),
                 });
+            }
+            // The rate a contact sees is `V dz/dx` of the segment ending here: a slope that
+            // is not a road's (or not finite) is refused at its row, not met as an infinite
+            // rate deep in the simulation.
+            if d.len() > 1 {
+                let run = d[d.len() - 1] - d[d.len() - 2];
+                for (k, z) in columns.iter().enumerate().skip(1) {
+                    let slope = (z[z.len() - 1] - z[z.len() - 2]) / run;
+                    if slope.is_nan() || slope.abs() > MAX_SLOPE {
+                        return Err(CsvProblem {
+                            line: line_no,
+                            column: order[k] as u64 + 1,
+                            message: format!(
+                                "{} rises {:e} m over the {:e} m from the previous row, a slope of {slope:e}: more than {MAX_SLOPE:e} is not a road profile",
+                                NAMES[k],
+                                z[z.len() - 1] - z[z.len() - 2],
+                                run
+                            ),
+                            hint: Some("elevations and distances are both in metres".into()),
+                        });
+                    }
+                }
             }
         }
         let [distance, left, right] = columns;

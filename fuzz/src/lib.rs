@@ -630,6 +630,9 @@ pub struct Run {
     pub file: String,
     /// The flag whose value was mutated, if one was.
     pub flag: Option<String>,
+    /// The command's arguments: an error that names one of its options (`--confirm-rate`,
+    /// a usage error's `unexpected argument '--output'`) is located at it.
+    pub args: Vec<String>,
     /// Contents of the output files the command wrote (CSV), checked for non-finite numbers.
     pub outputs: String,
     /// The mutant's text (labels copied from it into the output are not results).
@@ -734,12 +737,26 @@ pub fn classify(run: &Run) -> Outcome {
         || line_and_column(&run.stderr)
         || whole_file(&run.stderr, &run.file)
         || run.flag.as_deref().is_some_and(|f| run.stderr.contains(f))
+        || names_an_option(&run.stderr, &run.args)
         || json_located(run);
     if located {
         Outcome::Located
     } else {
         Outcome::Unlocated
     }
+}
+
+/// Whether `stderr` names one of the command's options (`--x`, or `--x=v` as given) as the
+/// subject of its first error: `error: --confirm-rate: …` or clap's usage error
+/// `unexpected argument '--output' found`.
+fn names_an_option(stderr: &str, args: &[String]) -> bool {
+    let Some(first) = stderr.lines().find(|l| l.starts_with("error: ")) else {
+        return false;
+    };
+    args.iter()
+        .filter(|a| a.starts_with("--") && a.len() > 2)
+        .map(|a| a.split('=').next().unwrap_or(a))
+        .any(|a| first.starts_with(&format!("error: {a}")) || first.contains(&format!("'{a}'")))
 }
 
 /// Whether `stderr` gives a place as `line L, column C` (the form of the non-UTF-8 error,
@@ -832,6 +849,9 @@ mod tests {
             json,
             file: "case.yaml".into(),
             flag: Some("--rate".into()),
+            args: ["optimize", "case.yaml", "--confirm-rate", "200"]
+                .map(String::from)
+                .to_vec(),
             outputs: String::new(),
             input: "label: GVW inf t".into(),
             unsafe_writes: Vec::new(),
@@ -860,6 +880,30 @@ mod tests {
         );
         assert_eq!(
             classify(&run(Some(1), "error: not finite", "", false)),
+            Outcome::Unlocated
+        );
+        // An error about an option the command was given is located at it; one about an
+        // option it was not given is not.
+        assert_eq!(
+            classify(&run(
+                Some(1),
+                "error: --confirm-rate: 200 Hz is too low",
+                "",
+                false
+            )),
+            Outcome::Located
+        );
+        assert_eq!(
+            classify(&run(
+                Some(2),
+                "error: unexpected argument '--confirm-rate' found",
+                "",
+                false
+            )),
+            Outcome::Located
+        );
+        assert_eq!(
+            classify(&run(Some(1), "error: --duration: too long", "", false)),
             Outcome::Unlocated
         );
         assert_eq!(classify(&run(Some(101), "", "", false)), Outcome::Panic);

@@ -293,7 +293,7 @@ fn write(path: &Path, bytes: &[u8]) {
 const CANARY: &str = "canary.txt";
 
 /// Sometimes points the output flag `flag`'s value in `args` somewhere a command must refuse
-/// to write: an input of the same command, the canary, a link to it, a dangling link out of
+/// to write: an input of the same command, a link to the canary, a dangling link out of
 /// the folder, the folder itself. Returns the flag when it did.
 fn hostile_output(rng: &mut Rng, args: &mut [String], work: &Path, inputs: &[PathBuf]) -> Option<String> {
     let at = args.iter().position(|a| a == "--out" || a == "--plot")?;
@@ -305,9 +305,10 @@ fn hostile_output(rng: &mut Rng, args: &mut [String], work: &Path, inputs: &[Pat
         let _ = std::os::unix::fs::symlink(work.join(CANARY), work.join("link.out"));
         let _ = std::os::unix::fs::symlink(work.join("outside").join("victim"), work.join("dangling.out"));
     }
+    // Not the canary itself: an output file the user names is theirs to replace (only a
+    // folder's files are guarded by ridegen's manifest); a link to it must not be followed.
     let mut targets: Vec<PathBuf> = inputs.to_vec();
     targets.extend([
-        work.join(CANARY),
         work.join("link.out"),
         work.join("dangling.out"),
         work.to_path_buf(),
@@ -759,6 +760,7 @@ fn main() {
             json: c.json,
             file: c.file.clone(),
             flag: c.flag.clone(),
+            args: c.args.clone(),
             outputs: if code == Some(0) {
                 outputs(&work)
             } else {
