@@ -31,6 +31,7 @@ use ridegen_analysis::variation::engine::{Backend, CasePlan, Generated, Interpre
 use ridegen_analysis::variation::spec::{VariationStudy, load_variation_str};
 use ridegen_analysis::variation::sweep::{Variants, assignments};
 use ridegen_model_spec::bench_models::chain_yaml;
+use ridegen_model_spec::spec::ParameterSet;
 use std::hint::black_box;
 use std::path::Path;
 
@@ -65,8 +66,14 @@ objective: {{output: {output}, quantity: weighted_rms}}
     load_variation_str(&text, Path::new("studies/engine_bench.yaml")).expect("the bench study loads")
 }
 
-fn bench_point<B: Backend>(g: &mut BenchmarkGroup<'_, WallTime>, name: &str, mut b: B, contacts: usize) {
-    b.prepare(&[], &TRACKED).expect("prepares");
+fn bench_point<B: Backend>(
+    g: &mut BenchmarkGroup<'_, WallTime>,
+    name: &str,
+    mut b: B,
+    at: &ParameterSet,
+    contacts: usize,
+) {
+    b.prepare(at, &TRACKED).expect("prepares");
     let omega = 2.0 * std::f64::consts::PI * 2.3;
     let u: Vec<Complex<f64>> = (0..contacts)
         .map(|j| Complex::from_polar(1.0, -omega * 1.9 * j as f64 / 16.7))
@@ -119,7 +126,10 @@ fn bench_sweep(c: &mut Criterion) {
             Generated::<TractorSemitrailer, 9, 6, 16>::new(|p: &mut TractorSemitrailerParams, n, x| {
                 p.set(n, x).is_ok()
             });
-        b.prepare(&[], &TRACKED).expect("prepares");
+        let at = ridegen_model_spec::spec::load_file(Path::new("models/tractor_semitrailer.yaml"))
+            .expect("loads")
+            .default_parameters();
+        b.prepare(&at, &TRACKED).expect("prepares");
         b
     };
     let mut g = c.benchmark_group("sweep512/tractor_semitrailer");
@@ -168,13 +178,15 @@ macro_rules! model_benches {
         };
         let planned = Planned::from_derivation(&v.study.derivation).expect("plans");
         let contacts = <$ty as Model<{ $ty::DOF }, { $ty::INPUTS }, { $ty::OUTPUTS }>>::INPUTS.len();
+        let at = v.study.model.default_parameters();
         let mut g = $c.benchmark_group(format!("point/{}", $label));
-        bench_point(&mut g, "generated", generated(), contacts);
-        bench_point(&mut g, "planned", planned.clone(), contacts);
+        bench_point(&mut g, "generated", generated(), &at, contacts);
+        bench_point(&mut g, "planned", planned.clone(), &at, contacts);
         bench_point(
             &mut g,
             "interpreted",
             Interpreted::new(&v.study.derivation),
+            &at,
             contacts,
         );
         g.finish();

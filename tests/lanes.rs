@@ -9,6 +9,7 @@ use ridegen::runtime::lanes::{self, C64x4, F64x4, Isa, LANES};
 use ridegen::runtime::model::{DynamicFactor, DynamicFactorX4};
 use ridegen::runtime::{Matrices, Model, OutputMaps};
 use ridegen_analysis::engine::{Backend, EvalError, Generated, PhasorTable, frequency_loop};
+use ridegen_model_spec::spec::ParameterSet;
 use std::f64::consts::PI;
 
 ridegen::model!(QuarterCar, "models/quarter_car.yaml");
@@ -251,8 +252,8 @@ fn a_singular_lane_fails_the_factorisation() {
 #[derive(Clone)]
 struct Scalar<B>(B);
 impl<B: Backend> Backend for Scalar<B> {
-    fn prepare(&mut self, overrides: &[(&str, f64)], tracked: &[usize]) -> Result<(), EvalError> {
-        self.0.prepare(overrides, tracked)
+    fn prepare(&mut self, at: &ParameterSet, tracked: &[usize]) -> Result<(), EvalError> {
+        self.0.prepare(at, tracked)
     }
     fn static_values(&mut self, outputs: &[usize], out: &mut [f64]) -> Result<(), EvalError> {
         self.0.static_values(outputs, out)
@@ -269,6 +270,13 @@ fn tractor() -> Generated<TractorSemitrailer, 9, 6, 16> {
     Generated::new(|p: &mut TractorSemitrailerParams, n, x| p.set(n, x).is_ok())
 }
 
+/// The tractor semi-trailer's parameters, from its model file.
+fn tractor_set() -> ParameterSet {
+    ridegen_model_spec::spec::load_file(std::path::Path::new("models/tractor_semitrailer.yaml"))
+        .expect("loads")
+        .default_parameters()
+}
+
 #[test]
 fn the_block_loop_on_generated_equals_the_scalar_loop_with_partial_blocks() {
     let tracked = [0, 2, 5, 9];
@@ -278,7 +286,8 @@ fn the_block_loop_on_generated_equals_the_scalar_loop_with_partial_blocks() {
         let mut phasors = PhasorTable::delayed(&frequencies, &[8.0, 23.0], &offsets);
         let front = phasors.push_single(0);
         let sets = [1, front, 0];
-        let overrides = [("k_1", 5.1e5)];
+        let mut overrides = tractor_set();
+        overrides.set("k_1", 5.1e5).expect("sets");
         let mut scalar = Scalar(tractor());
         scalar.prepare(&overrides, &tracked).expect("prepares");
         let mut responses = vec![Complex::new(0.0, 0.0); tracked.len()];
@@ -324,7 +333,7 @@ fn the_block_loop_on_generated_equals_the_scalar_loop_with_partial_blocks() {
 #[test]
 fn bad_lane_input_is_refused_not_a_panic() {
     let mut b = tractor();
-    b.prepare(&[], &[0, 1]).expect("prepares");
+    b.prepare(&tractor_set(), &[0, 1]).expect("prepares");
     assert!(!b.factor_lanes(&[]));
     assert!(!b.factor_lanes(&[1.0; 5]));
     assert!(!b.factor_lanes(&[1.0, f64::NAN]));

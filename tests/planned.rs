@@ -128,16 +128,10 @@ fn check_response<T: Model<N, R, O>, const N: usize, const R: usize, const O: us
     let all: Vec<usize> = (0..O).collect();
     for (t, p) in parameter_sets(d, 0x5e7 ^ N as u64).iter().take(2).enumerate() {
         let mut params = T::Params::default();
-        let overrides: Vec<(&str, f64)> = p
-            .names()
-            .iter()
-            .zip(p.values())
-            .map(|(n, v)| (n.as_str(), *v))
-            .collect();
-        for &(n, v) in &overrides {
-            set(&mut params, n, v);
+        for (n, v) in p.names().iter().zip(p.values()) {
+            set(&mut params, n, *v);
         }
-        planned.prepare(&overrides, &all).expect("prepares");
+        planned.prepare(p, &all).expect("prepares");
         let (mats, maps) = (T::matrices(&params), T::output_maps(&params));
         let points = 120;
         let mut generated = vec![Complex::new(0.0, 0.0); points * O];
@@ -216,7 +210,7 @@ fn four_lanes_equal_the_scalar_path_bit_for_bit() {
         let phasors = PhasorTable::delayed(&frequencies, &[9.0, 23.0], &offsets);
         let run = |mut b: Planned| {
             assert_eq!(b.lanes(), if b.lanes() == 1 { 1 } else { 4 });
-            b.prepare(&[], &all).expect("prepares");
+            b.prepare(&d.model.default_parameters(), &all).expect("prepares");
             let mut out = vec![Vec::new(); 2 * frequencies.len()];
             let mut responses = vec![Complex::new(0.0, 0.0); all.len()];
             frequency_loop(
@@ -329,16 +323,26 @@ fn a_model_file_never_seen_gives_the_same_results() {
 }
 
 #[test]
-fn refusals_match_the_parameter_set() {
+fn the_plan_takes_only_its_models_parameter_set() {
     let d = load(Path::new("models/tractor_suspended_cab.yaml"));
     let mut planned = Planned::from_derivation(&d).unwrap();
-    let e = planned.prepare(&[("m_f", 1.0)], &[0]).unwrap_err();
-    assert!(e.0.contains("derived"), "{e}");
-    let e = planned.prepare(&[("k_1x", 1.0)], &[0]).unwrap_err();
-    assert!(e.0.contains("unknown parameter"), "{e}");
-    assert!(planned.prepare(&[("m_t", f64::NAN)], &[0]).is_err());
-    // A zero mass makes M singular but evaluates; a zero denominator parameter does not.
-    assert!(planned.prepare(&[], &[0]).is_ok());
+    // What cannot be set is refused where the set is made, before any backend sees it.
+    let mut p = d.model.default_parameters();
+    assert!(p.set("m_f", 1.0).unwrap_err().to_string().contains("derived"));
+    assert!(
+        p.set("k_1x", 1.0)
+            .unwrap_err()
+            .to_string()
+            .contains("unknown parameter")
+    );
+    assert!(p.set("m_t", f64::NAN).is_err());
+    assert!(planned.prepare(&p, &[0]).is_ok());
+    // Another model's set, even one of the same length, is refused.
+    let other = load(Path::new("models/tractor_semitrailer.yaml"))
+        .model
+        .default_parameters();
+    let e = planned.prepare(&other, &[0]).unwrap_err();
+    assert!(e.0.contains("is not this model's"), "{e}");
 }
 
 #[path = "common/counting_alloc.rs"]
@@ -354,15 +358,17 @@ fn nothing_allocates_after_the_first_prepare() {
     let model = Arc::new(PlannedModel::new(&d).unwrap());
     let mut b = Planned::new(model);
     let tracked = [0, 4, 10];
-    b.prepare(&[], &tracked).unwrap();
+    let mut p = d.model.default_parameters();
+    b.prepare(&p, &tracked).unwrap();
     let u = delayed(3.0, 6);
     let mut out = [Complex::new(0.0, 0.0); 3];
     let mut statics = [0.0; 3];
     COUNTING.with(|c| c.set(true));
     let before = ALLOCATIONS.load(Ordering::SeqCst);
     for k in 0..50 {
-        b.prepare(&[("k_1", 3e5 + k as f64), ("c_2", 2e4)], &tracked)
-            .unwrap();
+        p.set("k_1", 3e5 + k as f64).unwrap();
+        p.set("c_2", 2e4).unwrap();
+        b.prepare(&p, &tracked).unwrap();
         b.static_values(&tracked, &mut statics).unwrap();
         for i in 0..20 {
             let omega = 1.0 + i as f64;

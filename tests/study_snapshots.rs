@@ -100,6 +100,10 @@ fn generated_study_equals_the_interpreted_study() {
     for (c, g) in interpreted.calibration.iter().zip(&generated.calibration) {
         assert!(rel(c.gd_n0, g.gd_n0) < 1e-9);
     }
-    // An unknown parameter is an error, not a silent default.
-    assert!(backend.prepare(&[("m_q", 1.0)], &[0]).is_err());
+    // Another model's parameter set is an error, not a silent default.
+    let other = ridegen_model_spec::spec::load_file(Path::new("models/quarter_car.yaml"))
+        .expect("loads")
+        .default_parameters();
+    let e = backend.prepare(&other, &[0]).unwrap_err();
+    assert!(e.0.contains("is not this model's"), "{e}");
 }

@@ -56,9 +56,11 @@ impl std::error::Error for EvalError {}
 /// The numeric model at one parameter set: what the engine needs from a compiled, a planned or
 /// an interpreted model.
 pub trait Backend: Clone + Send {
-    /// Builds the model at its default parameters with `overrides` (SI values by name)
-    /// applied, and prepares the `tracked` outputs (indices into the model's outputs).
-    fn prepare(&mut self, overrides: &[(&str, f64)], tracked: &[usize]) -> Result<(), EvalError>;
+    /// Builds the model at the parameter set `at` — every parameter of this model, SI, each
+    /// value already checked where the set was made (the front door:
+    /// [`crate::front::ModelAt`], a study's loads, a variant) — and prepares the `tracked`
+    /// outputs (indices into the model's outputs). A set of another model is an error.
+    fn prepare(&mut self, at: &ParameterSet, tracked: &[usize]) -> Result<(), EvalError>;
     /// Static values of `outputs` at the prepared parameters (`K q_s = f_g`, output rows'
     /// displacement part).
     fn static_values(&mut self, outputs: &[usize], out: &mut [f64]) -> Result<(), EvalError>;
@@ -118,14 +120,13 @@ impl From<Singular> for EvalError {
     }
 }
 
-/// Every parameter of `params` as an override, for [`Backend::prepare`].
-pub fn all_parameters(params: &ParameterSet) -> Vec<(&str, f64)> {
-    params
-        .names()
-        .iter()
-        .map(String::as_str)
-        .zip(params.values().iter().copied())
-        .collect()
+/// The error of a [`Backend::prepare`] given a parameter set that is not its model's.
+fn another_models_set(at: &ParameterSet) -> EvalError {
+    EvalError(format!(
+        "the parameter set ({} parameters: {}…) is not this model's",
+        at.names().len(),
+        at.names().first().map_or("", String::as_str)
+    ))
 }
 
 /// Contact phasor sets on a frequency grid: `at(set, i)` is the input vector `u` of set `set`
@@ -470,11 +471,11 @@ impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Generate
 }
 
 impl<T: Model<N, R, O>, const N: usize, const R: usize, const O: usize> Backend for Generated<T, N, R, O> {
-    fn prepare(&mut self, overrides: &[(&str, f64)], tracked: &[usize]) -> Result<(), EvalError> {
+    fn prepare(&mut self, at: &ParameterSet, tracked: &[usize]) -> Result<(), EvalError> {
         let mut p = T::Params::default();
-        for (n, v) in overrides {
+        for (n, v) in at.names().iter().zip(at.values()) {
             if !(self.set)(&mut p, n, *v) {
-                return Err(EvalError(format!("unknown parameter '{n}'")));
+                return Err(another_models_set(at));
             }
         }
         if let Some(&o) = tracked.iter().find(|&&o| o >= O) {
@@ -630,10 +631,10 @@ impl<'d> Interpreted<'d> {
 }
 
 impl Backend for Interpreted<'_> {
-    fn prepare(&mut self, overrides: &[(&str, f64)], tracked: &[usize]) -> Result<(), EvalError> {
-        let mut p = self.derivation.model.default_parameters();
-        for (n, v) in overrides {
-            p.set(n, *v).map_err(|e| EvalError(e.to_string()))?;
+    fn prepare(&mut self, at: &ParameterSet, tracked: &[usize]) -> Result<(), EvalError> {
+        let ours = &self.derivation.model.parameters;
+        if at.names().len() != ours.len() || at.names().iter().zip(ours).any(|(n, p)| *n != p.name) {
+            return Err(another_models_set(at));
         }
         let outputs = self.derivation.outputs.len();
         if let Some(&o) = tracked.iter().find(|&&o| o >= outputs) {
@@ -641,7 +642,7 @@ impl Backend for Interpreted<'_> {
                 "output index {o} is out of range (the model has {outputs})"
             )));
         }
-        self.model = Some(InterpretedModel::new(self.derivation, &p).map_err(|e| EvalError(e.to_string()))?);
+        self.model = Some(InterpretedModel::new(self.derivation, at).map_err(|e| EvalError(e.to_string()))?);
         self.tracked = tracked.to_vec();
         Ok(())
     }
@@ -734,11 +735,9 @@ mod tests {
     }
 
     impl<B: Backend> Backend for Laned<B> {
-        fn prepare(&mut self, overrides: &[(&str, f64)], tracked: &[usize]) -> Result<(), EvalError> {
+        fn prepare(&mut self, at: &ParameterSet, tracked: &[usize]) -> Result<(), EvalError> {
             self.tracked = tracked.len();
-            self.lanes
-                .iter_mut()
-                .try_for_each(|b| b.prepare(overrides, tracked))
+            self.lanes.iter_mut().try_for_each(|b| b.prepare(at, tracked))
         }
         fn static_values(&mut self, outputs: &[usize], out: &mut [f64]) -> Result<(), EvalError> {
             self.lanes[0].static_values(outputs, out)
@@ -795,7 +794,8 @@ mod tests {
         let d = derive(&load_file(std::path::Path::new(path)).expect("loads")).expect("derives");
         let tracked = [0, 2, 5];
         let mut scalar = Interpreted::new(&d);
-        scalar.prepare(&[], &tracked).expect("prepares");
+        let defaults = d.model.default_parameters();
+        scalar.prepare(&defaults, &tracked).expect("prepares");
         // 11 frequencies: two full blocks of 4 and a partial one of 3.
         let frequencies: Vec<f64> = (0..11).map(|i| 0.7 + 1.9 * i as f64).collect();
         let offsets: Vec<f64> = (0..d.inputs.len()).map(|j| 1.3 * j as f64).collect();
@@ -819,7 +819,7 @@ mod tests {
             out: Vec::new(),
             tracked: 0,
         };
-        laned.prepare(&[], &tracked).expect("prepares");
+        laned.prepare(&defaults, &tracked).expect("prepares");
         let mut seen = vec![0; expected.len()];
         frequency_loop(
             &mut laned,

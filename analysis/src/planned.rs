@@ -109,7 +109,6 @@ pub struct PlannedModel {
     r: usize,
     o: usize,
     defaults: ParameterSet,
-    index: HashMap<String, usize>,
     tape: Tape,
     layout: Layout,
     ldl: SparseLdl,
@@ -461,7 +460,6 @@ impl PlannedModel {
             r,
             o,
             defaults,
-            index,
             tape,
             layout: Layout {
                 slots,
@@ -718,22 +716,17 @@ impl Planned {
 }
 
 impl Backend for Planned {
-    fn prepare(&mut self, overrides: &[(&str, f64)], tracked: &[usize]) -> Result<(), EvalError> {
+    fn prepare(&mut self, at: &ParameterSet, tracked: &[usize]) -> Result<(), EvalError> {
         let model = &*self.model;
         self.prepared = false;
-        self.params.copy_from_slice(model.defaults.values());
-        for &(name, v) in overrides {
-            match model.index.get(name) {
-                Some(&i) if v.is_finite() => self.params[i] = v,
-                _ => {
-                    // The parameter set's own refusal (unknown, derived, not finite).
-                    let reason = model.defaults.clone().set(name, v).err();
-                    return Err(EvalError(
-                        reason.map_or_else(|| format!("cannot set '{name}'"), |e| e.to_string()),
-                    ));
-                }
-            }
+        if at.names() != model.defaults.names() {
+            return Err(EvalError(format!(
+                "the parameter set ({} parameters) is not this model's ({})",
+                at.names().len(),
+                model.defaults.names().len()
+            )));
         }
+        self.params.copy_from_slice(at.values());
         model
             .evaluate_into(&self.params, &mut self.regs, &mut self.values)
             .map_err(|what| {

@@ -37,7 +37,7 @@ use ridegen_runtime::weighting::Weighting;
 use std::fmt;
 
 use crate::cases::{CaseInputs, Combiner, Lines, Tracks, case_loop};
-use crate::engine::{Backend, Interpreted, PhasorTable, all_parameters, frequency_loop};
+use crate::engine::{Backend, Interpreted, PhasorTable, frequency_loop};
 use crate::interpreted::InterpretedModel;
 
 /// Default number of points of the logarithmic frequency grid.
@@ -564,7 +564,7 @@ pub fn ride_response_with<B: Backend>(
     let offsets: Vec<f64> = contacts.iter().map(|c| c.1).collect();
     let indices: Vec<usize> = requests.iter().map(|r| r.index).collect();
     backend
-        .prepare(&all_parameters(params), &indices)
+        .prepare(params, &indices)
         .map_err(|e| ResponseError::UnknownOutput(e.to_string()))?;
     let temporal = road
         .at_speed(speed_mps)

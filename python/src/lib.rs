@@ -26,7 +26,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use ridegen_analysis::cases::{TrackOption, Tracks};
-use ridegen_analysis::engine::{Backend, all_parameters};
+use ridegen_analysis::engine::Backend;
 use ridegen_analysis::front::{ModelAt, ModelFile, Override, Refusal};
 use ridegen_analysis::interpreted::InterpretedModel;
 use ridegen_analysis::planned::{Planned, PlannedModel};
@@ -677,7 +677,7 @@ impl PyModel {
             let tracked: Vec<usize> = (0..o).collect();
             let mut backend = Planned::new(self.plan.clone());
             backend
-                .prepare(&all_parameters(self.at.parameters()), &tracked)
+                .prepare(self.at.parameters(), &tracked)
                 .map_err(|e| Failure::model(&self.file, e))?;
             let t = ContactTransfers::compute_with(&mut backend, &tracked, r, f)
                 .map_err(|e| Failure::model(&self.file, e))?;

@@ -21,7 +21,7 @@ use nalgebra::Complex;
 use ridegen_runtime::float::max_nan;
 
 use crate::cases::{CaseInputs, Coherences, Combiner, Lines, case_loop};
-use crate::engine::{Backend, all_parameters};
+use crate::engine::Backend;
 use crate::interpreted::modes_at;
 use crate::response::{LogGrid, ResponseError, contact_offsets, road_psd, speed_mps};
 
@@ -317,7 +317,7 @@ pub fn analyse_loads<B: Backend>(
             unreachable!("the phasor table was just built")
         };
         backend
-            .prepare(&all_parameters(&load.params), &indices)
+            .prepare(&load.params, &indices)
             .map_err(|e| model_err(e.to_string()))?;
         let mut by_wave = vec![vec![vec![vec![0.0; nf]; no]; ns]; wavinesses.len()];
         let mut front_only_squared = vec![vec![0.0; nf]; no];

@@ -368,7 +368,9 @@ impl Evaluation {
 /// Reusable buffers of one worker.
 #[derive(Debug, Clone, Default)]
 pub struct Workspace {
-    overrides: Vec<(String, f64)>,
+    /// The parameter set of the load being evaluated (the model's values, the variant's, the
+    /// load's): made once per worker, its values reset per load.
+    params: Option<ParameterSet>,
     /// `[speed · tracked + slot]`: `Σ w |W|² |H|² g`.
     sums: Vec<f64>,
     /// `[load][slot]` static values.
@@ -457,23 +459,24 @@ pub fn evaluate_scaled<B: Backend>(
         _ => (&plan.inputs, &plan.coherences),
     };
     for (load, speeds) in &plan.load_speeds {
-        work.overrides.clear();
-        work.overrides
-            .extend(values.iter().map(|(n, v)| (n.to_string(), *v)));
-        work.overrides.extend(plan.loads[*load].iter().cloned());
-        if let Some((name, factor)) = scaled {
-            let in_use = match work.overrides.iter().rev().find(|(n, _)| n == name) {
-                Some((_, v)) => *v,
-                None => model
-                    .model
-                    .default_parameters()
-                    .get(name)
-                    .ok_or_else(|| EvalError(format!("unknown parameter '{name}'")))?,
-            };
-            work.overrides.push((name.to_string(), in_use * factor));
+        // The model's values, then the variant's, then the load's; the scaled parameter
+        // multiplied last, at the value in use.
+        let p = work.params.get_or_insert_with(|| plan.base.clone());
+        p.reset_to(&plan.base);
+        for (n, v) in values {
+            p.set(n, *v).map_err(|e| EvalError(e.to_string()))?;
         }
-        let overrides: Vec<(&str, f64)> = work.overrides.iter().map(|(n, v)| (n.as_str(), *v)).collect();
-        backend.prepare(&overrides, &plan.tracked)?;
+        for (n, v) in &plan.loads[*load] {
+            p.set(n, *v).map_err(|e| EvalError(e.to_string()))?;
+        }
+        if let Some((name, factor)) = scaled {
+            let in_use = p
+                .get(name)
+                .ok_or_else(|| EvalError(format!("unknown parameter '{name}'")))?;
+            p.set(name, in_use * factor)
+                .map_err(|e| EvalError(e.to_string()))?;
+        }
+        backend.prepare(p, &plan.tracked)?;
         if !plan.statics.is_empty() {
             let s = plan.statics.len();
             backend.static_values(&plan.statics, &mut work.statics[load * s..(load + 1) * s])?;

@@ -30,7 +30,7 @@ use std::f64::consts::PI;
 
 use super::engine::{Backend, CasePlan, EvalError, Workspace, evaluate, evaluate_scaled};
 use super::spec::{Aggregate, VariationStudy};
-use crate::engine::{Interpreted, Singular, all_parameters, frequency_loop_with};
+use crate::engine::{Interpreted, Singular, frequency_loop_with};
 
 /// The derivation with every matrix entry, output coefficient and gravity term replaced by its
 /// partial derivative with respect to `s`.
@@ -172,7 +172,7 @@ pub fn exact(v: &VariationStudy, plan: &CasePlan, names: &[String]) -> Result<Ve
         for (k, n) in names.iter().enumerate() {
             in_use[load * np + k] = p.get(n).unwrap_or(f64::NAN);
         }
-        backend.prepare(&all_parameters(&p), &[objective])?;
+        backend.prepare(&p, &[objective])?;
         let dn: Vec<NumericModel> = derivatives
             .iter()
             .map(|dd| dd.evaluate(&p).map_err(|e| EvalError(e.to_string())))

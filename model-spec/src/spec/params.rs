@@ -151,6 +151,16 @@ impl ParameterSet {
         self.get(s.name())
     }
 
+    /// Makes this set equal to `other` (the same model's), reusing its storage: the values are
+    /// copied; a set of another model is replaced whole.
+    pub fn reset_to(&mut self, other: &ParameterSet) {
+        if self.names == other.names {
+            self.values.copy_from_slice(&other.values);
+        } else {
+            self.clone_from(other);
+        }
+    }
+
     /// Sets a parameter to an SI value.
     pub fn set(&mut self, name: &str, value: f64) -> Result<(), SetError> {
         let Some(&i) = self.index.get(name) else {
