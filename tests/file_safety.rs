@@ -685,3 +685,75 @@ fn study_time_domain_limits_are_located_at_the_study_keys() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A road-input value no road has (a unit or column mistake, `-1e308` m) is refused at its row
+/// and column, not met as an overflow of the response; the same file within bounds runs.
+#[test]
+fn a_road_input_value_beyond_any_road_is_located() {
+    let dir = scratch("road-input-bounds");
+    let head = "time_s,r_road_m,rd_road_m_per_s\n";
+    for (row, column) in [("0.002,-1e308,0", 2), ("0.002,0,1e300", 3)] {
+        let p = dir.join("huge.csv");
+        std::fs::write(&p, format!("{head}0,0,0\n{row}\n0.004,0,0\n")).unwrap();
+        let d = json_error(&[
+            "simulate",
+            QUARTER,
+            "--road-input",
+            s(&p),
+            "--rate",
+            "500",
+            "--format",
+            "json",
+        ]);
+        assert_eq!(
+            (d["line"].as_u64(), d["column"].as_u64()),
+            (Some(3), Some(column)),
+            "{d}"
+        );
+        assert!(d["message"].as_str().unwrap().contains("is not a road"), "{d}");
+    }
+    let p = dir.join("fine.csv");
+    std::fs::write(&p, format!("{head}0,0,0\n0.002,0.01,5\n0.004,0,0\n")).unwrap();
+    ok(&["simulate", QUARTER, "--road-input", s(&p), "--rate", "500"]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// An `--out` folder that cannot be one — a dangling link, a link to a file, a file (here the
+/// study itself) — is refused before any work by every command that writes a folder, naming
+/// `--out`; nothing appears at a link's target and the file is unchanged. A link to a folder
+/// is a folder.
+#[cfg(unix)]
+#[test]
+fn an_out_folder_that_is_not_one_is_refused_naming_out() {
+    let dir = scratch("out-not-a-folder");
+    let study = study_file(&dir, "plain");
+    let sweep = sweep_study(&dir, 4, 30);
+    let victim = dir.join("victim.txt");
+    std::fs::write(&victim, "the user's\n").unwrap();
+    std::os::unix::fs::symlink(dir.join("outside"), dir.join("dangling")).unwrap();
+    std::os::unix::fs::symlink(&victim, dir.join("to-file")).unwrap();
+    let before = std::fs::read(&sweep).unwrap();
+    for out in [dir.join("dangling"), dir.join("to-file"), sweep.clone()] {
+        for args in [
+            vec!["study", s(&study), "--out", s(&out)],
+            vec!["sweep", s(&sweep), "--out", s(&out)],
+            vec!["sensitivity", s(&sweep), "--out", s(&out)],
+            vec!["optimize", s(&sweep), "--out", s(&out)],
+        ] {
+            let err = fails(&args);
+            assert!(
+                err.contains(&format!("--out {}", out.display())) && err.contains("not a folder"),
+                "{args:?}: {err}"
+            );
+        }
+    }
+    assert!(!dir.join("outside").exists(), "created through the dangling link");
+    assert_eq!(std::fs::read_to_string(&victim).unwrap(), "the user's\n");
+    assert_eq!(std::fs::read(&sweep).unwrap(), before);
+    let real = dir.join("real");
+    std::fs::create_dir_all(&real).unwrap();
+    std::os::unix::fs::symlink(&real, dir.join("to-folder")).unwrap();
+    ok(&["study", s(&study), "--out", s(&dir.join("to-folder"))]);
+    assert!(real.join("report.md").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -292,6 +292,37 @@ pub fn check_target(path: &Path) -> io::Result<()> {
     ))
 }
 
+/// Refuses an output folder (given as `flag`, e.g. `--out`) that cannot be one: a path that
+/// exists and is not a folder — a file, a FIFO, a device — or a symbolic link that does not
+/// lead to a folder (dangling, or to a file: creating the folder would write through it).
+/// A link to a folder is a folder (a results folder on another disk); the files in it are
+/// checked one by one. Checked before any work, so a bad `--out` costs nothing.
+pub fn check_folder(dir: &Path, flag: &str) -> io::Result<()> {
+    let link = match fs::symlink_metadata(dir) {
+        Ok(m) => m,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => return Err(io::Error::new(e.kind(), format!("{flag} {}: {e}", dir.display()))),
+    };
+    let what = if link.file_type().is_symlink() {
+        match fs::metadata(dir) {
+            Ok(m) if m.is_dir() => return Ok(()),
+            Ok(m) => format!("a link to a {}", kind_name(&m.file_type())),
+            Err(_) => "a dangling symbolic link".into(),
+        }
+    } else if link.is_dir() {
+        return Ok(());
+    } else {
+        format!("a {}", kind_name(&link.file_type()))
+    };
+    Err(io::Error::new(
+        io::ErrorKind::InvalidInput,
+        format!(
+            "{flag} {} exists and is {what}, not a folder; nothing was written (hint: give the path of a folder, new or ridegen's)",
+            dir.display()
+        ),
+    ))
+}
+
 /// Opens `path` to append to it (a resumed sweep): it must exist and be a regular file, not a
 /// symbolic link.
 pub fn open_append(path: &Path) -> io::Result<File> {

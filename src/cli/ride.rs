@@ -400,7 +400,9 @@ fn claim_results(
     name: &str,
     force: bool,
 ) -> Result<(output::Lock, Option<output::Manifest>), Reported> {
-    std::fs::create_dir_all(out).map_err(|e| fail(format!("cannot create {}: {e}", out.display())))?;
+    output::check_folder(out, "--out").map_err(fail)?;
+    std::fs::create_dir_all(out)
+        .map_err(|e| fail(format!("--out {}: cannot create the folder: {e}", out.display())))?;
     let lock = output::lock(out, "study", &out.display().to_string()).map_err(fail)?;
     let manifest = output::Manifest::read(&out.join(MANIFEST), MANIFEST_HEAD)
         .map_err(|e| fail(format!("{}: {e}", out.join(MANIFEST).display())))?;
@@ -411,7 +413,7 @@ fn claim_results(
             output::escape_control(&m.owner)
         )));
     }
-    output::claim_folder(out, manifest.as_ref(), force, "--force").map_err(fail)?;
+    output::claim_folder(out, manifest.as_ref(), force, "--force").map_err(|e| fail(format!("--out {e}")))?;
     Ok((lock, manifest))
 }
 
@@ -578,6 +580,11 @@ pub enum RoadInputError {
     Io(String),
 }
 
+/// The largest road elevation a road-input file may give (m).
+const ROAD_ELEVATION_BOUND: f64 = 1e3;
+/// The largest road rate a road-input file may give (m/s).
+const ROAD_RATE_BOUND: f64 = 1e6;
+
 /// Reads a road input file for the model's `contacts` (in the model's order): the elevation
 /// and rate series, or a located problem.
 pub fn read_road_input(
@@ -730,6 +737,22 @@ pub fn read_road_input(
         }
         for &(k, j, is_rate) in &columns {
             let v = value(k)?;
+            // Far beyond any road, low enough that the response stays finite: a value past
+            // these is a unit or column mistake, refused here rather than met as an overflow.
+            let (bound, unit, what) = if is_rate {
+                (ROAD_RATE_BOUND, "m/s", "road rate")
+            } else {
+                (ROAD_ELEVATION_BOUND, "m", "road elevation")
+            };
+            if v.abs() > bound {
+                return located(
+                    line,
+                    k as u64 + 1,
+                    headers.get(k).unwrap_or("").trim(),
+                    format!("{v:e} {unit} is not a {what}: its magnitude is over {bound:e} {unit}"),
+                    Some("values are in SI: m for r_<contact>_m, m/s for rd_<contact>_m_per_s".into()),
+                );
+            }
             if is_rate {
                 velocity[j].push(v);
             } else {

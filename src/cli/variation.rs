@@ -58,6 +58,7 @@ fn load(args: &VariationArgs) -> Result<(VariationStudy, CasePlan, PathBuf), Rep
         .out
         .clone()
         .unwrap_or_else(|| Path::new("results").join(&v.study.name));
+    ridegen_analysis::output::check_folder(&out, "--out").map_err(fail)?;
     Ok((v, plan, out))
 }
 
