@@ -344,19 +344,7 @@ pub fn modes_text(d: &Derivation, modes: &[Mode]) -> String {
         "#", "undamped Hz", "damped Hz", "damping"
     );
     for (i, m) in modes.iter().enumerate() {
-        let mut parts: Vec<(usize, f64)> = m
-            .shape
-            .iter()
-            .copied()
-            .enumerate()
-            .filter(|(_, v)| v.abs() >= 0.3)
-            .collect();
-        parts.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()));
-        let dominant: Vec<String> = parts
-            .iter()
-            .take(3)
-            .map(|(j, v)| format!("{} {:+.2}", q[*j], v))
-            .collect();
+        let dominant = dominant_motion(m.shape.as_slice(), &q);
         let ratio = if m.rigid_body {
             "rigid".to_string()
         } else {
@@ -369,7 +357,7 @@ pub fn modes_text(d: &Derivation, modes: &[Mode]) -> String {
             m.undamped_hz,
             m.damped_hz,
             ratio,
-            dominant.join(", ")
+            dominant
         );
     }
     s.push_str("\nmode shapes\n");
@@ -478,4 +466,23 @@ pub fn static_text(d: &Derivation, eq: &StaticEquilibrium) -> String {
         }
     }
     s
+}
+
+/// A mode's dominant motion for the tables: its (up to) three components of magnitude at least
+/// 0.3 (shapes scaled to a largest component of +1), largest first, as `name ±0.00`, joined by
+/// commas; `?` for a component without a name.
+pub fn dominant_motion<S: AsRef<str>>(shape: &[f64], names: &[S]) -> String {
+    let mut parts: Vec<(usize, f64)> = shape
+        .iter()
+        .copied()
+        .enumerate()
+        .filter(|(_, v)| v.abs() >= 0.3)
+        .collect();
+    parts.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()));
+    parts
+        .iter()
+        .take(3)
+        .map(|(j, v)| format!("{} {v:+.2}", names.get(*j).map_or("?", AsRef::as_ref)))
+        .collect::<Vec<_>>()
+        .join(", ")
 }

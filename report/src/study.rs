@@ -769,19 +769,7 @@ pub fn report_markdown(study: &Study, results: &StudyResults, figures: &[String]
         );
         let _ = writeln!(s, "|---|---|---|---|---|");
         for (i, m) in la.modes.iter().enumerate() {
-            let mut parts: Vec<(usize, f64)> = m
-                .shape
-                .iter()
-                .copied()
-                .enumerate()
-                .filter(|(_, v)| v.abs() >= 0.3)
-                .collect();
-            parts.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()));
-            let dom: Vec<String> = parts
-                .iter()
-                .take(3)
-                .map(|(j, v)| format!("{} {:+.2}", coords.get(*j).copied().unwrap_or("?"), v))
-                .collect();
+            let dom = crate::model::dominant_motion(m.shape.as_slice(), &coords);
             let _ = writeln!(
                 s,
                 "| {} | {:.3} | {:.3} | {} | {} |",
@@ -793,7 +781,7 @@ pub fn report_markdown(study: &Study, results: &StudyResults, figures: &[String]
                 } else {
                     format!("{:.1} %", 100.0 * m.damping_ratio)
                 },
-                dom.join(", ")
+                dom
             );
         }
         s.push('\n');
