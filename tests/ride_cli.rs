@@ -752,3 +752,69 @@ fn vibration_totals_combine_the_axes_with_the_iso_factors() {
     let names: Vec<&String> = v["vibration_totals"].as_object().unwrap().keys().collect();
     assert_eq!(names, ["seat_health"]);
 }
+
+/// `simulate --out FILE.npy` writes NumPy's format (NEP 1): the magic, version 1.0, a header
+/// padded so the data starts at a multiple of 64 bytes, naming the CSV's columns as `<f8`
+/// fields and the record count as its shape; then the values, which equal the CSV's (read back
+/// from its shortest digits) bit for bit. The JSON names the file as `npy`, `csv` null.
+#[test]
+fn simulate_writes_npy_that_equals_the_csv() {
+    let dir = scratch("simulate-npy");
+    let run = |out: &Path| {
+        json_ok(&[
+            "simulate",
+            QUARTER,
+            "--road",
+            "iso8608:C",
+            "--speed",
+            "50",
+            "--duration",
+            "2",
+            "--rate",
+            "500",
+            "--seed",
+            "3",
+            "--out",
+            out.to_str().unwrap(),
+            "--format",
+            "json",
+        ])
+    };
+    let (csv, npy) = (dir.join("run.csv"), dir.join("run.npy"));
+    let (vc, vn) = (run(&csv), run(&npy));
+    assert_eq!(vn["npy"], npy.to_str().unwrap());
+    assert_eq!(vn["csv"], Value::Null);
+    assert_eq!(vc["npy"], Value::Null);
+    assert_eq!(vc["outputs"], vn["outputs"]);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    let bytes = std::fs::read(&npy).unwrap();
+    assert_eq!(&bytes[..8], b"\x93NUMPY\x01\x00");
+    let len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+    assert_eq!((10 + len) % 64, 0, "data aligned to 64 bytes");
+    let head = std::str::from_utf8(&bytes[10..10 + len]).unwrap();
+    assert!(head.ends_with('\n'));
+    let fields: Vec<String> = header.iter().map(|n| format!("('{n}', '<f8')")).collect();
+    assert!(
+        head.starts_with(&format!(
+            "{{'descr': [{}], 'fortran_order': False, 'shape': ({},), }}",
+            fields.join(", "),
+            rows.len()
+        )),
+        "{head}"
+    );
+    let data = &bytes[10 + len..];
+    assert_eq!(data.len(), rows.len() * header.len() * 8);
+    for (i, row) in rows.iter().enumerate() {
+        for (k, v) in row.iter().enumerate() {
+            let at = (i * header.len() + k) * 8;
+            let x = f64::from_le_bytes(data[at..at + 8].try_into().unwrap());
+            assert_eq!(x.to_bits(), v.to_bits(), "row {i}, {}", header[k]);
+        }
+    }
+    assert_eq!(files(&dir), ["run.csv", "run.npy"], "no temporary file left");
+}

@@ -1294,6 +1294,144 @@ pub fn simulate_with<S: Stepper>(
     })
 }
 
+/// The file format of a simulation's time histories, chosen by the `--out` file's extension:
+/// `.npy` (any case) is NumPy's, anything else CSV, the default.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HistoryFormat {
+    /// [`write_csv`].
+    Csv,
+    /// [`write_npy`].
+    Npy,
+}
+
+impl HistoryFormat {
+    /// The format of a file named `path`.
+    pub fn of(path: &std::path::Path) -> HistoryFormat {
+        match path.extension().and_then(|e| e.to_str()) {
+            Some(e) if e.eq_ignore_ascii_case("npy") => HistoryFormat::Npy,
+            _ => HistoryFormat::Csv,
+        }
+    }
+
+    /// Writes `sim` in this format.
+    pub fn write<W: std::io::Write>(self, sim: &Simulation, out: W) -> std::io::Result<()> {
+        match self {
+            HistoryFormat::Csv => write_csv(sim, out),
+            HistoryFormat::Npy => write_npy(sim, out),
+        }
+    }
+}
+
+/// The record's columns, in order: `time_s`, each contact's elevation `r_<contact>_m`, then
+/// each output `<name>_<unit>` and, if weighted, `<name>_<W>_<unit>` (`m/s^2` as `m_s2`, `/` as
+/// `_per_`, `N*m` as `N_m`): the CSV's header and the `.npy` file's field names.
+pub fn column_names(sim: &Simulation) -> Vec<String> {
+    let unit = |u: &str| {
+        u.replace("/s^2", "_s2")
+            .replace('/', "_per_")
+            .replace('^', "")
+            .replace('*', "_")
+    };
+    let mut names = vec!["time_s".to_string()];
+    names.extend(sim.contacts.iter().map(|(name, _, _)| format!("r_{name}_m")));
+    for o in &sim.outputs {
+        names.push(format!("{}_{}", o.name, unit(o.unit)));
+        if let Some(w) = o.weighting {
+            names.push(format!("{}_{}_{}", o.name, w.name(), unit(o.unit)));
+        }
+    }
+    names
+}
+
+/// The record's values of row `i`, in [`column_names`] order, appended to `row`.
+fn row_values(sim: &Simulation, i: usize, row: &mut Vec<f64>) {
+    row.push(sim.time[i]);
+    row.extend(sim.contacts.iter().map(|(_, _, z)| z[i]));
+    for o in &sim.outputs {
+        row.push(o.raw[i]);
+        if o.weighting.is_some() {
+            row.push(o.weighted[i]);
+        }
+    }
+}
+
+/// Writes the simulation as a NumPy `.npy` file to `out`: one structured array with a record
+/// per sample and a little-endian `f64` field per column, named as the CSV's header
+/// ([`column_names`]) — `numpy.load(path)["time_s"]` is a column, `pandas.DataFrame(numpy.load(path))`
+/// the table — the values bit for bit (the CSV's shortest digits read back to the same).
+///
+/// The format is NumPy's NEP 1: the magic `\x93NUMPY`, the version (1.0; 2.0 for a header
+/// over 64 KiB; 3.0 when a name is not ASCII, its header UTF-8), the header's length
+/// (little-endian `u16`, `u32` from 2.0), the header — a Python dict literal of `descr`,
+/// `fortran_order` and `shape`, padded with spaces so that the data starts at a multiple of 64
+/// bytes, ending in a newline — then the records row after row. Written here because the
+/// format is this one header; the crates for it add zip and a reader a one-way writer does not
+/// need. Two columns with one name (an output `r_front` in metres beside the contact `front`)
+/// are refused: NumPy would not read the file.
+pub fn write_npy<W: std::io::Write>(sim: &Simulation, mut out: W) -> std::io::Result<()> {
+    let names = column_names(sim);
+    let mut seen = std::collections::HashSet::new();
+    if let Some(twice) = names.iter().find(|n| !seen.insert(n.as_str())) {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!(
+                "two columns are named '{twice}', which a .npy file cannot hold; rename an output, or write CSV"
+            ),
+        ));
+    }
+    // A Python string literal: quotes, backslashes and control characters escaped.
+    let quote = |s: &str| {
+        let mut q = String::from("'");
+        for c in s.chars() {
+            match c {
+                '\\' => q.push_str("\\\\"),
+                '\'' => q.push_str("\\'"),
+                c if c.is_control() => q.push_str(&format!("\\u{:04x}", c as u32)),
+                c => q.push(c),
+            }
+        }
+        q.push('\'');
+        q
+    };
+    let descr: Vec<String> = names.iter().map(|n| format!("({}, '<f8')", quote(n))).collect();
+    let rows = sim.time.len();
+    let mut header = format!(
+        "{{'descr': [{}], 'fortran_order': False, 'shape': ({rows},), }}",
+        descr.join(", ")
+    );
+    let ascii = header.is_ascii();
+    // Magic (6), version (2), length (2 in 1.0, 4 after), then the header ending in '\n'.
+    let wide = !ascii || header.len() + 1 + 64 > usize::from(u16::MAX);
+    let prefix = if wide { 12 } else { 10 };
+    let pad = (64 - (prefix + header.len() + 1) % 64) % 64;
+    header.extend(std::iter::repeat_n(' ', pad));
+    header.push('\n');
+    out.write_all(b"\x93NUMPY")?;
+    if wide {
+        out.write_all(&[if ascii { 2 } else { 3 }, 0])?;
+        out.write_all(&(header.len() as u32).to_le_bytes())?;
+    } else {
+        out.write_all(&[1, 0])?;
+        out.write_all(&(header.len() as u16).to_le_bytes())?;
+    }
+    out.write_all(header.as_bytes())?;
+    let mut row = Vec::with_capacity(names.len());
+    let mut bytes = Vec::with_capacity(names.len() * 8 * 4096);
+    for i in 0..rows {
+        row.clear();
+        row_values(sim, i, &mut row);
+        for v in &row {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+        if bytes.len() >= names.len() * 8 * 4096 {
+            out.write_all(&bytes)?;
+            bytes.clear();
+        }
+    }
+    out.write_all(&bytes)?;
+    out.flush()
+}
+
 /// Writes the simulation as CSV to `out`, a row at a time: `time_s`, each contact's elevation
 /// `r_<contact>_m`, then each output `<name>_<unit>` and, if weighted, `<name>_<W>_<unit>`
 /// (`m/s^2` as `m_s2`, `/` as `_per_`, `N*m` as `N_m`).
@@ -1301,24 +1439,8 @@ pub fn simulate_with<S: Stepper>(
 /// the shortest digits that read back as the same number ([`crate::number`]). Fields are quoted
 /// by the `csv` crate where RFC 4180 needs it (a name with a comma or quote).
 pub fn write_csv<W: std::io::Write>(sim: &Simulation, out: W) -> std::io::Result<()> {
-    let unit = |u: &str| {
-        u.replace("/s^2", "_s2")
-            .replace('/', "_per_")
-            .replace('^', "")
-            .replace('*', "_")
-    };
     let mut csv = csv::Writer::from_writer(out);
-    csv.write_field("time_s")?;
-    for (name, _, _) in &sim.contacts {
-        csv.write_field(format!("r_{name}_m"))?;
-    }
-    for o in &sim.outputs {
-        csv.write_field(format!("{}_{}", o.name, unit(o.unit)))?;
-        if let Some(w) = o.weighting {
-            csv.write_field(format!("{}_{}_{}", o.name, w.name(), unit(o.unit)))?;
-        }
-    }
-    csv.write_record(None::<&[u8]>)?;
+    csv.write_record(column_names(sim))?;
     csv.flush()?;
     // The rows are numbers only (nothing to quote): formatted as bytes, blocks of rows on every
     // core at once (each thread its own formatter and buffer, reused from block to block), and

@@ -1,6 +1,6 @@
-"""`ridegen simulate` end to end (a process writing its CSV) against the NumPy/SciPy peer's
-compute time (simulate_numpy.py), in one run on one machine: the figure the issue "Fast end to
-end" targets (ratio <= 2).
+"""`ridegen simulate` end to end (a process writing its CSV, its `.npy`, or only the metrics)
+against the NumPy/SciPy peer's compute time (simulate_numpy.py), in one run on one machine:
+the figures the issue "Fast at every size" targets (CSV <= 1.2, binary <= 0.5 of the peer).
 
     python3 benches/peer/compare_simulate.py [--repeat 5]
 
@@ -31,27 +31,41 @@ def main():
     a = ap.parse_args()
     if not os.path.exists(RIDEGEN):
         sys.exit("build first: cargo build --release")
-    ours, peer = [], []
+    ours, binary, metrics_only, peer = [], [], [], []
     with tempfile.TemporaryDirectory() as tmp:
-        out = os.path.join(tmp, "sim.csv")
+        out, npy = os.path.join(tmp, "sim.csv"), os.path.join(tmp, "sim.npy")
         cmd = [RIDEGEN, "simulate", MODEL, "--road", "iso8608:B", "--speed", "50", "--duration",
-               "60", "--rate", "1000", "--seed", "1", "--out", out, "--format", "json"]
-        for _ in range(a.repeat):
+               "60", "--rate", "1000", "--seed", "1", "--format", "json"]
+
+        def timed(args, into):
             t = time.perf_counter()
-            r = subprocess.run(cmd, check=True, capture_output=True, text=True)
-            ours.append(time.perf_counter() - t)
+            r = subprocess.run(cmd + args, check=True, capture_output=True, text=True)
+            into.append(time.perf_counter() - t)
+            return r
+
+        for _ in range(a.repeat):
+            r = timed(["--out", out], ours)
+            timed(["--out", npy], binary)
+            timed([], metrics_only)
             p = subprocess.run([sys.executable, PEER, RIDEGEN, MODEL, "50", "60", "1000", "10"],
                                check=True, capture_output=True, text=True)
             peer_result = json.loads(p.stdout)
             peer.append(peer_result["compute_s"])
-        size = os.path.getsize(out)
+        size, size_npy = os.path.getsize(out), os.path.getsize(npy)
     sim = json.loads(r.stdout)
-    o, q = statistics.median(ours), statistics.median(peer)
-    print(f"ridegen simulate, end to end (process, {size / 1e6:.1f} MB CSV): median {o * 1e3:.0f} ms "
-          f"of {a.repeat} ({', '.join(f'{x * 1e3:.0f}' for x in ours)})")
-    print(f"NumPy/SciPy peer, compute only:                 median {q * 1e3:.0f} ms "
+    q = statistics.median(peer)
+
+    def row(label, xs):
+        m = statistics.median(xs)
+        print(f"{label:48} median {m * 1e3:5.0f} ms ({', '.join(f'{x * 1e3:.0f}' for x in xs)}) "
+              f"ratio to the peer {m / q:.2f}")
+
+    print(f"one run, {a.repeat} repeats each, medians:")
+    row(f"ridegen simulate, process, CSV ({size / 1e6:.1f} MB)", ours)
+    row(f"ridegen simulate, process, .npy ({size_npy / 1e6:.1f} MB)", binary)
+    row("ridegen simulate, process, metrics only", metrics_only)
+    print(f"{'NumPy/SciPy peer, compute only':48} median {q * 1e3:5.0f} ms "
           f"({', '.join(f'{x * 1e3:.0f}' for x in peer)})")
-    print(f"ratio ridegen / peer: {o / q:.2f}")
     print(f"\n{'output':26} {'ridegen rms':>12} {'peer rms':>12}")
     for name, m in sim["outputs"].items():
         print(f"{name:26} {m['rms']:12.4e} {peer_result['rms'][name]:12.4e}")

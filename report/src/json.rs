@@ -390,8 +390,12 @@ pub struct Simulation<'a> {
     pub harmonics: usize,
     /// Whether the realisation repeats within the record.
     pub repeats: bool,
-    /// The CSV file written with the time histories; `null` without `--out`.
+    /// The CSV file written with the time histories; `null` without `--out` or when it is a
+    /// `.npy` file.
     pub csv: Option<String>,
+    /// The NumPy `.npy` file written with the time histories (`--out` ending in `.npy`: a
+    /// structured array with the CSV's column names as fields); `null` otherwise.
+    pub npy: Option<String>,
     /// Every output's metrics, by output name.
     pub outputs: Named<&'a str, SimulatedOutput>,
     /// The model's vibration totals over the simulated outputs, by name (from the weighted
@@ -425,8 +429,12 @@ pub struct SimulationOnInput<'a> {
     pub duration_s: f64,
     /// Sampling and time-step rate, Hz.
     pub rate_hz: f64,
-    /// The CSV file written with the time histories; `null` without `--out`.
+    /// The CSV file written with the time histories; `null` without `--out` or when it is a
+    /// `.npy` file.
     pub csv: Option<String>,
+    /// The NumPy `.npy` file written with the time histories (`--out` ending in `.npy`: a
+    /// structured array with the CSV's column names as fields); `null` otherwise.
+    pub npy: Option<String>,
     /// Every output's metrics, by output name.
     pub outputs: Named<&'a str, SimulatedOutput>,
     /// As in [`Simulation`].

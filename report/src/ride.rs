@@ -5,7 +5,7 @@
 use crate::json::{self, named};
 use ridegen_analysis::cases::{self, Tracks};
 use ridegen_analysis::response::{self, RideResponse};
-use ridegen_analysis::simulate::Simulation;
+use ridegen_analysis::simulate::{HistoryFormat, Simulation};
 use ridegen_model_spec::derive::Derivation;
 use ridegen_model_spec::spec::ParameterSet;
 use ridegen_runtime::road::{RoadClass, RoadProfile};
@@ -58,6 +58,12 @@ pub fn simulation_totals(d: &Derivation, sim: &Simulation) -> Vec<response::Tota
     })
 }
 
+/// The histories file `out` if it is written in `format`.
+fn histories(out: Option<&Path>, format: HistoryFormat) -> Option<String> {
+    out.filter(|o| HistoryFormat::of(o) == format)
+        .map(|o| o.display().to_string())
+}
+
 /// `ridegen simulate --format json`.
 #[allow(clippy::too_many_arguments)]
 pub fn simulation<'a>(
@@ -81,7 +87,8 @@ pub fn simulation<'a>(
         lead_in_s,
         harmonics: sim.harmonics,
         repeats: sim.repeats,
-        csv: csv.map(|o| o.display().to_string()),
+        csv: histories(csv, HistoryFormat::Csv),
+        npy: histories(csv, HistoryFormat::Npy),
         outputs: simulated_json(sim),
         vibration_totals: totals_json(totals),
         nonlinear: nonlinear_json(sim),
@@ -103,7 +110,8 @@ pub fn simulation_on_input<'a>(
         samples,
         duration_s: samples as f64 / rate_hz,
         rate_hz,
-        csv: csv.map(|o| o.display().to_string()),
+        csv: histories(csv, HistoryFormat::Csv),
+        npy: histories(csv, HistoryFormat::Npy),
         outputs: simulated_json(sim),
         vibration_totals: totals_json(totals),
         nonlinear: nonlinear_json(sim),

@@ -129,8 +129,9 @@ enum Command {
         /// Lead-in simulated and discarded before the record, s.
         #[arg(long = "lead-in", default_value_t = ridegen_analysis::simulate::DEFAULT_LEAD_IN_S, allow_hyphen_values = true, conflicts_with = "road_input")]
         lead_in: f64,
-        /// The CSV file for the time histories (written atomically). Without it only the
-        /// metrics are reported.
+        /// The file for the time histories (written atomically): CSV, or with a `.npy` name
+        /// NumPy's binary format (a structured array, the CSV's columns as fields). Without it
+        /// only the metrics are reported.
         #[arg(long)]
         out: Option<PathBuf>,
         /// Simulate (and write) only this output; repeatable (default: every output).

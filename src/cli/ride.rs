@@ -340,7 +340,7 @@ pub fn simulate(
     })?;
     let totals = report::simulation_totals(derivation, &sim);
     if let Some(out) = out {
-        ridegen_analysis::output::write_atomic_to(out, |w| simulate::write_csv(&sim, w))
+        ridegen_analysis::output::write_atomic_to(out, |w| simulate::HistoryFormat::of(out).write(&sim, w))
             .map_err(|e| fail(format!("cannot write {}: {e}", out.display())))?;
     }
     match args.format {
@@ -866,7 +866,7 @@ fn report_on_input(
     let sim = simulate::simulate_on(model, reqs, road)
         .map_err(|e| fail(format!("{e} (on the road input {})", input.display())))?;
     if let Some(out) = out {
-        ridegen_analysis::output::write_atomic_to(out, |w| simulate::write_csv(&sim, w))
+        ridegen_analysis::output::write_atomic_to(out, |w| simulate::HistoryFormat::of(out).write(&sim, w))
             .map_err(|e| fail(format!("cannot write {}: {e}", out.display())))?;
     }
     let totals = report::simulation_totals(derivation, &sim);
