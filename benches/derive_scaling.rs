@@ -1,7 +1,8 @@
 //! How the exact derivation grows with the vehicle (issue "Fast at every size"): the road-train
 //! family of `ridegen_model_spec::bench_models::chain_yaml` — `k` pinned bodies in a row, each
 //! with bounce, pitch and fore-aft motion on two axles, N = 3k + 1 coordinates — loaded and
-//! derived under `fore_aft: momentum` (the default) and `locked`, reporting per size the wall
+//! derived under `fore_aft: momentum` (the default), `locked` and `free` (the lead body's
+//! fore-aft coordinate kept: one more coordinate, N = 3k + 2), reporting per size the wall
 //! time and the peak heap (a counting global allocator: the most bytes live at once during the
 //! load and derivation), and per formulation the growth exponents fitted by least squares to
 //! `log t` and `log peak` against `log N` over the sizes that took 10 ms or more.
@@ -71,8 +72,11 @@ fn main() {
         .unwrap_or(10.0);
     let sizes = [1usize, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64];
     println!("derive_scaling: load + derive of chain_yaml(k, fore_aft), budget {budget} s per size");
-    println!("{:>10} {:>4} {:>5} {:>12} {:>12}", "fore_aft", "k", "N", "time [s]", "peak [MB]");
-    for fore_aft in ["momentum", "locked"] {
+    println!(
+        "{:>10} {:>4} {:>5} {:>12} {:>12}",
+        "fore_aft", "k", "N", "time [s]", "peak [MB]"
+    );
+    for fore_aft in ["momentum", "locked", "free"] {
         let (mut times, mut peaks) = (Vec::new(), Vec::new());
         for &k in &sizes {
             let text = chain_yaml(k, fore_aft);
@@ -84,7 +88,8 @@ fn main() {
             let t = start.elapsed().as_secs_f64();
             let peak = (PEAK.load(Ordering::Relaxed) - base) as f64 / 1e6;
             let n = d.coordinates.len();
-            assert_eq!(n, 3 * k + 1, "the chain's coordinates");
+            let free = usize::from(fore_aft == "free");
+            assert_eq!(n, 3 * k + 1 + free, "the chain's coordinates");
             drop(d);
             println!("{fore_aft:>10} {k:>4} {n:>5} {t:>12.4} {peak:>12.1}");
             if t >= 0.01 {

@@ -43,7 +43,7 @@ pub use numeric::{
 
 use crate::diagnostics::{Diagnostic, Diagnostics, Severity};
 use crate::kinds::{self, DeriveCx};
-use crate::spec::{CoordinateId, ForeAft, Model, Motion};
+use crate::spec::{CoordinateId, ForeAft, Located, Model, Motion};
 use crate::symbolic::{Expr, Symbol};
 use kinematics::{Kinematics, Lin};
 
@@ -421,6 +421,106 @@ pub fn rv_symbol(name: &str) -> Symbol {
     Symbol::new(&format!("rv[{name}]"))
 }
 
+/// The mass matrix under `fore_aft: momentum`, from the `free` formulation: with the lead
+/// body's fore-aft coordinate `x` kept, every fore-aft velocity is `ẋ + (its part in q̇)` (the
+/// pins tie each body's fore-aft motion to the lead's, with coefficient 1), so the total
+/// fore-aft momentum is `∂T/∂ẋ = c ẋ + bᵀq̇` with `c = M_xx` (the total mass that moves fore
+/// and aft) and `b = M_qx`. Zero momentum is `ẋ = −bᵀq̇ / c`, and substituting it in
+/// `T = ½ [q̇ ẋ] M_free [q̇ ẋ]ᵀ` gives the Schur complement
+///
+/// `M = M_qq − b bᵀ / c`,
+///
+/// exactly `Jᵀ M_full J` of the momentum elimination (`tests/derivation.rs` holds them equal as
+/// rational functions). Its cost grows with the free formulation's (polynomial entries), not
+/// with the products of the eliminated coordinates' rational rows, whose common denominator
+/// is `c`: the road-train chains derive in seconds instead of minutes (`benches/derive_scaling`).
+///
+/// `None` — the elimination's own Hessian is used — for another fore-aft treatment, or when
+/// the free formulation does not have exactly one kept fore-aft coordinate with coefficient 1
+/// in every body's fore-aft motion, or its coordinates are not the momentum formulation's
+/// plus that one (bodies not all joined fore and aft).
+fn momentum_mass(model: &Model, coordinates: &[Coordinate], nr: usize) -> Option<SymMatrix> {
+    if model.fore_aft != ForeAft::Momentum {
+        return None;
+    }
+    let mut free = model.clone();
+    free.fore_aft = ForeAft::Free;
+    // A model that declares its coordinates keeps the first body's fore-aft one too.
+    if let Some(declared) = free.coordinates.as_mut() {
+        let lead = model.bodies.iter().position(|b| b.has(Motion::ForeAft))?;
+        declared.push(Located {
+            value: CoordinateId::Body(lead, Motion::ForeAft),
+            pos: model.fore_aft_pos,
+            path: "fore_aft".into(),
+        });
+    }
+    let fkin = Kinematics::new(&free);
+    let solution = constraints::solve(&free, &fkin, &mut Vec::new())?;
+    let kept: Vec<usize> = solution
+        .independent
+        .iter()
+        .enumerate()
+        .filter(|(_, id)| matches!(id, CoordinateId::Body(_, Motion::ForeAft)))
+        .map(|(i, _)| i)
+        .collect();
+    let &[x] = kept.as_slice() else {
+        return None;
+    };
+    let nf = solution.independent.len();
+    // The momentum formulation's coordinates, in its order, as indices of the free one's.
+    let names: Vec<String> = solution
+        .independent
+        .iter()
+        .map(|&id| free.coordinate_name(id))
+        .collect();
+    let index: Vec<usize> = coordinates
+        .iter()
+        .map(|c| names.iter().position(|n| *n == c.name))
+        .collect::<Option<_>>()?;
+    if index.len() + 1 != nf || index.contains(&x) {
+        return None;
+    }
+    // Every fore-aft motion moves with the kept coordinate one to one.
+    for (i, b) in free.bodies.iter().enumerate() {
+        if b.has(Motion::ForeAft) {
+            let row = solution.reduce(&fkin.coordinate(CoordinateId::Body(i, Motion::ForeAft)));
+            if !row[x].is_one() {
+                return None;
+            }
+        }
+    }
+    let reduce = |l: &Lin| -> Vec<Expr> { solution.reduce(l) };
+    let cx = DeriveCx {
+        model: &free,
+        kin: &fkin,
+        reduce: &reduce,
+        n: nf,
+        joint_forces: &[],
+    };
+    let m = energies(&cx, nr).kinetic.hessian(0..nf, 0..nf, 1);
+    let c = m.get(x, x);
+    if c.is_zero() {
+        return None;
+    }
+    let n = index.len();
+    // b_u / c, once per coordinate.
+    let scaled: Vec<Expr> = index
+        .iter()
+        .map(|&u| m.get(u, x).div(c).ok())
+        .collect::<Option<_>>()?;
+    let mut out = SymMatrix::zeros(n, n);
+    for (a, &u) in index.iter().enumerate() {
+        for (b, &v) in index.iter().enumerate().skip(a) {
+            let e = m.get(u, v) - &(&scaled[a] * m.get(v, x));
+            out.set(a, b, e.clone());
+            if a != b {
+                out.set(b, a, e);
+            }
+        }
+    }
+    Some(out)
+}
+
 /// Derives the equations of motion. Problems that only the derivation can see (constraints
 /// that remove nothing, coordinates that are not independent, mechanisms) are located
 /// diagnostics like the loader's.
@@ -498,8 +598,9 @@ pub fn derive(model: &Model) -> Result<Derivation, Diagnostics> {
         })
         .collect();
 
-    // Lagrange's equations: the second derivatives of the energies.
-    let mass = kinetic.hessian(0..n, 0..n, 1);
+    // Lagrange's equations: the second derivatives of the energies (the mass matrix under
+    // `fore_aft: momentum` by the free formulation's Schur complement, where it applies).
+    let mass = momentum_mass(model, &coordinates, nr).unwrap_or_else(|| kinetic.hessian(0..n, 0..n, 1));
     let damping = dissipation.hessian(0..n, 0..n, 1);
     let stiffness = potential.hessian(0..n, 0..n, 1);
     let input_stiffness = potential.hessian(0..n, n..n + nr, -1);
@@ -612,4 +713,62 @@ fn finish(items: Vec<Diagnostic>) -> Diagnostics {
     let mut d = Diagnostics { items };
     d.sort();
     d
+}
+
+#[cfg(test)]
+mod momentum_tests {
+    use super::*;
+    use crate::bench_models::chain_yaml;
+    use crate::spec::{load, load_file};
+
+    /// The Schur complement of the free formulation equals, as rational functions, the Hessian
+    /// of the momentum elimination's own kinetic energy (`Jᵀ M_full J`, the former path) on
+    /// every bundled and test model with fore-aft motion and on pinned chains of 2–5 bodies;
+    /// it is the path taken for each of them (not the fallback).
+    #[test]
+    fn the_momentum_mass_matrix_equals_the_eliminations_hessian() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let mut models: Vec<(String, Model)> = Vec::new();
+        for dir in ["models", "tests/models"] {
+            for e in std::fs::read_dir(root.join(dir)).expect("the folder") {
+                let p = e.expect("an entry").path();
+                if p.extension().is_some_and(|x| x == "yaml") {
+                    let m = load_file(&p).expect("loads");
+                    if m.fore_aft == ForeAft::Momentum && m.bodies.iter().any(|b| b.has(Motion::ForeAft)) {
+                        models.push((p.display().to_string(), m));
+                    }
+                }
+            }
+        }
+        assert!(models.len() >= 4, "bundled momentum models: {}", models.len());
+        for k in 2..=5 {
+            models.push((
+                format!("chain {k}"),
+                load(&chain_yaml(k, "momentum"), "chain.yaml").expect("loads"),
+            ));
+        }
+        for (name, m) in &models {
+            let d = derive(m).expect("derives");
+            let n = d.coordinates.len();
+            let nr = d.inputs.len();
+            let schur = momentum_mass(m, &d.coordinates, nr)
+                .unwrap_or_else(|| panic!("{name}: the fallback was taken"));
+            let eliminated = d.kinetic.hessian(0..n, 0..n, 1);
+            for i in 0..n {
+                for j in 0..n {
+                    assert!(
+                        (schur.get(i, j) - eliminated.get(i, j)).is_zero(),
+                        "{name}: M[{i},{j}] = {} by the Schur complement, {} by the elimination",
+                        schur.get(i, j),
+                        eliminated.get(i, j)
+                    );
+                    assert_eq!(d.mass.get(i, j), schur.get(i, j), "{name}: the derivation's M");
+                }
+            }
+        }
+        // Under `locked` (and `free`) there is no momentum to eliminate.
+        let locked = load(&chain_yaml(3, "locked"), "chain.yaml").expect("loads");
+        let d = derive(&locked).expect("derives");
+        assert!(momentum_mass(&locked, &d.coordinates, d.inputs.len()).is_none());
+    }
 }
