@@ -18,7 +18,11 @@
 //! 4. **Lagrange's equations** `d/dt ∂T/∂q̇ − ∂T/∂q + ∂D/∂q̇ + ∂V/∂q = 0` give, since T is a
 //!    quadratic form in `q̇` with constant coefficients, `M_ij = ∂²T/∂q̇_i∂q̇_j`,
 //!    `C_ij = ∂²D/∂q̇_i∂q̇_j`, `K_ij = ∂²V/∂q_i∂q_j`, `Kq_ij = −∂²V/∂q_i∂r_j`,
-//!    `Cq_ij = −∂²D/∂q̇_i∂ṙ_j`, so that `M q̈ + C q̇ + K q = Kq r + Cq ṙ`.
+//!    `Cq_ij = −∂²D/∂q̇_i∂ṙ_j`, so that `M q̈ + C q̇ + K q = Kq r + Cq ṙ`. Under `fore_aft:
+//!    momentum`, M is formed from the `free` formulation (the lead body's `x` kept, entries
+//!    polynomial) as the Schur complement `M_qq − b bᵀ / M_xx` — zero momentum is
+//!    `∂T/∂ẋ = 0` — which equals the Hessian over the eliminated rows exactly and costs far
+//!    less on long articulated chains (see `momentum_mass`).
 //! 5. **Gravity** enters only the static equilibrium: `K q_s = f_g`, `f_g = −∂V_g/∂q`,
 //!    `V_g = g Σ m z`. (Geometric stiffness of gravity — the pendulum term `m g h θ²/2` — is
 //!    neglected, as in the paper and in standard ride models.)
