@@ -647,12 +647,15 @@ pub struct Run {
 /// must not appear together in the input.
 pub fn has_non_finite_not_from(text: &str, input: &str) -> bool {
     // Markdown emphasis and markup around a label (`**GVW inf t**`, `<text>`) separate too.
+    // The word before a token and the token, as the same separators split the input (a
+    // label `best set (nan digits)` is copied whatever punctuation surrounds it).
     let separator = |c: char| c.is_whitespace() || ",|:=()[]{}\"'`;*#<>".contains(c);
+    let words: Vec<&str> = input.split(separator).filter(|t| !t.is_empty()).collect();
+    let copied = |before: &str, t: &str| words.windows(2).any(|w| w[0] == before && w[1] == t);
     text.lines().filter(|l| has_non_finite(l)).any(|line| {
         let tokens: Vec<&str> = line.split(separator).filter(|t| !t.is_empty()).collect();
         tokens.iter().enumerate().any(|(i, t)| {
-            is_non_finite_token(t.trim_start_matches(['-', '+']))
-                && !(i > 0 && input.contains(&format!("{} {t}", tokens[i - 1])))
+            is_non_finite_token(t.trim_start_matches(['-', '+'])) && !(i > 0 && copied(tokens[i - 1], t))
         })
     })
 }
@@ -835,6 +838,13 @@ mod tests {
             assert!(!has_non_finite_not_from(text, input), "{text}");
         }
         assert!(has_non_finite_not_from("a_w = inf m/s^2", input));
+        // Copied with other punctuation around it (a source string in a diff's JSON).
+        let source = "k: {value: 1, source: \"best set (nan significant digits)\"}";
+        assert!(!has_non_finite_not_from(
+            "\"new_source\": \"best set (nan significant digits)\"",
+            source
+        ));
+        assert!(has_non_finite_not_from("\"k\": nan", source));
         assert!(has_non_finite_not_from("| low | NaN |", input));
     }
 
