@@ -1084,7 +1084,8 @@ fn an_isotropic_road_of_extreme_waviness_is_refused_at_once() {
     };
     let m = "models/rigid_truck_cab_3d.yaml";
     for w in ["1e-300", "1e-3", "20"] {
-        let road = format!("gd0=1e-4,w={w}");
+        // nmin = n0 keeps the r.m.s. elevation of w = 20 a road's (`MAX_RMS_ELEVATION`).
+        let road = format!("gd0=1e-4,w={w},nmin=0.1");
         for cmd in [
             vec!["response", m, "--road", &road, "--speed", "60"],
             vec![

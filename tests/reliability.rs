@@ -137,14 +137,58 @@ fn a_huge_power_is_refused_with_its_location() {
     assert!(started.elapsed() < Duration::from_secs(30));
 }
 
-/// A road so rough that the response overflows is an error naming the road, not `inf`.
+/// A road so rough that the response would overflow is refused at the road, naming the flag
+/// and the roughness bound, not answered with `inf` (or a finite 1e75 m/s²); ISO 8608's
+/// roughest class still runs.
 #[test]
-fn a_response_that_is_not_finite_is_an_error() {
-    let err = fails(&["response", QUARTER, "--road", "gd0=1e308", "--speed", "60"]);
-    assert!(
-        err.contains("not a finite number") && err.contains("Gd(n0)"),
-        "{err}"
-    );
+fn a_road_rougher_than_any_road_is_refused_at_the_road() {
+    for road in [
+        "gd0=1e308",
+        "gd0=1e300,w=2",
+        "gd0=1e-4,w=50",
+        "gd0=1e-4,nmin=1e-12",
+    ] {
+        let err = fails(&["response", QUARTER, "--road", road, "--speed", "60"]);
+        assert!(
+            err.contains(&format!("--road {road}")) && err.contains("exceeds 10 m"),
+            "{road}: {err}"
+        );
+    }
+    let out = ridegen(&["response", QUARTER, "--road", "iso8608:H", "--speed", "60"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+/// The same bound in a study: a sweep over a road with `gd0=1e300` (long fuzz run, seed 7,
+/// case 63817: it exited 0 with an objective of 5e151 and infinite tire loads) is refused at
+/// the road's key before any variant runs, as the JSON error document.
+#[test]
+fn a_study_road_rougher_than_any_road_is_refused_at_its_key() {
+    let dir = scratch("rough-study");
+    let text = std::fs::read_to_string("studies/best_comfort.yaml").unwrap();
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
+    let text = text
+        .replace("model: ../models/", &format!("model: {}/", model.display()))
+        .replacen("gd0=1.28e-4,w=2", "gd0=1e300,w=2", 1);
+    assert!(text.contains("gd0=1e300"));
+    let study = dir.join("rough.yaml");
+    std::fs::write(&study, &text).unwrap();
+    let line = text.lines().position(|l| l.contains("gd0=1e300")).unwrap() + 1;
+    let out_dir = dir.join("out");
+    let out = ridegen(&[
+        "sweep",
+        study.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON on stdout");
+    let d = &json["diagnostics"][0];
+    assert_eq!(d["line"], line, "{json}");
+    assert_eq!(d["path"], "roads.herringbone.road", "{json}");
+    assert!(d["message"].as_str().unwrap().contains("exceeds 10 m"), "{json}");
+    assert!(!out_dir.join("sweep.csv").exists());
 }
 
 /// `optimize --confirm-rate` too low for the weighting fails at once, not after the

@@ -250,7 +250,20 @@ pub enum RoadError {
         /// The grid's Nyquist frequency, cycle/m.
         nyquist: f64,
     },
+    /// A spectrum whose r.m.s. elevation over its band exceeds [`MAX_RMS_ELEVATION`]: a
+    /// typing slip (`gd0=1e300`, `w=50`) rather than a road, refused before it reaches a
+    /// response that f64 cannot hold.
+    TooRough {
+        /// `√∫ Gd(n) dn` over the band, m (infinite or NaN when the integral overflows).
+        rms: f64,
+    },
 }
+
+/// The largest r.m.s. road elevation over a spectrum's band that a road is accepted with, m:
+/// twenty times ISO 8608's roughest class (H, `Gd(n0) = 262 144e-6 m³`, `w = 2`, about
+/// 0.49 m over the default band 0.011–2.83 cycle/m). Hills and long waves below the band are
+/// not road roughness; anything rougher is a slip in `gd0`, `w` or `nmin`.
+pub const MAX_RMS_ELEVATION: f64 = 10.0;
 
 impl fmt::Display for RoadError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -280,6 +293,12 @@ impl fmt::Display for RoadError {
                 f,
                 "nmax = {n_max} cycle/m lies above the sampling's Nyquist frequency \
                  {nyquist} cycle/m (a finer sample spacing is needed)"
+            ),
+            RoadError::TooRough { rms } => write!(
+                f,
+                "the spectrum's r.m.s. elevation over its band, √∫Gd dn = {rms:.4e} m, exceeds \
+                 {MAX_RMS_ELEVATION} m: no road is that rough (ISO 8608 class H is about \
+                 0.5 m); check gd0 (m³), the waviness w and nmin"
             ),
         }
     }
@@ -344,7 +363,8 @@ impl RoadProfile {
         Ok(p)
     }
 
-    /// Checks every field is positive and finite and the band is not empty.
+    /// Checks every field is positive and finite, the band is not empty and the r.m.s.
+    /// elevation over the band is at most [`MAX_RMS_ELEVATION`].
     pub fn validate(&self) -> Result<(), RoadError> {
         positive("gd0", self.gd_n0)?;
         positive("n0", self.n0)?;
@@ -356,6 +376,10 @@ impl RoadProfile {
                 n_min: self.n_min,
                 n_max: self.n_max,
             });
+        }
+        let rms = self.band_variance(self.n_min, self.n_max).sqrt();
+        if !(rms <= MAX_RMS_ELEVATION) {
+            return Err(RoadError::TooRough { rms });
         }
         Ok(())
     }
@@ -1699,6 +1723,30 @@ mod tests {
             }
         }
         assert!(worst < 1e-12, "worst deviation {worst}");
+    }
+
+    /// The roughness bound against the closed form for w = 2, `σ² = G0 n0² (1/n_min − 1/n_max)`:
+    /// ISO 8608 class H passes with σ ≈ 0.487 m; a spectrum whose σ is just above the bound,
+    /// one whose integral overflows (`gd0 = 1e300`) and one that is NaN (`w = 1e3`) are refused.
+    #[test]
+    fn the_roughness_bound_follows_the_band_variance() {
+        let h = RoadProfile::iso8608(RoadClass::H);
+        let closed = (h.gd_n0 * h.n0 * h.n0 * (1.0 / h.n_min - 1.0 / h.n_max)).sqrt();
+        assert!((h.band_variance(h.n_min, h.n_max).sqrt() - closed).abs() < 1e-12 * closed);
+        assert!((closed - 0.487).abs() < 1e-3, "{closed}");
+        assert_eq!(h.validate(), Ok(()));
+        // σ scales as √G0: the G0 putting σ at 1.001 × the bound is refused, 0.999 × passes.
+        for (factor, ok) in [(0.999, true), (1.001, false)] {
+            let g = h.gd_n0 * (factor * MAX_RMS_ELEVATION / closed).powi(2);
+            let p = RoadProfile { gd_n0: g, ..h };
+            assert_eq!(p.validate().is_ok(), ok, "factor {factor}");
+        }
+        for p in [
+            RoadProfile { gd_n0: 1e300, ..h },
+            RoadProfile { waviness: 1e3, ..h },
+        ] {
+            assert!(matches!(p.validate(), Err(RoadError::TooRough { .. })), "{p:?}");
+        }
     }
 
     /// The waviness-2 fast path against the general power law.

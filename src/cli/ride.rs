@@ -22,7 +22,8 @@ use std::path::{Path, PathBuf};
 #[derive(clap::Args, Debug)]
 pub struct RoadArgs {
     /// The road: `iso8608:A` … `iso8608:H`, or `gd0=VALUE[,w=W][,n0=N0][,nmin=NMIN][,nmax=NMAX]`
-    /// (Gd(n0) in m³, spatial frequencies in cycle/m).
+    /// (Gd(n0) in m³, spatial frequencies in cycle/m; its r.m.s. elevation over the band at most
+    /// 10 m).
     #[arg(long, allow_hyphen_values = true)]
     pub road: String,
     /// Speed, km/h.
@@ -494,7 +495,8 @@ pub fn default_study() -> Result<(), Reported> {
 #[derive(clap::Args, Debug)]
 pub struct SimulateRoadArgs {
     /// The road: `iso8608:A` … `iso8608:H`, or `gd0=VALUE[,w=W][,n0=N0][,nmin=NMIN][,nmax=NMAX]`
-    /// (Gd(n0) in m³, spatial frequencies in cycle/m). Not with --road-input.
+    /// (Gd(n0) in m³, spatial frequencies in cycle/m; its r.m.s. elevation over the band at most
+    /// 10 m). Not with --road-input.
     #[arg(
         long,
         allow_hyphen_values = true,
