@@ -378,7 +378,8 @@ impl RoadProfile {
             });
         }
         let rms = self.band_variance(self.n_min, self.n_max).sqrt();
-        if !(rms <= MAX_RMS_ELEVATION) {
+        // NaN (an overflowing integral) is refused too.
+        if rms.is_nan() || rms > MAX_RMS_ELEVATION {
             return Err(RoadError::TooRough { rms });
         }
         Ok(())
