@@ -1573,7 +1573,13 @@ mod tests {
         );
         assert!(g.period_m() < samples * dx);
         // n_min so low that Δn ≤ n_min needs more than the cap: an error naming nmin.
-        let low = road.with_band(1e-9, 2.83).unwrap();
+        // (Gd(n0) a thousandth of class B's keeps its r.m.s. elevation a road's.)
+        let low = RoadProfile {
+            gd_n0: road.gd_n0 * 1e-3,
+            ..road
+        }
+        .with_band(1e-9, 2.83)
+        .unwrap();
         let e = road_grid(&low, dx, 100.0, 100.0, 13.0).unwrap_err();
         assert!(e.to_string().contains("nmin"), "{e}");
         // No room at all.

@@ -1,19 +1,40 @@
 //! Generated model families for benchmarks and scaling tests (not vehicles anyone drives).
 //!
-//! A road train of `k` rigid bodies in a row, each with bounce, pitch and fore-aft motion, each
-//! on two axles (each with its own suspension spring, damper and tire), consecutive bodies
-//! joined by pin couplings; every body and axle has its own parameters. With `fore_aft:
-//! momentum` or `locked` it has N = 3k + 1 generalised coordinates.
+//! A chain of `k` rigid bodies in a row, each with bounce, pitch and fore-aft motion, each on
+//! two or three axles (each with its own suspension spring, damper and tire), consecutive
+//! bodies joined by pin couplings; every body and axle has its own parameters. With
+//! `fore_aft: momentum` or `locked` it has N = (a + 1) k + 1 generalised coordinates for `a`
+//! axles per body:
+//!
+//! - [`chain_yaml`]: two axles per body, N = 3k + 1;
+//! - [`road_train_yaml`]: a tractor pulling `t` trailers, three axles per unit, N = 4t + 5 —
+//!   the family the issue "Fast at every size" timed (3 trailers: 17 DOF, 12: 53, 24: 101,
+//!   48: 197).
 
 use std::fmt::Write;
 
-/// YAML of a chain of `k` bodies (see the module documentation).
+/// YAML of a chain of `k` bodies on two axles each (see the module documentation).
 pub fn chain_yaml(k: usize, fore_aft: &str) -> String {
+    chain(k, 2, fore_aft, &format!("chain_{fore_aft}_{k}"))
+}
+
+/// YAML of a tractor pulling `trailers` trailers, three axles per unit (see the module
+/// documentation).
+pub fn road_train_yaml(trailers: usize, fore_aft: &str) -> String {
+    chain(
+        trailers + 1,
+        3,
+        fore_aft,
+        &format!("road_train_{fore_aft}_{trailers}"),
+    )
+}
+
+fn chain(k: usize, axles: usize, fore_aft: &str, name: &str) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "model: chain_{fore_aft}_{k}");
+    let _ = writeln!(s, "model: {name}");
     let _ = writeln!(
         s,
-        "description: generated road train of {k} pinned bodies on two axles each (bench)"
+        "description: generated road train of {k} pinned bodies on {axles} axles each (bench)"
     );
     let _ = writeln!(s, "fore_aft: {fore_aft}");
     let _ = writeln!(s, "parameters:");
@@ -32,7 +53,7 @@ pub fn chain_yaml(k: usize, fore_aft: &str) -> String {
         let f = 1.0 + 0.05 * (i % 5) as f64;
         p(&mut s, &format!("m_{i}"), 10000.0 * f, "kg");
         p(&mut s, &format!("I_{i}"), 60000.0 * f, "kg*m^2");
-        for end in ["f", "r"] {
+        for end in ["f", "m", "r"].into_iter().filter(|e| axles == 3 || *e != "m") {
             p(&mut s, &format!("mu_{i}{end}"), 600.0, "kg");
             p(&mut s, &format!("k_{i}{end}"), 500.0 * f, "kN/m");
             p(&mut s, &format!("c_{i}{end}"), 20.0, "kN*s/m");
@@ -63,10 +84,15 @@ pub fn chain_yaml(k: usize, fore_aft: &str) -> String {
     }
     let _ = writeln!(s, "axles:");
     for i in 1..=k {
-        for (end, x) in [
+        let mut ends = vec![
             ("f", format!("-{}*L + b_f", i - 1)),
             ("r", format!("-{}*L - b_r", i - 1)),
-        ] {
+        ];
+        if axles == 3 {
+            // The middle axle under the body's CG.
+            ends.insert(1, ("m", format!("-{}*L", i - 1)));
+        }
+        for (end, x) in ends {
             let _ = writeln!(
                 s,
                 "  axle_{i}{end}: {{body: body_{i}, x: {x}, mass: mu_{i}{end}, \

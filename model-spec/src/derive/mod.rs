@@ -633,12 +633,7 @@ pub fn derive(model: &Model) -> Result<Derivation, Diagnostics> {
     let gravity_force: Vec<Expr> = q.iter().map(|s| vg.diff(s).neg()).collect();
 
     let full = model.all_coordinates();
-    let mut jac = SymMatrix::zeros(full.len(), n);
-    for (row, id) in full.iter().enumerate() {
-        for (col, e) in reduce(&kin.coordinate(*id)).into_iter().enumerate() {
-            jac.set(row, col, e);
-        }
-    }
+    let jac = jacobian(model, &kin, &solution);
     let joint_forces = reactions::joint_forces(model, &kin, &solution, &jac, nr);
     let with_forces = DeriveCx {
         joint_forces: &joint_forces,
@@ -711,6 +706,18 @@ pub fn derive(model: &Model) -> Result<Derivation, Diagnostics> {
         return Err(finish(diags));
     }
     Ok(derivation)
+}
+
+/// `J`: every full coordinate over the independent ones.
+fn jacobian(model: &Model, kin: &Kinematics, solution: &constraints::Solution) -> SymMatrix {
+    let full = model.all_coordinates();
+    let mut jac = SymMatrix::zeros(full.len(), solution.independent.len());
+    for (row, id) in full.iter().enumerate() {
+        for (col, e) in solution.reduce(&kin.coordinate(*id)).into_iter().enumerate() {
+            jac.set(row, col, e);
+        }
+    }
+    jac
 }
 
 fn finish(items: Vec<Diagnostic>) -> Diagnostics {

@@ -22,12 +22,26 @@
 //! second body gains `+ (B⁻¹ F_D,e)_c λ_e` per element ([`JointForce::corrections`]). The rows
 //! come from the same [`crate::kinds::nonlinear_elements`] as the reduced elements, over the
 //! full coordinates, so they are in the same order.
+//!
+//! **The momentum row's multiplier vanishes.** Under `fore_aft: momentum` the rows include
+//! `Σ m x = 0` (no joint). Its multiplier `λ_m` is the external fore-aft force the condition
+//! would need, zero when nothing pushes the vehicle fore-aft: with `c` the rigid fore-aft
+//! translation of every body (every joint row is blind to it, `A_J c = 0`), `cᵀ R_f =
+//! λ_m (A_m c)`, so `λ_m ≡ 0` exactly when `cᵀ R_f ≡ 0` — checked as rational functions, part
+//! by part (and for every nonlinear element's row). Then the joint multipliers follow from the
+//! joint rows alone at their own pivots, `A_{J,D_J}ᵀ λ_J = R_{D_J}`, whose matrix holds lengths
+//! only. Solving with the momentum row instead brings the total mass into `B⁻¹` and multiplies
+//! it into every residual, whose rows already carry it through `J`: the same rational
+//! functions, reached through products of sums of masses whose cancellation cost 95 % of a
+//! 53-DOF road train's derivation. When the check fails (an element acting fore-aft against
+//! the ground), every row is solved together as before.
 
-use super::constraints::Solution;
+use super::constraints::{Solution, SolvedRow};
+use super::energy::QuadraticForm;
 use super::kinematics::{Kinematics, Lin};
-use super::{Energies, JointForce, OutputMap, SymMatrix, energies};
+use super::{Energies, JointForce, NonlinearElement, OutputMap, SymMatrix, energies};
 use crate::kinds::{DeriveCx, OutputQuantity};
-use crate::spec::{CoordinateId, Model, Motion};
+use crate::spec::{CoordinateId, ForeAft, Model, Motion};
 use crate::symbolic::{Expr, Symbol};
 
 /// Every joint component's reaction on the joint's second body, over the independent
@@ -39,9 +53,22 @@ pub(crate) fn joint_forces(
     jac: &SymMatrix,
     nr: usize,
 ) -> Vec<JointForce> {
+    solve(model, kin, solution, jac, nr, false).0
+}
+
+/// [`joint_forces`], with every row solved together if `every_row` (the general path, which
+/// the tests hold the momentum shortcut to); also whether the momentum row was dropped.
+fn solve(
+    model: &Model,
+    kin: &Kinematics,
+    solution: &Solution,
+    jac: &SymMatrix,
+    nr: usize,
+    every_row: bool,
+) -> (Vec<JointForce>, bool) {
     let rows = &solution.rows;
     if rows.iter().all(|r| r.joint.is_none()) {
-        return Vec::new();
+        return (Vec::new(), false);
     }
     let nf = kin.full().len();
     let n = jac.cols;
@@ -81,6 +108,23 @@ pub(crate) fn joint_forces(
             })
             .collect()
     };
+    // The rows whose multipliers are solved for (module documentation).
+    let active = if every_row {
+        (0..rows.len()).collect()
+    } else {
+        multiplier_rows(
+            model,
+            kin,
+            rows,
+            &kinetic,
+            &potential,
+            &dissipation,
+            &full_elements,
+            &times_j,
+        )
+    };
+    let dropped = active.len() < rows.len();
+    let rows: Vec<&SolvedRow> = active.iter().map(|&r| &rows[r]).collect();
     // The residual's rows at the pivots, as the parts of an output map (signs of R_f).
     struct Residual {
         acceleration: Vec<Expr>,
@@ -112,7 +156,7 @@ pub(crate) fn joint_forces(
         .map(|r| (0..k).map(|c| rows[c].lin.0[rows[r].pivot].clone()).collect())
         .collect();
     let Some(binv) = invert(b) else {
-        return Vec::new();
+        return (Vec::new(), dropped);
     };
     let mut out = Vec::new();
     for (c, row) in rows.iter().enumerate() {
@@ -158,7 +202,73 @@ pub(crate) fn joint_forces(
             corrections,
         });
     }
-    out
+    (out, dropped)
+}
+
+/// The indices of the rows whose multipliers are solved for: the joint rows alone when the
+/// momentum row's multiplier vanishes identically (module documentation), every row otherwise.
+#[allow(clippy::too_many_arguments)]
+fn multiplier_rows(
+    model: &Model,
+    kin: &Kinematics,
+    rows: &[SolvedRow],
+    kinetic: &QuadraticForm,
+    potential: &QuadraticForm,
+    dissipation: &QuadraticForm,
+    elements: &[NonlinearElement],
+    times_j: &dyn Fn(&SymMatrix) -> Vec<Expr>,
+) -> Vec<usize> {
+    let all: Vec<usize> = (0..rows.len()).collect();
+    let free_rows: Vec<usize> = all.iter().copied().filter(|&r| rows[r].joint.is_none()).collect();
+    if model.fore_aft != ForeAft::Momentum || free_rows.len() != 1 {
+        return all;
+    }
+    let m = free_rows[0];
+    let full = kin.full();
+    let nf = full.len();
+    // c: every body's fore-aft coordinate moved by one.
+    let translation: Vec<usize> = (0..nf)
+        .filter(|&u| matches!(full[u], CoordinateId::Body(_, Motion::ForeAft)))
+        .collect();
+    let along = |coefficients: &[Expr]| Expr::sum(translation.iter().map(|&u| &coefficients[u]));
+    let blind = rows
+        .iter()
+        .enumerate()
+        .all(|(r, row)| r == m || along(&row.lin.0).is_zero());
+    if !blind || along(&rows[m].lin.0).is_zero() {
+        return all;
+    }
+    // cᵀ R_f, part by part: the sum of the translated coordinates' rows, times J where the
+    // part is over the coordinates.
+    let summed = |form: &QuadraticForm, cols: std::ops::Range<usize>| -> SymMatrix {
+        let parts: Vec<SymMatrix> = translation
+            .iter()
+            .map(|&u| form.hessian(u..u + 1, cols.clone(), 1))
+            .collect();
+        let width = cols.len();
+        SymMatrix {
+            rows: 1,
+            cols: width,
+            entries: (0..width)
+                .map(|j| Expr::sum(parts.iter().map(|p| p.get(0, j))))
+                .collect(),
+        }
+    };
+    let nr = potential.len - nf;
+    let vanishes = |entries: &[Expr]| entries.iter().all(Expr::is_zero);
+    let momentum_free = [kinetic, dissipation, potential]
+        .iter()
+        .all(|form| vanishes(&times_j(&summed(form, 0..nf))))
+        && [dissipation, potential]
+            .iter()
+            .all(|form| vanishes(&summed(form, nf..nf + nr).entries))
+        && elements.iter().all(|e| along(&e.force).is_zero());
+    // Gravity has no fore-aft component.
+    if momentum_free {
+        all.into_iter().filter(|&r| r != m).collect()
+    } else {
+        all
+    }
 }
 
 /// The exact inverse of a small square matrix by Gauss–Jordan (pivoting on the first entry
@@ -194,4 +304,124 @@ fn invert(mut a: Vec<Vec<Expr>>) -> Option<Vec<Vec<Expr>>> {
         }
     }
     Some(inv)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bench_models::{chain_yaml, road_train_yaml};
+    use crate::spec::{load, load_file};
+
+    fn reduced(m: &Model) -> (Kinematics<'_>, Solution, SymMatrix, usize) {
+        let kin = Kinematics::new(m);
+        let solution = super::super::constraints::solve(m, &kin, &mut Vec::new()).expect("solves");
+        let jac = super::super::jacobian(m, &kin, &solution);
+        (kin, solution, jac, m.wheels().len())
+    }
+
+    /// The joint rows alone give the same reactions, as rational functions (canonical forms
+    /// compared structurally), as every row solved together, on every bundled and test model
+    /// and on chains and road trains under `momentum` and `locked`; the momentum row is
+    /// dropped on every momentum model with joints (the shortcut is taken, not the fallback)
+    /// and never otherwise.
+    #[test]
+    fn dropping_the_momentum_row_keeps_every_reaction() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let mut models: Vec<(String, Model)> = Vec::new();
+        for dir in ["models", "tests/models"] {
+            for e in std::fs::read_dir(root.join(dir)).expect("the folder") {
+                let p = e.expect("an entry").path();
+                if p.extension().is_some_and(|x| x == "yaml") {
+                    models.push((p.display().to_string(), load_file(&p).expect("loads")));
+                }
+            }
+        }
+        for fore_aft in ["momentum", "locked"] {
+            for k in 2..=4 {
+                models.push((
+                    format!("chain {k} {fore_aft}"),
+                    load(&chain_yaml(k, fore_aft), "chain.yaml").expect("loads"),
+                ));
+            }
+            models.push((
+                format!("road train 2 {fore_aft}"),
+                load(&road_train_yaml(2, fore_aft), "train.yaml").expect("loads"),
+            ));
+        }
+        let mut shortcuts = 0;
+        for (name, m) in &models {
+            let (kin, solution, jac, nr) = reduced(m);
+            let (fast, dropped) = solve(m, &kin, &solution, &jac, nr, false);
+            let (general, all) = solve(m, &kin, &solution, &jac, nr, true);
+            assert!(!all, "{name}");
+            let expected = m.fore_aft == ForeAft::Momentum
+                && !m.joints.is_empty()
+                && m.bodies.iter().any(|b| b.has(Motion::ForeAft));
+            assert_eq!(dropped, expected, "{name}: the momentum row dropped");
+            shortcuts += usize::from(dropped);
+            assert_eq!(fast.len(), general.len(), "{name}");
+            for (f, g) in fast.iter().zip(&general) {
+                let what = format!("{name}: {}", f.dynamic.name);
+                assert_eq!(f.dynamic.name, g.dynamic.name, "{what}");
+                for (a, b) in [
+                    (&f.dynamic.acceleration, &g.dynamic.acceleration),
+                    (&f.dynamic.velocity, &g.dynamic.velocity),
+                    (&f.dynamic.displacement, &g.dynamic.displacement),
+                    (&f.dynamic.road, &g.dynamic.road),
+                    (&f.dynamic.road_rate, &g.dynamic.road_rate),
+                    (&f.corrections, &g.corrections),
+                ] {
+                    assert_eq!(a, b, "{what}");
+                }
+                assert_eq!(f.gravity, g.gravity, "{what}");
+            }
+        }
+        assert!(shortcuts >= 5, "momentum models with joints: {shortcuts}");
+    }
+
+    /// The check can fail: a fore-aft spring to the ground (which no element kind builds
+    /// today) makes the momentum row's multiplier non-zero, and every row is kept.
+    #[test]
+    fn a_fore_aft_force_against_the_ground_keeps_the_momentum_row() {
+        let m = load(&chain_yaml(2, "momentum"), "chain.yaml").expect("loads");
+        let (kin, solution, jac, nr) = reduced(&m);
+        let nf = kin.full().len();
+        let identity = |l: &Lin| -> Vec<Expr> { l.0.clone() };
+        let full = DeriveCx {
+            model: &m,
+            kin: &kin,
+            reduce: &identity,
+            n: nf,
+            joint_forces: &[],
+        };
+        let Energies {
+            kinetic,
+            mut potential,
+            dissipation,
+        } = energies(&full, nr);
+        let times_j = |row: &SymMatrix| -> Vec<Expr> {
+            (0..jac.cols)
+                .map(|c| {
+                    Expr::sum(
+                        (0..nf)
+                            .map(|i| row.get(0, i) * jac.get(i, c))
+                            .collect::<Vec<_>>()
+                            .iter(),
+                    )
+                })
+                .collect()
+        };
+        let rows = &solution.rows;
+        let kept = |potential: &QuadraticForm| {
+            multiplier_rows(&m, &kin, rows, &kinetic, potential, &dissipation, &[], &times_j).len()
+        };
+        assert_eq!(kept(&potential), rows.len() - 1);
+        let x = kin
+            .full()
+            .iter()
+            .position(|id| matches!(id, CoordinateId::Body(_, Motion::ForeAft)))
+            .unwrap();
+        potential.add(&Expr::var("k_x"), [(x, Expr::one())]);
+        assert_eq!(kept(&potential), rows.len());
+    }
 }
