@@ -137,9 +137,9 @@ fn a_huge_power_is_refused_with_its_location() {
     assert!(started.elapsed() < Duration::from_secs(30));
 }
 
-/// A road so rough that the response would overflow is refused at the road, naming the flag
-/// and the roughness bound, not answered with `inf` (or a finite 1e75 m/s²); ISO 8608's
-/// roughest class still runs.
+/// A road so rough that the response would overflow (or so smooth that it underflows) is
+/// refused at the road, naming the flag and the roughness bound, not answered with `inf` (or
+/// a finite 1e75 m/s²); ISO 8608's roughest class still runs.
 #[test]
 fn a_road_rougher_than_any_road_is_refused_at_the_road() {
     for road in [
@@ -151,6 +151,15 @@ fn a_road_rougher_than_any_road_is_refused_at_the_road() {
         let err = fails(&["response", QUARTER, "--road", road, "--speed", "60"]);
         assert!(
             err.contains(&format!("--road {road}")) && err.contains("exceeds 10 m"),
+            "{road}: {err}"
+        );
+    }
+    // And smoother than any road: a Gd(n0) of 4e-324 gave responses of 1e-162 and `NaN %`
+    // in a study's report (long fuzz run seed 11, case 1915).
+    for road in ["gd0=4e-324", "gd0=1e-30,w=2"] {
+        let err = fails(&["response", QUARTER, "--road", road, "--speed", "60"]);
+        assert!(
+            err.contains(&format!("--road {road}")) && err.contains("is below 1e-9 m"),
             "{road}: {err}"
         );
     }
@@ -189,6 +198,74 @@ fn a_study_road_rougher_than_any_road_is_refused_at_its_key() {
     assert_eq!(d["path"], "roads.herringbone.road", "{json}");
     assert!(d["message"].as_str().unwrap().contains("exceeds 10 m"), "{json}");
     assert!(!out_dir.join("sweep.csv").exists());
+}
+
+/// A lever arm of 9.2e18 m makes the momentum formulation's closed-form M cancel into a
+/// matrix that is not positive definite in double precision: `check` passed it and `modes`
+/// failed with no location (long fuzz run seed 11, case 11508). Now both refuse it at the
+/// parameter.
+#[test]
+fn a_mass_matrix_that_cancels_in_double_precision_is_refused_at_the_parameter() {
+    let dir = scratch("cancel");
+    let m = mutated(
+        &dir,
+        "cancel.yaml",
+        "models/tractor_suspended_cab.yaml",
+        &[(
+            "cab_mount_z: {value: 0.3,",
+            "cab_mount_z: {value: -9223372036854775809,",
+        )],
+    );
+    for command in ["check", "modes"] {
+        let err = fails(&[command, &m]);
+        assert!(
+            err.contains("not positive definite in double precision")
+                && err.contains("cancel.yaml:")
+                && err.contains("parameters.cab_mount_z"),
+            "{command}: {err}"
+        );
+    }
+}
+
+/// `simulate`'s errors about the record name the flag that causes them, with the value in a
+/// few characters (long fuzz run seed 11: a speed of 4e-324 km/h, 0 m/s after the division,
+/// was "the speed (m/s) … got 0"; a speed of 1e-300 km/h printed the sample spacing in 300
+/// digits naming no flag; a lead-in of 1.8e19 s named --duration and --rate only).
+#[test]
+fn simulate_errors_about_the_record_name_their_flag() {
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "simulate",
+            QUARTER,
+            "--road",
+            "iso8608:C",
+            "--duration",
+            "0.5",
+            "--rate",
+            "500",
+        ];
+        args.extend_from_slice(extra);
+        fails(&args)
+    };
+    for (extra, start) in [
+        (&["--speed", "4e-324"][..], "error: --speed 5e-324: "),
+        (
+            &["--speed", "1e-300"][..],
+            "error: --speed 1e-300 (at --rate 500): ",
+        ),
+        (
+            &["--speed", "60", "--lead-in", "18446744073709551616"][..],
+            "error: --lead-in 1.8446744073709552e19: ",
+        ),
+    ] {
+        let err = run(extra);
+        let first = err.lines().find(|l| l.starts_with("error: ")).unwrap_or("");
+        assert!(first.starts_with(start), "{extra:?}: {err}");
+        assert!(
+            !first.contains("0000000000"),
+            "{extra:?}: a number in hundreds of digits: {err}"
+        );
+    }
 }
 
 /// `optimize --confirm-rate` too low for the weighting fails at once, not after the

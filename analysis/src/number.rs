@@ -126,8 +126,32 @@ impl Formatter {
     }
 }
 
+/// A value a user gave, echoed in a message: the shortest digits that read back as it, plain
+/// for moderate magnitudes (`60`, `0.5`) and with an exponent otherwise (`5e-324`,
+/// `1.8446744073709552e19`) — never hundreds of zeros.
+pub fn echo(x: f64) -> String {
+    let mut b = ryu::Buffer::new();
+    let t = b.format(x);
+    t.strip_suffix(".0").unwrap_or(t).to_string()
+}
+
 #[cfg(test)]
 mod tests {
+
+    /// Echoed values read back exactly and stay short at both ends of the range.
+    #[test]
+    fn echo_is_short_and_exact() {
+        for (x, t) in [(60.0, "60"), (0.5, "0.5"), (5e-324, "5e-324"), (-1e300, "-1e300")] {
+            assert_eq!(echo(x), t);
+        }
+        for x in [18446744073709551616.0, 2.2e-308, 1.0 / 3.0, f64::MAX] {
+            let t = echo(x);
+            assert!(t.len() <= 24, "{t}");
+            assert_eq!(t.parse::<f64>().unwrap(), x);
+        }
+        assert_eq!(echo(f64::NAN), "NaN");
+    }
+
     use super::*;
 
     /// Both layouts against the standard library on special values, boundaries and 300 000

@@ -90,7 +90,11 @@ pub enum ResponseError {
 impl fmt::Display for ResponseError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            ResponseError::Speed(v) => write!(f, "speed must be a positive finite number of km/h, got {v}"),
+            ResponseError::Speed(v) => write!(
+                f,
+                "speed must be a positive finite number of km/h (above 0 once in m/s), got {}",
+                crate::number::echo(*v)
+            ),
             ResponseError::Band(m) => f.write_str(m),
             ResponseError::Points(n) => write!(
                 f,
@@ -114,7 +118,8 @@ impl std::error::Error for ResponseError {}
 
 /// Converts a speed in km/h to m/s, refusing a value that is not positive and finite.
 pub fn speed_mps(kmh: f64) -> Result<f64, ResponseError> {
-    if kmh > 0.0 && kmh.is_finite() {
+    // Also refused: a speed so small that it is 0 m/s in double precision (4e-324 km/h).
+    if kmh > 0.0 && kmh.is_finite() && kmh / 3.6 > 0.0 {
         Ok(kmh / 3.6)
     } else {
         Err(ResponseError::Speed(kmh))

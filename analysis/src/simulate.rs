@@ -95,6 +95,16 @@ pub enum SimulateError {
     },
     /// The road or a contact station is invalid.
     Road(String),
+    /// The road's lowest spatial frequency needs a transform longer than the memory cap at
+    /// this sample spacing (speed / rate).
+    GridTooFine {
+        /// Lowest spatial frequency, cycle/m.
+        n_min: f64,
+        /// Transform length needed, samples.
+        required: f64,
+        /// Sample spacing, m.
+        spacing_m: f64,
+    },
     /// At this speed the road's band reaches above the sampling's Nyquist frequency: the
     /// sampled input aliases and the stepping cannot resolve it.
     Aliased {
@@ -127,16 +137,31 @@ impl fmt::Display for SimulateError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             SimulateError::NotPositive { what, value } => {
-                write!(f, "{what} must be a positive finite number, got {value}")
+                write!(
+                    f,
+                    "{what} must be a positive finite number, got {}",
+                    crate::number::echo(*value)
+                )
             }
             SimulateError::Rate(m) => f.write_str(m),
             SimulateError::TooLong { samples } => write!(
                 f,
-                "the simulation would have {samples:.0} samples (lead-in and record), more than \
+                "the simulation would have {samples:.4e} samples (lead-in and record), more than \
                  its memory cap of {MAX_VALUES:.0e} values (1.6 GB) holds; use a shorter \
                  --duration or a lower --rate"
             ),
             SimulateError::Road(m) => f.write_str(m),
+            SimulateError::GridTooFine {
+                n_min,
+                required,
+                spacing_m,
+            } => write!(
+                f,
+                "the road's lowest spatial frequency nmin = {n_min} cycle/m needs a transform of \
+                 at least {required:.4e} samples at {spacing_m:.4e} m spacing (speed / rate), \
+                 more than the memory cap of {MAX_VALUES:.0e} values holds; raise nmin, the \
+                 speed or lower --rate"
+            ),
             SimulateError::Aliased {
                 speed_mps,
                 road_hz,
@@ -566,12 +591,11 @@ fn road_grid(
         .max(MIN_HARMONICS as f64 / ((road.n_max - road.n_min) * dx))
         .ceil();
     let len = if required > longest as f64 {
-        return Err(SimulateError::Road(format!(
-            "the road's lowest spatial frequency nmin = {} cycle/m needs a transform of at \
-             least {required:.0} samples at {dx} m spacing, more than the memory cap of \
-             {MAX_VALUES:.0e} values holds; raise nmin, the speed or lower --rate",
-            road.n_min
-        )));
+        return Err(SimulateError::GridTooFine {
+            n_min: road.n_min,
+            required,
+            spacing_m: dx,
+        });
     } else if wanted.max(required) > longest as f64 {
         longest
     } else {

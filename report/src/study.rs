@@ -991,15 +991,20 @@ fn time_domain_markdown(s: &mut String, study: &Study, td: &TimeDomainResults) {
             for (si, &speed) in study.speeds_kmh.iter().enumerate() {
                 let c = td.case(ri, li, si);
                 let (a, b) = (c.linear[oi], c.nonlinear[oi]);
+                // No relative change of a zero linear response: a dash, not `NaN %`.
+                let change = if a != 0.0 && a.is_finite() && b.is_finite() {
+                    format!("{:+.2} %", 100.0 * (b / a - 1.0))
+                } else {
+                    "—".to_string()
+                };
                 let _ = write!(
                     s,
-                    "| {} | {} | {} | {} | {} | {:+.2} % |",
+                    "| {} | {} | {} | {} | {} | {change} |",
                     road.name,
                     load.name,
                     speed,
                     sig(a),
                     sig(b),
-                    100.0 * (b / a - 1.0)
                 );
                 for e in &c.elements {
                     let _ = write!(s, " {:.1} % |", 100.0 * e.fraction);

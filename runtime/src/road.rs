@@ -257,7 +257,19 @@ pub enum RoadError {
         /// `√∫ Gd(n) dn` over the band, m (infinite or NaN when the integral overflows).
         rms: f64,
     },
+    /// A spectrum whose r.m.s. elevation over its band is below [`MIN_RMS_ELEVATION`]: a slip
+    /// in an exponent (`gd0=4e-324`), whose responses underflow to zero and whose shares and
+    /// ratios are then 0/0.
+    TooSmooth {
+        /// `√∫ Gd(n) dn` over the band, m.
+        rms: f64,
+    },
 }
+
+/// The smallest r.m.s. road elevation over a spectrum's band that a road is accepted with, m:
+/// a nanometre, six orders of magnitude below ISO 8608 class A's (about 4 mm over the default
+/// band). A perfectly smooth road is no road input at all; ask for zero response directly.
+pub const MIN_RMS_ELEVATION: f64 = 1e-9;
 
 /// The largest r.m.s. road elevation over a spectrum's band that a road is accepted with, m:
 /// twenty times ISO 8608's roughest class (H, `Gd(n0) = 262 144e-6 m³`, `w = 2`, about
@@ -299,6 +311,12 @@ impl fmt::Display for RoadError {
                 "the spectrum's r.m.s. elevation over its band, √∫Gd dn = {rms:.4e} m, exceeds \
                  {MAX_RMS_ELEVATION} m: no road is that rough (ISO 8608 class H is about \
                  0.5 m); check gd0 (m³), the waviness w and nmin"
+            ),
+            RoadError::TooSmooth { rms } => write!(
+                f,
+                "the spectrum's r.m.s. elevation over its band, √∫Gd dn = {rms:.4e} m, is below \
+                 {MIN_RMS_ELEVATION:e} m: smoother than any road (ISO 8608 class A is about \
+                 4 mm), its responses would underflow; check gd0 (m³), the waviness w and the band"
             ),
         }
     }
@@ -364,7 +382,7 @@ impl RoadProfile {
     }
 
     /// Checks every field is positive and finite, the band is not empty and the r.m.s.
-    /// elevation over the band is at most [`MAX_RMS_ELEVATION`].
+    /// elevation over the band lies between [`MIN_RMS_ELEVATION`] and [`MAX_RMS_ELEVATION`].
     pub fn validate(&self) -> Result<(), RoadError> {
         positive("gd0", self.gd_n0)?;
         positive("n0", self.n0)?;
@@ -381,6 +399,9 @@ impl RoadProfile {
         // NaN (an overflowing integral) is refused too.
         if rms.is_nan() || rms > MAX_RMS_ELEVATION {
             return Err(RoadError::TooRough { rms });
+        }
+        if rms < MIN_RMS_ELEVATION {
+            return Err(RoadError::TooSmooth { rms });
         }
         Ok(())
     }
@@ -1726,7 +1747,7 @@ mod tests {
         assert!(worst < 1e-12, "worst deviation {worst}");
     }
 
-    /// The roughness bound against the closed form for w = 2, `σ² = G0 n0² (1/n_min − 1/n_max)`:
+    /// The roughness bounds against the closed form for w = 2, `σ² = G0 n0² (1/n_min − 1/n_max)`:
     /// ISO 8608 class H passes with σ ≈ 0.487 m; a spectrum whose σ is just above the bound,
     /// one whose integral overflows (`gd0 = 1e300`) and one that is NaN (`w = 1e3`) are refused.
     #[test]
@@ -1748,6 +1769,20 @@ mod tests {
         ] {
             assert!(matches!(p.validate(), Err(RoadError::TooRough { .. })), "{p:?}");
         }
+        // And the lower bound on class A (σ ≈ 3.8 mm), the same way.
+        let a = RoadProfile::iso8608(RoadClass::A);
+        let sigma_a = (a.gd_n0 * a.n0 * a.n0 * (1.0 / a.n_min - 1.0 / a.n_max)).sqrt();
+        assert!((sigma_a - 3.8e-3).abs() < 1e-4, "{sigma_a}");
+        for (factor, ok) in [(1.001, true), (0.999, false)] {
+            let g = a.gd_n0 * (factor * MIN_RMS_ELEVATION / sigma_a).powi(2);
+            assert_eq!(
+                RoadProfile { gd_n0: g, ..a }.validate().is_ok(),
+                ok,
+                "factor {factor}"
+            );
+        }
+        let denormal = RoadProfile { gd_n0: 4e-324, ..a };
+        assert!(matches!(denormal.validate(), Err(RoadError::TooSmooth { .. })));
     }
 
     /// The waviness-2 fast path against the general power law.

@@ -75,7 +75,8 @@ fn parse_road(text: &str) -> Result<RoadProfile, Reported> {
 }
 
 fn parse_speed(kmh: f64) -> Result<f64, Reported> {
-    response::speed_mps(kmh).map_err(|e| fail(format!("--speed: {e}")))
+    response::speed_mps(kmh)
+        .map_err(|e| fail(format!("--speed {}: {e}", ridegen_analysis::number::echo(kmh))))
 }
 
 /// The outputs to evaluate with their weightings (defaults, then `--weighting` overrides).
@@ -336,6 +337,28 @@ pub fn simulate(
             }
             causes.push(format!("road {}, --speed {}", road.road, road.speed));
             fail(format!("{e} ({})", causes.join("; ")))
+        }
+        // The record's length: named by the longer of its two parts.
+        e @ simulate::SimulateError::TooLong { .. } => {
+            let echo = ridegen_analysis::number::echo;
+            if lead_in > duration {
+                fail(format!("--lead-in {}: {e}", echo(lead_in)))
+            } else {
+                fail(format!(
+                    "--duration {} (at --rate {}): {e}",
+                    echo(duration),
+                    echo(rate)
+                ))
+            }
+        }
+        // The road grid's spacing is speed / rate.
+        e @ simulate::SimulateError::GridTooFine { .. } => {
+            let echo = ridegen_analysis::number::echo;
+            fail(format!(
+                "--speed {} (at --rate {}): {e}",
+                echo(road.speed),
+                echo(rate)
+            ))
         }
         e => fail(e),
     })?;

@@ -686,6 +686,36 @@ fn check_values(d: &Derivation, params: &ParameterSet, origin: Origin, diags: &m
     if failed || laws_failed {
         return;
     }
+    // M as every analysis evaluates it (its closed-form entries, not the energy terms the
+    // conditioning check below sums): values of extreme magnitude can cancel it into a matrix
+    // that is not positive definite in double precision, which `modes` and the solvers' Cholesky
+    // factorisations then refuse.
+    if let Ok(values) = d.mass.eval(params) {
+        let n = d.coordinates.len();
+        if let Some(&(q, retained)) = degenerate_pivots(values, n).first() {
+            let names: Vec<String> = (0..n)
+                .flat_map(|j| d.mass.get(q, j).symbols())
+                .map(|s| s.name().to_string())
+                .collect::<std::collections::BTreeSet<_>>()
+                .into_iter()
+                .collect();
+            diags.push(parameter_diagnostic(
+                &d.model,
+                params,
+                origin,
+                &names,
+                format!(
+                    "the mass matrix M at these values is not positive definite in double \
+                     precision: at coordinate '{}' its pivot keeps {} of its diagonal entry \
+                     (the values' products cancel)",
+                    d.coordinates[q].name,
+                    short(retained)
+                ),
+                "the values are too far apart for double precision; check the values and units of the parameters named",
+            ));
+            return;
+        }
+    }
     match d.degeneracies(params, &CONDITIONING_HZ) {
         Err(e) => diags.push(parameter_diagnostic(
             &d.model,

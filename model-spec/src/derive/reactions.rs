@@ -96,18 +96,8 @@ fn solve(
         }
     };
     // Row d of a full matrix times J: coefficients over the independent coordinates.
-    let times_j = |m: &SymMatrix| -> Vec<Expr> {
-        (0..n)
-            .map(|c| {
-                Expr::sum(
-                    (0..nf)
-                        .map(|i| m.get(0, i) * jac.get(i, c))
-                        .collect::<Vec<_>>()
-                        .iter(),
-                )
-            })
-            .collect()
-    };
+    let sparse_j = SparseRows::of(jac);
+    let times_j = |m: &SymMatrix| -> Vec<Expr> { sparse_j.left_multiply(&m.entries) };
     // The rows whose multipliers are solved for (module documentation).
     let active = if every_row {
         (0..rows.len()).collect()
@@ -165,15 +155,18 @@ fn solve(
         };
         // Force on the second body: −λ_c = −Σ_r B⁻¹[c][r] R_r.
         let combine = |part: &dyn Fn(&Residual) -> &Vec<Expr>, len: usize| -> Vec<Expr> {
-            (0..len)
-                .map(|i| {
-                    let terms: Vec<Expr> = (0..k)
-                        .filter(|&r| !binv[c][r].is_zero())
-                        .map(|r| &binv[c][r] * &part(&residuals[r])[i])
-                        .collect();
-                    Expr::sum(terms.iter()).neg()
-                })
-                .collect()
+            // Σ_r over the non-zero products only: B⁻¹ and the residuals are sparse.
+            let mut terms: Vec<Vec<Expr>> = vec![Vec::new(); len];
+            for (r, w) in binv[c].iter().enumerate().filter(|(_, w)| !w.is_zero()) {
+                for (i, v) in part(&residuals[r])
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, v)| !v.is_zero())
+                {
+                    terms[i].push(w * v);
+                }
+            }
+            terms.iter().map(|t| Expr::sum(t).neg()).collect()
         };
         let name = format!("{}.{}", model.joints[joint].name, component.name());
         let mut dynamic = OutputMap::zero(&name, OutputQuantity::JointForce, n, nr);
@@ -268,6 +261,39 @@ fn multiplier_rows(
         all.into_iter().filter(|&r| r != m).collect()
     } else {
         all
+    }
+}
+
+/// A matrix's non-zero entries by row: `(column, entry)`.
+struct SparseRows {
+    rows: Vec<Vec<(usize, Expr)>>,
+    cols: usize,
+}
+
+impl SparseRows {
+    fn of(m: &SymMatrix) -> SparseRows {
+        SparseRows {
+            rows: (0..m.rows)
+                .map(|i| {
+                    (0..m.cols)
+                        .filter(|&j| !m.get(i, j).is_zero())
+                        .map(|j| (j, m.get(i, j).clone()))
+                        .collect()
+                })
+                .collect(),
+            cols: m.cols,
+        }
+    }
+
+    /// The row vector `v · M`, each entry summed once over its non-zero products.
+    fn left_multiply(&self, v: &[Expr]) -> Vec<Expr> {
+        let mut terms: Vec<Vec<Expr>> = vec![Vec::new(); self.cols];
+        for (vi, row) in v.iter().zip(&self.rows).filter(|(vi, _)| !vi.is_zero()) {
+            for (j, e) in row {
+                terms[*j].push(vi * e);
+            }
+        }
+        terms.iter().map(Expr::sum).collect()
     }
 }
 
@@ -399,18 +425,8 @@ mod tests {
             mut potential,
             dissipation,
         } = energies(&full, nr);
-        let times_j = |row: &SymMatrix| -> Vec<Expr> {
-            (0..jac.cols)
-                .map(|c| {
-                    Expr::sum(
-                        (0..nf)
-                            .map(|i| row.get(0, i) * jac.get(i, c))
-                            .collect::<Vec<_>>()
-                            .iter(),
-                    )
-                })
-                .collect()
-        };
+        let sparse_j = SparseRows::of(&jac);
+        let times_j = |row: &SymMatrix| -> Vec<Expr> { sparse_j.left_multiply(&row.entries) };
         let rows = &solution.rows;
         let kept = |potential: &QuadraticForm| {
             multiplier_rows(&m, &kin, rows, &kinetic, potential, &dissipation, &[], &times_j).len()
