@@ -185,7 +185,8 @@ impl Tracks {
             Ok(())
         } else {
             Err(format!(
-                "the track width must be a positive finite number of metres, got {width_m}"
+                "the track width must be a positive finite number of metres, got {}",
+                crate::number::echo(width_m)
             ))
         }
     }

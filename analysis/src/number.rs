@@ -126,13 +126,10 @@ impl Formatter {
     }
 }
 
-/// A value a user gave, echoed in a message: the shortest digits that read back as it, plain
-/// for moderate magnitudes (`60`, `0.5`) and with an exponent otherwise (`5e-324`,
-/// `1.8446744073709552e19`) — never hundreds of zeros.
+/// A value a user gave, echoed in a message ([`ridegen_runtime::float::Echo`]: plain for
+/// moderate magnitudes, with an exponent at the extremes — never hundreds of zeros).
 pub fn echo(x: f64) -> String {
-    let mut b = ryu::Buffer::new();
-    let t = b.format(x);
-    t.strip_suffix(".0").unwrap_or(t).to_string()
+    ridegen_runtime::float::Echo(x).to_string()
 }
 
 #[cfg(test)]

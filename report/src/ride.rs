@@ -320,9 +320,13 @@ pub fn simulate_text(
     out: Option<&Path>,
 ) -> String {
     let (speed, road) = road.unwrap_or((0.0, ""));
+    let echo = ridegen_analysis::number::echo;
     let mut s = format!(
-        "model: {} — {duration} s at {rate} Hz, {speed} km/h on {road}, seed {seed} ({} harmonics{})\n",
+        "model: {} — {} s at {} Hz, {} km/h on {road}, seed {seed} ({} harmonics{})\n",
         d.model.name,
+        echo(duration),
+        echo(rate),
+        echo(speed),
         sim.harmonics,
         if sim.repeats {
             "; the realisation repeats within the record"

@@ -288,7 +288,11 @@ impl fmt::Display for RoadError {
                     "speed" => " m/s",
                     _ => "",
                 };
-                write!(f, "{quantity} must be positive and finite, got {value}{unit}")
+                write!(
+                    f,
+                    "{quantity} must be positive and finite, got {}{unit}",
+                    crate::float::Echo(value)
+                )
             }
             RoadError::EmptyBand { n_min, n_max } => write!(
                 f,

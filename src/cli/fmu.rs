@@ -98,7 +98,8 @@ pub fn fmu_command(
     for (flag, value) in [("--step", experiment.step), ("--stop-time", experiment.stop_time)] {
         if !(value > 0.0 && value.is_finite()) {
             return Err(fail(format!(
-                "{flag}: must be a positive finite number of seconds, got {value}"
+                "{flag}: must be a positive finite number of seconds, got {}",
+                ridegen_analysis::number::echo(value)
             )));
         }
     }

@@ -267,12 +267,14 @@ pub fn simulate(
     // The flags first, by name (the library's words do not know them).
     if !(duration > 0.0 && duration.is_finite()) {
         return Err(fail(format!(
-            "--duration: must be a positive finite number of seconds, got {duration}"
+            "--duration: must be a positive finite number of seconds, got {}",
+            ridegen_analysis::number::echo(duration)
         )));
     }
     if !(lead_in >= 0.0 && lead_in.is_finite()) {
         return Err(fail(format!(
-            "--lead-in: must be a non-negative finite number of seconds, got {lead_in}"
+            "--lead-in: must be a non-negative finite number of seconds, got {}",
+            ridegen_analysis::number::echo(lead_in)
         )));
     }
     let at = prepare(args)?;

@@ -347,7 +347,8 @@ pub fn optimize_command(
     let seed = seed.or(td.map(|t| t.seed)).unwrap_or(1);
     if !(confirm_seconds >= 0.0 && confirm_seconds.is_finite()) {
         return Err(fail(format!(
-            "--confirm-seconds must be 0 or positive, got {confirm_seconds}"
+            "--confirm-seconds must be 0 or positive, got {}",
+            ridegen_analysis::number::echo(confirm_seconds)
         )));
     }
     // Everything the time-domain check will need is validated before the optimisation runs.
@@ -435,7 +436,8 @@ pub fn sensitivity_command(args: &VariationArgs, step: f64) -> Result<(), Report
     // Below about 1e-8 the central difference is lost in f64 round-off (every difference is 0).
     if !(1e-8..0.1).contains(&step) {
         return Err(fail(format!(
-            "--step is a relative step in ln p from 1e-8 (round-off) to 0.1, got {step}"
+            "--step is a relative step in ln p from 1e-8 (round-off) to 0.1, got {}",
+            ridegen_analysis::number::echo(step)
         )));
     }
     let params = sensitivity::parameters(&v);
