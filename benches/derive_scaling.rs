@@ -1,15 +1,20 @@
-//! How the exact derivation grows with the vehicle (issue "Fast at every size"): the road-train
-//! family of `ridegen_model_spec::bench_models::chain_yaml` — `k` pinned bodies in a row, each
-//! with bounce, pitch and fore-aft motion on two axles, N = 3k + 1 coordinates — loaded and
-//! derived under `fore_aft: momentum` (the default), `locked` and `free` (the lead body's
-//! fore-aft coordinate kept: one more coordinate, N = 3k + 2), reporting per size the wall
+//! How the exact derivation grows with the vehicle (issue "Fast at every size"), on two
+//! generated families of `ridegen_model_spec::bench_models`:
+//!
+//! - `road_train_yaml(t)` (the default, the family the issue timed): a tractor pulling `t`
+//!   trailers, three axles per unit, N = 4t + 5 coordinates (t = 12: 53 DOF, 24: 101, 48: 197);
+//! - `chain_yaml(k)` (`--family chain`): `k` pinned bodies on two axles each, N = 3k + 1;
+//!
+//! each loaded and derived under `fore_aft: momentum` (the default), `locked` and `free` (the
+//! lead body's fore-aft coordinate kept: one more coordinate), reporting per size the wall
 //! time and the peak heap (a counting global allocator: the most bytes live at once during the
 //! load and derivation), and per formulation the growth exponents fitted by least squares to
 //! `log t` and `log peak` against `log N` over the sizes that took 10 ms or more.
 //!
 //! ```sh
-//! cargo bench --bench derive_scaling                  # k = 1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64
-//! cargo bench --bench derive_scaling -- --budget 20   # stop a formulation after a size over 20 s
+//! cargo bench --bench derive_scaling                   # t = 0, 1, 2, 3, 6, 9, 12, 16, 24, 32, 48
+//! cargo bench --bench derive_scaling -- --family chain # k = 1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64
+//! cargo bench --bench derive_scaling -- --budget 20    # stop a formulation after a size over 20 s
 //! ```
 //!
 //! Not a criterion bench: one derivation of a large chain takes seconds to minutes and its
@@ -21,7 +26,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
-use ridegen_model_spec::bench_models::chain_yaml;
+use ridegen_model_spec::bench_models::{chain_yaml, road_train_yaml};
 
 struct Peak;
 
@@ -70,16 +75,33 @@ fn main() {
         .and_then(|i| args.get(i + 1))
         .and_then(|v| v.parse::<f64>().ok())
         .unwrap_or(10.0);
-    let sizes = [1usize, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64];
-    println!("derive_scaling: load + derive of chain_yaml(k, fore_aft), budget {budget} s per size");
+    let chain = args
+        .iter()
+        .position(|a| a == "--family")
+        .and_then(|i| args.get(i + 1))
+        .is_some_and(|f| f == "chain");
+    let (family, sizes): (&str, &[usize]) = if chain {
+        ("chain_yaml(k", &[1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64])
+    } else {
+        ("road_train_yaml(t", &[0, 1, 2, 3, 6, 9, 12, 16, 24, 32, 48])
+    };
+    println!("derive_scaling: load + derive of {family}, fore_aft), budget {budget} s per size");
     println!(
         "{:>10} {:>4} {:>5} {:>12} {:>12}",
-        "fore_aft", "k", "N", "time [s]", "peak [MB]"
+        "fore_aft",
+        if chain { "k" } else { "t" },
+        "N",
+        "time [s]",
+        "peak [MB]"
     );
     for fore_aft in ["momentum", "locked", "free"] {
         let (mut times, mut peaks) = (Vec::new(), Vec::new());
-        for &k in &sizes {
-            let text = chain_yaml(k, fore_aft);
+        for &k in sizes {
+            let text = if chain {
+                chain_yaml(k, fore_aft)
+            } else {
+                road_train_yaml(k, fore_aft)
+            };
             PEAK.store(LIVE.load(Ordering::Relaxed), Ordering::Relaxed);
             let base = LIVE.load(Ordering::Relaxed);
             let start = Instant::now();
@@ -89,7 +111,8 @@ fn main() {
             let peak = (PEAK.load(Ordering::Relaxed) - base) as f64 / 1e6;
             let n = d.coordinates.len();
             let free = usize::from(fore_aft == "free");
-            assert_eq!(n, 3 * k + 1 + free, "the chain's coordinates");
+            let expected = if chain { 3 * k + 1 } else { 4 * k + 5 };
+            assert_eq!(n, expected + free, "the family's coordinates");
             drop(d);
             println!("{fore_aft:>10} {k:>4} {n:>5} {t:>12.4} {peak:>12.1}");
             if t >= 0.01 {

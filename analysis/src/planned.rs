@@ -39,7 +39,7 @@
 //! `factor`/`respond`'s bit for bit.
 //! [`Planned::scalar`] turns the lanes off (the reference, and the benchmarks' baseline).
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 use std::fmt;
 use std::sync::Arc;
 
@@ -150,7 +150,7 @@ pub fn rational_value(r: &Rational) -> f64 {
 
 impl<'a> Scope<'a> {
     fn new(b: &'a mut TapeBuilder, index: &'a HashMap<String, usize>, entries: &[Expr]) -> Scope<'a> {
-        let mut mono_uses: HashMap<Vec<(Symbol, u32)>, usize> = HashMap::new();
+        let mut mono_uses: HashMap<Vec<(Symbol, u32)>, usize> = HashMap::default();
         for e in entries.iter().filter(|e| !e.is_zero()) {
             let polys = std::iter::once(e.numerator()).chain(e.denominator_factors().iter().map(|(d, _)| d));
             for p in polys {
@@ -165,9 +165,9 @@ impl<'a> Scope<'a> {
             b,
             index,
             mono_uses,
-            monos: HashMap::new(),
-            dens: HashMap::new(),
-            entries: HashMap::new(),
+            monos: HashMap::default(),
+            dens: HashMap::default(),
+            entries: HashMap::default(),
         }
     }
 

@@ -702,6 +702,47 @@ fn main() {
     let mut counts: BTreeMap<Outcome, usize> = BTreeMap::new();
     let mut by_class: BTreeMap<(Class, Outcome), usize> = BTreeMap::new();
     let mut first_messages: BTreeMap<(Outcome, String), (usize, String)> = BTreeMap::new();
+    // The outcome table so far: written to `summary.txt` every 500 cases (a long run stopped
+    // early keeps its table) and at the end.
+    let summary_text = |cases: usize,
+                        counts: &BTreeMap<Outcome, usize>,
+                        by_class: &BTreeMap<(Class, Outcome), usize>,
+                        first_messages: &BTreeMap<(Outcome, String), (usize, String)>,
+                        done: bool| {
+        let mut summary = format!(
+            "ridegen-fuzz: seed {}, {} cases (from {}) in {:.0} s, binary {}{}\n",
+            o.seed,
+            cases,
+            o.from,
+            start.elapsed().as_secs_f64(),
+            o.bin.display(),
+            if done { "" } else { " (in progress)" }
+        );
+        // The outcome table: one row per outcome, a column per class and the total.
+        summary += &format!("  {:<12}", "outcome");
+        for class in &o.classes {
+            summary += &format!(" {:>10}", class.name());
+        }
+        summary += &format!(" {:>8}\n", "total");
+        for outcome in Outcome::ALL {
+            summary += &format!("  {:<12}", outcome.name());
+            for class in &o.classes {
+                summary += &format!(" {:>10}", by_class.get(&(*class, outcome)).copied().unwrap_or(0));
+            }
+            summary += &format!(
+                " {:>8}{}\n",
+                counts.get(&outcome).copied().unwrap_or(0),
+                if outcome.is_failure() { "  (failure)" } else { "" }
+            );
+        }
+        if !first_messages.is_empty() {
+            summary += "failures by message (count, first case, message):\n";
+            for ((outcome, message), (n, example)) in first_messages {
+                summary += &format!("  [{}] {n:>4}  {example}  {message}\n", outcome.name());
+            }
+        }
+        summary
+    };
     let mut case = o.from;
     while case - o.from < o.cases && o.seconds.is_none_or(|s| start.elapsed().as_secs_f64() < s) {
         // Each case has its own generator, so `--seed S` case N is reproducible alone.
@@ -819,40 +860,17 @@ fn main() {
                 .or_insert((1, format!("{}/{id}", outcome.name())));
         }
         case += 1;
+        if (case - o.from).is_multiple_of(500) {
+            let partial = summary_text(case - o.from, &counts, &by_class, &first_messages, false);
+            let tmp = o.out.join("summary.txt.part");
+            if fs::write(&tmp, partial).is_ok() {
+                let _ = fs::rename(&tmp, o.out.join("summary.txt"));
+            }
+        }
     }
     let _ = fs::remove_dir_all(&work);
     let _ = fs::remove_dir_all(&library_home);
-    let mut summary = format!(
-        "ridegen-fuzz: seed {}, {} cases (from {}) in {:.0} s, binary {}\n",
-        o.seed,
-        case - o.from,
-        o.from,
-        start.elapsed().as_secs_f64(),
-        o.bin.display()
-    );
-    // The outcome table: one row per outcome, a column per class and the total.
-    summary += &format!("  {:<12}", "outcome");
-    for class in &o.classes {
-        summary += &format!(" {:>10}", class.name());
-    }
-    summary += &format!(" {:>8}\n", "total");
-    for outcome in Outcome::ALL {
-        summary += &format!("  {:<12}", outcome.name());
-        for class in &o.classes {
-            summary += &format!(" {:>10}", by_class.get(&(*class, outcome)).copied().unwrap_or(0));
-        }
-        summary += &format!(
-            " {:>8}{}\n",
-            counts.get(&outcome).copied().unwrap_or(0),
-            if outcome.is_failure() { "  (failure)" } else { "" }
-        );
-    }
-    if !first_messages.is_empty() {
-        summary += "failures by message (count, first case, message):\n";
-        for ((outcome, message), (n, example)) in &first_messages {
-            summary += &format!("  [{}] {n:>4}  {example}  {message}\n", outcome.name());
-        }
-    }
+    let summary = summary_text(case - o.from, &counts, &by_class, &first_messages, true);
     print!("{summary}");
     let _ = fs::write(o.out.join("summary.txt"), &summary);
     let failed = o.fail_on.iter().any(|c| counts.get(c).copied().unwrap_or(0) > 0);

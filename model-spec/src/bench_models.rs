@@ -9,7 +9,8 @@
 //! - [`chain_yaml`]: two axles per body, N = 3k + 1;
 //! - [`road_train_yaml`]: a tractor pulling `t` trailers, three axles per unit, N = 4t + 5 —
 //!   the family the issue "Fast at every size" timed (3 trailers: 17 DOF, 12: 53, 24: 101,
-//!   48: 197).
+//!   48: 197) — with four outputs (the driver's seat and the last trailer's CG vertical
+//!   accelerations, the tractor's front suspension travel and tire force).
 
 use std::fmt::Write;
 
@@ -30,6 +31,32 @@ pub fn road_train_yaml(trailers: usize, fore_aft: &str) -> String {
 }
 
 fn chain(k: usize, axles: usize, fore_aft: &str, name: &str) -> String {
+    let mut s = bodies(k, axles, fore_aft, name);
+    if axles == 3 {
+        // What a ride study of a road train reads: the driver's seat over the tractor's front
+        // axle, the last trailer's CG, the tractor's front suspension and tire.
+        let _ = writeln!(s, "points:");
+        let _ = writeln!(s, "  driver_seat: {{body: body_1, x: b_f}}");
+        let _ = writeln!(s, "  tail: {{body: body_{k}, x: -{}*L}}", k - 1);
+        let _ = writeln!(s, "outputs:");
+        let _ = writeln!(
+            s,
+            "  driver_seat_vertical: {{kind: vertical_acceleration, point: driver_seat}}"
+        );
+        let _ = writeln!(s, "  tail_vertical: {{kind: vertical_acceleration, point: tail}}");
+        let _ = writeln!(
+            s,
+            "  front_suspension_travel: {{kind: suspension_deflection, spring: axle_1f}}"
+        );
+        let _ = writeln!(
+            s,
+            "  front_tire_force: {{kind: dynamic_tire_force, axle: axle_1f}}"
+        );
+    }
+    s
+}
+
+fn bodies(k: usize, axles: usize, fore_aft: &str, name: &str) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "model: {name}");
     let _ = writeln!(

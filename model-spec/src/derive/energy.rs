@@ -58,11 +58,17 @@ impl QuadraticForm {
         cols: std::ops::Range<usize>,
         sign: i64,
     ) -> SymMatrix {
+        // A diagonal block is symmetric: each entry above the diagonal is summed once and
+        // mirrored (half the products of M, C and K).
+        let symmetric = rows == cols;
         let mut products: BTreeMap<(usize, usize), Vec<Expr>> = BTreeMap::new();
         for t in &self.terms {
             for (u, du) in t.direction.iter().filter(|(u, _)| rows.contains(u)) {
                 let cu = &t.coefficient * du;
                 for (v, dv) in t.direction.iter().filter(|(v, _)| cols.contains(v)) {
+                    if symmetric && v < u {
+                        continue;
+                    }
                     products.entry((*u, *v)).or_default().push(&cu * dv);
                 }
             }
@@ -70,7 +76,11 @@ impl QuadraticForm {
         let mut m = SymMatrix::zeros(rows.len(), cols.len());
         for ((u, v), list) in products {
             let e = Expr::sum(list.iter());
-            m.set(u - rows.start, v - cols.start, if sign < 0 { e.neg() } else { e });
+            let e = if sign < 0 { e.neg() } else { e };
+            if symmetric && u != v {
+                m.set(v - cols.start, u - rows.start, e.clone());
+            }
+            m.set(u - rows.start, v - cols.start, e);
         }
         m
     }

@@ -4,7 +4,7 @@ use super::Model;
 use crate::suggest::did_you_mean;
 use crate::symbolic::Symbol;
 use crate::units::{Dimension, Unit};
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 use std::fmt;
 
 /// SI values for every parameter of a model, defaults from the YAML, overridable by name.

@@ -1,8 +1,9 @@
 //! Rational expressions: a polynomial numerator over a product of primitive
 //! polynomial factors.
 
+use rustc_hash::FxHashMap as HashMap;
 use std::cmp::Ordering;
-use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
 use std::iter::{Product, Sum};
 use std::ops;
@@ -457,7 +458,7 @@ impl Expr {
     /// Sum of many expressions, brought over one common denominator at once.
     pub fn sum<'a>(terms: impl IntoIterator<Item = &'a Expr>) -> Expr {
         // Group the numerators by denominator.
-        let mut index: HashMap<&'a Den, usize> = HashMap::new();
+        let mut index: HashMap<&'a Den, usize> = HashMap::default();
         let mut groups: Vec<(&'a Den, Vec<Term>)> = Vec::new();
         for t in terms {
             if t.is_zero() {
@@ -487,7 +488,7 @@ impl Expr {
             .iter()
             .map(|(_, e)| e.iter().copied().max().unwrap_or(0))
             .collect();
-        let mut powers: HashMap<(usize, u32), Poly> = HashMap::new();
+        let mut powers: HashMap<(usize, u32), Poly> = HashMap::default();
         let mut total: Vec<Term> = Vec::new();
         for (side, (_, num)) in groups.iter().enumerate() {
             let mut term = num.clone();
@@ -733,7 +734,7 @@ impl Expr {
 
 /// Substitutes expressions into a polynomial.
 fn subs_poly(p: &Poly, map: &BTreeMap<Symbol, Expr>) -> Expr {
-    let mut powers: HashMap<(Symbol, u32), Expr> = HashMap::new();
+    let mut powers: HashMap<(Symbol, u32), Expr> = HashMap::default();
     let mut terms: Vec<Expr> = Vec::with_capacity(p.len());
     for (m, c) in p.raw_terms() {
         let mut kept = Vec::new();

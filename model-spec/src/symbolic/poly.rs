@@ -1,7 +1,8 @@
 //! Sparse multivariate polynomials with exact rational coefficients.
 
+use rustc_hash::FxHashMap as HashMap;
 use std::cmp::Ordering;
-use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
 
 use num_traits::{One, Signed, Zero};
@@ -801,7 +802,7 @@ impl Poly {
         {
             return self.clone();
         }
-        let mut powers: HashMap<(Symbol, u32), Poly> = HashMap::new();
+        let mut powers: HashMap<(Symbol, u32), Poly> = HashMap::default();
         let mut out: Vec<Term> = Vec::new();
         for (m, c) in &self.terms {
             let mut kept = Vec::new();
