@@ -727,10 +727,25 @@ fn finish(items: Vec<Diagnostic>) -> Diagnostics {
 }
 
 #[cfg(test)]
-mod momentum_tests {
+pub(crate) mod momentum_tests {
     use super::*;
     use crate::bench_models::chain_yaml;
     use crate::spec::{load, load_file};
+
+    /// Every model of the repository's `models/` and `tests/models/`, with its path.
+    pub(crate) fn bundled_and_test_models() -> Vec<(String, Model)> {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let mut models = Vec::new();
+        for dir in ["models", "tests/models"] {
+            for e in std::fs::read_dir(root.join(dir)).expect("the folder") {
+                let p = e.expect("an entry").path();
+                if p.extension().is_some_and(|x| x == "yaml") {
+                    models.push((p.display().to_string(), load_file(&p).expect("loads")));
+                }
+            }
+        }
+        models
+    }
 
     /// The Schur complement of the free formulation equals, as rational functions, the Hessian
     /// of the momentum elimination's own kinetic energy (`Jᵀ M_full J`, the former path) on
@@ -738,19 +753,12 @@ mod momentum_tests {
     /// it is the path taken for each of them (not the fallback).
     #[test]
     fn the_momentum_mass_matrix_equals_the_eliminations_hessian() {
-        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-        let mut models: Vec<(String, Model)> = Vec::new();
-        for dir in ["models", "tests/models"] {
-            for e in std::fs::read_dir(root.join(dir)).expect("the folder") {
-                let p = e.expect("an entry").path();
-                if p.extension().is_some_and(|x| x == "yaml") {
-                    let m = load_file(&p).expect("loads");
-                    if m.fore_aft == ForeAft::Momentum && m.bodies.iter().any(|b| b.has(Motion::ForeAft)) {
-                        models.push((p.display().to_string(), m));
-                    }
-                }
-            }
-        }
+        let mut models: Vec<(String, Model)> = bundled_and_test_models()
+            .into_iter()
+            .filter(|(_, m)| {
+                m.fore_aft == ForeAft::Momentum && m.bodies.iter().any(|b| b.has(Motion::ForeAft))
+            })
+            .collect();
         assert!(models.len() >= 4, "bundled momentum models: {}", models.len());
         for k in 2..=5 {
             models.push((

@@ -336,7 +336,7 @@ fn invert(mut a: Vec<Vec<Expr>>) -> Option<Vec<Vec<Expr>>> {
 mod tests {
     use super::*;
     use crate::bench_models::{chain_yaml, road_train_yaml};
-    use crate::spec::{load, load_file};
+    use crate::spec::load;
 
     fn reduced(m: &Model) -> (Kinematics<'_>, Solution, SymMatrix, usize) {
         let kin = Kinematics::new(m);
@@ -352,16 +352,7 @@ mod tests {
     /// and never otherwise.
     #[test]
     fn dropping_the_momentum_row_keeps_every_reaction() {
-        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-        let mut models: Vec<(String, Model)> = Vec::new();
-        for dir in ["models", "tests/models"] {
-            for e in std::fs::read_dir(root.join(dir)).expect("the folder") {
-                let p = e.expect("an entry").path();
-                if p.extension().is_some_and(|x| x == "yaml") {
-                    models.push((p.display().to_string(), load_file(&p).expect("loads")));
-                }
-            }
-        }
+        let mut models = super::super::momentum_tests::bundled_and_test_models();
         for fore_aft in ["momentum", "locked"] {
             for k in 2..=4 {
                 models.push((
