@@ -443,3 +443,157 @@ fn a_road_of_another_shape_is_located_at_its_road() {
         "{e}"
     );
 }
+
+/// `studies/best_comfort.yaml` with its objective's case selection replaced by `cases` (a
+/// YAML fragment under `objective:`), loaded.
+fn best_comfort_with(cases: &str) -> Result<VariationStudy, String> {
+    let text = std::fs::read_to_string("studies/best_comfort.yaml").unwrap();
+    let from = "aggregate: mean          # every Table 5 case, weight 1";
+    assert!(text.contains(from), "fixture text not found");
+    let text = text.replace(from, &format!("aggregate: mean\n{cases}"));
+    load_variation_str(&text, Path::new("studies/best_comfort.yaml")).map_err(|e| match e {
+        StudyError::Invalid(d) => d.to_string(),
+        e => e.to_string(),
+    })
+}
+
+/// `(road, load, speed_kmh, weight)` of every case of the objective.
+fn case_list(v: &VariationStudy) -> Vec<(String, String, f64, f64)> {
+    let s = &v.study;
+    v.objective
+        .cases
+        .iter()
+        .map(|c| {
+            (
+                s.roads[c.road].name.clone(),
+                s.loads[c.load].name.clone(),
+                s.speeds_kmh[c.speed],
+                c.weight,
+            )
+        })
+        .collect()
+}
+
+/// `weights:` weights without selecting; `only:` selects the union of its items; together,
+/// the weights apply to the selected cases. The weighted mean equals the mean of the
+/// unweighted run's case values with those weights (an independent evaluation).
+#[test]
+fn only_selects_and_weights_weight() {
+    let all = best_comfort();
+    assert_eq!(all.objective.cases.len(), 27);
+    let weighted =
+        best_comfort_with("  weights: [{road: paved, weight: 2}, {road: paved, load: high, weight: 3}]")
+            .unwrap();
+    let got = case_list(&weighted);
+    assert_eq!(got.len(), 27, "weights must not drop cases");
+    for (road, load, _, w) in &got {
+        let want = match (road.as_str(), load.as_str()) {
+            ("paved", "high") => 3.0,
+            ("paved", _) => 2.0,
+            _ => 1.0,
+        };
+        assert_eq!(*w, want, "{road}/{load}");
+    }
+    assert!(weighted.warnings.is_empty(), "{:?}", weighted.warnings);
+
+    let only = best_comfort_with("  only: [{road: paved}, {speed_kmh: 40}]").unwrap();
+    let got = case_list(&only);
+    // 9 paved cases and the 9 at 40 km/h, 3 of which are both.
+    assert_eq!(got.len(), 15, "{got:?}");
+    assert!(
+        got.iter()
+            .all(|(r, _, s, w)| (r == "paved" || *s == 40.0) && *w == 1.0),
+        "{got:?}"
+    );
+
+    let both = best_comfort_with("  only: [{road: smooth}]\n  weights: [{load: low, weight: 4}]").unwrap();
+    let got = case_list(&both);
+    assert_eq!(got.len(), 9, "{got:?}");
+    assert!(
+        got.iter()
+            .all(|(r, l, _, w)| r == "smooth" && *w == if l == "low" { 4.0 } else { 1.0 }),
+        "{got:?}"
+    );
+
+    // The weighted mean against the unweighted run's per-case values.
+    let run = |v: &VariationStudy| {
+        let plan = CasePlan::new(v).unwrap();
+        let mut b =
+            Generated::<TractorSemitrailer, 9, 6, 16>::new(|p: &mut TractorSemitrailerParams, n, x| {
+                p.set(n, x).is_ok()
+            });
+        evaluate(&plan, &v.study, &mut b, &[], &mut Workspace::default()).unwrap()
+    };
+    let plain = run(&all);
+    let plain_cases = case_list(&all);
+    let value = |road: &str, load: &str, speed: f64| {
+        let i = plain_cases
+            .iter()
+            .position(|(r, l, s, _)| r == road && l == load && *s == speed)
+            .unwrap();
+        plain.case_values[i]
+    };
+    let (mut num, mut den) = (0.0, 0.0);
+    for (r, l, s, w) in case_list(&both) {
+        num += w * value(&r, &l, s);
+        den += w;
+    }
+    let e = run(&both);
+    let want = num / den;
+    assert!(
+        (e.objective - want).abs() <= 1e-12 * want.abs(),
+        "{} vs {want}",
+        e.objective
+    );
+    // Not the unweighted mean of the same cases (the weights count).
+    let unweighted: f64 = case_list(&both)
+        .iter()
+        .map(|(r, l, s, _)| value(r, l, *s))
+        .sum::<f64>()
+        / 9.0;
+    assert!(
+        (e.objective - unweighted).abs() > 1e-6 * want,
+        "the weights changed nothing"
+    );
+}
+
+/// The older `cases:` selects as well as weights: it keeps working, with a located warning
+/// saying how many cases it leaves out; mixing it with the new keys is an error; slips in the
+/// new keys are located.
+#[test]
+fn the_older_cases_key_is_warned_about_and_slips_are_located() {
+    let legacy = best_comfort_with("  cases: [{road: paved, weight: 2}]").unwrap();
+    assert_eq!(legacy.objective.cases.len(), 9);
+    let w: Vec<String> = legacy.warnings.iter().map(ToString::to_string).collect();
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].contains("18 of the study's 27 cases") && w[0].contains("objective.cases"),
+        "{w:?}"
+    );
+    assert!(w[0].contains("best_comfort.yaml:"), "located: {w:?}");
+    // Matching every case leaves none out: no warning.
+    let every = best_comfort_with("  cases: [{weight: 1}, {road: paved, weight: 2}]").unwrap();
+    assert!(every.warnings.is_empty(), "{:?}", every.warnings);
+
+    let e = best_comfort_with("  cases: [{road: paved}]\n  only: [{road: paved}]").unwrap_err();
+    assert!(e.contains("cannot be combined with `only:`"), "{e}");
+    let e = best_comfort_with("  weights: [{road: paved, weight: 0}]").unwrap_err();
+    assert!(
+        e.contains("a weight must be positive") && e.contains("objective.weights[0].weight"),
+        "{e}"
+    );
+    assert!(e.contains("only:"), "the hint names `only:`: {e}");
+    let e = best_comfort_with("  weights: [{road: paved}]").unwrap_err();
+    assert!(e.contains("weight") && e.contains("objective.weights[0]"), "{e}");
+    let e = best_comfort_with("  only: [{road: pavd}]").unwrap_err();
+    assert!(e.contains("pavd") && e.contains("paved"), "a suggestion: {e}");
+    let e = best_comfort_with("  only: [{road: paved, weight: 2}]").unwrap_err();
+    assert!(e.contains("weight"), "only has no weight: {e}");
+    // A weight on a case `only:` did not select weights nothing: a warning at its item.
+    let stray = best_comfort_with("  only: [{road: paved}]\n  weights: [{road: smooth, weight: 2}]").unwrap();
+    let w: Vec<String> = stray.warnings.iter().map(ToString::to_string).collect();
+    assert!(
+        w.len() == 1 && w[0].contains("objective.weights[0]") && w[0].contains("weights nothing"),
+        "{w:?}"
+    );
+}

@@ -580,3 +580,76 @@ objective: {{output: body_vertical, aggregate: worst}}
         }
     }
 }
+
+/// An infeasible sweep says why: every limit with how many variants meet it and the best value
+/// any variant achieved (read back here from `sweep.csv`'s own column), and the limit no variant
+/// meets; the objective's cases and weights are printed.
+#[test]
+fn an_infeasible_sweep_names_the_constraint_that_binds() {
+    let dir = scratch("infeasible");
+    let s = study(&dir, 40, 60);
+    let text = read(&s).replace("max: 0.3}", "max: 0.01}");
+    std::fs::write(&s, &text).unwrap();
+    let out = dir.join("out");
+    let s = s.to_str().unwrap();
+    let stdout = ok(&["sweep", s, "--out", out.to_str().unwrap()]);
+    assert!(
+        stdout.contains("objective: worst weighted_rms of body_vertical over all 8 cases"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("(0 feasible, 0 failed)"), "{stdout}");
+    assert!(
+        stdout.contains("no variant meets every constraint (no variant meets grip)"),
+        "{stdout}"
+    );
+    let grip = stdout
+        .lines()
+        .find(|l| l.trim_start().starts_with("grip"))
+        .expect("a line for grip");
+    assert!(
+        grip.contains("met by 0 of 40") && grip.contains("no variant meets it"),
+        "{grip}"
+    );
+
+    // The best achieved value against the CSV's column, computed here.
+    let csv = read(&out.join("sweep.csv"));
+    let mut lines = csv.lines().skip(1);
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = head.iter().position(|h| *h == "grip_max").unwrap();
+    let idx = head.iter().position(|h| *h == "index").unwrap();
+    let (mut best, mut at) = (f64::INFINITY, usize::MAX);
+    for l in lines {
+        let f: Vec<&str> = l.split(',').collect();
+        let x: f64 = f[col].parse().unwrap();
+        assert!(x.is_finite(), "{l}");
+        if x < best {
+            (best, at) = (x, f[idx].parse().unwrap());
+        }
+    }
+    let json: Value = serde_json::from_str(&ok(&[
+        "sweep",
+        s,
+        "--out",
+        dir.join("j").to_str().unwrap(),
+        "--format",
+        "json",
+    ]))
+    .unwrap();
+    let reach = json["constraints"].as_array().unwrap();
+    let g = reach.iter().find(|c| c["name"] == "grip").unwrap();
+    assert_eq!(g["bound"], "max");
+    assert_eq!(g["met"], 0);
+    // serde_json's parser (without its `float_roundtrip` feature) may be an ulp off.
+    let got = g["best_value"].as_f64().unwrap();
+    assert!((got - best).abs() <= 1e-15 * best.abs(), "{got} vs {best}");
+    assert_eq!(g["best_index"].as_u64().unwrap() as usize, at);
+    // `sag` has both limits: two entries.
+    assert_eq!(
+        reach.iter().filter(|c| c["name"] == "sag").count(),
+        2,
+        "{reach:?}"
+    );
+    let weights = json["objective"]["case_weights"].as_array().unwrap();
+    assert_eq!(weights.len(), 8);
+    assert!(weights.iter().all(|w| w["weight"] == 1.0), "{weights:?}");
+}

@@ -608,6 +608,43 @@ pub struct Objective<'a> {
     pub aggregate: &'static str,
     /// The number of cases.
     pub cases: usize,
+    /// Every case the objective and the constraints use, with its weight in the mean.
+    pub case_weights: Vec<CaseWeight<'a>>,
+}
+
+/// One case of the objective and its weight.
+#[derive(Debug, Serialize)]
+pub struct CaseWeight<'a> {
+    /// The road's name in the study.
+    pub road: &'a str,
+    /// The load's name in the study.
+    pub load: &'a str,
+    /// The speed (km/h).
+    pub speed_kmh: f64,
+    /// The weight in the mean (for `aggregate: worst` a positive weight only selects).
+    pub weight: f64,
+}
+
+/// How close a sweep's variants came to one limit of a constraint.
+#[derive(Debug, Serialize)]
+pub struct ConstraintReach<'a> {
+    /// The constraint's name.
+    pub name: &'a str,
+    /// What is measured.
+    pub measure: &'static str,
+    /// `max` or `min`.
+    pub bound: &'static str,
+    /// The limit.
+    pub limit: f64,
+    /// The unit of the limit and the value.
+    pub unit: &'a str,
+    /// Evaluated variants that satisfy this limit.
+    pub met: usize,
+    /// The best value achieved (smallest against a `max`, largest against a `min`; `null` when
+    /// no variant has a finite value).
+    pub best_value: Option<f64>,
+    /// The variant that achieved it.
+    pub best_index: Option<usize>,
 }
 
 /// A design variable.
@@ -649,6 +686,9 @@ pub struct Sweep<'a> {
     pub variables: Vec<Variable<'a>>,
     /// The objective.
     pub objective: Objective<'a>,
+    /// Every limit of every constraint: how many variants meet it and the best value achieved
+    /// (what binds when no variant is feasible).
+    pub constraints: Vec<ConstraintReach<'a>>,
     /// The best row (else `null`).
     pub best: Option<SweepBest<'a>>,
 }

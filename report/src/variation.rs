@@ -11,7 +11,7 @@ use ridegen_analysis::variation::engine::Evaluation;
 use ridegen_analysis::variation::optimize::{Optimum, TimeDomainCheck, active_constraints};
 use ridegen_analysis::variation::sensitivity::ParameterSensitivity;
 use ridegen_analysis::variation::spec::VariationStudy;
-use ridegen_analysis::variation::sweep::{Row, best};
+use ridegen_analysis::variation::sweep::{Bound, Row, best, constraint_reach};
 
 /// Four significant digits, for people.
 fn sig(x: f64) -> String {
@@ -37,22 +37,86 @@ fn values_json<'a>(v: &'a VariationStudy, values: &[f64]) -> json::Named<&'a str
 }
 
 fn case_name(v: &VariationStudy, i: usize) -> String {
-    let c = &v.objective.cases[i];
-    let s = &v.study;
-    format!(
-        "{}/{}/{}",
-        s.roads[c.road].name, s.loads[c.load].name, s.speeds_kmh[c.speed]
-    )
+    v.objective.case_label(&v.study, i)
 }
 
 /// The objective's description.
 pub fn objective_json(v: &VariationStudy) -> json::Objective<'_> {
+    let s = &v.study;
     json::Objective {
-        output: &v.study.outputs[v.objective.output].name,
+        output: &s.outputs[v.objective.output].name,
         quantity: v.objective.quantity.name(),
         aggregate: v.objective.aggregate.name(),
         cases: v.objective.cases.len(),
+        case_weights: v
+            .objective
+            .cases
+            .iter()
+            .map(|c| json::CaseWeight {
+                road: &s.roads[c.road].name,
+                load: &s.loads[c.load].name,
+                speed_kmh: s.speeds_kmh[c.speed],
+                weight: c.weight,
+            })
+            .collect(),
     }
+}
+
+/// The objective and the cases it uses with their weights, for people: one line when it is
+/// every case at weight 1, else the cases and weights listed (a study's `only:` and
+/// `weights:` — or an older `cases:` that left cases out — are visible in every command).
+pub fn objective_text(v: &VariationStudy) -> String {
+    let s = &v.study;
+    let o = &v.objective;
+    let total = s.roads.len() * s.loads.len() * s.speeds_kmh.len();
+    let mut t = format!(
+        "objective: {} {} of {} over ",
+        o.aggregate.name(),
+        o.quantity.name(),
+        s.outputs[o.output].name
+    );
+    if o.uses_every_case_equally(s) {
+        let _ = writeln!(
+            t,
+            "all {total} cases ({} road(s) × {} load(s) × {} speed(s)), weight 1 each",
+            s.roads.len(),
+            s.loads.len(),
+            s.speeds_kmh.len()
+        );
+        return t;
+    }
+    let _ = writeln!(t, "{} of the study's {total} cases:", o.cases.len());
+    let width = (0..o.cases.len())
+        .map(|i| case_name(v, i).chars().count())
+        .max()
+        .unwrap_or(0);
+    for (i, c) in o.cases.iter().enumerate() {
+        let _ = writeln!(t, "  {:<width$}  weight {}", case_name(v, i), c.weight);
+    }
+    t
+}
+
+/// Every limit of every constraint over a sweep's rows, for the JSON summary.
+pub fn constraint_reach_json<'a>(v: &'a VariationStudy, rows: &[Row]) -> Vec<json::ConstraintReach<'a>> {
+    constraint_reach(v, rows)
+        .into_iter()
+        .map(|r| {
+            let c = &v.constraints[r.constraint];
+            json::ConstraintReach {
+                name: &c.name,
+                measure: c.measure.name(),
+                bound: match r.bound {
+                    Bound::Max => "max",
+                    Bound::Min => "min",
+                },
+                limit: r.limit,
+                unit: &c.unit,
+                met: r.met,
+                best_value: r.best.map(|b| b.0),
+                best_index: r.best.map(|b| b.1),
+            }
+        })
+        .collect()
 }
 
 /// An evaluation with its constraints.
@@ -115,6 +179,7 @@ pub fn sweep_json<'a>(v: &'a VariationStudy, rows: &[Row], total: usize) -> json
         feasible: rows.iter().filter(|r| r.feasible).count(),
         variables: variables_json(v),
         objective: objective_json(v),
+        constraints: constraint_reach_json(v, rows),
         best: best(rows).map(|b| json::SweepBest {
             index: b.index,
             values: values_json(v, &b.values),
@@ -217,16 +282,16 @@ pub fn optimize_markdown(
     );
     let _ = writeln!(
         s,
-        "Objective: the {} of the {} {} over {} case(s) ({}). Backend: {backend}. \
+        "Objective: the {} of the {} {} ({}). Backend: {backend}. \
          {} Nelder–Mead start(s), at most {} evaluations each.\n",
         v.objective.aggregate.name(),
         v.objective.quantity.name(),
         obj.name,
-        v.objective.cases.len(),
         obj.unit,
         o.starts.len(),
         v.optimizer.max_evaluations
     );
+    let _ = writeln!(s, "```text\n{}```\n", objective_text(v));
     let _ = writeln!(
         s,
         "| variable | parameters | baseline | best | unit |\n|---|---|---:|---:|---|"
@@ -257,9 +322,9 @@ pub fn optimize_markdown(
         );
         for (i, c) in v.constraints.iter().enumerate() {
             let limit = match (c.min, c.max) {
-                (Some(lo), Some(hi)) => format!("{} … {} {}", sig(lo), sig(hi), c.unit),
-                (None, Some(hi)) => format!("≤ {} {}", sig(hi), c.unit),
-                (Some(lo), None) => format!("≥ {} {}", sig(lo), c.unit),
+                (Some(lo), Some(hi)) => format!("{} … {}", sig(lo), value_unit(hi, &c.unit)),
+                (None, Some(hi)) => format!("≤ {}", value_unit(hi, &c.unit)),
+                (Some(lo), None) => format!("≥ {}", value_unit(lo, &c.unit)),
                 (None, None) => String::new(),
             };
             let _ = writeln!(
@@ -292,10 +357,45 @@ pub fn optimize_markdown(
         if !best.evaluation.feasible() {
             let _ = writeln!(
                 s,
-                "\n**No feasible set was found**: the best set violates the constraints by {}.",
+                "\n**No feasible set was found**: the best set violates the constraints by {} \
+                 (total relative violation):",
                 sig(best.evaluation.violation)
             );
+            for line in violated(v, &best.evaluation.constraint_values) {
+                let _ = writeln!(s, "- {line}");
+            }
         }
+    }
+    let _ = writeln!(
+        s,
+        "\n## Starts\n\nThe baseline and {} scrambled-Halton point(s) (seed {}); `*` the start whose result is the best \
+         (feasible before infeasible, then the smaller objective; among infeasible results the smaller violation).\n",
+        o.starts.len().saturating_sub(1),
+        v.optimizer.seed
+    );
+    let mut head = "| start |".to_string();
+    let mut rule = "|---:|".to_string();
+    for x in &v.variables {
+        let _ = write!(head, " {} (start → end) |", x.name);
+        rule.push_str("---|");
+    }
+    let _ = writeln!(
+        s,
+        "{head} objective | feasible | evaluations | converged |\n{rule}---:|---|---:|---|"
+    );
+    for (k, st) in o.starts.iter().enumerate() {
+        let _ = write!(s, "| {}{} |", k + 1, if k == o.best { " *" } else { "" });
+        for (a, b) in st.start.iter().zip(&st.best) {
+            let _ = write!(s, " {} → {} |", sig(*a), sig(*b));
+        }
+        let _ = writeln!(
+            s,
+            " {} | {} | {} | {} |",
+            sig(st.evaluation.objective),
+            if st.evaluation.feasible() { "yes" } else { "no" },
+            st.evaluations,
+            if st.converged { "yes" } else { "no" }
+        );
     }
     if let Some(c) = check {
         let (f, t) = c.improvement_percent();
@@ -343,10 +443,63 @@ pub fn optimize_markdown(
         }
         let _ = writeln!(
             s,
-            "\nImprovement of the mean: {f:+.1} % in the frequency domain, {t:+.1} % in the time domain."
+            "\nChange of the mean (negative: better): {f:+.1} % in the frequency domain, {t:+.1} % in the time domain."
         );
     }
     s
+}
+
+/// A unit for text: a dimensionless measure's `-` is left out.
+fn unit_text(u: &str) -> &str {
+    if u == "-" { "" } else { u }
+}
+
+/// A value with its unit, for text (`0.02 m`, `0.35` for a dimensionless measure).
+fn value_unit(x: f64, unit: &str) -> String {
+    match unit_text(unit) {
+        "" => sig(x),
+        u => format!("{} {u}", sig(x)),
+    }
+}
+
+/// Each violated limit at a set of constraint values: `name: value > limit unit`.
+fn violated(v: &VariationStudy, values: &[(f64, f64)]) -> Vec<String> {
+    let mut out = Vec::new();
+    for (c, &(hi, lo)) in v.constraints.iter().zip(values) {
+        if !hi.is_finite() || !lo.is_finite() {
+            out.push(format!(
+                "{}: {} not defined ({}, {})",
+                c.name,
+                c.measure.name(),
+                sig(hi),
+                sig(lo)
+            ));
+            continue;
+        }
+        if let Some(max) = c.max
+            && hi / max - 1.0 > 0.0
+        {
+            out.push(format!(
+                "{}: {} {} > {}",
+                c.name,
+                c.measure.name(),
+                sig(hi),
+                value_unit(max, &c.unit)
+            ));
+        }
+        if let Some(min) = c.min
+            && 1.0 - lo / min > 0.0
+        {
+            out.push(format!(
+                "{}: {} {} < {}",
+                c.name,
+                c.measure.name(),
+                sig(lo),
+                value_unit(min, &c.unit)
+            ));
+        }
+    }
+    out
 }
 
 /// The sensitivity table, ranked by |exact|.
@@ -403,13 +556,61 @@ pub type Written = Vec<PathBuf>;
 
 /// `ridegen sweep` and `merge` as text: the counts and the best variant.
 pub fn sweep_text(v: &VariationStudy, summary: &json::Sweep) -> String {
-    let mut s = String::new();
+    let mut s = objective_text(v);
     let o = &v.study.outputs[v.objective.output];
     let _ = writeln!(
         s,
         "{} variants evaluated ({} feasible, {} failed)",
         summary.evaluated, summary.feasible, summary.failed
     );
+    if !summary.constraints.is_empty() {
+        let _ = writeln!(s, "constraints over the evaluated variants:");
+        let width = summary
+            .constraints
+            .iter()
+            .map(|c| c.name.chars().count())
+            .max()
+            .unwrap_or(0);
+        for c in &summary.constraints {
+            let op = if c.bound == "max" { "≤" } else { "≥" };
+            // A dimensionless measure's unit is "-" in the JSON; nothing in text.
+            let best = match (c.best_value, c.best_index) {
+                (Some(x), Some(i)) => format!("best {} (variant {i})", value_unit(x, c.unit)),
+                _ => "no finite value".to_string(),
+            };
+            let _ = writeln!(
+                s,
+                "  {:<width$}  {} {op} {}: met by {} of {}; {best}{}",
+                c.name,
+                c.measure,
+                value_unit(c.limit, c.unit),
+                c.met,
+                summary.evaluated - summary.failed,
+                if c.met == 0 && summary.evaluated > summary.failed {
+                    " — no variant meets it"
+                } else {
+                    ""
+                }
+            );
+        }
+        if summary.feasible == 0 && summary.evaluated > summary.failed {
+            let binding: Vec<&str> = summary
+                .constraints
+                .iter()
+                .filter(|c| c.met == 0)
+                .map(|c| c.name)
+                .collect();
+            let _ = writeln!(
+                s,
+                "no variant meets every constraint{}; the best below is the least violating (total relative violation)",
+                if binding.is_empty() {
+                    " at once (each is met by some variant)".to_string()
+                } else {
+                    format!(" (no variant meets {})", binding.join(", "))
+                }
+            );
+        }
+    }
     if let Some(best) = &summary.best {
         let _ = writeln!(
             s,
@@ -444,7 +645,9 @@ pub fn sensitivity_text(
     kind: &str,
 ) -> String {
     let o = &v.study.outputs[v.objective.output];
-    let mut s = format!(
+    let mut s = objective_text(v);
+    let _ = write!(
+        s,
         "sensitivities of J = {} {} of {} over {} case(s), J = {:.5} {} at the model's values\n\
          exact: symbolic derivatives through the matrices; check: central differences in ln p (step {step}) on the {kind} backend\n\n\
          {:<14} {:>14} {:>14} {:>14}\n",

@@ -46,6 +46,9 @@ fn load(args: &VariationArgs) -> Result<(VariationStudy, CasePlan, PathBuf), Rep
         StudyError::Invalid(d) => report_diagnostics(&d, args.format),
         other => fail(other),
     })?;
+    for w in &v.warnings {
+        eprintln!("{w}");
+    }
     let plan = CasePlan::new(&v).map_err(fail)?;
     // An objective or constraint output that is zero by structure under the study's road input
     // would be optimised on round-off: say so on every run (the baseline's cases, once).

@@ -263,11 +263,19 @@ pub(crate) fn read_source(path: &Path) -> Result<String, StudyError> {
 
 /// The reader's verdict: `value` if nothing was reported, else every problem.
 pub(crate) fn finish<T>(r: Reader, value: Option<T>) -> Result<T, StudyError> {
+    finish_with_warnings(r, value).map(|(v, _)| v)
+}
+
+/// As [`finish`], keeping the warnings of a study that has no error.
+pub(crate) fn finish_with_warnings<T>(
+    r: Reader,
+    value: Option<T>,
+) -> Result<(T, Vec<Diagnostic>), StudyError> {
     let file = r.file().clone();
     let has_errors = r.has_errors();
     let mut diagnostics = r.finish();
     match value {
-        Some(v) if !has_errors => Ok(v),
+        Some(v) if !has_errors => Ok((v, diagnostics.items)),
         _ => {
             if diagnostics.items.is_empty() {
                 // Unreachable in practice (every None has reported); keep the error located.

@@ -17,8 +17,11 @@
 //!   output: driver_seat_vertical # one of the study's outputs
 //!   quantity: weighted_rms       # weighted_rms (default) | rms
 //!   aggregate: mean              # mean (weighted by the case weights) | worst
-//!   cases:                       # default: every road × load × speed, weight 1
-//!     - {road: paved, load: high, weight: 2}      # omitted keys match every value
+//!   only:                        # which cases (default: every road × load × speed)
+//!     - {road: paved}                             # omitted keys match every value; the union
+//!   weights:                     # their weights in the mean (default 1; later items win)
+//!     - {road: paved, load: high, weight: 2}
+//!   # cases: [...]               # older form: selects *and* weights (warned about)
 //! constraints:                   # each: the worst value over the objective's cases
 //!   suspension_travel: {measure: rms, outputs: "suspension_deflection_*", max: 20 mm}
 //!   tire_load: {measure: dynamic_load_coefficient, outputs: "tire_force_*", max: 0.25}
@@ -43,8 +46,9 @@ use std::path::Path;
 use std::sync::Arc;
 
 use super::sample::inverse_normal_cdf;
+use crate::number::echo;
 use crate::study::{
-    Base, Quantity, Study, StudyError, finish, lists_nothing, read_base, read_source, read_top,
+    Base, Quantity, Study, StudyError, finish_with_warnings, lists_nothing, read_base, read_source, read_top,
 };
 
 /// How a range is traversed.
@@ -235,6 +239,23 @@ pub struct Objective {
     pub cases: Vec<CaseRef>,
 }
 
+impl Objective {
+    /// A case's name, `road/load/speed` (the sweep CSV's column and the reports' label).
+    pub fn case_label(&self, study: &Study, i: usize) -> String {
+        let c = &self.cases[i];
+        format!(
+            "{}/{}/{}",
+            study.roads[c.road].name, study.loads[c.load].name, study.speeds_kmh[c.speed]
+        )
+    }
+
+    /// Whether the objective uses every case of the study, each with weight 1.
+    pub fn uses_every_case_equally(&self, study: &Study) -> bool {
+        self.cases.len() == study.roads.len() * study.loads.len() * study.speeds_kmh.len()
+            && self.cases.iter().all(|c| c.weight == 1.0)
+    }
+}
+
 /// What a constraint measures.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Measure {
@@ -319,6 +340,8 @@ pub struct VariationStudy {
     /// FNV-1a hash of the study and model files' bytes: identifies the run for `--resume` and
     /// `merge`.
     pub fingerprint: u64,
+    /// What the reader warned about (located), for the commands to print.
+    pub warnings: Vec<Diagnostic>,
 }
 
 /// FNV-1a, 64 bit: a stable fingerprint of the inputs (not cryptographic; it guards against
@@ -392,7 +415,8 @@ pub fn load_variation_str(source: &str, path: &Path) -> Result<VariationStudy, S
         let variation = read_variation(&mut r, &base, &top);
         Some((base.into_study(path)?, variation?))
     });
-    let (study, (variables, sampling, objective, constraints, optimizer)) = finish(r, read)?;
+    let ((study, (variables, sampling, objective, constraints, optimizer)), warnings) =
+        finish_with_warnings(r, read)?;
     // The model was read (and checked) when the study was loaded.
     let model_bytes = ridegen_model_spec::source::read_source(&study.model_path)
         .map(String::into_bytes)
@@ -406,6 +430,7 @@ pub fn load_variation_str(source: &str, path: &Path) -> Result<VariationStudy, S
         constraints,
         optimizer,
         fingerprint,
+        warnings,
     })
 }
 
@@ -963,7 +988,7 @@ fn read_objective(r: &mut Reader, study: &Base, node: Option<&Node>, root: Pos) 
     let fields = r.mapping(
         node,
         "objective",
-        &["output", "quantity", "aggregate", "cases"],
+        &["output", "quantity", "aggregate", "only", "weights", "cases"],
         &[],
     )?;
     let names: Vec<&str> = study.outputs.iter().map(|o| o.name.as_str()).collect();
@@ -1011,125 +1036,7 @@ fn read_objective(r: &mut Reader, study: &Base, node: Option<&Node>, root: Pos) 
             ],
         )?,
     };
-    let cases = match fields.entry("cases") {
-        None => all_cases(),
-        Some((_, n)) => {
-            let items = r.list(n, "objective.cases", "cases")?;
-            let errors_before = r.error_count();
-            // weight per (road, load, speed); a later filter overrides an earlier one.
-            let (nr, nl, ns) = (study.roads.len(), study.loads.len(), study.speeds_kmh.len());
-            let mut weights = vec![0.0; nr * nl * ns];
-            for (i, item) in items.iter().enumerate() {
-                let path = format!("objective.cases[{i}]");
-                let Some(f) = r.mapping(item, &path, &["road", "load", "speed_kmh", "weight"], &[]) else {
-                    continue;
-                };
-                let pick = |r: &mut Reader,
-                            key: &str,
-                            names: &[String],
-                            declared: &[String]|
-                 -> Option<Option<usize>> {
-                    let Some((_, n)) = f.entry(key) else {
-                        return Some(None);
-                    };
-                    let p = join(&path, key);
-                    let s = r.string(n, &p)?;
-                    match names.iter().position(|x| *x == s) {
-                        Some(i) => Some(Some(i)),
-                        // Declared in the study but rejected there: reported once.
-                        None if declared.contains(&s) => None,
-                        None => {
-                            let names: Vec<&str> = names.iter().map(String::as_str).collect();
-                            r.unknown(n.pos, &p, key, &s, &names);
-                            None
-                        }
-                    }
-                };
-                let road_names: Vec<String> = study.roads.iter().map(|x| x.name.clone()).collect();
-                let load_names: Vec<String> = study.loads.iter().map(|l| l.name.clone()).collect();
-                let road = pick(r, "road", &road_names, &study.declared_roads);
-                let load = pick(r, "load", &load_names, &study.declared_loads);
-                let speed = match f.entry("speed_kmh") {
-                    None => Some(None),
-                    Some((_, n)) => {
-                        let p = join(&path, "speed_kmh");
-                        let v = r.number(n, &p, "km/h");
-                        match v.and_then(|v| study.speeds_kmh.iter().position(|s| *s == v)) {
-                            Some(i) => Some(Some(i)),
-                            None => {
-                                if let Some(v) = v
-                                    && study.speeds_ok
-                                {
-                                    r.error(
-                                        n.pos,
-                                        &p,
-                                        format!("speed {v} km/h is not one of the study's speeds_kmh"),
-                                        Some(format!("one of: {:?}", study.speeds_kmh)),
-                                    );
-                                }
-                                None
-                            }
-                        }
-                    }
-                };
-                let weight = match f.entry("weight") {
-                    None => Some(1.0),
-                    Some((_, n)) => {
-                        let p = join(&path, "weight");
-                        let w = r.number(n, &p, "a weight");
-                        match w {
-                            Some(w) if w >= 0.0 => Some(w),
-                            Some(w) => {
-                                r.error(n.pos, &p, format!("a weight must not be negative, got {w}"), None);
-                                None
-                            }
-                            None => None,
-                        }
-                    }
-                };
-                let (Some(road), Some(load), Some(speed), Some(weight)) = (road, load, speed, weight) else {
-                    continue;
-                };
-                for ri in 0..nr {
-                    for l in 0..nl {
-                        for s in 0..ns {
-                            if road.is_none_or(|x| x == ri)
-                                && load.is_none_or(|x| x == l)
-                                && speed.is_none_or(|x| x == s)
-                            {
-                                weights[(ri * nl + l) * ns + s] = weight;
-                            }
-                        }
-                    }
-                }
-            }
-            let mut cases = Vec::new();
-            for ri in 0..nr {
-                for l in 0..nl {
-                    for s in 0..ns {
-                        let w = weights[(ri * nl + l) * ns + s];
-                        if w > 0.0 {
-                            cases.push(CaseRef {
-                                road: ri,
-                                load: l,
-                                speed: s,
-                                weight: w,
-                            });
-                        }
-                    }
-                }
-            }
-            // Not when a road, load or speed was rejected: the cases naming it were dropped.
-            let all_accepted = study.roads.len() == study.declared_roads.len()
-                && study.loads.len() == study.declared_loads.len()
-                && study.speeds_ok;
-            if cases.is_empty() && all_accepted && r.error_count() == errors_before {
-                r.error(n.pos, "objective.cases", "no case has a positive weight", None);
-                return None;
-            }
-            cases
-        }
-    };
+    let cases = read_objective_cases(r, study, &fields)?;
     if quantity == Quantity::WeightedRms && study.outputs.get(output).is_some_and(|o| o.weighting.is_none()) {
         r.error(
             node.pos,
@@ -1148,6 +1055,263 @@ fn read_objective(r: &mut Reader, study: &Base, node: Option<&Node>, root: Pos) 
         aggregate,
         cases,
     })
+}
+
+/// What an item of a case list says about weights.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum WeightKey {
+    /// `only:` selects; it has no weight.
+    Forbidden,
+    /// `weights:` sets a weight, which must be positive.
+    Required,
+    /// The old `cases:` both selects and weights (default 1, zero drops a case).
+    Optional,
+}
+
+/// One item of `objective.only`, `objective.weights` or `objective.cases`: the cases whose
+/// road, load and speed it names (an omitted key matches every value) and its weight.
+struct Selector {
+    road: Option<usize>,
+    load: Option<usize>,
+    speed: Option<usize>,
+    weight: f64,
+}
+
+impl Selector {
+    fn matches(&self, road: usize, load: usize, speed: usize) -> bool {
+        self.road.is_none_or(|x| x == road)
+            && self.load.is_none_or(|x| x == load)
+            && self.speed.is_none_or(|x| x == speed)
+    }
+}
+
+/// Reads a list of case selectors; an item with a problem is reported and left out.
+fn read_selectors(
+    r: &mut Reader,
+    study: &Base,
+    node: &Node,
+    key: &str,
+    weight_key: WeightKey,
+) -> Option<Vec<Selector>> {
+    let list_path = format!("objective.{key}");
+    let items = r.list(node, &list_path, key)?;
+    let keys: &[&str] = match weight_key {
+        WeightKey::Forbidden => &["road", "load", "speed_kmh"],
+        _ => &["road", "load", "speed_kmh", "weight"],
+    };
+    let road_names: Vec<&str> = study.roads.iter().map(|x| x.name.as_str()).collect();
+    let load_names: Vec<&str> = study.loads.iter().map(|l| l.name.as_str()).collect();
+    let mut out = Vec::new();
+    for (i, item) in items.iter().enumerate() {
+        let path = format!("{list_path}[{i}]");
+        let required: &[&str] = if weight_key == WeightKey::Required {
+            &["weight"]
+        } else {
+            &[]
+        };
+        let Some(f) = r.mapping(item, &path, keys, required) else {
+            continue;
+        };
+        let pick =
+            |r: &mut Reader, what: &str, names: &[&str], declared: &[String]| -> Option<Option<usize>> {
+                let Some((_, n)) = f.entry(what) else {
+                    return Some(None);
+                };
+                let p = join(&path, what);
+                let s = r.string(n, &p)?;
+                match names.iter().position(|x| *x == s) {
+                    Some(i) => Some(Some(i)),
+                    // Declared in the study but rejected there: reported once.
+                    None if declared.contains(&s) => None,
+                    None => {
+                        r.unknown(n.pos, &p, what, &s, names);
+                        None
+                    }
+                }
+            };
+        let road = pick(r, "road", &road_names, &study.declared_roads);
+        let load = pick(r, "load", &load_names, &study.declared_loads);
+        let speed = match f.entry("speed_kmh") {
+            None => Some(None),
+            Some((_, n)) => {
+                let p = join(&path, "speed_kmh");
+                let v = r.number(n, &p, "km/h");
+                match v.and_then(|v| study.speeds_kmh.iter().position(|s| *s == v)) {
+                    Some(i) => Some(Some(i)),
+                    None => {
+                        if let Some(v) = v
+                            && study.speeds_ok
+                        {
+                            r.error(
+                                n.pos,
+                                &p,
+                                format!("speed {} km/h is not one of the study's speeds_kmh", echo(v)),
+                                Some(format!(
+                                    "one of: {}",
+                                    study
+                                        .speeds_kmh
+                                        .iter()
+                                        .map(|s| echo(*s))
+                                        .collect::<Vec<_>>()
+                                        .join(", ")
+                                )),
+                            );
+                        }
+                        None
+                    }
+                }
+            }
+        };
+        let weight = match f.entry("weight") {
+            None => Some(1.0),
+            Some((_, n)) => {
+                let p = join(&path, "weight");
+                match r.number(n, &p, "a weight") {
+                    Some(w) if w > 0.0 && w.is_finite() => Some(w),
+                    Some(w) if w == 0.0 && weight_key == WeightKey::Optional => Some(0.0),
+                    Some(w) => {
+                        let hint = if weight_key == WeightKey::Required {
+                            "to leave a case out of the objective, select the others with `only:`"
+                        } else {
+                            "a weight is a positive number (zero leaves the case out)"
+                        };
+                        r.error(
+                            n.pos,
+                            &p,
+                            format!("a weight must be positive, got {}", echo(w)),
+                            Some(hint.into()),
+                        );
+                        None
+                    }
+                    None => None,
+                }
+            }
+        };
+        if let (Some(road), Some(load), Some(speed), Some(weight)) = (road, load, speed, weight) {
+            out.push(Selector {
+                road,
+                load,
+                speed,
+                weight,
+            });
+        }
+    }
+    Some(out)
+}
+
+/// The objective's cases and weights from `only:` (which cases), `weights:` (their weights in
+/// the mean) or the older `cases:` (both at once: the cases it does not match are left out,
+/// which is warned about, since it reads like a weight override).
+fn read_objective_cases(r: &mut Reader, study: &Base, fields: &Map) -> Option<Vec<CaseRef>> {
+    let (nr, nl, ns) = (study.roads.len(), study.loads.len(), study.speeds_kmh.len());
+    let errors_before = r.error_count();
+    // Not when a road, load or speed was rejected: the cases naming it were dropped.
+    let all_accepted =
+        nr == study.declared_roads.len() && nl == study.declared_loads.len() && study.speeds_ok;
+    let every = || (0..nr).flat_map(move |ri| (0..nl).flat_map(move |l| (0..ns).map(move |s| (ri, l, s))));
+    let only = fields.entry("only");
+    let weights = fields.entry("weights");
+    if let Some((key, _)) = fields.entry("cases") {
+        if only.is_some() || weights.is_some() {
+            r.error(
+                key.pos,
+                "objective.cases",
+                "`cases:` cannot be combined with `only:` or `weights:`",
+                Some("`cases:` both selects and weights; write the selection as `only:` and the weights as `weights:`".into()),
+            );
+            return None;
+        }
+        let (_, n) = fields.entry("cases")?;
+        let selectors = read_selectors(r, study, n, "cases", WeightKey::Optional)?;
+        // A later item overrides an earlier one; a case no item matches has weight zero.
+        let mut cases = Vec::new();
+        for (ri, l, s) in every() {
+            let w = selectors
+                .iter()
+                .rev()
+                .find(|x| x.matches(ri, l, s))
+                .map_or(0.0, |x| x.weight);
+            if w > 0.0 {
+                cases.push(CaseRef {
+                    road: ri,
+                    load: l,
+                    speed: s,
+                    weight: w,
+                });
+            }
+        }
+        if cases.is_empty() && all_accepted && r.error_count() == errors_before {
+            r.error(n.pos, "objective.cases", "no case has a positive weight", None);
+            return None;
+        }
+        let left_out = nr * nl * ns - cases.len();
+        if left_out > 0 && r.error_count() == errors_before {
+            r.warn(
+                key.pos,
+                "objective.cases",
+                format!(
+                    "`cases:` selects as well as weights: {left_out} of the study's {} cases match no item and are left out of the objective and the constraints",
+                    nr * nl * ns
+                ),
+                Some("to weight some cases and keep the others, write `weights:`; to choose cases, `only:`".into()),
+            );
+        }
+        return Some(cases);
+    }
+    let only = match only {
+        None => None,
+        Some((_, n)) => Some((n, read_selectors(r, study, n, "only", WeightKey::Forbidden)?)),
+    };
+    let weights = match weights {
+        None => Vec::new(),
+        Some((_, n)) => read_selectors(r, study, n, "weights", WeightKey::Required)?,
+    };
+    let cases: Vec<CaseRef> = every()
+        .filter(|&(ri, l, s)| {
+            only.as_ref()
+                .is_none_or(|(_, o)| o.iter().any(|x| x.matches(ri, l, s)))
+        })
+        .map(|(ri, l, s)| CaseRef {
+            road: ri,
+            load: l,
+            speed: s,
+            // A later item overrides an earlier one.
+            weight: weights
+                .iter()
+                .rev()
+                .find(|x| x.matches(ri, l, s))
+                .map_or(1.0, |x| x.weight),
+        })
+        .collect();
+    if r.error_count() != errors_before || !all_accepted {
+        return if r.error_count() == errors_before {
+            Some(cases)
+        } else {
+            None
+        };
+    }
+    if let Some((n, _)) = only
+        && cases.is_empty()
+    {
+        r.error(n.pos, "objective.only", "selects no case of the study", None);
+        return None;
+    }
+    // A weight on a case the objective does not use is a slip (a misspelled selection).
+    if let Some((_, n)) = fields.entry("weights")
+        && let Value::Seq(items) = &n.value
+    {
+        for (i, (item, w)) in items.iter().zip(&weights).enumerate() {
+            if !cases.iter().any(|c| w.matches(c.road, c.load, c.speed)) {
+                r.warn(
+                    item.pos,
+                    &format!("objective.weights[{i}]"),
+                    "matches none of the objective's cases, so it weights nothing",
+                    Some("`weights:` only weights the cases `only:` selects".into()),
+                );
+            }
+        }
+    }
+    Some(cases)
 }
 
 fn read_constraints(r: &mut Reader, derivation: &Derivation, node: &Node) -> Vec<Constraint> {

@@ -228,13 +228,7 @@ fn columns(v: &VariationStudy) -> Vec<String> {
             h.push(format!("{}_min", c.name));
         }
     }
-    let st = &v.study;
-    for c in &v.objective.cases {
-        h.push(format!(
-            "{}/{}/{}",
-            st.roads[c.road].name, st.loads[c.load].name, st.speeds_kmh[c.speed]
-        ));
-    }
+    h.extend((0..v.objective.cases.len()).map(|i| v.objective.case_label(&v.study, i)));
     h.push("error".into());
     h
 }
@@ -592,6 +586,79 @@ pub fn best(rows: &[Row]) -> Option<&Row> {
                 .partial_cmp(&(b.violation, b.objective, b.index))
                 .unwrap_or(std::cmp::Ordering::Equal)
         })
+}
+
+/// Which limit of a constraint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Bound {
+    /// `max`: the largest value over the cases and outputs must not exceed it.
+    Max,
+    /// `min`: the smallest value must not fall below it.
+    Min,
+}
+
+/// How close the variants of a sweep came to one limit of one constraint: what a report needs
+/// to say why a run is infeasible.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConstraintReach {
+    /// Index into the study's constraints.
+    pub constraint: usize,
+    /// Which limit.
+    pub bound: Bound,
+    /// The limit (SI or dimensionless).
+    pub limit: f64,
+    /// Evaluated variants (rows without an error).
+    pub evaluated: usize,
+    /// Of those, the variants that satisfy this limit.
+    pub met: usize,
+    /// The best value any variant achieved (smallest against a `max`, largest against a
+    /// `min`) and that variant's index; `None` when no variant has a finite value.
+    pub best: Option<(f64, usize)>,
+}
+
+/// Every limit of every constraint, over the rows of a sweep, in the study's order (`max`
+/// before `min`). A limit is met by the rule of the evaluation's violation (`hi/max ≤ 1`,
+/// `lo/min ≥ 1`).
+pub fn constraint_reach(v: &VariationStudy, rows: &[Row]) -> Vec<ConstraintReach> {
+    let ok: Vec<&Row> = rows.iter().filter(|r| r.error.is_none()).collect();
+    let mut out = Vec::new();
+    let mut column = 0;
+    for (ci, c) in v.constraints.iter().enumerate() {
+        let limits = [(Bound::Max, c.max, column), (Bound::Min, c.min, column + 1)];
+        column += 1 + usize::from(c.min.is_some());
+        for (bound, limit, col) in limits {
+            let Some(limit) = limit else { continue };
+            let mut met = 0;
+            let mut best: Option<(f64, usize)> = None;
+            for r in &ok {
+                let Some(&x) = r.rest.get(col) else { continue };
+                if !x.is_finite() {
+                    continue;
+                }
+                let inside = match bound {
+                    Bound::Max => x / limit - 1.0 <= 0.0,
+                    Bound::Min => 1.0 - x / limit <= 0.0,
+                };
+                met += usize::from(inside);
+                let better = best.is_none_or(|(b, _)| match bound {
+                    Bound::Max => x < b,
+                    Bound::Min => x > b,
+                });
+                if better {
+                    best = Some((x, r.index));
+                }
+            }
+            out.push(ConstraintReach {
+                constraint: ci,
+                bound,
+                limit,
+                evaluated: ok.len(),
+                met,
+                best,
+            });
+        }
+    }
+    out
 }
 
 /// Joins shard files into `out/sweep.csv`: they must be shards 1..N of one run, complete.
