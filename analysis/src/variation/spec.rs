@@ -1245,7 +1245,7 @@ fn read_objective_cases(r: &mut Reader, study: &Base, fields: &Map) -> Option<Ve
             return None;
         }
         let left_out = nr * nl * ns - cases.len();
-        if left_out > 0 && r.error_count() == errors_before {
+        if left_out > 0 && all_accepted && r.error_count() == errors_before {
             r.warn(
                 key.pos,
                 "objective.cases",
