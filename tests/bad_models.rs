@@ -611,10 +611,12 @@ fn stiffness_field_given_a_mass() {
     );
     assert_problems(
         &yaml,
-        "error: expected a stiffness (kg*s^-2), but this expression is a mass (kg)
+        "error: expected a stiffness (kg*s^-2), but parameter 'm_b' is a mass (kg)
   --> demo.yaml:10:64
    = at: axles.wheel.suspension.stiffness
-   = hint: check the parameters' units (this field is in N/m)
+   = hint: check the unit of 'm_b' where it is declared (this field is in N/m)
+   = note: 'm_b' is declared here in kg: a mass (kg)
+     --> demo.yaml:3:3
 1 error in demo.yaml",
     );
 }
@@ -855,6 +857,9 @@ fn non_positive_mass() {
         "error: mass must be positive, but 'm_w' is -40
   --> demo.yaml:10:35
    = at: axles.wheel.mass
+   = hint: no sign convention of the format (docs/model-format.md) makes a mass negative or zero; check the value of 'm_w' where it is declared
+   = note: 'm_w' is declared here
+     --> demo.yaml:6:3
 1 error in demo.yaml",
     );
 }
@@ -872,6 +877,9 @@ fn non_positive_stiffness() {
         "error: stiffness must be positive, but 'k_s' is 0
   --> demo.yaml:10:64
    = at: axles.wheel.suspension.stiffness
+   = hint: no sign convention of the format (docs/model-format.md) makes a stiffness negative or zero; check the value of 'k_s' where it is declared
+   = note: 'k_s' is declared here
+     --> demo.yaml:4:3
 1 error in demo.yaml",
     );
 }
@@ -895,6 +903,9 @@ fn non_positive_damping() {
         "error: damping must be positive, but 'c_s' is -1000
   --> demo.yaml:11:78
    = at: axles.wheel.suspension.damping
+   = hint: no sign convention of the format (docs/model-format.md) makes a damping negative or zero; check the value of 'c_s' where it is declared
+   = note: 'c_s' is declared here
+     --> demo.yaml:7:3
 1 error in demo.yaml",
     );
 }
@@ -1561,10 +1572,12 @@ fn asymmetric_dampers_and_stops_are_read_where_written() {
   --> demo.yaml:17:78
    = at: axles.wheel.suspension.damping
    = hint: an asymmetric damper gives both `bound` and `rebound`
-error: expected a damping coefficient (kg*s^-1), but this expression is a stiffness (kg*s^-2)
+error: expected a damping coefficient (kg*s^-1), but parameter 'k_s' is a stiffness (kg*s^-2)
   --> demo.yaml:17:86
    = at: axles.wheel.suspension.damping.bound
-   = hint: check the parameters' units (this field is in N*s/m)
+   = hint: check the unit of 'k_s' where it is declared (this field is in N*s/m)
+   = note: 'k_s' is declared here in kN/m: a stiffness (kg*s^-2)
+     --> demo.yaml:4:3
 2 errors in demo.yaml",
     );
     assert_problems(
@@ -1811,4 +1824,115 @@ springs:
     let ok = yaml.replace("value: -200", "value: -199");
     let model = load(&ok, "demo.yaml").expect("loads");
     derive(&model).expect("derives");
+}
+
+// ---------------------------------------------------------------------------------------------
+// One mistake, one error, at the place to fix it
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn a_misspelled_suspension_is_one_error_not_a_missing_spring_too() {
+    // The output refers to the spring the axle would declare; only the misspelling is reported.
+    let yaml = edit(
+        QUARTER,
+        10,
+        "  wheel: {body: body, x: 0, mass: m_w, suspension: {stiffness: k_s}, tire: {stiffness: k_t}}",
+        "  wheel: {body: body, x: 0, mass: m_w, suspenson: {stiffness: k_s}, tire: {stiffness: k_t}}
+outputs:
+  travel: {kind: suspension_deflection, spring: wheel}",
+    );
+    assert_problems(
+        &yaml,
+        "error: unknown key 'suspenson'
+  --> demo.yaml:10:40
+   = at: axles.wheel.suspenson
+   = hint: did you mean 'suspension'?
+1 error in demo.yaml",
+    );
+}
+
+#[test]
+fn a_rejected_output_is_not_reported_again_by_the_totals_that_use_it() {
+    let yaml = format!(
+        "{QUARTER}outputs:
+  seat: {{kind: vertical_acceleraton, point: body}}
+vibration_totals:
+  driver:
+    factors: comfort
+    axes: {{z: seat}}
+"
+    );
+    assert_problems(
+        &yaml,
+        "error: unknown output kind 'vertical_acceleraton'
+  --> demo.yaml:12:16
+   = at: outputs.seat.kind
+   = hint: did you mean 'vertical_acceleration'?
+1 error in demo.yaml",
+    );
+}
+
+#[test]
+fn an_over_indented_key_names_both_lines_that_may_be_misaligned() {
+    let yaml = edit(
+        QUARTER,
+        8,
+        "  body: {mass: m_b, motions: [bounce]}",
+        "  body:
+     mass: m_b
+    motions: [bounce]",
+    );
+    assert_problems(
+        &yaml,
+        "error: invalid YAML: while parsing a block mapping, did not find expected key
+  --> demo.yaml:10:5
+   = hint: check the indentation of lines 9 and 10: line 10 starts after 4 space(s), between \
+the levels before it (5 on line 9, 2 on line 8); YAML nests by indentation, so a key lines up \
+with its siblings
+1 error in demo.yaml",
+    );
+}
+
+#[test]
+fn a_key_indented_under_a_line_that_opens_nothing_is_named() {
+    let yaml = edit(
+        QUARTER,
+        8,
+        "  body: {mass: m_b, motions: [bounce]}",
+        "  body:
+    mass: m_b
+      motions: [bounce]",
+    );
+    let got = problems(&yaml);
+    assert!(
+        got.contains(
+            "   = hint: check the indentation of line 10: it is indented deeper than the line \
+             before, which does not open a block"
+        ),
+        "{got}"
+    );
+}
+
+#[test]
+fn an_under_indented_key_of_a_body_is_named_as_such() {
+    let yaml = edit(
+        QUARTER,
+        8,
+        "  body: {mass: m_b, motions: [bounce]}",
+        "  body:
+    mass: m_b
+  motions: [bounce]",
+    );
+    let got = problems(&yaml);
+    assert!(
+        got.contains(
+            "error: 'motions' is a key of a body, not a body name
+  --> demo.yaml:10:3
+   = at: bodies.motions
+   = hint: line 10 is indented to the level of the body names; if it belongs to body 'body' \
+(line 8), indent it to line up with that body's keys
+"
+        ),
+        "{got}"
+    );
 }

@@ -497,6 +497,7 @@ fn invalid_model_reports_json_diagnostics_on_stdout() {
                 "path": "axles.tandem.body",
                 "message": "unknown body 'trailr'",
                 "hint": "did you mean 'trailer'?",
+                "notes": [],
             }],
         })
     );
@@ -512,9 +513,11 @@ fn several_json_diagnostics_are_all_listed() {
     assert_eq!(d.len(), 6);
     let lines: Vec<u64> = d.iter().map(|x| x["line"].as_u64().unwrap()).collect();
     assert_eq!(lines, [9, 10, 12, 15, 21, 22], "in file order");
-    // A diagnostic without a hint has `"hint": null`, not a missing key.
+    // A diagnostic without a hint has `"hint": null`, not a missing key; without other places,
+    // `"notes": []`.
     assert_eq!(d[1]["hint"], Value::Null);
-    assert_eq!(keys(&d[1]).len(), 7);
+    assert_eq!(d[1]["notes"], serde_json::json!([]));
+    assert_eq!(keys(&d[1]).len(), 8);
 }
 
 #[test]

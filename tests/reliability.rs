@@ -1041,3 +1041,41 @@ fn an_output_coefficient_whose_square_overflows_is_refused() {
         "{err}"
     );
 }
+
+/// A unit mistake involves two places, the field and the parameter's declaration: both are
+/// shown, in text and in the JSON error object's `notes`.
+#[test]
+fn a_unit_mistake_points_at_the_field_and_at_the_declaration() {
+    let dir = scratch("unit-notes");
+    let m = mutated(
+        &dir,
+        "ks.yaml",
+        QUARTER,
+        &[("k_s: {value: 16, unit: N/mm", "k_s: {value: 16, unit: N*s/mm")],
+    );
+    let text = std::fs::read_to_string(&m).unwrap();
+    let line_of = |needle: &str| text.lines().position(|l| l.contains(needle)).unwrap() as u64 + 1;
+    let declared = line_of("k_s: {value: 16");
+    let used = line_of("suspension: {stiffness: k_s");
+    let err = fails(&["check", &m]);
+    assert!(
+        err.contains(&format!("ks.yaml:{used}:"))
+            && err.contains("but parameter 'k_s' is a damping coefficient")
+            && err.contains("= note: 'k_s' is declared here in N*s/mm")
+            && err.contains(&format!("ks.yaml:{declared}:3")),
+        "{err}"
+    );
+    let out = ridegen(&["check", &m, "--format", "json"]);
+    assert_eq!(out.status.code(), Some(1));
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON on stdout");
+    let d = &json["diagnostics"][0];
+    assert_eq!(d["line"], used);
+    assert_eq!(d["notes"][0]["line"], declared, "{json}");
+    assert_eq!(d["notes"][0]["column"], 3, "{json}");
+    assert!(
+        d["notes"][0]["message"]
+            .as_str()
+            .unwrap()
+            .contains("'k_s' is declared here")
+    );
+}

@@ -32,6 +32,18 @@ pub struct Diagnostic {
     pub message: String,
     /// How to fix it, when we know.
     pub hint: Option<String>,
+    /// Other places in the same file that explain it (rustc's `note:`), e.g. the declaration
+    /// of a parameter used with the wrong unit.
+    pub notes: Vec<Note>,
+}
+
+/// A secondary location of a [`Diagnostic`], in the same file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Note {
+    /// Where.
+    pub pos: Pos,
+    /// What is there.
+    pub message: String,
 }
 
 impl fmt::Display for Diagnostic {
@@ -42,6 +54,13 @@ impl fmt::Display for Diagnostic {
     ///   --> models/x.yaml:12:11
     ///    = at: axles.axle_4.body
     ///    = hint: did you mean 'trailer'?
+    /// ```
+    ///
+    /// and each note below, with its own location:
+    ///
+    /// ```text
+    ///    = note: 'k_s' is declared here with unit N*s/mm (a damping coefficient)
+    ///      --> models/x.yaml:15:3
     /// ```
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let level = match self.severity {
@@ -58,6 +77,13 @@ impl fmt::Display for Diagnostic {
         }
         if let Some(hint) = &self.hint {
             write!(f, "\n   = hint: {hint}")?;
+        }
+        for n in &self.notes {
+            write!(
+                f,
+                "\n   = note: {}\n     --> {}:{}:{}",
+                n.message, self.file, n.pos.line, n.pos.column
+            )?;
         }
         Ok(())
     }

@@ -27,7 +27,7 @@
 //! assert_eq!(d.items[1].hint.as_deref(), Some("did you mean 'hi_hz'?"));
 //! ```
 
-use crate::diagnostics::{Diagnostic, Diagnostics, Severity};
+use crate::diagnostics::{Diagnostic, Diagnostics, Note, Severity};
 use crate::suggest::did_you_mean;
 use crate::units::{Dimension, Unit};
 use crate::yaml::{self, Key, Node, Pos, Value};
@@ -51,6 +51,8 @@ pub struct Map<'n> {
     /// Where the mapping starts.
     pub pos: Pos,
     path: String,
+    /// Allowed keys that an unknown key was reported as a likely misspelling of.
+    misspelled: Vec<String>,
 }
 
 impl<'n> Map<'n> {
@@ -67,6 +69,13 @@ impl<'n> Map<'n> {
     /// Whether `key` is given.
     pub fn has(&self, key: &str) -> bool {
         self.entry(key).is_some()
+    }
+
+    /// Whether `key` is absent because an unknown key was reported as its likely misspelling
+    /// (`suspenson` for `suspension`): what follows from its absence — a missing required key,
+    /// a reference to what it would have declared — is not reported again.
+    pub fn misspelled(&self, key: &str) -> bool {
+        self.misspelled.iter().any(|k| k == key)
     }
 
     /// The entries in document order.
@@ -150,6 +159,21 @@ impl<'s> Reader<'s> {
         self.push(Severity::Warning, pos, path, message.into(), hint);
     }
 
+    /// Reports an error with notes at other places in the file (e.g. a declaration).
+    pub fn error_with_notes(
+        &mut self,
+        pos: Pos,
+        path: &str,
+        message: impl Into<String>,
+        hint: Option<String>,
+        notes: Vec<Note>,
+    ) {
+        self.push(Severity::Error, pos, path, message.into(), hint);
+        if let Some(d) = self.diags.last_mut() {
+            d.notes = notes;
+        }
+    }
+
     fn push(&mut self, severity: Severity, pos: Pos, path: &str, message: String, hint: Option<String>) {
         self.diags.push(Diagnostic {
             severity,
@@ -158,6 +182,7 @@ impl<'s> Reader<'s> {
             path: path.to_string(),
             message,
             hint,
+            notes: Vec::new(),
         });
     }
 
@@ -261,13 +286,21 @@ impl<'s> Reader<'s> {
             entries: Vec::with_capacity(entries.len()),
             pos: node.pos,
             path: path.to_string(),
+            misspelled: Vec::new(),
         };
         for (key, value) in entries {
             let child = join(path, &key.name);
             if let Some(allowed) = allowed
                 && !allowed.contains(&key.name.as_str())
             {
-                let hint = suggestion(&key.name, allowed.iter().copied())
+                let near = did_you_mean(&key.name, allowed.iter().copied());
+                if let Some(k) = near
+                    && !entries.iter().any(|(other, _)| other.name == k)
+                {
+                    map.misspelled.push(k.to_string());
+                }
+                let hint = near
+                    .map(|k| format!("did you mean '{k}'?"))
                     .or_else(|| Some(format!("allowed keys: {}", allowed.join(", "))));
                 self.error(key.pos, &child, format!("unknown key '{}'", key.name), hint);
                 continue;
@@ -290,7 +323,8 @@ impl<'s> Reader<'s> {
     /// The value of a required key; a missing one is reported at the mapping.
     pub fn require<'n>(&mut self, map: &Map<'n>, key: &str, hint: Option<&str>) -> Option<&'n Node> {
         let value = map.get(key);
-        if value.is_none() {
+        // A misspelled key is reported as unknown, with this one suggested: once is enough.
+        if value.is_none() && !map.misspelled(key) {
             self.error(
                 map.pos,
                 &map.path,
@@ -303,6 +337,36 @@ impl<'s> Reader<'s> {
 
     /// A mapping of user-chosen names (parameters, bodies, roads, …): names must be
     /// identifiers and unique. An empty value is an empty mapping.
+    /// [`Reader::named`] for a section whose entries are mappings with the keys `item_keys`: an
+    /// entry named like one of those keys (after the first) is most likely a key of the entry
+    /// before it, indented too little; it is reported as such and left out.
+    pub fn named_of<'n>(
+        &mut self,
+        node: &'n Node,
+        path: &str,
+        what: &str,
+        item_keys: &[&str],
+    ) -> Vec<(&'n Key, &'n Node)> {
+        let entries = self.named(node, path, what);
+        let mut out: Vec<(&'n Key, &'n Node)> = Vec::with_capacity(entries.len());
+        for (key, value) in entries {
+            if let Some((prev, _)) = out.last()
+                && item_keys.contains(&key.name.as_str())
+            {
+                let message = format!("'{}' is a key of a {what}, not a {what} name", key.name);
+                let hint = format!(
+                    "line {} is indented to the level of the {what} names; if it belongs to {what} '{}' \
+                     (line {}), indent it to line up with that {what}'s keys",
+                    key.pos.line, prev.name, prev.pos.line
+                );
+                self.error(key.pos, &join(path, &key.name), message, Some(hint));
+                continue;
+            }
+            out.push((key, value));
+        }
+        out
+    }
+
     pub fn named<'n>(&mut self, node: &'n Node, path: &str, what: &str) -> Vec<(&'n Key, &'n Node)> {
         let Value::Map(entries) = &node.value else {
             if node.value != Value::Null {

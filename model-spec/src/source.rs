@@ -45,6 +45,7 @@ impl SourceError {
                 path: String::new(),
                 message: self.message.clone(),
                 hint: self.hint.clone(),
+                notes: Vec::new(),
             }],
         })
     }

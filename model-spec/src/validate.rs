@@ -26,7 +26,7 @@
 //! body from every interface.
 
 use crate::derive::{Derivation, short};
-use crate::diagnostics::{Diagnostic, Severity};
+use crate::diagnostics::{Diagnostic, Note, Severity};
 use crate::spec::{Field, Model, Parameter, ParameterSet};
 
 /// Where a parameter's value came from when it is not the file's; `None`: the file's value.
@@ -77,7 +77,24 @@ pub fn fields(model: &Model, params: &ParameterSet, origin: Origin) -> Vec<Diagn
                 prefix(model, &names, origin),
                 f.text
             ),
-            hint: None,
+            hint: Some(format!(
+                "no sign convention of the format (docs/model-format.md) makes a {what} negative or zero; \
+                 check the value{} where it is declared",
+                if names.len() == 1 {
+                    format!(" of '{}'", names[0])
+                } else {
+                    "s".to_string()
+                }
+            )),
+            notes: declared(model, &names)
+                .into_iter()
+                .filter_map(|p| {
+                    Some(Note {
+                        pos: p.pos?,
+                        message: format!("'{}' is declared here", p.name),
+                    })
+                })
+                .collect(),
         });
     }
     for b in &model.bodies {
@@ -112,6 +129,7 @@ pub fn fields(model: &Model, params: &ParameterSet, origin: Origin) -> Vec<Diagn
                     involved(model, params, &names)
                 ),
                 hint: Some("check the value and its sign convention: I_xy = ∫ (x − x_g)(y − y_g) dm".into()),
+                notes: Vec::new(),
             });
         }
     }
@@ -212,5 +230,6 @@ pub(crate) fn parameter_diagnostic(
             involved(model, params, names)
         ),
         hint: Some(hint.into()),
+        notes: Vec::new(),
     }
 }

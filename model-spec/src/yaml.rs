@@ -120,10 +120,129 @@ pub fn parse(source: &str) -> Result<Node, SyntaxError> {
             Err(SyntaxError {
                 message: strip_location_prefix(first).to_string(),
                 pos,
-                hint: None,
+                hint: indentation_hint(source, pos.line),
             })
         }
     }
+}
+
+/// A hint for a syntax error whose likely cause is indentation: the parser notices a key that
+/// does not line up with its siblings only at the next token, often a line later, so the line
+/// named here — the error's line or one of the two before it — is the one whose indentation
+/// matches no open level (deeper than its predecessor without a `key:` that opens a block, or
+/// between two levels). `None` when the indentation up to the error is consistent.
+///
+/// Lines inside a flow collection (`{ … }`, `[ … ]` continued on the next line) and the body
+/// of a block scalar (`key: >-`) have free indentation and are skipped; a list item `- key: v`
+/// opens the level of its key as well as its dash.
+fn indentation_hint(source: &str, error_line: u64) -> Option<String> {
+    // Each open level: its indentation and the first line that set it.
+    let mut levels: Vec<(usize, u64)> = vec![(0, 0)];
+    // Whether the last content line opens a block (`key:`, `- `, `key: |`) and, for a block
+    // scalar, the indentation its body must exceed.
+    let mut opens = false;
+    let mut scalar_body: Option<usize> = None;
+    let mut flow_depth: i64 = 0;
+    for (i, raw) in source.lines().enumerate() {
+        let number = i as u64 + 1;
+        if number > error_line {
+            break;
+        }
+        let text = raw.trim_start_matches(' ');
+        let indent = raw.len() - text.len();
+        if text.is_empty() || text.starts_with('#') {
+            continue;
+        }
+        if let Some(body) = scalar_body {
+            if indent > body {
+                continue;
+            }
+            scalar_body = None;
+        }
+        let in_flow = flow_depth > 0;
+        let code = strip_comment(text);
+        flow_depth += flow_balance(code);
+        if in_flow {
+            continue;
+        }
+        let mut popped = None;
+        while levels.len() > 1 && levels.last().is_some_and(|&(l, _)| l > indent) {
+            popped = levels.pop();
+        }
+        let (top, top_line) = levels.last().copied().unwrap_or((0, 0));
+        let near = number + 2 >= error_line;
+        if let Some((inner, inner_line)) = popped
+            && indent > top
+        {
+            let outer = if top_line == 0 {
+                format!("{top}")
+            } else {
+                format!("{top} on line {top_line}")
+            };
+            return near.then(|| {
+                format!(
+                    "check the indentation of lines {inner_line} and {number}: line {number} starts \
+                     after {indent} space(s), between the levels before it ({inner} on line \
+                     {inner_line}, {outer}); YAML nests by indentation, so a key lines up with its \
+                     siblings"
+                )
+            });
+        }
+        if indent > top {
+            if !opens {
+                return near.then(|| {
+                    format!(
+                        "check the indentation of line {number}: it is indented deeper than the line \
+                         before, which does not open a block (YAML nests by indentation: a key \
+                         lines up with its siblings)"
+                    )
+                });
+            }
+            levels.push((indent, number));
+        }
+        let code = code.trim_end();
+        if let Some(item) = code.strip_prefix("- ") {
+            // `- key: v`: the item's mapping continues at the key's column.
+            let key_at = indent + 2 + (item.len() - item.trim_start().len());
+            levels.push((key_at, number));
+        }
+        opens = code.ends_with(':') || code == "-";
+        if code.ends_with('|') || code.ends_with('>') || code.ends_with("|-") || code.ends_with(">-") {
+            scalar_body = Some(indent);
+            opens = false;
+        }
+    }
+    None
+}
+
+/// The text before a `#` comment that is not inside quotes.
+fn strip_comment(text: &str) -> &str {
+    let (mut single, mut double) = (false, false);
+    let bytes = text.as_bytes();
+    for (i, &b) in bytes.iter().enumerate() {
+        match b {
+            b'\'' if !double => single = !single,
+            b'"' if !single => double = !double,
+            b'#' if !single && !double && (i == 0 || bytes[i - 1] == b' ') => return &text[..i],
+            _ => {}
+        }
+    }
+    text
+}
+
+/// Opening minus closing brackets of flow collections outside quotes.
+fn flow_balance(code: &str) -> i64 {
+    let (mut single, mut double, mut n) = (false, false, 0);
+    for b in code.bytes() {
+        match b {
+            b'\'' if !double => single = !single,
+            b'"' if !single => double = !double,
+            b'{' | b'[' if !single && !double => n += 1,
+            b'}' | b']' if !single && !double => n -= 1,
+            _ => {}
+        }
+    }
+    n
 }
 
 /// The parser's errors whose own text is written for programmers (it names library functions

@@ -70,6 +70,9 @@ struct Diagnostic {
     message: String,
     /// How to fix it.
     hint: Option<String>,
+    /// Other places the problem involves, as `(line, column, message)` in the same file (the
+    /// declaration of a parameter whose unit or value is wrong).
+    notes: Vec<(u64, u64, String)>,
 }
 
 impl Diagnostic {
@@ -82,6 +85,7 @@ impl Diagnostic {
             path: None,
             message: message.into(),
             hint: None,
+            notes: Vec::new(),
         }
     }
 
@@ -98,6 +102,12 @@ impl Diagnostic {
         }
         if let Some(h) = &self.hint {
             s.push_str(&format!("\n   = hint: {h}"));
+        }
+        for (line, column, message) in &self.notes {
+            s.push_str(&format!("\n   = note: {message}"));
+            if let Some(f) = &self.file {
+                s.push_str(&format!("\n     --> {f}:{line}:{column}"));
+            }
         }
         s
     }
@@ -185,6 +195,11 @@ fn located(x: &ridegen_model_spec::diagnostics::Diagnostic) -> Diagnostic {
         path: Some(x.path.clone()),
         message: x.message.clone(),
         hint: x.hint.clone(),
+        notes: x
+            .notes
+            .iter()
+            .map(|n| (n.pos.line, n.pos.column, n.message.clone()))
+            .collect(),
     }
 }
 

@@ -59,6 +59,20 @@ pub struct Diagnostic<'a> {
     pub message: &'a str,
     /// How to fix it, when known (else `null`).
     pub hint: Option<&'a str>,
+    /// Other places in the same file that explain it (e.g. the declaration of a parameter
+    /// used with the wrong unit); empty when there are none.
+    pub notes: Vec<Note<'a>>,
+}
+
+/// A secondary location of a diagnostic, in its file.
+#[derive(Debug, Serialize)]
+pub struct Note<'a> {
+    /// 1-based line.
+    pub line: u64,
+    /// 1-based column.
+    pub column: u64,
+    /// What is there.
+    pub message: &'a str,
 }
 
 /// A failure with `--format json` that has no place in a file (a command-line value, an I/O

@@ -32,6 +32,15 @@ pub fn diagnostics(d: &Diagnostics) -> json::Failure<'_> {
                 path: &x.path,
                 message: &x.message,
                 hint: x.hint.as_deref(),
+                notes: x
+                    .notes
+                    .iter()
+                    .map(|n| json::Note {
+                        line: n.pos.line,
+                        column: n.pos.column,
+                        message: &n.message,
+                    })
+                    .collect(),
             })
             .collect(),
     }

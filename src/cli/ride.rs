@@ -589,6 +589,7 @@ fn csv_problem(
             path: path.to_string(),
             message,
             hint,
+            notes: Vec::new(),
         }],
     }
 }

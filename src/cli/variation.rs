@@ -87,6 +87,7 @@ fn require_sampling(v: &VariationStudy, args: &VariationArgs, command: &str) -> 
                 "add one at the top level, e.g. `sampling: {method: halton, samples: 256, seed: 1}` (docs/variation.md)"
                     .into(),
             ),
+            notes: Vec::new(),
         }],
     };
     Err(report_diagnostics(&d, args.format))

@@ -286,6 +286,7 @@ pub(crate) fn finish_with_warnings<T>(
                     path: String::new(),
                     message: "the study is incomplete".into(),
                     hint: None,
+                    notes: Vec::new(),
                 });
             }
             Err(StudyError::Invalid(diagnostics))
@@ -643,7 +644,7 @@ fn read_totals(
     model: &Model,
     outputs: &[StudyOutput],
 ) -> Vec<ridegen_model_spec::spec::VibrationTotal> {
-    let totals = ridegen_model_spec::spec::read_vibration_totals(r, node, model);
+    let totals = ridegen_model_spec::spec::read_vibration_totals(r, node, model, &[]);
     let mut kept = Vec::new();
     for t in totals {
         let path = format!("vibration_totals.{}", t.name);

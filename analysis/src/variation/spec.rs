@@ -1548,6 +1548,7 @@ pub fn command_error(
             path: path.into(),
             message,
             hint,
+            notes: Vec::new(),
         }],
     })
 }

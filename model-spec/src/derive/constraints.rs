@@ -165,6 +165,7 @@ fn error(
         path: path.to_string(),
         message,
         hint,
+        notes: Vec::new(),
     });
 }
 

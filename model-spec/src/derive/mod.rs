@@ -660,6 +660,7 @@ pub fn derive(model: &Model) -> Result<Derivation, Diagnostics> {
                 hint: Some(
                     "give the body the motion the output measures (e.g. pitch or fore_aft for a fore-aft acceleration), or remove the output".into(),
                 ),
+                notes: Vec::new(),
             });
         }
     }

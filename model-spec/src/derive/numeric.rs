@@ -751,6 +751,7 @@ fn check_values(d: &Derivation, params: &ParameterSet, origin: Origin, diags: &m
                                 g.describe(d, &|_| String::new())
                             ),
                             hint: Some("connect it with a spring (or tire) to the ground through the structure, or remove the motion".into()),
+                            notes: Vec::new(),
                         });
                     }
                     Degeneracy::IllConditioned { .. } => diags.push(parameter_diagnostic(
@@ -789,6 +790,7 @@ fn check_laws(d: &Derivation, params: &ParameterSet, origin: Origin, diags: &mut
             path: path.to_string(),
             message: format!("{}{message}", crate::validate::prefix(&d.model, &names, origin)),
             hint: Some(hint.into()),
+            notes: Vec::new(),
         })
     };
     for e in &d.nonlinear {

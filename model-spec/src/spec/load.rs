@@ -4,7 +4,7 @@
 //! panics on any input: the YAML tree is walked defensively and every lookup is checked.
 
 use super::*;
-use crate::diagnostics::Diagnostics;
+use crate::diagnostics::{Diagnostics, Note};
 use crate::kinds::suspension::{self, Section};
 use crate::kinds::{anti_roll_bar, joint, tire};
 use crate::reader::{Map, Reader, is_identifier, join};
@@ -267,7 +267,12 @@ fn read_model(cx: &mut Cx, root: &Node) -> Option<Model> {
         model.coordinates = read_coordinates(cx, node, &model);
     }
     if let Some(node) = top.get("vibration_totals") {
-        model.vibration_totals = super::totals::read_section(cx, node, &model);
+        // Outputs declared but rejected (their own errors are reported) are not unknown.
+        let declared: Vec<String> = match top.get("outputs").map(|n| &n.value) {
+            Some(Value::Map(entries)) => entries.iter().map(|(k, _)| k.name.clone()).collect(),
+            _ => Vec::new(),
+        };
+        model.vibration_totals = super::totals::read_section(cx, node, &model, &declared);
     }
     check_positive(cx, &model);
     Some(model)
@@ -677,6 +682,23 @@ fn infer(ast: &Ast, params: &Params) -> Result<Dim, DimError> {
     })
 }
 
+/// The parameter names an expression uses, each once, in order of appearance.
+fn symbols<'a>(ast: &'a Ast, out: &mut Vec<&'a str>) {
+    match &ast.kind {
+        AstKind::Number(_) => {}
+        AstKind::Symbol(name) => {
+            if !out.contains(&name.as_str()) {
+                out.push(name);
+            }
+        }
+        AstKind::Neg(a) | AstKind::Pow(a, _) => symbols(a, out),
+        AstKind::Add(a, b) | AstKind::Sub(a, b) | AstKind::Mul(a, b) | AstKind::Div(a, b) => {
+            symbols(a, out);
+            symbols(b, out);
+        }
+    }
+}
+
 /// Dimension-checks an expression and builds it, substituting derived parameters.
 fn typed_expr(
     cx: &mut Cx,
@@ -693,18 +715,49 @@ fn typed_expr(
             return None;
         }
         Ok(Dim::Of(d)) if d != expected => {
-            cx.error(
-                pos,
-                path,
-                format!(
-                    "expected {}, but this expression is {}",
-                    expected.describe(),
-                    d.describe()
+            // Name the parameters and point at their declarations, where a unit is fixed.
+            let mut names = Vec::new();
+            symbols(ast, &mut names);
+            let declared: Vec<&Parameter> = names
+                .iter()
+                .filter_map(|n| params.list.iter().find(|p| p.name == *n))
+                .collect();
+            let notes = declared
+                .iter()
+                .filter_map(|p| {
+                    let at = p.pos?;
+                    let unit = if p.unit.is_empty() {
+                        "without a unit".to_string()
+                    } else {
+                        format!("in {}", p.unit)
+                    };
+                    Some(Note {
+                        pos: at,
+                        message: format!("'{}' is declared here {unit}: {}", p.name, p.dimension.describe()),
+                    })
+                })
+                .collect();
+            let what = match (&ast.kind, declared.as_slice()) {
+                (AstKind::Symbol(name), _) => format!("parameter '{name}' is"),
+                _ => "this expression is".to_string(),
+            };
+            let hint = match (&ast.kind, declared.as_slice()) {
+                (AstKind::Symbol(_), [p]) if p.pos.is_some() => format!(
+                    "check the unit of '{}' where it is declared (this field is in {})",
+                    p.name,
+                    expected.si_unit()
                 ),
-                Some(format!(
+                _ => format!(
                     "check the parameters' units (this field is in {})",
                     expected.si_unit()
-                )),
+                ),
+            };
+            cx.error_with_notes(
+                pos,
+                path,
+                format!("expected {}, but {what} {}", expected.describe(), d.describe()),
+                Some(hint),
+                notes,
             );
             return None;
         }
@@ -818,29 +871,41 @@ pub(crate) fn resolve_body(cx: &mut Cx, node: &Node, path: &str, bodies: &[Strin
     }
 }
 
+/// The keys of a body declaration.
+const BODY_KEYS: &[&str] = &[
+    "mass",
+    "pitch_inertia",
+    "roll_inertia",
+    "inertia_xy",
+    "cg",
+    "motions",
+    "description",
+];
+
+/// The keys of an axle declaration.
+const AXLE_KEYS: &[&str] = &[
+    "body",
+    "x",
+    "y",
+    "mass",
+    "track",
+    "roll_inertia",
+    "suspension",
+    "tire",
+    "contact",
+    "description",
+];
+
 fn read_bodies(cx: &mut Cx, node: &Node, params: &Params, names: &mut NameTable) -> Vec<Body> {
     let mut out = Vec::new();
-    for (key, value) in cx.named(node, "bodies", "body") {
+    for (key, value) in cx.named_of(node, "bodies", "body", BODY_KEYS) {
         let path = join("bodies", &key.name);
         if !names.claim(cx, key, &path, "body") {
             continue;
         }
         // Poisoned until accepted: references to a rejected declaration are not errors again.
         cx.poisoned.insert(key.name.clone());
-        let Some(f) = cx.mapping(
-            value,
-            &path,
-            &[
-                "mass",
-                "pitch_inertia",
-                "roll_inertia",
-                "inertia_xy",
-                "cg",
-                "motions",
-                "description",
-            ],
-            &["mass"],
-        ) else {
+        let Some(f) = cx.mapping(value, &path, BODY_KEYS, &["mass"]) else {
             continue;
         };
         let mut motions = Vec::new();
@@ -1007,30 +1072,14 @@ fn read_axles(
 ) -> Vec<Axle> {
     let mut out = Vec::new();
     let mut contacts: HashMap<String, u64> = HashMap::new();
-    for (key, value) in cx.named(node, "axles", "axle") {
+    for (key, value) in cx.named_of(node, "axles", "axle", AXLE_KEYS) {
         let path = join("axles", &key.name);
         if !names.claim(cx, key, &path, "axle") {
             continue;
         }
         // Poisoned until accepted: references to a rejected declaration are not errors again.
         cx.poisoned.insert(key.name.clone());
-        let Some(f) = cx.mapping(
-            value,
-            &path,
-            &[
-                "body",
-                "x",
-                "y",
-                "mass",
-                "track",
-                "roll_inertia",
-                "suspension",
-                "tire",
-                "contact",
-                "description",
-            ],
-            &["body", "x", "mass", "tire"],
-        ) else {
+        let Some(f) = cx.mapping(value, &path, AXLE_KEYS, &["body", "x", "mass", "tire"]) else {
             continue;
         };
         let body = f
@@ -1132,6 +1181,12 @@ fn read_axles(
             },
         };
         let index = out.len();
+        if f.misspelled("suspension") {
+            // `suspenson:` was reported; its springs are not reported again where they are used.
+            for side in ["", "_left", "_right"] {
+                cx.poisoned_springs.insert(format!("{}{side}", key.name));
+            }
+        }
         if let Some(s) = f.get("suspension") {
             let beam_track = if is_beam { Some(track.as_ref()) } else { None };
             suspension::read_axle_suspension(

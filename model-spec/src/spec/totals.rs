@@ -141,7 +141,10 @@ impl VibrationTotal {
 ///
 /// The same section in a study file (`ridegen_analysis::study`) is read by this function
 /// against the study's model.
-pub fn read_section(cx: &mut Reader, node: &Node, model: &Model) -> Vec<VibrationTotal> {
+///
+/// `declared` are the output names the file declares: one of them missing from the model was
+/// rejected where it is declared, so a reference to it is not an error again.
+pub fn read_section(cx: &mut Reader, node: &Node, model: &Model, declared: &[String]) -> Vec<VibrationTotal> {
     let mut out = Vec::new();
     let names: Vec<&str> = model.outputs.iter().map(|o| o.name.as_str()).collect();
     for (key, value) in cx.named(node, "vibration_totals", "vibration total") {
@@ -175,11 +178,14 @@ pub fn read_section(cx: &mut Reader, node: &Node, model: &Model) -> Vec<Vibratio
                 continue;
             };
             let Some(i) = names.iter().position(|x| *x == output) else {
+                ok = false;
+                if declared.contains(&output) {
+                    continue;
+                }
                 let hint = did_you_mean(&output, names.iter().copied())
                     .map(|s| format!("did you mean '{s}'?"))
                     .or(Some("name one of the model's outputs".into()));
                 cx.error(n.pos, &p, format!("unknown output '{output}'"), hint);
-                ok = false;
                 continue;
             };
             let Some(want) = axis.quantity() else {
