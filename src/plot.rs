@@ -30,10 +30,11 @@ pub enum Stroke {
 /// One curve.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Series {
-    /// Legend text.
+    /// Legend text; empty: no legend entry (a curve the title explains, such as a weighted
+    /// twin drawn dashed in its unweighted curve's colour).
     pub label: String,
-    /// Points `(x, y)`; points with a non-positive or non-finite coordinate are skipped (log
-    /// axes).
+    /// Points `(x, y)`; a point with a non-positive or non-finite coordinate (log axes) breaks
+    /// the line, and the parts outside the axes' ranges are cut ([`clip_polyline`]).
     pub points: Vec<(f64, f64)>,
     /// Colour `(r, g, b)`.
     pub color: (u8, u8, u8),
@@ -54,8 +55,12 @@ pub struct Panel {
     pub y_label: String,
     /// x range (both positive).
     pub x_range: (f64, f64),
-    /// y range (both positive); `None`: from the data, rounded out to decades.
+    /// y range (both positive); `None`: from the data ([`share_y_range`] gives panels side by
+    /// side a common one). Whatever lies outside is cut, never drawn along the edge.
     pub y_range: Option<(f64, f64)>,
+    /// The lowest value an automatic y range reaches, relative to the largest value drawn
+    /// ([`PSD_FLOOR`] for spectral densities, [`AMPLITUDE_FLOOR`] for amplitudes).
+    pub y_floor: f64,
     /// The curves.
     pub series: Vec<Series>,
     /// Where the legend goes.
@@ -204,59 +209,199 @@ pub fn linear_axis_range(lo: f64, hi: f64) -> (f64, f64) {
     ((mid - half).max(-LIMIT), (mid + half).min(LIMIT))
 }
 
-fn decade_range(panel: &Panel) -> (f64, f64) {
-    let (ylo, yhi) = decade_range_raw(panel);
-    log_axis_range(ylo, yhi)
-}
+/// The lowest value an automatic range of a power spectral density reaches, relative to the
+/// largest value drawn: six decades (60 dB of power) — below that a response spectrum is
+/// numerical dust that only pushes the interesting part of the plot into a corner.
+pub const PSD_FLOOR: f64 = 1e-6;
 
-fn decade_range_raw(panel: &Panel) -> (f64, f64) {
-    if let Some(r) = panel.y_range {
-        return r;
-    }
+/// The same for amplitudes (a band r.m.s., a transfer modulus): the square root of
+/// [`PSD_FLOOR`], the same 60 dB.
+pub const AMPLITUDE_FLOOR: f64 = 1e-3;
+
+/// The smallest and largest drawable y value of `panel`'s series within its x range.
+fn data_extent(panel: &Panel) -> Option<(f64, f64)> {
+    let (x0, x1) = (
+        panel.x_range.0.min(panel.x_range.1),
+        panel.x_range.1.max(panel.x_range.0),
+    );
     let (lo, hi) = panel
         .series
         .iter()
         .flat_map(|s| s.points.iter())
-        .filter(|p| {
-            usable(p)
-                && p.0 >= panel.x_range.0.min(panel.x_range.1)
-                && p.0 <= panel.x_range.1.max(panel.x_range.0)
-        })
+        .filter(|p| usable(p) && p.0 >= x0 && p.0 <= x1)
         .fold((f64::INFINITY, 0.0_f64), |(lo, hi), p| (lo.min(p.1), hi.max(p.1)));
-    if !(lo.is_finite() && hi > 0.0) {
-        return (0.1, 10.0);
-    }
-    // Inside the limits before rounding out (10^ceil(log10(1e308)) and the headroom overflow).
-    let (min, max) = LOG_AXIS_LIMITS;
-    let (lo, hi) = (lo.clamp(min, max / 100.0), hi.clamp(min, max / 100.0));
-    let mut hi = 10f64.powf(hi.log10().ceil());
-    if matches!(panel.legend, Legend::UpperLeft | Legend::UpperRight) {
-        hi *= 10.0; // a decade of headroom for the legend
-    }
-    // At most MAX_DECADES decades: deep notches are clipped at the bottom edge.
-    let lo = 10f64.powf(lo.log10().floor()).max(hi * 10f64.powi(-MAX_DECADES));
-    if hi / lo < 10.0 { (hi / 10.0, hi) } else { (lo, hi) }
+    (lo.is_finite() && hi > 0.0 && hi.is_finite()).then_some((lo, hi))
 }
 
-/// The most decades an automatic y range spans.
-pub const MAX_DECADES: i32 = 5;
+/// An automatic log range around the data `lo..hi`: from the data's minimum, but no lower
+/// than `floor` times its maximum (a [`PSD_FLOOR`] or [`AMPLITUDE_FLOOR`]), to its maximum,
+/// with a margin of 5 % of the span below and above — and 18 % more above for a legend in an
+/// upper corner. No rounding out to whole decades: the ticks are placed inside whatever range
+/// the data has ([`log_ticks`]).
+fn auto_range(lo: f64, hi: f64, floor: f64, legend_on_top: bool) -> (f64, f64) {
+    let floor = if floor > 0.0 && floor < 1.0 {
+        floor
+    } else {
+        PSD_FLOOR
+    };
+    let (lo, hi) = log_axis_range(lo.max(hi * floor), hi);
+    // At least a factor of two, so that a flat curve still sits inside a readable range.
+    let span = (hi.log10() - lo.log10()).max(0.3);
+    let top = if legend_on_top { 0.23 } else { 0.05 };
+    log_axis_range(
+        10f64.powf(lo.log10() - 0.05 * span),
+        10f64.powf(hi.log10() + top * span),
+    )
+}
+
+/// The y range `panel` is drawn with: its own, or [`auto_range`] of its data.
+fn y_range(panel: &Panel) -> (f64, f64) {
+    if let Some((lo, hi)) = panel.y_range {
+        return log_axis_range(lo, hi);
+    }
+    match data_extent(panel) {
+        Some((lo, hi)) => auto_range(
+            lo,
+            hi,
+            panel.y_floor,
+            matches!(panel.legend, Legend::UpperLeft | Legend::UpperRight),
+        ),
+        None => (0.1, 10.0),
+    }
+}
+
+/// Gives every panel one y range, the automatic range of all their data together (so that
+/// panels side by side compare at a glance), each panel's floor the smallest of theirs.
+pub fn share_y_range(panels: &mut [Panel]) {
+    let extents: Vec<(f64, f64)> = panels.iter().filter_map(data_extent).collect();
+    let Some(lo) = extents.iter().map(|e| e.0).reduce(f64::min) else {
+        return;
+    };
+    let hi = extents.iter().map(|e| e.1).fold(0.0, f64::max);
+    let floor = panels.iter().map(|p| p.y_floor).fold(1.0, f64::min);
+    let on_top = panels
+        .iter()
+        .any(|p| matches!(p.legend, Legend::UpperLeft | Legend::UpperRight));
+    let range = auto_range(lo, hi, floor, on_top);
+    for p in panels {
+        p.y_range = Some(range);
+    }
+}
+
+/// Tick values of a log axis over `lo..=hi`: powers of ten beyond three decades, 1, 2 and 5
+/// times them down to 1.2 decades, every integer mantissa below — so that a range less than a
+/// decade wide still has a few round values. plotters' own log ticks start at the first power
+/// of ten above the lower bound, and a range inside one decade would get none.
+pub fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let (a, b) = (lo.log10(), hi.log10());
+    if !(a.is_finite() && b.is_finite() && b > a) {
+        return Vec::new();
+    }
+    let decades = b - a;
+    let mantissas: &[f64] = if decades > 3.0 {
+        &[1.0]
+    } else if decades >= 1.2 {
+        &[1.0, 2.0, 5.0]
+    } else {
+        &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]
+    };
+    // Beyond ~12 decades every other power of ten, and so on: at most about 12 labels.
+    let step = (decades / 12.0).ceil().max(1.0) as i32;
+    let mut ticks = Vec::new();
+    let (first, last) = (a.floor() as i32, b.ceil() as i32);
+    for e in first..=last {
+        if step > 1 && e.rem_euclid(step) != 0 {
+            continue;
+        }
+        for m in mantissas {
+            let t = m * 10f64.powi(e);
+            if t >= lo * (1.0 - 1e-9) && t <= hi * (1.0 + 1e-9) {
+                ticks.push(t);
+            }
+        }
+    }
+    ticks
+}
+
+/// The pieces of the polyline `points` inside `x`×`y` (both positive ranges; log axes): a
+/// segment that leaves the range is cut where it crosses the edge — in log coordinates, so the
+/// cut lies on the drawn line —, never drawn along the edge; a point that cannot be drawn on
+/// log axes (zero, negative, non-finite) breaks the line.
+pub fn clip_polyline(points: &[(f64, f64)], x: (f64, f64), y: (f64, f64)) -> Vec<Vec<(f64, f64)>> {
+    let l = |v: f64| v.log10();
+    let (x0, x1, y0, y1) = (l(x.0), l(x.1), l(y.0), l(y.1));
+    let inside = |p: &(f64, f64)| usable(p) && (x0..=x1).contains(&l(p.0)) && (y0..=y1).contains(&l(p.1));
+    let mut runs: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut run: Vec<(f64, f64)> = Vec::new();
+    let mut flush = |run: &mut Vec<(f64, f64)>| {
+        if !run.is_empty() {
+            runs.push(std::mem::take(run));
+        }
+    };
+    if points.len() == 1 && inside(&points[0]) {
+        return vec![vec![points[0]]];
+    }
+    for w in points.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        if !usable(&a) || !usable(&b) {
+            flush(&mut run);
+            continue;
+        }
+        // Liang–Barsky in log coordinates.
+        let (ax, ay, bx, by) = (l(a.0), l(a.1), l(b.0), l(b.1));
+        let (dx, dy) = (bx - ax, by - ay);
+        let (mut t0, mut t1) = (0.0_f64, 1.0_f64);
+        let mut visible = true;
+        for (pk, qk) in [(-dx, ax - x0), (dx, x1 - ax), (-dy, ay - y0), (dy, y1 - ay)] {
+            if pk == 0.0 {
+                if qk < 0.0 {
+                    visible = false;
+                }
+            } else {
+                let r = qk / pk;
+                if pk < 0.0 {
+                    t0 = t0.max(r);
+                } else {
+                    t1 = t1.min(r);
+                }
+            }
+        }
+        if !visible || t0 > t1 {
+            flush(&mut run);
+            continue;
+        }
+        let at = |t: f64| (10f64.powf(ax + t * dx), 10f64.powf(ay + t * dy));
+        let start = if t0 == 0.0 { a } else { at(t0) };
+        let end = if t1 == 1.0 { b } else { at(t1) };
+        if run.last() != Some(&start) {
+            flush(&mut run);
+            run.push(start);
+        }
+        run.push(end);
+        if t1 < 1.0 {
+            flush(&mut run);
+        }
+    }
+    flush(&mut run);
+    runs
+}
 
 fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel) -> Result<(), PlotError> {
-    let (ylo, yhi) = decade_range(panel);
+    let (ylo, yhi) = y_range(panel);
     let (xlo, xhi) = log_axis_range(panel.x_range.0, panel.x_range.1);
-    let x_decades = (xhi / xlo).log10();
-    let y_decades = (yhi / ylo).log10();
-    // Nudge the range outwards so that a bound on a power of ten is seen as one (plotters
-    // places log ticks from the first power of ten at or above the lower bound).
-    let (ylo, yhi) = (ylo * (1.0 - 1e-9), yhi * (1.0 + 1e-9));
+    let (x_ticks, y_ticks) = (log_ticks(xlo, xhi), log_ticks(ylo, yhi));
     let mut chart = ChartBuilder::on(area)
         .caption(&panel.title, ("sans-serif", 22))
         .margin(12)
         .x_label_area_size(48)
         .y_label_area_size(78)
         .build_cartesian_2d(
-            (xlo * (1.0 - 1e-9)..xhi * (1.0 + 1e-9)).log_scale(),
-            (ylo..yhi).log_scale(),
+            (xlo * (1.0 - 1e-9)..xhi * (1.0 + 1e-9))
+                .log_scale()
+                .with_key_points(x_ticks),
+            (ylo * (1.0 - 1e-9)..yhi * (1.0 + 1e-9))
+                .log_scale()
+                .with_key_points(y_ticks),
         )
         .map_err(err)?;
     chart
@@ -267,60 +412,78 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel) 
         .axis_desc_style(("sans-serif", 18))
         .x_labels(60)
         .y_labels(60)
-        .x_label_formatter(&|v| tick(*v, x_decades))
-        .y_label_formatter(&|v| tick(*v, y_decades))
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
         .light_line_style(TRANSPARENT)
         .bold_line_style(RGBColor(225, 225, 225))
         .draw()
         .map_err(err)?;
+    let clip = |pts: &[(f64, f64)]| clip_polyline(pts, (xlo, xhi), (ylo, yhi));
+    let in_range = |p: &(f64, f64)| usable(p) && p.0 >= xlo && p.0 <= xhi && p.1 >= ylo && p.1 <= yhi;
     for s in &panel.series {
         let color = RGBColor(s.color.0, s.color.1, s.color.2);
-        let style = ShapeStyle::from(color).stroke_width(s.width.max(1));
-        let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(usable).collect();
         let width = s.width.max(1);
-        match s.stroke {
-            Stroke::Solid => {
-                chart
-                    .draw_series(LineSeries::new(pts, style))
-                    .map_err(err)?
-                    .label(&s.label)
-                    .legend(move |(x, y)| {
+        let style = ShapeStyle::from(color).stroke_width(width);
+        if !s.label.is_empty() {
+            // The legend entry is an empty series, so a curve entirely out of range still
+            // has its key.
+            let anno = chart
+                .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+                .map_err(err)?
+                .label(&s.label);
+            match s.stroke {
+                Stroke::Solid => {
+                    anno.legend(move |(x, y)| {
                         PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(width))
                     });
-            }
-            Stroke::Dashed => {
-                chart
-                    .draw_series(DashedLineSeries::new(pts, 8, 5, style))
-                    .map_err(err)?
-                    .label(&s.label)
-                    .legend(move |(x, y)| {
+                }
+                Stroke::Dashed => {
+                    anno.legend(move |(x, y)| {
                         EmptyElement::at((x, y))
                             + PathElement::new(vec![(0, 0), (9, 0)], color.stroke_width(width))
                             + PathElement::new(vec![(15, 0), (24, 0)], color.stroke_width(width))
                     });
-            }
-            Stroke::Markers => {
-                chart
-                    .draw_series(LineSeries::new(pts.clone(), style))
-                    .map_err(err)?
-                    .label(&s.label)
-                    .legend(move |(x, y)| {
+                }
+                Stroke::Markers => {
+                    anno.legend(move |(x, y)| {
                         EmptyElement::at((x, y))
                             + PathElement::new(vec![(0, 0), (24, 0)], color.stroke_width(width))
                             + Circle::new((12, 0), 3, color.filled())
                     });
-                chart
-                    .draw_series(pts.into_iter().map(|p| Circle::new(p, 3, color.filled())))
-                    .map_err(err)?;
-            }
-            Stroke::Points => {
-                chart
-                    .draw_series(pts.into_iter().map(|p| Circle::new(p, 4, color.filled())))
-                    .map_err(err)?
-                    .label(&s.label)
-                    .legend(move |(x, y)| Circle::new((x + 12, y), 4, color.filled()));
+                }
+                Stroke::Points => {
+                    anno.legend(move |(x, y)| Circle::new((x + 12, y), 4, color.filled()));
+                }
             }
         }
+        match s.stroke {
+            Stroke::Solid | Stroke::Markers => {
+                for run in clip(&s.points) {
+                    chart.draw_series(LineSeries::new(run, style)).map_err(err)?;
+                }
+            }
+            Stroke::Dashed => {
+                for run in clip(&s.points) {
+                    chart
+                        .draw_series(DashedLineSeries::new(run, 8, 5, style))
+                        .map_err(err)?;
+                }
+            }
+            Stroke::Points => {}
+        }
+        let radius = match s.stroke {
+            Stroke::Markers => 3,
+            Stroke::Points => 4,
+            Stroke::Solid | Stroke::Dashed => continue,
+        };
+        chart
+            .draw_series(
+                s.points
+                    .iter()
+                    .filter(|p| in_range(p))
+                    .map(|&p| Circle::new(p, radius, color.filled())),
+            )
+            .map_err(err)?;
     }
     chart
         .configure_series_labels()
@@ -338,25 +501,10 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel) 
     Ok(())
 }
 
-/// Tick labels on a log axis spanning `decades`: only at mantissas 1, 2 and 5 (only at whole
-/// decades beyond three decades), plain decimals without trailing zeros, scientific outside
-/// 1e-3..1e4.
-fn tick(v: f64, decades: f64) -> String {
-    let a = v.abs();
-    if a == 0.0 || !a.is_finite() {
-        return String::new();
-    }
-    let mantissa = a / 10f64.powf(a.log10().floor());
-    let near = |m: f64| (mantissa - m).abs() < 1e-6 * m || (mantissa - 10.0 * m).abs() < 1e-5 * m;
-    let shown = near(1.0) || (decades <= 3.0 && (near(2.0) || near(5.0)));
-    if !shown {
-        String::new()
-    } else if !(1e-3..1e4).contains(&a) {
-        format!("{v:.0e}")
-    } else {
-        let s = format!("{v:.4}");
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    }
+/// A tick label: the value in engineering form without trailing zeros
+/// ([`ridegen_analysis::number::Eng`]: `0.01`, `0.397`, `20`, `39.4k`, `1e-6`).
+fn tick(v: f64) -> String {
+    ridegen_analysis::number::Eng::new(v).trimmed().to_string()
 }
 
 fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure) -> Result<(), PlotError> {
@@ -478,6 +626,7 @@ mod tests {
             y_label: "y".into(),
             x_range,
             y_range,
+            y_floor: PSD_FLOOR,
             series: vec![Series {
                 label: "s".into(),
                 points,
@@ -487,6 +636,76 @@ mod tests {
             }],
             legend: Legend::UpperRight,
         }
+    }
+
+    /// A line that dips below the range is cut where it crosses the edge (in log
+    /// coordinates) and resumes where it comes back; nothing is drawn along the edge.
+    #[test]
+    fn polylines_are_cut_at_the_edges_not_clamped() {
+        let pts = [(1.0, 1.0), (10.0, 1e-4), (100.0, 1.0)];
+        let runs = clip_polyline(&pts, (1.0, 100.0), (1e-2, 10.0));
+        assert_eq!(runs.len(), 2, "{runs:?}");
+        // Down four decades over one: the edge 1e-2 is crossed halfway, at x = 10^0.5.
+        let cut = runs[0][1];
+        assert!(
+            (cut.0 - 10f64.sqrt()).abs() < 1e-9 && (cut.1 - 1e-2).abs() < 1e-14,
+            "{cut:?}"
+        );
+        assert_eq!(runs[0][0], (1.0, 1.0));
+        let back = runs[1][0];
+        assert!((back.0 - 10f64.powf(1.5)).abs() < 1e-9, "{back:?}");
+        assert_eq!(runs[1][1], (100.0, 1.0));
+        // No drawn point lies below the range.
+        assert!(runs.iter().flatten().all(|p| p.1 >= 1e-2 * (1.0 - 1e-12)));
+        // Entirely outside: nothing; a zero breaks the line.
+        assert!(clip_polyline(&[(1.0, 1e-9), (10.0, 1e-8)], (1.0, 10.0), (1.0, 2.0)).is_empty());
+        let broken = clip_polyline(
+            &[(1.0, 1.0), (2.0, 1.0), (3.0, 0.0), (4.0, 1.0), (5.0, 1.0)],
+            (1.0, 10.0),
+            (0.1, 10.0),
+        );
+        assert_eq!(
+            broken,
+            vec![vec![(1.0, 1.0), (2.0, 1.0)], vec![(4.0, 1.0), (5.0, 1.0)]]
+        );
+        // A NaN point breaks it too.
+        let nan = clip_polyline(
+            &[(1.0, 1.0), (2.0, f64::NAN), (3.0, 1.0)],
+            (1.0, 10.0),
+            (0.1, 10.0),
+        );
+        assert!(nan.is_empty(), "{nan:?}");
+    }
+
+    /// The automatic range follows the data (not whole decades) and stops six decades below
+    /// the peak of a PSD.
+    #[test]
+    fn automatic_ranges_follow_the_data_with_a_floor() {
+        let mut p = panel(vec![(1.0, 0.31), (10.0, 0.95)], (1.0, 10.0), None);
+        p.legend = Legend::LowerLeft;
+        let (lo, hi) = y_range(&p);
+        assert!(lo < 0.31 && lo > 0.25 && hi > 0.95 && hi < 1.1, "{lo} {hi}");
+        let p = panel(vec![(1.0, 1e-20), (10.0, 2.0)], (1.0, 10.0), None);
+        let (lo, hi) = y_range(&p);
+        // 2e-6 less 5 % of the six-decade span below; the legend's headroom above.
+        assert!(lo > 0.9e-6 && lo < 2e-6, "{lo}");
+        assert!(hi > 2.0 && hi < 2.0 * 10f64.powf(1.6), "{hi}");
+        let ticks = log_ticks(0.25, 1.1);
+        assert_eq!(ticks.len(), 8, "{ticks:?}"); // 0.3 … 0.9, 1
+        assert!((ticks[0] - 0.3).abs() < 1e-12);
+        let wide = log_ticks(1e-7, 3.0);
+        assert_eq!(wide.len(), 8, "{wide:?}"); // 1e-7 … 1
+        assert_eq!(tick(0.397), "0.397");
+        assert_eq!(tick(39_400.0), "39.4k");
+        assert_eq!(tick(1e-6), "1e-6");
+        let mut shared = vec![
+            panel(vec![(1.0, 1.0)], (1.0, 10.0), None),
+            panel(vec![(1.0, 100.0)], (1.0, 10.0), None),
+        ];
+        share_y_range(&mut shared);
+        assert_eq!(shared[0].y_range, shared[1].y_range);
+        let (lo, hi) = shared[0].y_range.unwrap();
+        assert!(lo < 1.0 && hi > 100.0, "{lo} {hi}");
     }
 
     /// Draws near the f64 limits end, quickly: the earlier version looped in the log-axis tick

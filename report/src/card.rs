@@ -8,12 +8,14 @@
 //! review; as a git `textconv` it turns the diff of a model file into the diff of its card
 //! (`docs/reviewing-changes.md`).
 //!
-//! Numbers: **4 significant digits** (`{:.3e}`, exact zeros as `0`); energy shares in whole
+//! Numbers: **4 significant digits** in engineering form ([`Eng`]: plain decimals, SI prefixes
+//! on a unit, an exponent only at the extremes; exact zeros as `0`); energy shares in whole
 //! percent.
 
 use std::fmt::Write;
 
 use ridegen_analysis::interpreted::InterpretedModel;
+use ridegen_analysis::number::Eng;
 use ridegen_analysis::response::{self, LogGrid};
 use ridegen_model_spec::spec::ParameterSet;
 use ridegen_runtime::metrics::Band;
@@ -23,13 +25,14 @@ use ridegen_runtime::road::RoadProfile;
 /// Coordinates holding at least this share of a mode's kinetic energy are named.
 pub const NAMED_SHARE: f64 = 0.10;
 
-/// 4 significant digits; exact zeros as `0`.
+/// 4 significant digits ([`Eng`]); exact zeros as `0`.
 fn sig4(v: f64) -> String {
-    if v == 0.0 {
-        "0".to_string()
-    } else {
-        format!("{v:.3e}")
-    }
+    Eng::new(v).digits(4).to_string()
+}
+
+/// 4 significant digits with `unit`, SI-prefixed ([`Eng`]).
+fn sig4_unit(v: f64, unit: &str) -> String {
+    Eng::new(v).digits(4).unit(unit).to_string()
 }
 
 /// The review card of `model` at `params` (the set `model` was evaluated at) with its `modes`.
@@ -43,7 +46,7 @@ pub fn review_card(
     let q: Vec<&str> = d.coordinates.iter().map(|c| c.name.as_str()).collect();
     let mut s = format!(
         "{}: review card; frequencies, damping ratios, loads and r.m.s. values to 4 significant \
-         digits ({{:.3e}}), kinetic-energy shares in whole percent\n",
+         digits, kinetic-energy shares in whole percent\n",
         d.model.name
     );
     let _ = writeln!(
@@ -70,15 +73,15 @@ pub fn review_card(
             .collect();
         let _ = writeln!(
             s,
-            "  {:>2}  {:>10} Hz  zeta {:>10}  {}",
+            "  {:>2}  {:>10}  zeta {:>8}  {}",
             i + 1,
-            sig4(mode.undamped_hz),
+            sig4_unit(mode.undamped_hz, "Hz"),
             sig4(mode.damping_ratio),
             held.join(", ")
         );
     }
     let eq = model.static_equilibrium().map_err(|e| e.to_string())?;
-    let _ = writeln!(s, "\nstatic tire loads [N, compression positive]:");
+    let _ = writeln!(s, "\nstatic tire loads (compression positive):");
     let w = eq
         .contact_loads
         .iter()
@@ -87,15 +90,15 @@ pub fn review_card(
         .unwrap_or(0)
         .max(8);
     for (n, l) in &eq.contact_loads {
-        let _ = writeln!(s, "  {n:<w$}  {:>10}", sig4(*l));
+        let _ = writeln!(s, "  {n:<w$}  {:>10}", sig4_unit(*l, "N"));
     }
     if !eq.joints.is_empty() {
         let _ = writeln!(
             s,
-            "\nstatic joint forces [N, on the joint's second body; up, forward positive; - not constrained]:"
+            "\nstatic joint forces (on the joint's second body; up, forward positive; - not constrained):"
         );
         let w = eq.joints.iter().map(|j| j.name.len()).max().unwrap_or(0).max(8);
-        let cell = |v: Option<f64>| v.map_or_else(|| "-".to_string(), sig4);
+        let cell = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |v| sig4_unit(v, "N"));
         for j in &eq.joints {
             let _ = writeln!(
                 s,
@@ -186,8 +189,9 @@ fn nonlinear_elements(s: &mut String, model: &InterpretedModel, params: &Paramet
     use ridegen_model_spec::derive::NonlinearKind;
     use ridegen_model_spec::kinds::DamperLaw;
     let d = model.derivation;
-    let value =
-        |e: &ridegen_model_spec::symbolic::Expr| sig4(e.eval(&|x| params.lookup(x)).unwrap_or(f64::NAN));
+    let value = |e: &ridegen_model_spec::symbolic::Expr, unit: &str| {
+        sig4_unit(e.eval(&|x| params.lookup(x)).unwrap_or(f64::NAN), unit)
+    };
     let _ = writeln!(
         s,
         "\nnonlinear elements (time domain only; the results below use the linear model):"
@@ -198,15 +202,15 @@ fn nonlinear_elements(s: &mut String, model: &InterpretedModel, params: &Paramet
             NonlinearKind::LiftOff(_) => "tire lifts off: force max(P + f, 0)".to_string(),
             NonlinearKind::Damper(i) => match &d.model.dampers[i].law {
                 DamperLaw::BoundRebound { bound, rebound } => format!(
-                    "damper bound {} rebound {} N*s/m (linear {})",
-                    value(&bound.expr),
-                    value(&rebound.expr),
-                    value(&d.model.dampers[i].coefficient.expr)
+                    "damper bound {} rebound {} (linear {})",
+                    value(&bound.expr, "N*s/m"),
+                    value(&rebound.expr, "N*s/m"),
+                    value(&d.model.dampers[i].coefficient.expr, "N*s/m")
                 ),
                 DamperLaw::Table { rows, .. } => format!(
-                    "damper table of {} rows (linear {} N*s/m)",
+                    "damper table of {} rows (linear {})",
                     rows.len(),
-                    value(&d.model.dampers[i].coefficient.expr)
+                    value(&d.model.dampers[i].coefficient.expr, "N*s/m")
                 ),
                 DamperLaw::Linear => "damper".to_string(),
             },
@@ -218,9 +222,9 @@ fn nonlinear_elements(s: &mut String, model: &InterpretedModel, params: &Paramet
                 };
                 stop.as_ref().map_or_else(String::new, |st| {
                     format!(
-                        "{which} stop gap {} m, {} N/m",
-                        value(&st.gap.expr),
-                        value(&st.stiffness.expr)
+                        "{which} stop gap {}, {}",
+                        value(&st.gap.expr, "m"),
+                        value(&st.stiffness.expr, "N/m")
                     )
                 })
             }

@@ -186,21 +186,13 @@ pub fn matrices_json(m: &InterpretedModel, params: &ridegen_model_spec::spec::Pa
     pretty(&matrices(m, params))
 }
 
-/// Numbers for people: 6 significant digits, aligned.
+/// A matrix entry: 6 significant digits without trailing zeros
+/// ([`ridegen_analysis::number::Eng`]).
 fn num(v: f64) -> String {
-    if v == 0.0 {
-        "0".into()
-    } else if (1e-3..1e7).contains(&v.abs()) {
-        let digits = 5 - v.abs().log10().floor() as i32;
-        let s = format!("{:.*}", digits.max(0) as usize, v);
-        if s.contains('.') {
-            s.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            s
-        }
-    } else {
-        format!("{v:.5e}")
-    }
+    ridegen_analysis::number::Eng::new(v)
+        .digits(6)
+        .trimmed()
+        .to_string()
 }
 
 fn table(title: &str, unit: &str, m: &DMatrix<f64>, rows_names: &[&str], col_names: &[&str]) -> String {

@@ -4,6 +4,7 @@
 
 use crate::json::{self, named};
 use ridegen_analysis::cases::{self, Tracks};
+use ridegen_analysis::number::Eng;
 use ridegen_analysis::response::{self, RideResponse};
 use ridegen_analysis::simulate::{HistoryFormat, Simulation};
 use ridegen_model_spec::derive::Derivation;
@@ -215,13 +216,21 @@ pub fn totals_text(totals: &[response::TotalValue]) -> String {
         let terms: Vec<String> = t
             .axes
             .iter()
-            .map(|a| format!("{} {} = {:.4} × {:.4e}", a.axis, a.output, a.k, a.a_w))
+            .map(|a| {
+                format!(
+                    "{} {} = {} × {}",
+                    a.axis,
+                    a.output,
+                    Eng::new(a.k),
+                    Eng::new(a.a_w).digits(4).unit("m/s²")
+                )
+            })
             .collect();
         let _ = writeln!(
             s,
-            "{}: a_v = {:.4} m/s² ({}; {})",
+            "{}: a_v = {} ({}; {})",
             t.name,
-            t.a_v,
+            Eng::new(t.a_v).digits(4).unit("m/s²"),
             t.factors,
             terms.join(", ")
         );
@@ -233,8 +242,14 @@ pub fn totals_text(totals: &[response::TotalValue]) -> String {
 /// `road` as given.
 pub fn response_text(d: &Derivation, r: &RideResponse, speed_kmh: f64, road: &str) -> String {
     let mut s = format!(
-        "model: {} — ride response at {} km/h on {} (Gd(n0) = {:.3e} m³, w = {}, n = {}–{} cycle/m)\n",
-        d.model.name, speed_kmh, road, r.road.gd_n0, r.road.waviness, r.road.n_min, r.road.n_max
+        "model: {} — ride response at {} km/h on {} (Gd(n0) = {}, w = {}, n = {}–{} cycle/m)\n",
+        d.model.name,
+        speed_kmh,
+        road,
+        Eng::new(r.road.gd_n0).unit("m³"),
+        r.road.waviness,
+        Eng::new(r.road.n_min),
+        Eng::new(r.road.n_max)
     );
     let _ = writeln!(
         s,
@@ -251,18 +266,17 @@ pub fn response_text(d: &Derivation, r: &RideResponse, speed_kmh: f64, road: &st
     let w = r.outputs.iter().map(|o| o.name.len()).max().unwrap_or(6).max(6);
     let _ = writeln!(
         s,
-        "{:w$}  {:>12}  {:>12}  {:>9}  unit",
+        "{:w$}  {:>14}  {:>14}  {:>9}",
         "output", "rms", "weighted", "weighting"
     );
     for o in &r.outputs {
         let _ = writeln!(
             s,
-            "{:w$}  {:>12.5e}  {:>12.5e}  {:>9}  {}",
+            "{:w$}  {:>14}  {:>14}  {:>9}",
             o.name,
-            o.rms,
-            o.weighted_rms,
+            Eng::new(o.rms).digits(4).unit(o.unit),
+            Eng::new(o.weighted_rms).digits(4).unit(o.unit),
             weighting_name(o.weighting),
-            o.unit
         );
     }
     if let Some(seat) = r
@@ -273,8 +287,9 @@ pub fn response_text(d: &Derivation, r: &RideResponse, speed_kmh: f64, road: &st
         let labels = ridegen_runtime::metrics::comfort_reactions(seat.weighted_rms);
         let _ = writeln!(
             s,
-            "\n{}: a_w = {:.3} m/s² — ISO 2631-1 Annex C: {labels}",
-            seat.name, seat.weighted_rms
+            "\n{}: a_w = {} — ISO 2631-1 Annex C: {labels}",
+            seat.name,
+            Eng::new(seat.weighted_rms).unit("m/s²")
         );
     }
     s
@@ -350,14 +365,15 @@ pub fn simulate_text(
         let m = &o.metrics;
         let _ = writeln!(
             s,
-            "{:w$}  {:>9}  {:>11.4e}  {:>11.4e}  {:>11.4e}  {:>11}  {:>6.2}  {}",
+            "{:w$}  {:>9}  {:>11}  {:>11}  {:>11}  {:>11}  {:>6}  {}",
             o.name,
             weighting_name(o.weighting),
-            m.rms,
-            m.a_w,
-            m.vdv,
-            m.mtvv.map_or_else(|| "-".to_string(), |v| format!("{v:.4e}")),
-            m.crest_factor,
+            Eng::new(m.rms).digits(4),
+            Eng::new(m.a_w).digits(4),
+            Eng::new(m.vdv).digits(4),
+            m.mtvv
+                .map_or_else(|| "-".to_string(), |v| Eng::new(v).digits(4).to_string()),
+            Eng::new(m.crest_factor),
             o.unit
         );
     }

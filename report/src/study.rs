@@ -34,18 +34,9 @@ pub fn sig(v: f64) -> String {
     sig_n(v, DIGITS)
 }
 
-/// `v` to `n` significant digits, plain notation for 1e-4 ≤ |v| < 1e6.
+/// `v` to `n` significant digits, dimensionless ([`ridegen_analysis::number::Eng`]).
 pub fn sig_n(v: f64, n: usize) -> String {
-    if v == 0.0 || !v.is_finite() {
-        return format!("{v}");
-    }
-    let mag = v.abs().log10().floor() as i32;
-    if (-4..6).contains(&mag) {
-        let decimals = (n as i32 - 1 - mag).max(0) as usize;
-        format!("{v:.decimals$}")
-    } else {
-        format!("{v:.prec$e}", prec = n.saturating_sub(1))
-    }
+    ridegen_analysis::number::Eng::new(v).digits(n).to_string()
 }
 
 fn weighting_name(w: Option<Weighting>) -> &'static str {
@@ -524,7 +515,7 @@ pub fn report_markdown(study: &Study, results: &StudyResults, figures: &[String]
             road.profile.n_min,
             road.profile.n_max,
             sig_n(road.profile.gd_n0, 3),
-            c.map_or_else(|| "-".into(), |c| format!("{:.3e}", c.gd_n0)),
+            c.map_or_else(|| "-".into(), |c| sig_n(c.gd_n0, 3)),
             c.map_or_else(|| "-".into(), |c| class_of(c.gd_n0)),
             c.map_or_else(|| "-".into(), |c| sig_n(c.gd_n0 / c.stated_gd_n0, 3)),
             road.note.as_deref().map_or_else(String::new, md_escape)
@@ -772,10 +763,10 @@ pub fn report_markdown(study: &Study, results: &StudyResults, figures: &[String]
             let dom = crate::model::dominant_motion(m.shape.as_slice(), &coords);
             let _ = writeln!(
                 s,
-                "| {} | {:.3} | {:.3} | {} | {} |",
+                "| {} | {} | {} | {} | {} |",
                 i + 1,
-                m.undamped_hz,
-                m.damped_hz,
+                sig(m.undamped_hz),
+                sig(m.damped_hz),
                 if m.rigid_body {
                     "rigid".into()
                 } else {

@@ -6,6 +6,7 @@ use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use ridegen_analysis::number::Eng;
 use ridegen_analysis::output::write_atomic;
 use ridegen_analysis::variation::engine::Evaluation;
 use ridegen_analysis::variation::optimize::{Optimum, TimeDomainCheck, active_constraints};
@@ -13,18 +14,9 @@ use ridegen_analysis::variation::sensitivity::ParameterSensitivity;
 use ridegen_analysis::variation::spec::VariationStudy;
 use ridegen_analysis::variation::sweep::{Row, best};
 
-/// Four significant digits, for people.
+/// Four significant digits, for people ([`Eng`]).
 fn sig(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return format!("{x}");
-    }
-    let e = x.abs().log10().floor() as i32;
-    if (-3..5).contains(&e) {
-        let decimals = (3 - e).max(0) as usize;
-        format!("{x:.decimals$}")
-    } else {
-        format!("{x:.3e}")
-    }
+    Eng::new(x).digits(4).to_string()
 }
 
 fn values_json<'a>(v: &'a VariationStudy, values: &[f64]) -> json::Named<&'a str, f64> {
@@ -413,21 +405,21 @@ pub fn sweep_text(v: &VariationStudy, summary: &json::Sweep) -> String {
     if let Some(best) = &summary.best {
         let _ = writeln!(
             s,
-            "best: variant {} — {} {} = {:.5} {}{}",
+            "best: variant {} — {} {} = {}{}",
             best.index,
             v.objective.aggregate.name(),
             v.objective.quantity.name(),
-            best.objective,
-            o.unit,
+            Eng::new(best.objective).digits(4).unit(o.unit),
             if best.feasible { "" } else { " (infeasible)" }
         );
         for x in &v.variables {
             let _ = writeln!(
                 s,
-                "  {:<20} {:>14.6e} {}",
+                "  {:<20} {:>16}",
                 x.name,
-                best.values.get(x.name.as_str()).copied().unwrap_or(f64::NAN),
-                x.unit
+                Eng::new(best.values.get(x.name.as_str()).copied().unwrap_or(f64::NAN))
+                    .digits(4)
+                    .unit(&x.unit),
             );
         }
     }
@@ -445,26 +437,28 @@ pub fn sensitivity_text(
 ) -> String {
     let o = &v.study.outputs[v.objective.output];
     let mut s = format!(
-        "sensitivities of J = {} {} of {} over {} case(s), J = {:.5} {} at the model's values\n\
+        "sensitivities of J = {} {} of {} over {} case(s), J = {} at the model's values\n\
          exact: symbolic derivatives through the matrices; check: central differences in ln p (step {step}) on the {kind} backend\n\n\
          {:<14} {:>14} {:>14} {:>14}\n",
         v.objective.aggregate.name(),
         v.objective.quantity.name(),
         o.name,
         v.objective.cases.len(),
-        baseline,
-        o.unit,
+        Eng::new(baseline).digits(4).unit(o.unit),
         "parameter",
         "value",
         "exact",
         "finite diff."
     );
     for r in rows {
-        let exact = r.exact.map_or_else(|| "—".to_string(), |e| format!("{e:.6}"));
+        let exact = r.exact.map_or_else(|| "—".to_string(), sig);
         let _ = writeln!(
             s,
-            "{:<14} {:>14.6e} {:>14} {:>14.6}",
-            r.parameter, r.value, exact, r.finite_difference
+            "{:<14} {:>14} {:>14} {:>14}",
+            r.parameter,
+            sig(r.value),
+            exact,
+            sig(r.finite_difference)
         );
     }
     if rows.iter().any(|r| r.exact.is_none()) {

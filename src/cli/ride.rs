@@ -199,30 +199,43 @@ fn select_outputs(d: &Derivation, only: &[String], reqs: &mut Vec<OutputRequest>
 
 fn response_figure(d: &Derivation, r: &RideResponse, args: &RoadArgs) -> Figure {
     let f = r.grid.frequencies();
-    let series: Vec<Series> = r
-        .outputs
-        .iter()
-        .filter(|o| o.unit == "m/s^2")
-        .enumerate()
-        .map(|(i, o)| Series {
+    let mut series: Vec<Series> = Vec::new();
+    for (i, o) in r.outputs.iter().filter(|o| o.unit == "m/s^2").enumerate() {
+        let color = plot::PALETTE[i % plot::PALETTE.len()];
+        series.push(Series {
             label: o.name.clone(),
             points: f.iter().copied().zip(o.psd.iter().copied()).collect(),
-            color: plot::PALETTE[i % plot::PALETTE.len()],
+            color,
             stroke: Stroke::Solid,
             width: 2,
-        })
-        .collect();
+        });
+        // Beside it, the spectrum whose integral is the reported weighted r.m.s.: |W(f)|² G(f).
+        if let Some(w) = o.weighting {
+            series.push(Series {
+                label: format!("{} ({} weighted)", o.name, w.name()),
+                points: f
+                    .iter()
+                    .zip(&o.psd)
+                    .map(|(&f, &g)| (f, w.magnitude(f).powi(2) * g))
+                    .collect(),
+                color,
+                stroke: Stroke::Dashed,
+                width: 2,
+            });
+        }
+    }
     Figure {
         title: format!(
             "{}: acceleration PSDs at {} km/h, road {}",
             d.model.name, args.speed, args.road
         ),
         panels: vec![Panel {
-            title: "wheelbase-filtered, unweighted".into(),
+            title: "wheelbase-filtered; solid unweighted, dashed ISO 2631-1 weighted".into(),
             x_label: "frequency [Hz]".into(),
             y_label: "PSD [(m/s²)²/Hz]".into(),
             x_range: (r.grid.band().lo_hz(), r.grid.band().hi_hz()),
             y_range: None,
+            y_floor: plot::PSD_FLOOR,
             series,
             legend: Legend::UpperRight,
         }],

@@ -163,6 +163,17 @@ fn finish_sweep<'a>(
                         ..
                     }
                 ),
+                // The declared design range, so that the axes show where the variants could
+                // have gone, not only where the feasible ones went.
+                range: match &x.domain {
+                    ridegen_analysis::variation::spec::Domain::Range { lo, hi, .. } => Some((*lo, *hi)),
+                    ridegen_analysis::variation::spec::Domain::Values(vals) => {
+                        vals.iter().copied().fold(None, |r: Option<(f64, f64)>, v| {
+                            Some(r.map_or((v, v), |(lo, hi)| (lo.min(v), hi.max(v))))
+                        })
+                    }
+                    _ => None,
+                },
             })
             .collect();
         let o = &v.study.outputs[v.objective.output];
@@ -175,18 +186,15 @@ fn finish_sweep<'a>(
             ),
             unit: o.unit.to_string(),
             log: false,
+            range: None,
         });
-        // Infeasible variants are not drawn as candidates, unless none is feasible.
+        // Infeasible variants are drawn grey (shown, not candidates), unless none is feasible.
         let any_feasible = ok.iter().any(|r| r.feasible);
         let chart_rows: Vec<Vec<f64>> = ok
             .iter()
             .map(|r| {
                 let mut x = r.values.clone();
-                x.push(if r.feasible || !any_feasible {
-                    r.objective
-                } else {
-                    f64::NAN
-                });
+                x.push(r.objective);
                 x
             })
             .collect();
@@ -194,7 +202,7 @@ fn finish_sweep<'a>(
         let chart = ParallelChart {
             title: if any_feasible {
                 format!(
-                    "{}: {} variants, feasible ones coloured by the objective",
+                    "{}: {} variants, feasible ones coloured by the objective, infeasible grey",
                     v.study.name,
                     rows.len()
                 )
@@ -207,6 +215,7 @@ fn finish_sweep<'a>(
             },
             axes,
             rows: chart_rows,
+            feasible: ok.iter().map(|r| r.feasible).collect(),
             colour_axis: v.variables.len(),
             highlight: best.filter(|&i| ok[i].feasible),
         };
@@ -512,8 +521,8 @@ pub fn sensitivity_command(args: &VariationArgs, step: f64) -> Result<(), Report
             let mut s = report::sensitivity_text(&v, &rows, baseline, step, &kind.to_string());
             let _ = writeln!(
                 s,
-                "\nlargest |exact − finite difference|: {:.2e}\nwritten to {}: {}",
-                json.max_abs_difference_exact_vs_finite_difference,
+                "\nlargest |exact − finite difference|: {}\nwritten to {}: {}",
+                ridegen_analysis::number::Eng::new(json.max_abs_difference_exact_vs_finite_difference),
                 out.display(),
                 file_names(&written)
             );

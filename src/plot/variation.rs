@@ -14,6 +14,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::{Path, PathBuf};
 
 use crate::plot::{PlotError, register_font};
+use ridegen_analysis::number::Eng;
 use ridegen_analysis::output;
 
 /// A ranked bar chart of sensitivities, one bar per parameter.
@@ -29,7 +30,7 @@ pub struct SensitivityChart {
 }
 
 /// One axis of a [`ParallelChart`].
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct ParallelAxis {
     /// Quantity name, e.g. `"k_front"`.
     pub name: String,
@@ -37,6 +38,11 @@ pub struct ParallelAxis {
     pub unit: String,
     /// Scale this axis logarithmically (its values must then be positive).
     pub log: bool,
+    /// The declared design range (a swept variable's `lo..hi`): the axis spans it whatever
+    /// the drawn rows reach, so a best variant inside the range does not look bound-limited.
+    /// `None`: the rows' own span. A bound that cannot be drawn (non-finite, non-positive on a
+    /// log axis) is ignored.
+    pub range: Option<(f64, f64)>,
 }
 
 /// A sweep: one row per variant, one value per axis.
@@ -47,8 +53,13 @@ pub struct ParallelChart {
     /// The axes, left to right (at least two).
     pub axes: Vec<ParallelAxis>,
     /// One row per variant, each with exactly one value per axis. Rows with a non-finite
-    /// value (an infeasible variant), or a non-positive one on a log axis, are skipped.
+    /// value (a failed variant), or a non-positive one on a log axis, are skipped.
     pub rows: Vec<Vec<f64>>,
+    /// Per row, whether the variant is feasible (meets the constraints); empty: every row is.
+    /// Infeasible rows are drawn grey, under the feasible ones, and take no part in the colour
+    /// scale or the highlight — shown, not omitted. If no drawn row is feasible, all are
+    /// coloured.
+    pub feasible: Vec<bool>,
     /// The axis whose value colours the lines, usually the objective (the last axis).
     pub colour_axis: usize,
     /// Row index of the variant to emphasise (the best one): drawn thick and on top.
@@ -69,60 +80,21 @@ pub fn viridis(t: f64) -> RGBColor {
     ViridisRGB::get_color(if t.is_nan() { 0.0 } else { t })
 }
 
-/// `v` in engineering notation with three significant digits: the exponent is a multiple of
-/// three and omitted when zero (`12.3e3`, `4.56`, `789e-6`, `-1.00e3`). Engineers read
-/// stiffnesses and masses as "thousands" and "millis", so the exponent matches the SI
-/// prefixes without guessing a prefix for a unit we do not parse.
+/// `v` for a label: three significant digits in engineering form
+/// ([`ridegen_analysis::number::Eng`]: `39.4k`, `0.397`, `1.20M`, `1.23e-5`).
 pub fn eng(v: f64) -> String {
-    if v == 0.0 {
-        return "0".into();
-    }
-    if !v.is_finite() {
-        return format!("{v}");
-    }
-    let mut exp3 = (v.abs().log10() / 3.0).floor() as i32 * 3;
-    for _ in 0..2 {
-        let m = v / 10f64.powi(exp3);
-        let decimals = (2 - m.abs().log10().floor() as i32).clamp(0, 2) as usize;
-        let s = format!("{m:.decimals$}");
-        // Rounding can carry into the next group (999.7 → "1000"): move up one exponent.
-        if s.trim_start_matches('-')
-            .split('.')
-            .next()
-            .is_some_and(|int| int.len() > 3)
-        {
-            exp3 += 3;
-            continue;
-        }
-        return if exp3 == 0 { s } else { format!("{s}e{exp3}") };
-    }
-    format!("{v:.2e}")
+    Eng::new(v).to_string()
 }
 
-/// `v` with three significant digits as a plain decimal when `1e-3 <= |v| < 1e4`, where that
-/// reads best (`0.420`, `-0.0500`, `1230`), otherwise in engineering notation ([`eng`]).
-fn sig3(v: f64) -> String {
-    let a = v.abs();
-    if a == 0.0 || !(1e-3..1e4).contains(&a) {
-        return eng(v);
-    }
-    let decimals = (2 - a.log10().floor() as i32).max(0) as usize;
-    format!("{v:.decimals$}")
+/// `v` with its axis's unit, SI-prefixed where the unit takes a prefix (`39.4 kN/m`).
+fn eng_unit(v: f64, unit: &str) -> String {
+    Eng::new(v).unit(unit).to_string()
 }
 
-/// [`eng`] without trailing zeros in the mantissa (`1e3`, `2.5e-3`, `500`): for tick labels
-/// at round values, where the zeros would only add clutter.
+/// [`eng`] without trailing zeros (`1k`, `2.5k`, `500`, `0.002`): for tick labels at round
+/// values, where the zeros would only add clutter.
 fn eng_short(v: f64) -> String {
-    let s = eng(v);
-    let (m, e) = s
-        .split_once('e')
-        .map_or((s.as_str(), None), |(m, e)| (m, Some(e)));
-    let m = if m.contains('.') {
-        m.trim_end_matches('0').trim_end_matches('.')
-    } else {
-        m
-    };
-    e.map_or_else(|| m.to_string(), |e| format!("{m}e{e}"))
+    Eng::new(v).trimmed().to_string()
 }
 
 fn err(e: impl std::fmt::Debug) -> PlotError {
@@ -135,6 +107,8 @@ const GRID: RGBColor = RGBColor(225, 225, 225);
 /// readers, and neither occurs in viridis, so the highlight stands out on a parallel plot.
 const BLUE: RGBColor = RGBColor(0, 114, 178);
 const VERMILION: RGBColor = RGBColor(213, 94, 0);
+/// Infeasible variants: shown, but out of the way.
+const GREY: RGBColor = RGBColor(185, 185, 185);
 
 fn font(size: u32) -> TextStyle<'static> {
     ("sans-serif", size).into_font().color(&INK)
@@ -400,7 +374,7 @@ impl Render for Bars<'_> {
                 (HPos::Left, 6)
             };
             let label =
-                EmptyElement::at((v, y + 0.5)) + Text::new(sig3(v), (dx, 0), anchored(15, h, VPos::Center));
+                EmptyElement::at((v, y + 0.5)) + Text::new(eng(v), (dx, 0), anchored(15, h, VPos::Center));
             cc.draw_series(std::iter::once(label)).map_err(err)?;
         }
         // The zero line over the bars, so that short bars still show which side they are on.
@@ -427,21 +401,24 @@ impl Render for Bars<'_> {
     }
 }
 
-/// A tick label on a linear axis of width `span`: as many decimals as the tick spacing needs,
-/// engineering notation for very large or very small spans, never `-0`.
+/// A tick label on a linear axis of width `span`: as many significant digits as the tick
+/// spacing (a tenth of the span) needs, at least three, without trailing zeros, in engineering
+/// form (`20k`, `0.55`, `39.4k`); never `-0`.
 fn tick(v: f64, span: f64) -> String {
-    if v.abs() <= span * 1e-9 {
+    if v.abs() <= span * 1e-9 || v == 0.0 {
         return "0".into();
     }
-    if !(1e-3..1e5).contains(&span) {
-        return eng(v);
-    }
-    let decimals = (1 - (span / 10.0).log10().floor() as i32).clamp(0, 6) as usize;
-    let s = format!("{v:.decimals$}");
-    if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    Eng::new(v).digits(tick_digits(v, span)).trimmed().to_string()
+}
+
+/// The significant digits a value `v` on a scale of width `span` needs for steps of a tenth of
+/// the span to differ: at least three, at most six.
+fn tick_digits(v: f64, span: f64) -> usize {
+    let needed = v.abs().max(span).log10().floor() - (span / 10.0).log10().floor() + 1.0;
+    if needed.is_finite() {
+        (needed as i64).clamp(3, 6) as usize
     } else {
-        s
+        3
     }
 }
 
@@ -483,6 +460,10 @@ impl Scale {
 struct Sweep<'a> {
     chart: &'a ParallelChart,
     scales: Vec<Scale>,
+    /// The colour axis's scale over the coloured (feasible) rows.
+    colour_scale: Scale,
+    /// Per row: drawn grey (infeasible while others are feasible).
+    grey: Vec<bool>,
     /// Indices of the rows that can be drawn.
     valid: Vec<usize>,
     /// The highlighted row, if it can be drawn.
@@ -517,6 +498,13 @@ impl<'a> Sweep<'a> {
                 chart.colour_axis
             ));
         }
+        if !chart.feasible.is_empty() && chart.feasible.len() != chart.rows.len() {
+            return fail(format!(
+                "has {} feasibility flags, but {} rows",
+                chart.feasible.len(),
+                chart.rows.len()
+            ));
+        }
         if let Some(h) = chart.highlight.filter(|&h| h >= chart.rows.len()) {
             return fail(format!(
                 "highlights row {h}, but has only {} rows",
@@ -537,36 +525,69 @@ impl<'a> Sweep<'a> {
                 chart.rows.len()
             ));
         }
-        let scales = chart
+        let feasible = |i: usize| chart.feasible.get(i).copied().unwrap_or(true);
+        let any_feasible = valid.iter().any(|&i| feasible(i));
+        let grey: Vec<bool> = (0..chart.rows.len())
+            .map(|i| any_feasible && !feasible(i))
+            .collect();
+        let span = |j: usize, a: &ParallelAxis, rows: &mut dyn Iterator<Item = usize>| {
+            let f = |v: f64| if a.log { v.log10() } else { v };
+            let (lo, hi) = rows
+                .map(|i| f(chart.rows[i][j]))
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                    (lo.min(v), hi.max(v))
+                });
+            Scale { log: a.log, lo, hi }
+        };
+        let scales: Vec<Scale> = chart
             .axes
             .iter()
             .enumerate()
             .map(|(j, a)| {
-                let f = |v: f64| if a.log { v.log10() } else { v };
-                let (lo, hi) = valid
-                    .iter()
-                    .map(|&i| f(chart.rows[i][j]))
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-                        (lo.min(v), hi.max(v))
-                    });
-                Scale { log: a.log, lo, hi }
+                let mut s = span(j, a, &mut valid.iter().copied());
+                // The declared range, where it can be drawn.
+                if let Some((lo, hi)) = a.range {
+                    for b in [lo, hi] {
+                        if b.is_finite() && (!a.log || b > 0.0) {
+                            let t = s.forward(b);
+                            (s.lo, s.hi) = (s.lo.min(t), s.hi.max(t));
+                        }
+                    }
+                }
+                s
             })
             .collect();
+        let c = chart.colour_axis;
+        let colour_scale = span(
+            c,
+            &chart.axes[c],
+            &mut valid.iter().copied().filter(|&i| !grey[i]),
+        );
         let mut notes = Vec::new();
         let skipped = chart.rows.len() - valid.len();
         if skipped > 0 {
             notes.push(format!(
-                "{skipped} of {} variants infeasible or not drawable, skipped",
+                "{skipped} of {} variants failed or not drawable, skipped",
                 chart.rows.len()
             ));
         }
-        let highlight = chart.highlight.filter(|h| valid.binary_search(h).is_ok());
+        let greyed = valid.iter().filter(|&&i| grey[i]).count();
+        if greyed > 0 {
+            notes.push(format!("{greyed} infeasible in grey"));
+        } else if !any_feasible && !chart.feasible.is_empty() {
+            notes.push("none feasible".into());
+        }
+        let highlight = chart
+            .highlight
+            .filter(|&h| valid.binary_search(&h).is_ok() && !grey[h]);
         if let (Some(h), None) = (chart.highlight, highlight) {
             notes.push(format!("highlighted variant #{h} is not drawable"));
         }
         Ok(Sweep {
             chart,
             scales,
+            colour_scale,
+            grey,
             valid,
             highlight,
             notes,
@@ -578,19 +599,23 @@ impl<'a> Sweep<'a> {
     /// that the good region is not buried under the rest.
     fn order(&self, rows: &mut [usize]) {
         let c = self.chart.colour_axis;
-        let unit = |i: usize| self.scales[c].unit(self.chart.rows[i][c]);
+        let unit = |i: usize| self.colour_scale.unit(self.chart.rows[i][c]);
         let key = self.highlight.map_or(0.0, unit);
+        // Grey (infeasible) rows first, i.e. underneath.
         rows.sort_by(|&a, &b| {
-            (unit(b) - key)
-                .abs()
-                .total_cmp(&(unit(a) - key).abs())
+            self.grey[b]
+                .cmp(&self.grey[a])
+                .then((unit(b) - key).abs().total_cmp(&(unit(a) - key).abs()))
                 .then(a.cmp(&b))
         });
     }
 
     fn colour(&self, row: usize) -> RGBColor {
+        if self.grey[row] {
+            return GREY;
+        }
         let c = self.chart.colour_axis;
-        viridis(self.scales[c].unit(self.chart.rows[row][c]))
+        viridis(self.colour_scale.unit(self.chart.rows[row][c]))
     }
 
     /// The highlight's legend key (shared by both sweep charts).
@@ -602,18 +627,10 @@ impl<'a> Sweep<'a> {
                 text: format!(
                     "best variant #{h}: {} = {}",
                     self.chart.axes[c].name,
-                    eng(self.chart.rows[h][c]) + &unit_suffix(&self.chart.axes[c])
+                    eng_unit(self.chart.rows[h][c], &self.chart.axes[c].unit)
                 ),
             }
         })
-    }
-}
-
-fn unit_suffix(a: &ParallelAxis) -> String {
-    if a.unit.is_empty() {
-        String::new()
-    } else {
-        format!(" {}", a.unit)
     }
 }
 
@@ -626,7 +643,7 @@ fn colour_bar<DB: DrawingBackend>(
     (top, bottom): (i32, i32),
 ) -> Result<(), PlotError> {
     let c = sweep.chart.colour_axis;
-    let scale = sweep.scales[c];
+    let scale = sweep.colour_scale;
     // Four-pixel bands: smooth to the eye, and few enough elements to keep the SVG small.
     let mut y = top;
     while y < bottom {
@@ -650,8 +667,15 @@ fn colour_bar<DB: DrawingBackend>(
             INK.stroke_width(1),
         ))
         .map_err(err)?;
+        // As many digits as the bar's quarter steps need (1.30, 1.305, 1.31 — not 1.31 twice).
+        let label = if scale.log {
+            eng(scale.value_at(t))
+        } else {
+            let (v, span) = (scale.value_at(t), (scale.hi - scale.lo) * 2.5);
+            Eng::new(v).digits(tick_digits(v, span)).to_string()
+        };
         root.draw(&Text::new(
-            eng(scale.value_at(t)),
+            label,
             (x + w + 8, py),
             anchored(15, HPos::Left, VPos::Center),
         ))
@@ -659,9 +683,15 @@ fn colour_bar<DB: DrawingBackend>(
     }
     let axis = &sweep.chart.axes[c];
     let title = axis_title(axis) + if axis.log { " (log)" } else { "" };
+    // Above the top tick label (which is centred on the bar's top edge, reaching ~9 px above
+    // it) with a clear gap, centred on the bar but kept inside the image.
+    let (image_w, _) = root.dim_in_pixel();
+    let title = fit(&title, 16, 290);
+    let tw = text_width(&title, 16) as i32;
+    let cx = (x + w / 2).min(image_w as i32 - 8 - tw / 2);
     root.draw(&Text::new(
         title,
-        (x + w / 2, top - 14),
+        (cx, top - 22),
         anchored(16, HPos::Center, VPos::Bottom),
     ))
     .map_err(err)?;
@@ -671,9 +701,10 @@ fn colour_bar<DB: DrawingBackend>(
 /// Writes a parallel-coordinates plot of a sweep as `<base>.svg` and `<base>.png`; returns
 /// both paths.
 ///
-/// Every axis is vertical and normalised to the drawn rows' own min..max (of log10 of the
-/// values for a log axis), with its name and unit below it and its min and max printed at its
-/// ends. Lines are coloured on viridis by `colour_axis`, with a colour bar at the right; the
+/// Every axis is vertical and spans the drawn rows' min..max together with its declared range
+/// ([`ParallelAxis::range`]; of log10 of the values for a log axis), with its name and unit
+/// below it and its ends printed. Lines are coloured on viridis by `colour_axis` (infeasible
+/// rows grey, underneath), with a colour bar at the right; the
 /// highlighted row is drawn thick, in vermilion, on top. Beyond [`MAX_DRAWN_ROWS`] drawable
 /// rows an evenly spaced subset is drawn (plus the highlight), as the subtitle says.
 ///
@@ -923,13 +954,13 @@ struct Surface<'a> {
 }
 
 /// Tick positions (in log10 units) for a log axis over `a..=b`: at 1, 2 and 5 times powers of
-/// ten, only at powers of ten beyond three decades, at every integer mantissa below about
-/// half a decade, so that there are always a few round values to read.
+/// ten, only at powers of ten beyond three decades, at every integer mantissa below 1.2
+/// decades, so that there are always a few round values to read.
 fn log_ticks(a: f64, b: f64) -> Vec<f64> {
     let decades = b - a;
     let mantissas: &[f64] = if decades > 3.0 {
         &[1.0]
-    } else if decades > 0.6 {
+    } else if decades >= 1.2 {
         &[1.0, 2.0, 5.0]
     } else {
         &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]
@@ -975,6 +1006,9 @@ impl Render for Surface<'_> {
                 Grid::cell(&g.ys, g.ys[0]).0,
                 Grid::cell(&g.ys, g.ys[g.ys.len() - 1]).1,
             );
+            // The declared ranges still span the axes.
+            (x0, x1) = (x0.min(xs.lo), x1.max(xs.hi));
+            (y0, y1) = (y0.min(ys.lo), y1.max(ys.hi));
         }
         let (x0, x1) = crate::plot::linear_axis_range(x0, x1);
         let (y0, y1) = crate::plot::linear_axis_range(y0, y1);
@@ -1197,24 +1231,29 @@ mod tests {
                     name: "k_front".into(),
                     unit: "N/m".into(),
                     log: false,
+                    range: None,
                 },
                 ParallelAxis {
                     name: "c_front".into(),
                     unit: "N·s/m".into(),
                     log: true,
+                    range: None,
                 },
                 ParallelAxis {
                     name: "m_body".into(),
                     unit: "kg".into(),
                     log: false,
+                    range: None,
                 },
                 ParallelAxis {
                     name: "a_w".into(),
                     unit: "m/s²".into(),
                     log: false,
+                    range: None,
                 },
             ],
             rows,
+            feasible: Vec::new(),
             colour_axis: 3,
             highlight: best,
         }
@@ -1328,31 +1367,49 @@ mod tests {
     }
 
     #[test]
-    fn engineering_format() {
+    fn labels_are_engineering_numbers() {
         assert_eq!(eng(0.0), "0");
-        assert_eq!(eng(12345.0), "12.3e3");
-        assert_eq!(eng(4.561), "4.56");
-        assert_eq!(eng(0.000789), "789e-6");
-        assert_eq!(eng(-1000.0), "-1.00e3");
-        assert_eq!(eng(999.7), "1.00e3");
-        assert_eq!(eng(0.5), "500e-3");
-        assert_eq!(eng(123.0), "123");
+        assert_eq!(eng(12345.0), "12.3k");
+        assert_eq!(eng(0.397), "0.397");
+        assert_eq!(eng(-1000.0), "-1000");
+        assert_eq!(eng(999.7), "1000");
         assert_eq!(eng(f64::NAN), "NaN");
+        assert_eq!(eng_unit(39_432.0, "N/m"), "39.4 kN/m");
+        assert_eq!(eng_short(1000.0), "1000");
+        assert_eq!(eng_short(25_000.0), "25k");
+        assert_eq!(eng_short(0.002), "0.002");
+        // Linear ticks: enough digits for the spacing, never an exponent at moderate values.
+        assert_eq!(tick(39_400.0, 110_000.0), "39.4k");
+        assert_eq!(tick(150_000.0, 130_000.0), "150k");
+        assert_eq!(tick(0.55, 0.4), "0.55");
+        assert_eq!(tick(1.0005, 0.002), "1.0005");
+        assert_eq!(tick(1e-12, 1.0), "0");
+        let t = log_ticks(2.5, 4.0);
+        assert_eq!(t.len(), 5); // 500, 1000, 2000, 5000, 10000
+        assert!((t[1] - 3.0).abs() < 1e-12);
+        assert_eq!(log_ticks(5.0, 5.7).len(), 5); // 100k … 500k
     }
 
+    /// Infeasible rows are kept (grey), out of the colour scale and the highlight; the declared
+    /// range widens the axis beyond the drawn rows.
     #[test]
-    fn short_formats() {
-        assert_eq!(sig3(0.42), "0.420");
-        assert_eq!(sig3(-0.05), "-0.0500");
-        assert_eq!(sig3(1234.0), "1234");
-        assert_eq!(sig3(12345.0), "12.3e3");
-        assert_eq!(eng_short(1000.0), "1e3");
-        assert_eq!(eng_short(2500.0), "2.5e3");
-        assert_eq!(eng_short(500.0), "500");
-        assert_eq!(eng_short(0.002), "2e-3");
-        let t = log_ticks(2.5, 3.5);
-        assert_eq!(t.len(), 3); // 500, 1000, 2000
-        assert!((t[1] - 3.0).abs() < 1e-12);
+    fn infeasible_rows_are_grey_and_declared_ranges_span_the_axes() {
+        let mut c = sweep(40);
+        c.axes[0].range = Some((1e3, 1e5));
+        c.feasible = (0..40).map(|i| i % 4 != 0).collect();
+        c.rows[0][3] = 100.0; // an infeasible outlier must not stretch the colours
+        c.highlight = Some(0);
+        let s = Sweep::new(&c).unwrap();
+        assert_eq!(s.valid.len(), 40);
+        assert!(s.grey[0] && !s.grey[1]);
+        assert_eq!(s.colour(0), GREY);
+        assert!(s.colour_scale.hi < 2.0, "{}", s.colour_scale.hi);
+        assert_eq!(s.highlight, None);
+        assert_eq!((s.scales[0].lo, s.scales[0].hi), (1e3, 1e5));
+        let paths = parallel_coordinates(&c, &tmp("p_grey")).unwrap();
+        check(&paths, &["10 infeasible in grey", "100k"]);
+        c.feasible.pop();
+        assert!(parallel_coordinates(&c, &tmp("p_flags")).is_err());
     }
 
     #[test]

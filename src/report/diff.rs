@@ -28,6 +28,7 @@ pub fn psd_figure(
             y_label: "weighted PSD [(m/s²)²/Hz]".into(),
             x_range: band,
             y_range: None,
+            y_floor: plot::PSD_FLOOR,
             series: vec![
                 series("old", old, plot::PALETTE[0], Stroke::Dashed),
                 series("new", new, plot::PALETTE[1], Stroke::Solid),

@@ -46,7 +46,11 @@ fn spectra_figures(study: &Study, results: &StudyResults) -> Vec<(String, Figure
         let mut psd_panels = Vec::new();
         for (ri, road) in study.roads.iter().enumerate() {
             let gd = mode.roads[ri].gd_n0;
-            let title = format!("{} (Gd(n0) = {:.2e} m³)", road.label, gd);
+            let title = format!(
+                "{} (Gd(n0) = {})",
+                road.label,
+                ridegen_analysis::number::Eng::new(gd).unit("m³")
+            );
             let mut bands = Vec::new();
             let mut psds = Vec::new();
             for (si, v) in study.speeds_kmh.iter().enumerate() {
@@ -65,6 +69,21 @@ fn spectra_figures(study: &Study, results: &StudyResults) -> Vec<(String, Figure
                     stroke: Stroke::Solid,
                     width: 2,
                 });
+                // The spectrum whose integral is the reported a_w: |W(f)|² G(f).
+                if let Some(w) = out.weighting {
+                    psds.push(Series {
+                        // The title says what the dashed twins are; the legend stays short.
+                        label: String::new(),
+                        points: f
+                            .iter()
+                            .zip(&psd)
+                            .map(|(&f, &g)| (f, w.magnitude(f).powi(2) * g))
+                            .collect(),
+                        color: speed_colors(si),
+                        stroke: Stroke::Dashed,
+                        width: 2,
+                    });
+                }
             }
             bands.push(Series {
                 label: boundary_label.into(),
@@ -87,6 +106,7 @@ fn spectra_figures(study: &Study, results: &StudyResults) -> Vec<(String, Figure
                 y_label: "band r.m.s. acceleration [m/s²]".into(),
                 x_range,
                 y_range: None,
+                y_floor: plot::AMPLITUDE_FLOOR,
                 series: bands,
                 legend: Legend::UpperRight,
             });
@@ -96,33 +116,15 @@ fn spectra_figures(study: &Study, results: &StudyResults) -> Vec<(String, Figure
                 y_label: "acceleration PSD [(m/s²)²/Hz]".into(),
                 x_range,
                 y_range: None,
+                y_floor: plot::PSD_FLOOR,
                 series: psds,
                 legend: Legend::UpperRight,
             });
         }
-        // One y range for the three roads (so they compare at a glance): three decades, the top
-        // at least 0.6 decade above the highest band, where the legend sits.
-        let top = bands_panels
-            .iter()
-            .flat_map(|p| p.series.iter())
-            .filter(|s| s.stroke != Stroke::Dashed)
-            .flat_map(|s| s.points.iter().map(|p| p.1))
-            .fold(1e-12_f64, f64::max);
-        let top = 10f64.powf((4.0 * top).log10().ceil());
-        for p in &mut bands_panels {
-            p.y_range = Some((top / 1000.0, top));
-        }
-        // The same for the PSDs: five decades, a decade of headroom for the legend.
-        let top = psd_panels
-            .iter()
-            .flat_map(|p| p.series.iter())
-            .filter(|s| s.stroke != Stroke::Dashed)
-            .flat_map(|s| s.points.iter().map(|p| p.1))
-            .fold(1e-300_f64, f64::max);
-        let top = 10.0 * 10f64.powf(top.log10().ceil());
-        for p in &mut psd_panels {
-            p.y_range = Some((top / 1e5, top));
-        }
+        // One y range for the roads (so they compare at a glance), from the data: the
+        // automatic range's floor is 60 dB below the highest value (bands r.m.s., PSDs).
+        plot::share_y_range(&mut bands_panels);
+        plot::share_y_range(&mut psd_panels);
         figs.push((
             format!("spectra_third_octave_{}", load.name),
             Figure {
@@ -138,7 +140,15 @@ fn spectra_figures(study: &Study, results: &StudyResults) -> Vec<(String, Figure
         figs.push((
             format!("spectra_psd_{}", load.name),
             Figure {
-                title: format!("{}: {}, unweighted PSD ({mode_note})", load.label, out.name),
+                title: match out.weighting {
+                    Some(w) => format!(
+                        "{}: {}, PSD unweighted (solid) and {} weighted (dashed) ({mode_note})",
+                        load.label,
+                        out.name,
+                        w.name()
+                    ),
+                    None => format!("{}: {}, unweighted PSD ({mode_note})", load.label, out.name),
+                },
                 panels: psd_panels,
                 panel_width: 620,
                 height: 560,
@@ -190,24 +200,15 @@ fn transfer_figure(study: &Study, results: &StudyResults) -> Figure {
                 y_label: format!("|H| [({})/m]", out.unit.replace("s^2", "s²")),
                 x_range: (study.band.lo_hz(), study.band.hi_hz()),
                 y_range: None,
+                y_floor: plot::AMPLITUDE_FLOOR,
                 series,
                 legend: Legend::LowerLeft,
             }
         })
         .collect();
-    // One y range for every load (so they compare at a glance): four decades below the decade
-    // above the largest |H|.
+    // One y range for every load (so they compare at a glance), from the data.
     let mut panels: Vec<Panel> = panels;
-    let top = panels
-        .iter()
-        .flat_map(|p| p.series.iter())
-        .flat_map(|s| s.points.iter().map(|p| p.1))
-        .filter(|v| v.is_finite())
-        .fold(1e-300_f64, f64::max);
-    let top = 10f64.powf(top.log10().ceil());
-    for p in &mut panels {
-        p.y_range = Some((top / 1e4, top));
-    }
+    plot::share_y_range(&mut panels);
     Figure {
         title: format!("{}: transfer from road elevation, wheelbase-filtered", out.name),
         panels,
@@ -249,8 +250,8 @@ fn comparison_figure(study: &Study, results: &StudyResults) -> Option<Figure> {
     if !(lo.is_finite() && hi > 0.0) {
         return None;
     }
-    // Start at a whole decade: plotters places log ticks from the first power of ten up.
-    let (lo, hi) = (10f64.powf((lo / 1.2).log10().floor()), hi * 1.3);
+    // The data's own span with a margin (the ticks are placed inside any range).
+    let (lo, hi) = (lo / 1.2, hi * 1.3);
     series.push(Series {
         label: "equal".into(),
         points: vec![(lo, lo), (hi, hi)],
@@ -272,6 +273,7 @@ fn comparison_figure(study: &Study, results: &StudyResults) -> Option<Figure> {
             y_label: "ridegen [m/s²]".into(),
             x_range: (lo, hi),
             y_range: Some((lo, hi)),
+            y_floor: plot::AMPLITUDE_FLOOR,
             series,
             legend: Legend::UpperLeft,
         }],
