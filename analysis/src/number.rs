@@ -230,14 +230,14 @@ impl<'a> Eng<'a> {
         let dimensionless = self.unit.trim().is_empty();
         // Plain-decimal span of the rounded value's decimal exponent.
         let plain = if with_unit { -1..3 } else { -3..4 };
-        let mut n = self.digits;
-        let (mut digits, mut exp) = round_to(v.abs(), n);
-        // The integer part of a plain number is kept whole (4512, not 4510): one more round
-        // with enough digits (which can carry into the next decade, so check again).
-        for _ in 0..2 {
-            if plain.contains(&exp) && exp + 1 > n as i32 {
-                n = (exp + 1) as usize;
-                (digits, exp) = round_to(v.abs(), n);
+        let n = self.digits;
+        let (mut digits, exp) = round_to(v.abs(), n);
+        // The integer part of a plain number is kept whole (4512, not 4510): rounded again to
+        // every integer digit — unless that undoes a carry (999.7 stays 1000, not 999.7).
+        if plain.contains(&exp) && exp + 1 > n as i32 {
+            let (whole, e) = round_to(v.abs(), (exp + 1) as usize);
+            if e == exp {
+                digits = whole;
             }
         }
         let sign = if v < 0.0 { "-" } else { "" };
@@ -329,7 +329,7 @@ mod tests {
     /// The formatter's rules, each case written out by hand.
     #[test]
     fn eng_rounds_prefixes_and_keeps_specials() {
-        let cases: [(f64, &str, &str); 35] = [
+        let cases: [(f64, &str, &str); 37] = [
             (39432.15, "N/m", "39.4 kN/m"),
             (7200.0, "N·s/m", "7.20 kN·s/m"),
             (0.634, "", "0.634"),
@@ -339,6 +339,8 @@ mod tests {
             (999.49, "N", "999 N"),
             (999.5, "N", "1.00 kN"),
             (999.95, "", "1000"),
+            (999.7, "kg", "1000 kg"),
+            (4999.6, "kg", "5000 kg"),
             (9999.6, "", "10.0k"),
             (99.95, "", "100"),
             (0.099995, "m", "0.100 m"),
