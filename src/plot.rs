@@ -235,10 +235,11 @@ fn data_extent(panel: &Panel) -> Option<(f64, f64)> {
 
 /// An automatic log range around the data `lo..hi`: from the data's minimum, but no lower
 /// than `floor` times its maximum (a [`PSD_FLOOR`] or [`AMPLITUDE_FLOOR`]), to its maximum,
-/// with a margin of 5 % of the span below and above — and 18 % more above for a legend in an
-/// upper corner. No rounding out to whole decades: the ticks are placed inside whatever range
-/// the data has ([`log_ticks`]).
-fn auto_range(lo: f64, hi: f64, floor: f64, legend_on_top: bool) -> (f64, f64) {
+/// with a margin of 5 % of the span below and above — and above, for a legend of `legend_rows`
+/// entries in an upper corner, 10 % plus 5 % per entry more (at most 50 %), so that the legend
+/// sits over empty space. No rounding out to whole decades: the ticks are placed inside
+/// whatever range the data has ([`log_ticks`]).
+fn auto_range(lo: f64, hi: f64, floor: f64, legend_rows: Option<usize>) -> (f64, f64) {
     let floor = if floor > 0.0 && floor < 1.0 {
         floor
     } else {
@@ -247,11 +248,17 @@ fn auto_range(lo: f64, hi: f64, floor: f64, legend_on_top: bool) -> (f64, f64) {
     let (lo, hi) = log_axis_range(lo.max(hi * floor), hi);
     // At least a factor of two, so that a flat curve still sits inside a readable range.
     let span = (hi.log10() - lo.log10()).max(0.3);
-    let top = if legend_on_top { 0.23 } else { 0.05 };
+    let top = legend_rows.map_or(0.05, |n| (0.15 + 0.05 * n as f64).min(0.55));
     log_axis_range(
         10f64.powf(lo.log10() - 0.05 * span),
         10f64.powf(hi.log10() + top * span),
     )
+}
+
+/// The number of legend entries of `panel` if its legend is in an upper corner.
+fn legend_on_top(panel: &Panel) -> Option<usize> {
+    matches!(panel.legend, Legend::UpperLeft | Legend::UpperRight)
+        .then(|| panel.series.iter().filter(|s| !s.label.is_empty()).count())
 }
 
 /// The y range `panel` is drawn with: its own, or [`auto_range`] of its data.
@@ -260,12 +267,7 @@ fn y_range(panel: &Panel) -> (f64, f64) {
         return log_axis_range(lo, hi);
     }
     match data_extent(panel) {
-        Some((lo, hi)) => auto_range(
-            lo,
-            hi,
-            panel.y_floor,
-            matches!(panel.legend, Legend::UpperLeft | Legend::UpperRight),
-        ),
+        Some((lo, hi)) => auto_range(lo, hi, panel.y_floor, legend_on_top(panel)),
         None => (0.1, 10.0),
     }
 }
@@ -279,9 +281,7 @@ pub fn share_y_range(panels: &mut [Panel]) {
     };
     let hi = extents.iter().map(|e| e.1).fold(0.0, f64::max);
     let floor = panels.iter().map(|p| p.y_floor).fold(1.0, f64::min);
-    let on_top = panels
-        .iter()
-        .any(|p| matches!(p.legend, Legend::UpperLeft | Legend::UpperRight));
+    let on_top = panels.iter().filter_map(legend_on_top).max();
     let range = auto_range(lo, hi, floor, on_top);
     for p in panels {
         p.y_range = Some(range);
@@ -687,9 +687,10 @@ mod tests {
         assert!(lo < 0.31 && lo > 0.25 && hi > 0.95 && hi < 1.1, "{lo} {hi}");
         let p = panel(vec![(1.0, 1e-20), (10.0, 2.0)], (1.0, 10.0), None);
         let (lo, hi) = y_range(&p);
-        // 2e-6 less 5 % of the six-decade span below; the legend's headroom above.
+        // 2e-6 less 5 % of the six-decade span below; the legend's headroom above (one
+        // entry: 20 % of the span).
         assert!(lo > 0.9e-6 && lo < 2e-6, "{lo}");
-        assert!(hi > 2.0 && hi < 2.0 * 10f64.powf(1.6), "{hi}");
+        assert!(hi > 2.0 * 10f64.powf(1.1) && hi < 2.0 * 10f64.powf(1.3), "{hi}");
         let ticks = log_ticks(0.25, 1.1);
         assert_eq!(ticks.len(), 8, "{ticks:?}"); // 0.3 … 0.9, 1
         assert!((ticks[0] - 0.3).abs() < 1e-12);
