@@ -705,7 +705,7 @@ fn card_prints_the_review_card_and_follows_set() {
     );
     let stiff = String::from_utf8(stiff.stdout).unwrap();
     assert_ne!(stiff, text);
-    assert!(text.contains("1.101e1 Hz") && !stiff.contains("1.101e1 Hz"));
+    assert!(text.contains(" 11.01 Hz") && !stiff.contains(" 11.01 Hz"));
     let json = ridegen(&["card", "models/tractor_semitrailer.yaml", "--format", "json"]);
     assert!(!json.status.success());
     let v: serde_json::Value = serde_json::from_slice(&json.stdout).expect("a JSON error object");
