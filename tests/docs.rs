@@ -94,10 +94,11 @@ const MUST_HAVE_COMMANDS: &[&str] = &[
     "docs/study-format.md",
     "docs/model-format.md",
     "docs/variation.md",
+    "docs/reviewing-changes.md",
 ];
 
 /// The least number of commands checked over all docs.
-const MIN_COMMANDS: usize = 18;
+const MIN_COMMANDS: usize = 19;
 
 /// A fenced block of a Markdown file.
 struct Block {
