@@ -2,8 +2,8 @@
 //! here, and its shown output is checked, with [trycmd] reading the Markdown files.
 //!
 //! **The format** (trycmd's): a ```` ```console ```` block holds `$ ridegen …` lines, each
-//! followed by the command's output (stdout and stderr merged, in order); a `? failed` (or
-//! `? 1`) line after a command expects that exit status instead of success; an output that
+//! followed by the command's output (stdout and stderr merged, in order); a `? 1` (or
+//! `? failed`) line after a command expects that exit status instead of success; an output that
 //! ends with a newline, as every `ridegen` output does, ends with an empty line before the
 //! closing fence (trycmd drops the block's last newline). In the expected
 //! output `[..]` matches the rest of a line up to what follows it and a line `...` matches any
