@@ -140,17 +140,19 @@ pub fn echo(x: f64) -> String {
 /// done first, so `999.95` is `1.00 k`, never `1000`):
 ///
 /// - **plain decimals at moderate magnitudes**: `0.634`, `1.05`, `12.3`, `4512` — from 0.1 to
-///   below 1000 with a unit that takes an SI prefix, from 0.001 to below 10000 otherwise; the
-///   integer part of a plain number is never rounded away (`4512 kg`, not `4510 kg`);
+///   below 1000 with a unit that takes an SI prefix, from 0.001 to below a million otherwise
+///   (`16000`, `45123 kg`: a table whose column heading carries the unit reads best in plain
+///   digits); the integer part of a plain number is never rounded away (`4512 kg`, not
+///   `4510 kg`);
 /// - **SI prefixes** (p n µ m k M G T) outside that span on a unit that takes one — a unit whose
 ///   first factor is N, m, s, Hz, rad, W, J or Pa without a power: `39.4 kN/m`,
 ///   `7.20 kN·s/m`, `11.8 mm`, `2.50 mm/s²`; a dimensionless number gets the large prefixes
-///   only, written on the number (`39.4k`, `1.20M`), since `m` would read as metres;
+///   only, from a million, written on the number (`1.20M`), since `m` would read as metres;
 /// - **an exponent only at the extremes**: beyond the prefixes, or below 0.001 without a
-///   prefixable unit (`1.23e-5`, `6.40e-5 m³`, `4.51e4 kg`);
+///   prefixable unit (`1.23e-5`, `6.40e-5 m³`, `4.51e6 kg`);
 /// - zero is `0`, NaN `NaN`, the infinities `inf` and `-inf`, each followed by the unit.
 ///
-/// [`Eng::trimmed`] drops the trailing zeros of the digits (`20k`, `0.5`, `1e-6`): for tick
+/// [`Eng::trimmed`] drops the trailing zeros of the digits (`2M`, `0.5`, `1e-6`): for tick
 /// labels at round values.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Eng<'a> {
@@ -209,7 +211,7 @@ impl<'a> Eng<'a> {
         }
     }
 
-    /// Without trailing zeros in the digits (`20k`, `0.5`): for tick labels.
+    /// Without trailing zeros in the digits (`2M`, `0.5`): for tick labels.
     pub fn trimmed(self) -> Self {
         Eng { trim: true, ..self }
     }
@@ -229,7 +231,7 @@ impl<'a> Eng<'a> {
         let with_unit = prefixable(self.unit);
         let dimensionless = self.unit.trim().is_empty();
         // Plain-decimal span of the rounded value's decimal exponent.
-        let plain = if with_unit { -1..3 } else { -3..4 };
+        let plain = if with_unit { -1..3 } else { -3..6 };
         let n = self.digits;
         let (mut digits, exp) = round_to(v.abs(), n);
         // The integer part of a plain number is kept whole (4512, not 4510): rounded again to
@@ -329,7 +331,7 @@ mod tests {
     /// The formatter's rules, each case written out by hand.
     #[test]
     fn eng_rounds_prefixes_and_keeps_specials() {
-        let cases: [(f64, &str, &str); 37] = [
+        let cases: [(f64, &str, &str); 38] = [
             (39432.15, "N/m", "39.4 kN/m"),
             (7200.0, "N·s/m", "7.20 kN·s/m"),
             (0.634, "", "0.634"),
@@ -341,19 +343,20 @@ mod tests {
             (999.95, "", "1000"),
             (999.7, "kg", "1000 kg"),
             (4999.6, "kg", "5000 kg"),
-            (9999.6, "", "10.0k"),
+            (9999.6, "", "10000"),
             (99.95, "", "100"),
             (0.099995, "m", "0.100 m"),
             (0.09994, "m", "99.9 mm"),
             (-0.0118, "m", "-11.8 mm"),
-            (-39432.15, "", "-39.4k"),
+            (-39432.15, "", "-39432"),
             (0.0, "N/m", "0 N/m"),
             (-0.0, "", "0"),
             (f64::NAN, "", "NaN"),
             (f64::INFINITY, "N", "inf N"),
             (f64::NEG_INFINITY, "", "-inf"),
             (4512.0, "kg", "4512 kg"),
-            (45123.0, "kg", "4.51e4 kg"),
+            (45123.0, "kg", "45123 kg"),
+            (4.5123e6, "kg", "4.51e6 kg"),
             (6.4e-5, "m³", "6.40e-5 m³"),
             (0.00123, "", "0.00123"),
             (0.000123, "", "1.23e-4"),
@@ -379,8 +382,10 @@ mod tests {
         assert_eq!(Eng::new(11.01).digits(4).to_string(), "11.01");
         assert_eq!(Eng::new(0.07918).digits(4).to_string(), "0.07918");
         assert_eq!(Eng::new(37390.0).digits(4).unit("N").to_string(), "37.39 kN");
-        assert_eq!(Eng::new(9999.95).digits(4).to_string(), "10.00k");
-        assert_eq!(Eng::new(20000.0).trimmed().to_string(), "20k");
+        assert_eq!(Eng::new(9999.95).digits(4).to_string(), "10000");
+        assert_eq!(Eng::new(1.23456e6).digits(4).to_string(), "1.235M");
+        assert_eq!(Eng::new(20000.0).trimmed().to_string(), "20000");
+        assert_eq!(Eng::new(2e6).trimmed().to_string(), "2M");
         assert_eq!(Eng::new(0.5).trimmed().to_string(), "0.5");
         assert_eq!(Eng::new(1e-6).trimmed().to_string(), "1e-6");
         assert_eq!(Eng::new(100.0).trimmed().to_string(), "100");

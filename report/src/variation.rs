@@ -88,6 +88,31 @@ pub fn objective_text(v: &VariationStudy) -> String {
     t
 }
 
+/// The objective's cases and weights in Markdown (a sentence, or a table when they are
+/// selected or weighted): what [`objective_text`] says, for `optimize.md`.
+fn objective_markdown(v: &VariationStudy) -> String {
+    let s = &v.study;
+    let o = &v.objective;
+    let total = s.roads.len() * s.loads.len() * s.speeds_kmh.len();
+    if o.uses_every_case_equally(s) {
+        return format!(
+            "Cases: all {total} ({} road(s) × {} load(s) × {} speed(s)), weight 1 each.\n\n",
+            s.roads.len(),
+            s.loads.len(),
+            s.speeds_kmh.len()
+        );
+    }
+    let mut t = format!(
+        "Cases: {} of the study's {total}:\n\n| case | weight |\n|---|---:|\n",
+        o.cases.len()
+    );
+    for (i, c) in o.cases.iter().enumerate() {
+        let _ = writeln!(t, "| {} | {} |", case_name(v, i), c.weight);
+    }
+    t.push('\n');
+    t
+}
+
 /// Every limit of every constraint over a sweep's rows, for the JSON summary.
 pub fn constraint_reach_json<'a>(v: &'a VariationStudy, rows: &[Row]) -> Vec<json::ConstraintReach<'a>> {
     constraint_reach(v, rows)
@@ -283,7 +308,7 @@ pub fn optimize_markdown(
         o.starts.len(),
         v.optimizer.max_evaluations
     );
-    let _ = writeln!(s, "```text\n{}```\n", objective_text(v));
+    s.push_str(&objective_markdown(v));
     let _ = writeln!(
         s,
         "| variable | parameters | baseline | best | unit |\n|---|---|---:|---:|---|"
@@ -314,9 +339,9 @@ pub fn optimize_markdown(
         );
         for (i, c) in v.constraints.iter().enumerate() {
             let limit = match (c.min, c.max) {
-                (Some(lo), Some(hi)) => format!("{} … {}", sig(lo), value_unit(hi, &c.unit)),
-                (None, Some(hi)) => format!("≤ {}", value_unit(hi, &c.unit)),
-                (Some(lo), None) => format!("≥ {}", value_unit(lo, &c.unit)),
+                (Some(lo), Some(hi)) => format!("{} … {}", sig(lo), unprefixed(hi, &c.unit)),
+                (None, Some(hi)) => format!("≤ {}", unprefixed(hi, &c.unit)),
+                (Some(lo), None) => format!("≥ {}", unprefixed(lo, &c.unit)),
                 (None, None) => String::new(),
             };
             let _ = writeln!(
@@ -449,6 +474,15 @@ fn unit_text(u: &str) -> &str {
 /// A value with its unit, for text (`0.02 m`, `0.35` for a dimensionless measure).
 fn value_unit(x: f64, unit: &str) -> String {
     Eng::new(x).digits(4).unit(unit_text(unit)).to_string()
+}
+
+/// A value with its unit and no SI prefix, for a table whose other columns are in the unit
+/// itself (`0.01800 m` beside `0.01522`).
+fn unprefixed(x: f64, unit: &str) -> String {
+    match unit_text(unit) {
+        "" => sig(x),
+        u => format!("{} {u}", sig(x)),
+    }
 }
 
 /// Each violated limit at a set of constraint values: `name: value > limit unit`.
