@@ -535,12 +535,16 @@ fn missing_file_and_usage_errors() {
     let out = ridegen(&["frequencies", TRACTOR]);
     assert_eq!(out.status.code(), Some(2), "an unknown command");
 
+    // Only `matrices` offers LaTeX; elsewhere it is not among the possible values.
     let out = ridegen(&["modes", QUARTER, "--format", "latex"]);
-    assert_eq!(out.status.code(), Some(1));
-    assert_eq!(
-        text(&out.stderr),
-        "error: --format latex is available for `matrices` only, not `modes`\n"
+    assert_eq!(out.status.code(), Some(2), "a usage error");
+    assert!(
+        text(&out.stderr).contains("[possible values: text, json]"),
+        "{}",
+        text(&out.stderr)
     );
+    let help = text(&ridegen(&["matrices", "--help"]).stdout);
+    assert!(help.contains("[possible values: text, json, latex]"), "{help}");
 }
 
 #[test]

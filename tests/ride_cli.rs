@@ -818,3 +818,135 @@ fn simulate_writes_npy_that_equals_the_csv() {
     }
     assert_eq!(files(&dir), ["run.csv", "run.npy"], "no temporary file left");
 }
+
+/// Without `--duration` and `--rate`, `simulate` records what a study's `time_domain:` does by
+/// default (60 s at 1 kHz): the same numbers as when both are given.
+#[test]
+fn simulate_defaults_to_a_studys_record() {
+    let base = [
+        "simulate",
+        QUARTER,
+        "--road",
+        "iso8608:B",
+        "--speed",
+        "60",
+        "--format",
+        "json",
+    ];
+    let defaults = json_ok(&base);
+    let mut given: Vec<&str> = base.to_vec();
+    given.extend(["--duration", "60", "--rate", "1000"]);
+    let given = json_ok(&given);
+    assert_eq!(defaults["outputs"], given["outputs"]);
+    let mut other: Vec<&str> = base.to_vec();
+    other.extend(["--duration", "30"]);
+    assert_ne!(
+        json_ok(&other)["outputs"],
+        defaults["outputs"],
+        "the duration reaches the run"
+    );
+    let err = fails(&["simulate", QUARTER, "--road-input", "nothing.csv"]);
+    assert!(err.contains("needs --rate: the file's sampling rate"), "{err}");
+}
+
+/// ISO 2631-1 (6.3.1): a shock (crest factor above 9, MTVV and VDV well above what a_w
+/// implies) gets the note that the r.m.s. method may underestimate it; a random road does not.
+#[test]
+fn a_shock_gets_the_iso_2631_note_and_a_random_road_does_not() {
+    let dir = scratch("shock");
+    let input = dir.join("bump.csv");
+    // A 2 cm, 0.1 s raised-cosine bump at 5 s in a 20 s record at 1 kHz.
+    let mut csv = String::from("r_road_m,rd_road_m_per_s\n");
+    for i in 0..20_000 {
+        let t = i as f64 / 1000.0;
+        let (r, rd) = if (5.0..5.1).contains(&t) {
+            let p = 2.0 * std::f64::consts::PI * (t - 5.0) / 0.1;
+            (
+                0.01 * (1.0 - p.cos()),
+                0.01 * 2.0 * std::f64::consts::PI / 0.1 * p.sin(),
+            )
+        } else {
+            (0.0, 0.0)
+        };
+        csv.push_str(&format!("{r},{rd}\n"));
+    }
+    std::fs::write(&input, csv).unwrap();
+    let out = ridegen(&[
+        "simulate",
+        QUARTER,
+        "--road-input",
+        input.to_str().unwrap(),
+        "--rate",
+        "1000",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let shock = text(&out.stdout);
+    let note = shock
+        .lines()
+        .find(|l| l.starts_with("note: body_vertical: crest factor "))
+        .unwrap_or_else(|| panic!("no note:\n{shock}"));
+    assert!(
+        note.contains("ISO 2631-1 (6.3.1)") && note.contains("MTVV/a_w"),
+        "{note}"
+    );
+    // Only weighted outputs are judged by ISO 2631-1.
+    assert!(!shock.contains("note: tire_force"), "{shock}");
+    let out = ridegen(&[
+        "simulate",
+        QUARTER,
+        "--road",
+        "iso8608:B",
+        "--speed",
+        "60",
+        "--duration",
+        "20",
+    ]);
+    assert!(out.status.success());
+    assert!(!text(&out.stdout).contains("note:"), "{}", text(&out.stdout));
+}
+
+/// A study of the user's own (no published reference values, no calibration) reports only the
+/// columns it has, says nothing is fitted, and by default writes `results/<study name>`, as
+/// the variation commands do.
+#[test]
+fn a_users_study_reports_its_own_columns_into_its_own_folder() {
+    let dir = scratch("own_study");
+    std::fs::create_dir_all(dir.join("models")).unwrap();
+    std::fs::copy(QUARTER, dir.join("models/quarter_car.yaml")).unwrap();
+    std::fs::write(
+        dir.join("own.yaml"),
+        "study: own_comfort
+model: models/quarter_car.yaml
+outputs:
+  body_vertical:
+grid: {points: 200}
+speeds_kmh: [60, 100]
+roads:
+  good: {road: \"iso8608:B\"}
+loads:
+  driver: {set: {}}
+",
+    )
+    .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_ridegen"))
+        .args(["study", "own.yaml"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let table = text(&out.stdout);
+    let header = table
+        .lines()
+        .find(|l| l.starts_with("road "))
+        .unwrap_or_else(|| panic!("{table}"));
+    assert_eq!(
+        header.split_whitespace().collect::<Vec<_>>(),
+        ["road", "load", "km/h", "ridegen"]
+    );
+    let report = std::fs::read_to_string(dir.join("results/own_comfort/report.md")).expect("results/<study>");
+    assert!(
+        report.contains("nothing is fitted.") && !report.contains("calibrated"),
+        "{report}"
+    );
+    assert!(!dir.join("results/report.md").exists());
+}

@@ -346,6 +346,7 @@ fn a_sweep_killed_after_any_write_resumes_byte_identical() {
         let options = SweepOptions {
             out: out.to_path_buf(),
             resume,
+            overwrite: false,
             shard: Shard::WHOLE,
         };
         sweep::run(&v, &plan, &backend, &options, &NoProgress).expect("the sweep runs")
@@ -652,4 +653,43 @@ fn an_infeasible_sweep_names_the_constraint_that_binds() {
     let weights = json["objective"]["case_weights"].as_array().unwrap();
     assert_eq!(weights.len(), 8);
     assert!(weights.iter().all(|w| w["weight"] == 1.0), "{weights:?}");
+}
+
+/// An edited study re-runs into the same folder with `--overwrite`: the new sweep's rows equal
+/// a fresh run's, and a file ridegen did not write is never replaced.
+#[test]
+fn overwrite_replaces_an_earlier_sweep_and_only_a_sweep() {
+    let dir = scratch("overwrite");
+    let s = study(&dir, 12, 100);
+    let s = s.to_str().unwrap();
+    let out = dir.join("out");
+    let out_s = out.to_str().unwrap();
+    ok(&["sweep", s, "--out", out_s, "--threads", "1"]);
+    let edited = study(&dir, 8, 100);
+    let edited = edited.to_str().unwrap();
+    let err = fails(&["sweep", edited, "--out", out_s]);
+    assert!(err.contains("--overwrite to replace it"), "{err}");
+    ok(&["sweep", edited, "--out", out_s, "--overwrite", "--threads", "1"]);
+    let fresh = dir.join("fresh");
+    ok(&[
+        "sweep",
+        edited,
+        "--out",
+        fresh.to_str().unwrap(),
+        "--threads",
+        "1",
+    ]);
+    assert_eq!(read(&out.join("sweep.csv")), read(&fresh.join("sweep.csv")));
+    // Not a sweep file: refused, left as it was.
+    std::fs::write(out.join("sweep.csv"), "my,own,table\n").unwrap();
+    let err = fails(&["sweep", edited, "--out", out_s, "--overwrite"]);
+    assert!(err.contains("is not a sweep file ridegen wrote"), "{err}");
+    assert_eq!(read(&out.join("sweep.csv")), "my,own,table\n");
+    // Not with --resume.
+    assert_eq!(
+        ridegen(&["sweep", edited, "--out", out_s, "--overwrite", "--resume"])
+            .status
+            .code(),
+        Some(2)
+    );
 }

@@ -81,15 +81,29 @@ fn names(d: &Derivation) -> (Vec<&str>, Vec<&str>) {
 }
 
 pub fn check_text(model: &Model, d: &Derivation) -> String {
-    let assumed = model.parameters.iter().filter(|p| p.assumed).count();
+    // The file's parameters; one the loader adds (standard gravity `g`, when the file does not
+    // declare it) has no position and is named apart.
+    let declared: Vec<_> = model.parameters.iter().filter(|p| p.pos.is_some()).collect();
+    let assumed = declared.iter().filter(|p| p.assumed).count();
+    let implicit: Vec<&str> = model
+        .parameters
+        .iter()
+        .filter(|p| p.pos.is_none())
+        .map(|p| p.name.as_str())
+        .collect();
     let mut s = format!(
-        "ok: {} — {} coordinates, {} road inputs, {} outputs, {} parameters ({} assumed)\n",
+        "ok: {} — {} coordinates, {} road inputs, {} outputs, {} parameters ({} assumed){}\n",
         model.name,
         d.coordinates.len(),
         d.inputs.len(),
         d.outputs.len(),
-        model.parameters.len(),
-        assumed
+        declared.len(),
+        assumed,
+        if implicit.is_empty() {
+            String::new()
+        } else {
+            format!(", and standard gravity {}", implicit.join(", "))
+        }
     );
     let _ = writeln!(s, "coordinates: {}", names(d).0.join(", "));
     if !d.eliminated.is_empty() {

@@ -378,6 +378,7 @@ pub fn simulate_text(
         );
     }
     s.push_str("(a_w, VDV, MTVV and crest factor of the weighted history; VDV in unit·s^0.25)\n");
+    s.push_str(&basic_method_notes(sim, duration));
     if !sim.nonlinear.is_empty() {
         s.push_str("\nnonlinear elements (time domain only; the frequency domain is linear):\n");
         for n in &sim.nonlinear {
@@ -387,6 +388,41 @@ pub fn simulate_text(
                 n.element,
                 n.state,
                 100.0 * n.fraction
+            );
+        }
+    }
+    s
+}
+
+/// ISO 2631-1:1997's limits of its basic evaluation method (the weighted r.m.s. a_w), clause
+/// 6.3.1: a crest factor above 9, or a running r.m.s. or fourth-power dose that the r.m.s.
+/// understates — MTVV/a_w > 1.5 (its Eq. 9) or VDV/(a_w T^¼) > 1.75 (its Eq. 10) —, when the
+/// standard asks for MTVV or VDV to be reported and judged as well. One note per weighted
+/// output that exceeds any of them; empty otherwise.
+fn basic_method_notes(sim: &Simulation, duration: f64) -> String {
+    let mut s = String::new();
+    for o in sim.outputs.iter().filter(|o| o.weighting.is_some()) {
+        let m = &o.metrics;
+        let mut why = Vec::new();
+        if m.crest_factor > 9.0 {
+            why.push(format!("crest factor {} > 9", Eng::new(m.crest_factor)));
+        }
+        if m.a_w > 0.0 {
+            if let Some(mtvv) = m.mtvv.filter(|&v| v / m.a_w > 1.5) {
+                why.push(format!("MTVV/a_w = {} > 1.5", Eng::new(mtvv / m.a_w)));
+            }
+            let r = m.vdv / (m.a_w * duration.powf(0.25));
+            if r > 1.75 {
+                why.push(format!("VDV/(a_w·T^¼) = {} > 1.75", Eng::new(r)));
+            }
+        }
+        if !why.is_empty() {
+            let _ = writeln!(
+                s,
+                "note: {}: {} — ISO 2631-1 (6.3.1): the r.m.s. method may underestimate this \
+                 vibration; judge it by MTVV and VDV as well",
+                o.name,
+                why.join(", ")
             );
         }
     }

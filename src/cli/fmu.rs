@@ -90,7 +90,6 @@ pub fn fmu_command(
     binary: Option<&Path>,
     experiment: &Experiment,
 ) -> Result<(), Reported> {
-    super::no_latex(args, "fmu")?;
     if out.extension().and_then(|e| e.to_str()) != Some("fmu") {
         return Err(fail(format!("--out {}: an FMU file ends in .fmu", out.display())));
     }

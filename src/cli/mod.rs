@@ -14,6 +14,7 @@ use ridegen_cli::report::model as render;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use ridegen_analysis::front::{ModelAt, ModelFile, Override, Refusal};
+use ridegen_analysis::study::time_domain::TimeDomain;
 use ridegen_model_spec::diagnostics::Diagnostics;
 use ridegen_model_spec::spec::LoadError;
 use std::path::PathBuf;
@@ -34,11 +35,50 @@ struct Cli {
     command: Option<Command>,
 }
 
+/// The output format of every command but `matrices` and `diff`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 enum Format {
     Text,
     Json,
+}
+
+/// `matrices`' output format: also LaTeX, the one command that can write it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum MatricesFormat {
+    Text,
+    Json,
     Latex,
+}
+
+/// `matrices`' arguments: [`ModelArgs`] with [`MatricesFormat`].
+#[derive(clap::Args, Debug)]
+struct MatricesArgs {
+    /// The model file (YAML).
+    model: PathBuf,
+    /// Override a parameter: NAME=VALUE in SI, or with a unit (`k_1=400N/mm`). Repeatable.
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    set: Vec<String>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = MatricesFormat::Text)]
+    format: MatricesFormat,
+    /// Print the exact symbolic entries instead of numbers.
+    #[arg(long)]
+    symbolic: bool,
+}
+
+impl MatricesArgs {
+    /// The model arguments, with errors in JSON where JSON was asked for, else in text.
+    fn model_args(&self) -> ModelArgs {
+        ModelArgs {
+            model: self.model.clone(),
+            set: self.set.clone(),
+            format: if self.format == MatricesFormat::Json {
+                Format::Json
+            } else {
+                Format::Text
+            },
+        }
+    }
 }
 
 #[derive(clap::Args, Debug)]
@@ -58,13 +98,7 @@ enum Command {
     /// Validate a model and derive its equations; report every problem.
     Check(ModelArgs),
     /// Print M, C, K, Kq, Cq (numeric at the parameter set, or --symbolic).
-    Matrices {
-        #[command(flatten)]
-        args: ModelArgs,
-        /// Print the exact symbolic entries instead of numbers.
-        #[arg(long)]
-        symbolic: bool,
-    },
+    Matrices(MatricesArgs),
     /// Natural frequencies, damped frequencies, damping ratios and mode shapes.
     Modes(ModelArgs),
     /// Static equilibrium under gravity: tire contact loads and deflections.
@@ -106,18 +140,19 @@ enum Command {
         args: ModelArgs,
         #[command(flatten)]
         road: ride::SimulateRoadArgs,
-        /// Record length, s (with --road-input: the file's length; with --road-profile: the
-        /// profile's).
+        /// Record length, s [default: 60, as a study's `time_domain`] (with --road-input: the
+        /// file's length; with --road-profile: the profile's).
         #[arg(
             long,
             allow_hyphen_values = true,
-            required_unless_present_any = ["road_input", "road_profile"],
             conflicts_with_all = ["road_input", "road_profile"]
         )]
         duration: Option<f64>,
-        /// Sampling and time-step rate, Hz (must suit the digital weighting filters).
+        /// Sampling and time-step rate, Hz, which must suit the digital weighting filters
+        /// [default: 1000, as a study's `time_domain`; with --road-input required: the file's
+        /// sampling rate].
         #[arg(long, allow_hyphen_values = true)]
-        rate: f64,
+        rate: Option<f64>,
         /// Seed of the road realisation.
         #[arg(
             long,
@@ -173,9 +208,10 @@ enum Command {
     Study {
         /// The study file (YAML).
         study: PathBuf,
-        /// Output directory (created if needed).
-        #[arg(long, default_value = "results")]
-        out: PathBuf,
+        /// Output directory (created if needed) [default: results/<study name>, as for the
+        /// variation commands].
+        #[arg(long)]
+        out: Option<PathBuf>,
         /// Output format of the summary printed.
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
@@ -192,6 +228,10 @@ enum Command {
         /// Continue an interrupted run in the same --out (checks it is the same run).
         #[arg(long)]
         resume: bool,
+        /// Replace an earlier sweep's results in --out (after editing the study); only a
+        /// sweep file ridegen wrote is replaced.
+        #[arg(long, conflicts_with = "resume")]
+        overwrite: bool,
         /// Run part K of N (1-based) of the design, for batch schedulers; join with `merge`.
         #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
         shard: Option<String>,
@@ -263,12 +303,10 @@ fn format_and_input(command: &Option<Command>) -> (Format, Option<&std::path::Pa
         Some(Command::Check(a) | Command::Modes(a) | Command::Static(a) | Command::Card(a)) => {
             (a.format, Some(&a.model))
         }
-        Some(
-            Command::Matrices { args, .. }
-            | Command::Response { args, .. }
-            | Command::Simulate { args, .. }
-            | Command::Fmu { args, .. },
-        ) => (args.format, Some(&args.model)),
+        Some(Command::Matrices(a)) => (a.model_args().format, Some(&a.model)),
+        Some(Command::Response { args, .. } | Command::Simulate { args, .. } | Command::Fmu { args, .. }) => {
+            (args.format, Some(&args.model))
+        }
         Some(Command::Generate { model, .. }) => (Format::Text, Some(model)),
         Some(Command::Weighting { format, .. }) => (*format, None),
         Some(Command::Diff(a)) => (
@@ -320,7 +358,7 @@ pub fn run() -> ExitCode {
     let result = match &cli.command {
         None => ride::default_study(),
         Some(Command::Check(a)) => check(a),
-        Some(Command::Matrices { args, symbolic }) => matrices(args, *symbolic),
+        Some(Command::Matrices(a)) => matrices(a),
         Some(Command::Modes(a)) => modes(a),
         Some(Command::Static(a)) => statics(a),
         Some(Command::Card(a)) => card(a),
@@ -342,19 +380,25 @@ pub fn run() -> ExitCode {
             out,
             outputs,
         }) => match (&road.road_input, &road.road, road.speed, *duration) {
-            (Some(input), ..) => {
-                ride::simulate_on_input(args, &road.weighting, input, *rate, outputs, out.as_deref())
-            }
+            (Some(input), ..) => match rate {
+                Some(rate) => {
+                    ride::simulate_on_input(args, &road.weighting, input, *rate, outputs, out.as_deref())
+                }
+                None => Err(fail(
+                    "simulate --road-input needs --rate: the file's sampling rate (its rows are \
+                     samples at --rate from t = 0)",
+                )),
+            },
             (None, None, Some(speed), _) if road.road_profile.is_some() => ride::simulate_on_profile(
                 args,
                 &road.weighting,
                 road.road_profile.as_deref().unwrap_or(std::path::Path::new("")),
                 speed,
-                *rate,
+                rate.unwrap_or(TimeDomain::DEFAULT_RATE_HZ),
                 outputs,
                 out.as_deref(),
             ),
-            (None, Some(spec), Some(speed), Some(duration)) => ride::simulate(
+            (None, Some(spec), Some(speed), duration) => ride::simulate(
                 args,
                 &ride::RoadArgs {
                     road: spec.clone(),
@@ -364,17 +408,18 @@ pub fn run() -> ExitCode {
                     track_width: road.track_width,
                 },
                 &ride::Record {
-                    duration,
-                    rate: *rate,
+                    duration: duration.unwrap_or(TimeDomain::DEFAULT_DURATION_S),
+                    rate: rate.unwrap_or(TimeDomain::DEFAULT_RATE_HZ),
                     seed: *seed,
                     lead_in: *lead_in,
                 },
                 outputs,
                 out.as_deref(),
             ),
-            // clap requires --road, --speed and --duration without --road-input.
+            // clap requires --road and --speed without --road-input.
             _ => Err(fail(
-                "simulate needs --road, --speed and --duration, or --road-input FILE.csv",
+                "simulate needs --road and --speed, or --road-input FILE.csv, or --road-profile \
+                 FILE.csv with --speed",
             )),
         },
         Some(Command::Fmu {
@@ -398,10 +443,13 @@ pub fn run() -> ExitCode {
             out,
             format,
             force,
-        }) => ride::study(study, out, *format, *force),
-        Some(Command::Sweep { args, resume, shard }) => {
-            variation::sweep_command(args, *resume, shard.as_deref())
-        }
+        }) => ride::study(study, out.as_deref(), *format, *force),
+        Some(Command::Sweep {
+            args,
+            resume,
+            overwrite,
+            shard,
+        }) => variation::sweep_command(args, *resume, *overwrite, shard.as_deref()),
         Some(Command::Optimize {
             args,
             confirm_seconds,
@@ -464,15 +512,6 @@ fn report_diagnostics(d: &Diagnostics, format: Format) -> Reported {
     Reported(ExitCode::from(1))
 }
 
-fn no_latex(args: &ModelArgs, command: &str) -> Result<(), Reported> {
-    if args.format == Format::Latex {
-        return Err(fail(format!(
-            "--format latex is available for `matrices` only, not `{command}`"
-        )));
-    }
-    Ok(())
-}
-
 /// Opens a model file through the front door (load and derive once), printing its warnings.
 fn open(path: &std::path::Path, format: Format) -> Result<Arc<ModelFile>, Reported> {
     let file = match ModelFile::open(path) {
@@ -508,7 +547,6 @@ fn prepare(args: &ModelArgs) -> Result<ModelAt, Reported> {
 }
 
 fn check(args: &ModelArgs) -> Result<(), Reported> {
-    no_latex(args, "check")?;
     let at = prepare(args)?;
     let (model, derivation) = (at.model(), at.derivation());
     match args.format {
@@ -518,31 +556,31 @@ fn check(args: &ModelArgs) -> Result<(), Reported> {
     Ok(())
 }
 
-fn matrices(args: &ModelArgs, symbolic: bool) -> Result<(), Reported> {
+fn matrices(m: &MatricesArgs) -> Result<(), Reported> {
+    let (args, symbolic) = (&m.model_args(), m.symbolic);
     let at = prepare(args)?;
     let (derivation, params) = (at.derivation(), at.parameters());
     if symbolic {
         if !args.set.is_empty() {
             eprintln!("note: --set has no effect with --symbolic");
         }
-        match args.format {
-            Format::Text => emit(&derivation.symbolic_text())?,
-            Format::Latex => emit(&derivation.symbolic_latex())?,
-            Format::Json => emit(&format!("{}\n", render::symbolic_json(derivation)))?,
+        match m.format {
+            MatricesFormat::Text => emit(&derivation.symbolic_text())?,
+            MatricesFormat::Latex => emit(&derivation.symbolic_latex())?,
+            MatricesFormat::Json => emit(&format!("{}\n", render::symbolic_json(derivation)))?,
         }
         return Ok(());
     }
     let numeric = at.interpreted().map_err(fail)?;
-    match args.format {
-        Format::Text => emit(&render::matrices_text(&numeric))?,
-        Format::Json => emit(&format!("{}\n", render::matrices_json(&numeric, params)))?,
-        Format::Latex => emit(&render::matrices_latex(&numeric))?,
+    match m.format {
+        MatricesFormat::Text => emit(&render::matrices_text(&numeric))?,
+        MatricesFormat::Json => emit(&format!("{}\n", render::matrices_json(&numeric, params)))?,
+        MatricesFormat::Latex => emit(&render::matrices_latex(&numeric))?,
     }
     Ok(())
 }
 
 fn modes(args: &ModelArgs) -> Result<(), Reported> {
-    no_latex(args, "modes")?;
     let at = prepare(args)?;
     let numeric = at.interpreted().map_err(fail)?;
     let modes = numeric.modes().map_err(fail)?;
@@ -554,7 +592,6 @@ fn modes(args: &ModelArgs) -> Result<(), Reported> {
 }
 
 fn statics(args: &ModelArgs) -> Result<(), Reported> {
-    no_latex(args, "static")?;
     let at = prepare(args)?;
     let numeric = at.interpreted().map_err(fail)?;
     let eq = numeric.static_equilibrium().map_err(fail)?;
@@ -566,7 +603,6 @@ fn statics(args: &ModelArgs) -> Result<(), Reported> {
 }
 
 fn card(args: &ModelArgs) -> Result<(), Reported> {
-    no_latex(args, "card")?;
     if args.format == Format::Json {
         return Err(fail(
             "card is a text report; for JSON use `modes`, `static` and `response --format json`",

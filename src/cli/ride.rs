@@ -117,7 +117,6 @@ pub fn response(
     points: usize,
     plot_path: Option<&Path>,
 ) -> Result<(), Reported> {
-    super::no_latex(args, "response")?;
     if let Some(path) = plot_path {
         ridegen_analysis::output::check_output(path, &[&args.model])
             .map_err(|e| fail(format!("--plot: {e}")))?;
@@ -270,7 +269,6 @@ pub fn simulate(
         seed,
         lead_in,
     } = *record;
-    super::no_latex(args, "simulate")?;
     let profile = parse_road(&road.road)?;
     let v = parse_speed(road.speed)?;
     if let Some(out) = out {
@@ -417,11 +415,6 @@ pub fn weighting(name: &str, format: Format) -> Result<(), Reported> {
     match format {
         Format::Json => emit(&format!("{}\n", pretty(&report::weighting(w))))?,
         Format::Text => emit(&report::weighting_text(w))?,
-        Format::Latex => {
-            return Err(fail(
-                "--format latex is available for `matrices` only, not `weighting`",
-            ));
-        }
     }
     Ok(())
 }
@@ -456,16 +449,20 @@ fn claim_results(
     Ok((lock, manifest))
 }
 
-pub fn study(path: &Path, out: &Path, format: Format, force: bool) -> Result<(), Reported> {
-    if format == Format::Latex {
-        return Err(fail(
-            "--format latex is available for `matrices` only, not `study`",
-        ));
-    }
+/// `ridegen study`: the study's cases into `out` (default `results/<study name>`).
+pub fn study(path: &Path, out: Option<&Path>, format: Format, force: bool) -> Result<(), Reported> {
     let spec = study::load_study(path).map_err(|e| match e {
         study::StudyError::Invalid(d) => super::report_diagnostics(&d, format),
         other => fail(other),
     })?;
+    let default_out;
+    let out = match out {
+        Some(out) => out,
+        None => {
+            default_out = Path::new("results").join(&spec.name);
+            &default_out
+        }
+    };
     let (_lock, previous) = claim_results(out, &spec.name, force)?;
     let mut results = study::run(&spec).map_err(fail)?;
     for w in ridegen_cli::report::study::zero_by_structure_warnings(&spec, &results) {
@@ -525,7 +522,7 @@ pub fn default_study() -> Result<(), Reported> {
              ridegen repository root, or see `ridegen --help`",
         ));
     }
-    study(&path, Path::new("results"), Format::Text, false)
+    study(&path, Some(Path::new("results")), Format::Text, false)
 }
 
 /// `simulate`'s road: a synthesised realisation (`--road`, `--speed`) or a given input
@@ -822,7 +819,6 @@ pub fn simulate_on_input(
     only: &[String],
     out: Option<&Path>,
 ) -> Result<(), Reported> {
-    super::no_latex(args, "simulate")?;
     if let Some(out) = out {
         ridegen_analysis::output::check_output(out, &[&args.model, input])
             .map_err(|e| fail(format!("--out: {e}")))?;
@@ -855,7 +851,6 @@ pub fn simulate_on_profile(
     only: &[String],
     out: Option<&Path>,
 ) -> Result<(), Reported> {
-    super::no_latex(args, "simulate")?;
     if let Some(out) = out {
         ridegen_analysis::output::check_output(out, &[&args.model, profile])
             .map_err(|e| fail(format!("--out: {e}")))?;

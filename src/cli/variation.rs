@@ -39,9 +39,6 @@ pub struct VariationArgs {
 }
 
 fn load(args: &VariationArgs) -> Result<(VariationStudy, CasePlan, PathBuf), Reported> {
-    if args.format == Format::Latex {
-        return Err(fail("--format latex is available for `matrices` only"));
-    }
     let v = load_variation(&args.study).map_err(|e| match e {
         StudyError::Invalid(d) => report_diagnostics(&d, args.format),
         other => fail(other),
@@ -238,7 +235,12 @@ fn finish_sweep<'a>(
 }
 
 /// `ridegen sweep`.
-pub fn sweep_command(args: &VariationArgs, resume: bool, shard: Option<&str>) -> Result<(), Reported> {
+pub fn sweep_command(
+    args: &VariationArgs,
+    resume: bool,
+    overwrite: bool,
+    shard: Option<&str>,
+) -> Result<(), Reported> {
     let (v, plan, out) = load(args)?;
     require_sampling(&v, args, "sweep")?;
     let shard = match shard {
@@ -248,6 +250,7 @@ pub fn sweep_command(args: &VariationArgs, resume: bool, shard: Option<&str>) ->
     let options = SweepOptions {
         out: out.clone(),
         resume,
+        overwrite,
         shard,
     };
     let (dispatched, threads) = with_threads(args.threads, || {

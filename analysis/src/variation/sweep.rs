@@ -288,6 +288,9 @@ pub struct SweepOptions {
     pub out: PathBuf,
     /// Continue an interrupted run.
     pub resume: bool,
+    /// Replace the shard file of an earlier sweep (one whose first line is a sweep's
+    /// identification: ridegen wrote it) instead of refusing; not with `resume`.
+    pub overwrite: bool,
     /// Which part to run.
     pub shard: Shard,
 }
@@ -384,6 +387,27 @@ fn resume_point(
     Ok(next)
 }
 
+/// Removes an earlier sweep's shard file for `--overwrite` — only one whose first line is a
+/// sweep's identification (see [`identification`]), so a file ridegen did not write is never
+/// deleted.
+fn replace_sweep_file(csv: &Path) -> Result<(), SweepError> {
+    use std::io::{BufRead, Read};
+    let f = std::fs::File::open(csv).map_err(io(csv))?;
+    let mut first = String::new();
+    std::io::BufReader::new(f)
+        .take(4096)
+        .read_line(&mut first)
+        .map_err(io(csv))?;
+    if !first.starts_with("# ridegen sweep: study=") {
+        return Err(SweepError::Mismatch(format!(
+            "{} is not a sweep file ridegen wrote (its first line is not a sweep's \
+             identification); --overwrite replaces only those — move it away",
+            csv.display()
+        )));
+    }
+    std::fs::remove_file(csv).map_err(io(csv))
+}
+
 /// Evaluates variants `range` of `design` in parallel (rayon's current pool; one backend clone
 /// and workspace per worker) and returns their CSV rows in index order.
 pub fn evaluate_rows<B: Backend + Sync>(
@@ -438,10 +462,14 @@ pub fn run<B: Backend + Sync>(
     let ident = identification(v, design.total(), options.shard);
     let head = header(v);
     crate::output::check_target(&csv).map_err(io(&csv))?;
+    if options.overwrite && std::fs::symlink_metadata(&csv).is_ok() {
+        replace_sweep_file(&csv)?;
+    }
     let start = if std::fs::symlink_metadata(&csv).is_ok() {
         if !options.resume {
             return Err(SweepError::Mismatch(format!(
-                "{} exists; pass --resume to continue that run, or move it away (nothing is overwritten)",
+                "{} exists; pass --resume to continue that run, --overwrite to replace it (after \
+                 editing the study), or move it away (nothing is overwritten)",
                 csv.display()
             )));
         }
