@@ -457,7 +457,8 @@ fn assert_steps_as_file_to(
             weighting: o.weighting,
         })
         .collect();
-    let compiled = simulate_with(stepper, &info, road).expect("simulates");
+    let compiled =
+        simulate_with(stepper, &info, road, &ridegen_analysis::progress::NoProgress).expect("simulates");
     assert_eq!(compiled.outputs.len(), file.outputs.len());
     for (a, b) in compiled.outputs.iter().zip(&file.outputs) {
         let tol = rel * b.metrics.rms;

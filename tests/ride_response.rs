@@ -332,7 +332,8 @@ fn time_vs_frequency(
         lead_in_s: 5.0,
         tracks: None,
     };
-    let sim = simulate::simulate(&im, &p, &req, &settings).expect("simulates");
+    let sim = simulate::simulate(&im, &p, &req, &settings, &ridegen_analysis::progress::NoProgress)
+        .expect("simulates");
     (
         fd.outputs[0].weighted_rms,
         sim.outputs[0].metrics.a_w,
@@ -398,7 +399,8 @@ fn simulated_road_input_is_the_grid_realisation_at_every_contact() {
         lead_in_s: lead_s,
         tracks: None,
     };
-    let sim = simulate::simulate(&im, &p, &req, &settings).expect("simulates");
+    let sim = simulate::simulate(&im, &p, &req, &settings, &ridegen_analysis::progress::NoProgress)
+        .expect("simulates");
     let (lead, total) = (500usize, 2000usize);
     let dx = v / rate;
     let contacts = contact_offsets(&m, &p).expect("stations");
@@ -467,4 +469,51 @@ fn the_1978_boundary_table_follows_its_law() {
     }
     let rc = reduced_comfort_8h_vertical();
     assert!((rc[7].1 - 0.1).abs() < 1e-12, "0.315/3.15 = 0.1 m/s² at 5 Hz");
+}
+
+/// A simulation's progress counts every time step, lead-in and record (a long record shows
+/// its progress), and ends at its total.
+#[test]
+fn a_simulation_reports_its_time_steps() {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    #[derive(Default)]
+    struct Count {
+        total: AtomicU64,
+        done: AtomicU64,
+        finished: AtomicU64,
+    }
+    impl ridegen_analysis::progress::Progress for Count {
+        fn start(&self, _what: &str, total: u64, _done: u64) {
+            self.total.store(total, Ordering::SeqCst);
+        }
+        fn advance(&self, steps: u64) {
+            self.done.fetch_add(steps, Ordering::SeqCst);
+        }
+        fn finish(&self) {
+            self.finished.fetch_add(1, Ordering::SeqCst);
+        }
+    }
+    let m = load_file(Path::new("models/quarter_car.yaml")).expect("loads");
+    let d = derive(&m).expect("derives");
+    let p = m.default_parameters();
+    let im = InterpretedModel::new(&d, &p).expect("evaluates");
+    let req = [OutputRequest {
+        index: output_index(&d, "body_vertical"),
+        weighting: Some(Weighting::Wk),
+    }];
+    let settings = SimulationSettings {
+        road: RoadProfile::iso8608(RoadClass::B),
+        speed_mps: 20.0,
+        duration_s: 150.0,
+        rate_hz: 500.0,
+        seed: 3,
+        lead_in_s: 2.0,
+        tracks: None,
+    };
+    let count = Count::default();
+    simulate::simulate(&im, &p, &req, &settings, &count).expect("simulates");
+    // 2 s of lead-in and 150 s of record at 500 Hz: more than one 65 536-step chunk.
+    assert_eq!(count.total.load(Ordering::SeqCst), (2 + 150) * 500);
+    assert_eq!(count.done.load(Ordering::SeqCst), (2 + 150) * 500);
+    assert_eq!(count.finished.load(Ordering::SeqCst), 1);
 }

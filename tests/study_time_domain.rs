@@ -43,7 +43,7 @@ fn the_linear_run_estimates_the_frequency_domain_and_lift_off_follows_the_load_c
     let text = study_text("time_domain: {duration_s: 120, rate_hz: 500, seed: 2, lift_off: all}\n");
     let s = load_study_str(&text, Path::new("td.yaml")).unwrap_or_else(|e| panic!("{e}"));
     let results = study::run(&s).expect("runs");
-    let td = study::time_domain::run(&s, &results)
+    let td = study::time_domain::run(&s, &results, &ridegen_analysis::progress::NoProgress)
         .expect("time domain")
         .expect("declared");
     assert_eq!(td.roads, "iso8608", "no reference: the stated roads");

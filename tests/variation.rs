@@ -597,3 +597,33 @@ fn the_older_cases_key_is_warned_about_and_slips_are_located() {
         "{w:?}"
     );
 }
+
+/// The optimiser's progress counts its budget: a start that converges early hands back what it
+/// did not use, so the bar ends at its total (its ETA is the remaining budget's, not a
+/// pessimistic count of evaluations that will never run).
+#[test]
+fn the_optimisers_progress_ends_at_its_budget() {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    #[derive(Default)]
+    struct Count {
+        total: AtomicU64,
+        done: AtomicU64,
+    }
+    impl ridegen_analysis::variation::Progress for Count {
+        fn start(&self, _what: &str, total: u64, done: u64) {
+            self.total.store(total, Ordering::SeqCst);
+            self.done.store(done, Ordering::SeqCst);
+        }
+        fn advance(&self, steps: u64) {
+            self.done.fetch_add(steps, Ordering::SeqCst);
+        }
+    }
+    let v = quarter_car_study("optimizer: {starts: 3, max_evaluations: 400, tolerance: 1e-4, seed: 3}");
+    let plan = CasePlan::new(&v).unwrap();
+    let count = Count::default();
+    let o = optimize(&v, &plan, &quarter_car_backend(), &count).unwrap();
+    let used: usize = o.starts.iter().map(|s| s.evaluations).sum();
+    assert!(used < 3 * 400, "every start converges before its budget: {used}");
+    assert_eq!(count.total.load(Ordering::SeqCst), 3 * 400);
+    assert_eq!(count.done.load(Ordering::SeqCst), 3 * 400);
+}

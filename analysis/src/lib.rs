@@ -15,7 +15,7 @@
 //! - [`output`]: atomic file writes.
 //!
 //! The crate has no command-line, plotting or terminal dependency; progress is reported
-//! through [`variation::Progress`], which the command line implements with a progress bar.
+//! through [`progress::Progress`], which the command line implements with a progress bar.
 
 pub mod cases;
 pub mod diff;
@@ -25,6 +25,7 @@ pub mod interpreted;
 pub mod number;
 pub mod output;
 pub mod planned;
+pub mod progress;
 pub mod response;
 pub mod simulate;
 pub mod study;

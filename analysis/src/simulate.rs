@@ -48,6 +48,7 @@ use std::fmt;
 
 use crate::cases::{Lines, Tracks};
 use crate::interpreted::InterpretedModel;
+use crate::progress::{NoProgress, Progress};
 use crate::response::{OutputRequest, contact_offsets};
 
 /// Default lead-in simulated before the record, s.
@@ -607,12 +608,13 @@ fn road_grid(
     FftGrid::new(dx, len).map_err(|e| SimulateError::Road(e.to_string()))
 }
 
-/// Runs a simulation of the requested outputs.
+/// Runs a simulation of the requested outputs; `progress` counts the time steps.
 pub fn simulate(
     model: &InterpretedModel,
     params: &ParameterSet,
     requests: &[OutputRequest],
     settings: &SimulationSettings,
+    progress: &dyn Progress,
 ) -> Result<Simulation, SimulateError> {
     // The order of the checks is the order users read the errors in: inputs, then the rate.
     positive("the speed (m/s)", settings.speed_mps)?;
@@ -628,7 +630,7 @@ pub fn simulate(
         });
     }
     let road = road_input(model, params, settings)?;
-    simulate_on(model, requests, &road)
+    simulate_on_with(model, requests, &road, progress)
 }
 
 /// A model in the time domain at one parameter set and step: what a simulation steps. Two
@@ -1149,6 +1151,16 @@ pub fn simulate_on(
     requests: &[OutputRequest],
     road: &RoadInput,
 ) -> Result<Simulation, SimulateError> {
+    simulate_on_with(model, requests, road, &NoProgress)
+}
+
+/// [`simulate_on`], with `progress` counting the time steps.
+pub fn simulate_on_with(
+    model: &InterpretedModel,
+    requests: &[OutputRequest],
+    road: &RoadInput,
+    progress: &dyn Progress,
+) -> Result<Simulation, SimulateError> {
     check_rate(requests, road.rate_hz)?;
     let indices: Vec<usize> = requests.iter().map(|r| r.index).collect();
     let mut stepper =
@@ -1164,16 +1176,17 @@ pub fn simulate_on(
             }
         })
         .collect();
-    simulate_with(&mut stepper, &info, road)
+    simulate_with(&mut stepper, &info, road, progress)
 }
 
 /// Runs a simulation on any [`Stepper`] tracking the outputs `info` describes (in its order)
 /// on a synthesised road input: the one time-domain loop (road input, stepping, digital
-/// weighting, metrics).
+/// weighting, metrics); `progress` counts the time steps (lead-in and record).
 pub fn simulate_with<S: Stepper>(
     stepper: &mut S,
     info: &[OutputInfo],
     road: &RoadInput,
+    progress: &dyn Progress,
 ) -> Result<Simulation, SimulateError> {
     let rate = road.rate_hz;
     positive("the sampling rate (Hz)", rate)?;
@@ -1212,7 +1225,13 @@ pub fn simulate_with<S: Stepper>(
     let mut weighted = vec![Vec::with_capacity(record); no];
     let mut u = vec![0.0; 2 * r_count];
     let mut in_state = vec![0usize; stepper.nonlinear_elements()];
+    // Progress in chunks: one call per 65 536 steps keeps it off the stepping's cost.
+    const CHUNK: usize = 1 << 16;
+    progress.start("time steps", total as u64, 0);
     for i in 0..total {
+        if i % CHUNK == CHUNK - 1 {
+            progress.advance(CHUNK as u64);
+        }
         for j in 0..r_count {
             u[j] = elev[j][i];
             u[r_count + j] = velocity[j][i];
@@ -1238,6 +1257,8 @@ pub fn simulate_with<S: Stepper>(
             }
         }
     }
+    progress.advance((total % CHUNK) as u64);
+    progress.finish();
     let mut outputs = Vec::with_capacity(no);
     for (k, map) in info.iter().enumerate() {
         let err = |e: metrics::MetricError| SimulateError::Metric {

@@ -907,7 +907,8 @@ fn study<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyAny>> {
         let mut results = studies::run(&spec).map_err(|e| Failure::model(&file, e))?;
         let warnings = ridegen_report::study::zero_by_structure_warnings(&spec, &results);
         results.time_domain =
-            studies::time_domain::run(&spec, &results).map_err(|e| Failure::model(&file, e))?;
+            studies::time_domain::run(&spec, &results, &ridegen_analysis::progress::NoProgress)
+                .map_err(|e| Failure::model(&file, e))?;
         let doc = ridegen_report::study::results_json(&spec, &results, &[]);
         let text = serde_json::to_string(&doc).map_err(|e| Failure::model(&file, e))?;
         Ok((text, warnings))

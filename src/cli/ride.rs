@@ -11,6 +11,7 @@ use ridegen_analysis::simulate::{self, SimulationSettings};
 use ridegen_analysis::study;
 use ridegen_analysis::two_track;
 use ridegen_cli::plot::{self, Figure, Legend, Panel, Series, Stroke};
+use ridegen_cli::progress::TerminalProgress;
 use ridegen_cli::report::json::pretty;
 use ridegen_cli::report::ride::{self as report, totals_text, tracks_json, tracks_text};
 use ridegen_model_spec::derive::Derivation;
@@ -308,7 +309,7 @@ pub fn simulate(
         tracks: two,
         ..settings
     };
-    let result = simulate::simulate(&model, params, &reqs, &settings);
+    let result = simulate::simulate(&model, params, &reqs, &settings, &TerminalProgress::new());
     if let Some(t) = &two {
         eprint!("{}", tracks_text(Some(t)));
     }
@@ -468,7 +469,7 @@ pub fn study(path: &Path, out: Option<&Path>, format: Format, force: bool) -> Re
     for w in ridegen_cli::report::study::zero_by_structure_warnings(&spec, &results) {
         eprintln!("{w}");
     }
-    results.time_domain = study::time_domain::run(&spec, &results).map_err(fail)?;
+    results.time_domain = study::time_domain::run(&spec, &results, &TerminalProgress::new()).map_err(fail)?;
     let written = ridegen_cli::report::study::write_all(&spec, &results, out).map_err(fail)?;
     let names: Vec<String> = written
         .iter()
@@ -899,7 +900,7 @@ fn report_on_input(
     rate: f64,
     out: Option<&Path>,
 ) -> Result<(), Reported> {
-    let sim = simulate::simulate_on(model, reqs, road)
+    let sim = simulate::simulate_on_with(model, reqs, road, &TerminalProgress::new())
         .map_err(|e| fail(format!("{e} (on the road input {})", input.display())))?;
     if let Some(out) = out {
         ridegen_analysis::output::write_atomic_to(out, |w| simulate::HistoryFormat::of(out).write(&sim, w))

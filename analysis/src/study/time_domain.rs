@@ -105,8 +105,13 @@ impl TimeDomainResults {
     }
 }
 
-/// Runs the comparison of `study` (which has `time_domain:`) on the roads of `results`.
-pub fn run(study: &Study, results: &StudyResults) -> Result<Option<TimeDomainResults>, RunError> {
+/// Runs the comparison of `study` (which has `time_domain:`) on the roads of `results`;
+/// `progress` counts the cases (each simulated linear and nonlinear).
+pub fn run(
+    study: &Study,
+    results: &StudyResults,
+    progress: &dyn crate::progress::Progress,
+) -> Result<Option<TimeDomainResults>, RunError> {
     let Some(td) = &study.time_domain else {
         return Ok(None);
     };
@@ -144,6 +149,7 @@ pub fn run(study: &Study, results: &StudyResults) -> Result<Option<TimeDomainRes
     let jobs: Vec<(usize, usize, usize)> = (0..nr)
         .flat_map(|r| (0..nl).flat_map(move |l| (0..ns).map(move |s| (r, l, s))))
         .collect();
+    progress.start("time domain (cases)", jobs.len() as u64, 0);
     let done: Vec<Result<TimeDomainCase, RunError>> = jobs
         .par_iter()
         .map(|&(r, l, s)| {
@@ -166,6 +172,7 @@ pub fn run(study: &Study, results: &StudyResults) -> Result<Option<TimeDomainRes
             };
             let a = simulate_on(&lin, &requests, &road).map_err(|e| fail(l, e.to_string()))?;
             let b = simulate_on(&non, &requests, &road).map_err(|e| fail(l, e.to_string()))?;
+            progress.advance(1);
             Ok(TimeDomainCase {
                 linear: a.outputs.iter().map(value).collect(),
                 nonlinear: b.outputs.iter().map(value).collect(),
@@ -173,6 +180,7 @@ pub fn run(study: &Study, results: &StudyResults) -> Result<Option<TimeDomainRes
             })
         })
         .collect();
+    progress.finish();
     let mut done = done.into_iter();
     let mut cases: CaseTable<TimeDomainCase> = Vec::with_capacity(nr);
     for _ in 0..nr {

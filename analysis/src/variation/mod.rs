@@ -17,13 +17,12 @@
 pub mod engine;
 pub mod nelder_mead;
 pub mod optimize;
-mod progress;
 pub mod sample;
 pub mod sensitivity;
 pub mod spec;
 pub mod sweep;
 
-pub use progress::{NoProgress, Progress};
+pub use crate::progress::{NoProgress, Progress};
 
 use crate::engine::{Backend, Interpreted};
 use crate::planned::Planned;

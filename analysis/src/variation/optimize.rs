@@ -149,12 +149,17 @@ pub fn optimize<B: Backend + Sync>(
         .map_init(
             || (backend.clone(), Workspace::default()),
             |(b, work), u0| {
+                let mut calls = 0usize;
                 let mut objective = |u: &[f64]| -> (f64, f64) {
+                    calls += 1;
                     progress.advance(1);
                     evaluate_values(v, plan, b, work, &to_values(u)).map_or(FAILED, |e| e.key())
                 };
-                let out = minimize(&mut objective, u0, &lower, &upper, &options)
-                    .map_err(|e| OptimizeError(e.to_string()))?;
+                let out = minimize(&mut objective, u0, &lower, &upper, &options);
+                // A start that converges before its budget is spent hands the rest back: the
+                // bar (and its ETA) then counts only what the running starts may still use.
+                progress.advance(s.max_evaluations.saturating_sub(calls) as u64);
+                let out = out.map_err(|e| OptimizeError(e.to_string()))?;
                 let best = to_values(&out.best);
                 let evaluation = evaluate_values(v, plan, b, work, &best)
                     .map_err(|e| OptimizeError(format!("the optimum cannot be evaluated: {e}")))?;

@@ -1,6 +1,6 @@
 //! Progress of long computations, reported to whoever shows it.
 
-/// Receives the progress of a sweep, an optimisation or a time-domain check. The command line
+/// Receives the progress of a sweep, an optimisation, a simulation or a study's time domain. The command line
 /// draws a progress bar; a library caller may log, or ignore it ([`NoProgress`]). Calls come
 /// from worker threads, so an implementation must be `Sync`.
 pub trait Progress: Sync {
