@@ -504,7 +504,10 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel) 
 /// A tick label: the value in engineering form without trailing zeros
 /// ([`ridegen_analysis::number::Eng`]: `0.01`, `0.397`, `20`, `39.4k`, `1e-6`).
 fn tick(v: f64) -> String {
-    ridegen_analysis::number::Eng::new(v).trimmed().to_string()
+    ridegen_analysis::number::Eng::new(v)
+        .trimmed()
+        .compact()
+        .to_string()
 }
 
 fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure) -> Result<(), PlotError> {

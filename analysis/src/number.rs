@@ -147,7 +147,8 @@ pub fn echo(x: f64) -> String {
 /// - **SI prefixes** (p n µ m k M G T) outside that span on a unit that takes one — a unit whose
 ///   first factor is N, m, s, Hz, rad, W, J or Pa without a power: `39.4 kN/m`,
 ///   `7.20 kN·s/m`, `11.8 mm`, `2.50 mm/s²`; a dimensionless number gets the large prefixes
-///   only, from a million, written on the number (`1.20M`), since `m` would read as metres;
+///   only, from a million, written on the number (`1.20M`), since `m` would read as metres
+///   ([`Eng::compact`], for plot labels: from 10 000, `39.4k`);
 /// - **an exponent only at the extremes**: beyond the prefixes, or below 0.001 without a
 ///   prefixable unit (`1.23e-5`, `6.40e-5 m³`, `4.51e6 kg`);
 /// - zero is `0`, NaN `NaN`, the infinities `inf` and `-inf`, each followed by the unit.
@@ -160,6 +161,7 @@ pub struct Eng<'a> {
     unit: &'a str,
     digits: usize,
     trim: bool,
+    compact: bool,
 }
 
 /// `v` to 3 significant digits, dimensionless ([`Eng`]).
@@ -194,6 +196,7 @@ impl<'a> Eng<'a> {
             unit: "",
             digits: 3,
             trim: false,
+            compact: false,
         }
     }
 
@@ -216,6 +219,15 @@ impl<'a> Eng<'a> {
         Eng { trim: true, ..self }
     }
 
+    /// Short, for plot labels and ticks where width is scarce: a dimensionless number takes
+    /// the prefix `k` from 10 000 (`39.4k`, `20k`) instead of plain digits up to a million.
+    pub fn compact(self) -> Self {
+        Eng {
+            compact: true,
+            ..self
+        }
+    }
+
     /// The number without its unit's prefix applied: `(text of the number, prefix)`.
     fn parts(&self) -> (String, &'static str) {
         let v = self.value;
@@ -231,7 +243,13 @@ impl<'a> Eng<'a> {
         let with_unit = prefixable(self.unit);
         let dimensionless = self.unit.trim().is_empty();
         // Plain-decimal span of the rounded value's decimal exponent.
-        let plain = if with_unit { -1..3 } else { -3..6 };
+        let plain = if with_unit {
+            -1..3
+        } else if self.compact && dimensionless {
+            -3..4
+        } else {
+            -3..6
+        };
         let n = self.digits;
         let (mut digits, exp) = round_to(v.abs(), n);
         // The integer part of a plain number is kept whole (4512, not 4510): rounded again to
@@ -386,6 +404,11 @@ mod tests {
         assert_eq!(Eng::new(1.23456e6).digits(4).to_string(), "1.235M");
         assert_eq!(Eng::new(20000.0).trimmed().to_string(), "20000");
         assert_eq!(Eng::new(2e6).trimmed().to_string(), "2M");
+        assert_eq!(Eng::new(20000.0).trimmed().compact().to_string(), "20k");
+        assert_eq!(Eng::new(39432.15).compact().to_string(), "39.4k");
+        assert_eq!(Eng::new(9999.6).compact().to_string(), "10.0k");
+        assert_eq!(Eng::new(4512.0).compact().to_string(), "4512");
+        assert_eq!(Eng::new(45123.0).unit("kg").compact().to_string(), "45123 kg");
         assert_eq!(Eng::new(0.5).trimmed().to_string(), "0.5");
         assert_eq!(Eng::new(1e-6).trimmed().to_string(), "1e-6");
         assert_eq!(Eng::new(100.0).trimmed().to_string(), "100");

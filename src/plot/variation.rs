@@ -83,18 +83,18 @@ pub fn viridis(t: f64) -> RGBColor {
 /// `v` for a label: three significant digits in engineering form
 /// ([`ridegen_analysis::number::Eng`]: `39.4k`, `0.397`, `1.20M`, `1.23e-5`).
 pub fn eng(v: f64) -> String {
-    Eng::new(v).to_string()
+    Eng::new(v).compact().to_string()
 }
 
 /// `v` with its axis's unit, SI-prefixed where the unit takes a prefix (`39.4 kN/m`).
 fn eng_unit(v: f64, unit: &str) -> String {
-    Eng::new(v).unit(unit).to_string()
+    Eng::new(v).unit(unit).compact().to_string()
 }
 
 /// [`eng`] without trailing zeros (`1k`, `2.5k`, `500`, `0.002`): for tick labels at round
 /// values, where the zeros would only add clutter.
 fn eng_short(v: f64) -> String {
-    Eng::new(v).trimmed().to_string()
+    Eng::new(v).trimmed().compact().to_string()
 }
 
 fn err(e: impl std::fmt::Debug) -> PlotError {
@@ -408,7 +408,11 @@ fn tick(v: f64, span: f64) -> String {
     if v.abs() <= span * 1e-9 || v == 0.0 {
         return "0".into();
     }
-    Eng::new(v).digits(tick_digits(v, span)).trimmed().to_string()
+    Eng::new(v)
+        .digits(tick_digits(v, span))
+        .trimmed()
+        .compact()
+        .to_string()
 }
 
 /// The significant digits a value `v` on a scale of width `span` needs for steps of a tenth of
@@ -672,7 +676,7 @@ fn colour_bar<DB: DrawingBackend>(
             eng(scale.value_at(t))
         } else {
             let (v, span) = (scale.value_at(t), (scale.hi - scale.lo) * 2.5);
-            Eng::new(v).digits(tick_digits(v, span)).to_string()
+            Eng::new(v).digits(tick_digits(v, span)).compact().to_string()
         };
         root.draw(&Text::new(
             label,
