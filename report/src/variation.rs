@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use ridegen_analysis::number::Eng;
 use ridegen_analysis::output::write_atomic;
-use ridegen_analysis::variation::engine::Evaluation;
+use ridegen_analysis::variation::engine::{Evaluation, excess};
 use ridegen_analysis::variation::optimize::{Optimum, TimeDomainCheck, active_constraints};
 use ridegen_analysis::variation::sensitivity::ParameterSensitivity;
 use ridegen_analysis::variation::spec::VariationStudy;
@@ -489,7 +489,7 @@ fn unprefixed(x: f64, unit: &str) -> String {
 fn violated(v: &VariationStudy, values: &[(f64, f64)]) -> Vec<String> {
     let mut out = Vec::new();
     for (c, &(hi, lo)) in v.constraints.iter().zip(values) {
-        if !hi.is_finite() || !lo.is_finite() {
+        let Some((over, under)) = excess(c.max, c.min, hi, lo) else {
             out.push(format!(
                 "{}: {} not defined ({}, {})",
                 c.name,
@@ -498,26 +498,22 @@ fn violated(v: &VariationStudy, values: &[(f64, f64)]) -> Vec<String> {
                 sig(lo)
             ));
             continue;
-        }
-        if let Some(max) = c.max
-            && hi / max - 1.0 > 0.0
-        {
+        };
+        if let Some(max) = c.max.filter(|_| over > 0.0) {
             out.push(format!(
                 "{}: {} {} > {}",
                 c.name,
                 c.measure.name(),
-                sig(hi),
+                value_unit(hi, &c.unit),
                 value_unit(max, &c.unit)
             ));
         }
-        if let Some(min) = c.min
-            && 1.0 - lo / min > 0.0
-        {
+        if let Some(min) = c.min.filter(|_| under > 0.0) {
             out.push(format!(
                 "{}: {} {} < {}",
                 c.name,
                 c.measure.name(),
-                sig(lo),
+                value_unit(lo, &c.unit),
                 value_unit(min, &c.unit)
             ));
         }

@@ -957,28 +957,14 @@ struct Surface<'a> {
     grid: Option<Grid>,
 }
 
-/// Tick positions (in log10 units) for a log axis over `a..=b`: at 1, 2 and 5 times powers of
-/// ten, only at powers of ten beyond three decades, at every integer mantissa below 1.2
-/// decades, so that there are always a few round values to read.
+/// Tick positions (in log10 units) for a log axis over `a..=b`: [`super::log_ticks`]'s round
+/// values (1, 2 and 5 times powers of ten; only powers of ten beyond three decades; every
+/// integer mantissa below 1.2 decades), in the surface's log10 coordinates.
 fn log_ticks(a: f64, b: f64) -> Vec<f64> {
-    let decades = b - a;
-    let mantissas: &[f64] = if decades > 3.0 {
-        &[1.0]
-    } else if decades >= 1.2 {
-        &[1.0, 2.0, 5.0]
-    } else {
-        &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]
-    };
-    let mut ticks = Vec::new();
-    for e in (a.floor() as i32)..=(b.ceil() as i32) {
-        for m in mantissas {
-            let t = m.log10() + f64::from(e);
-            if (a..=b).contains(&t) {
-                ticks.push(t);
-            }
-        }
-    }
-    ticks
+    super::log_ticks(10f64.powf(a), 10f64.powf(b))
+        .into_iter()
+        .map(f64::log10)
+        .collect()
 }
 
 impl Render for Surface<'_> {

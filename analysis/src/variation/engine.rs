@@ -383,6 +383,19 @@ pub struct Workspace {
     unit: Vec<f64>,
 }
 
+/// How far a constraint's values `hi` (its largest) and `lo` (its smallest) exceed its limits,
+/// relative to them: `(hi/max − 1, 1 − lo/min)`, each clamped at zero (zero for an absent limit);
+/// `None` when a value is not finite (undefined, e.g. a zero static load). The one definition
+/// of a violated limit: the search's violation is their sum, the reports name each positive one.
+pub fn excess(max: Option<f64>, min: Option<f64>, hi: f64, lo: f64) -> Option<(f64, f64)> {
+    if !hi.is_finite() || !lo.is_finite() {
+        return None;
+    }
+    let over = max.map_or(0.0, |max| (hi / max - 1.0).max(0.0));
+    let under = min.map_or(0.0, |min| (1.0 - lo / min).max(0.0));
+    Some((over, under))
+}
+
 /// Evaluates a variant: `values` are `(parameter, SI value)` set on top of the model's values
 /// (the design variables expanded to their parameters).
 pub fn evaluate<B: Backend>(
@@ -542,16 +555,10 @@ pub fn evaluate_scaled<B: Backend>(
     };
     let mut violation = 0.0;
     for (c, &(hi, lo)) in plan.constraints.iter().zip(&constraint_values) {
-        if !hi.is_finite() || !lo.is_finite() {
-            violation += 1.0e6; // undefined (e.g. zero static load): never feasible
-            continue;
-        }
-        if let Some(max) = c.max {
-            violation += (hi / max - 1.0).max(0.0);
-        }
-        if let Some(min) = c.min {
-            violation += (1.0 - lo / min).max(0.0);
-        }
+        violation += match excess(c.max, c.min, hi, lo) {
+            Some((over, under)) => over + under,
+            None => 1.0e6, // undefined (e.g. zero static load): never feasible
+        };
     }
     if !objective.is_finite() {
         return Err(EvalError("the objective is not finite".into()));

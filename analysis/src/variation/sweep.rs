@@ -645,8 +645,7 @@ pub struct ConstraintReach {
 }
 
 /// Every limit of every constraint, over the rows of a sweep, in the study's order (`max`
-/// before `min`). A limit is met by the rule of the evaluation's violation (`hi/max ≤ 1`,
-/// `lo/min ≥ 1`).
+/// before `min`). A limit is met by the evaluation's rule ([`super::engine::excess`]).
 pub fn constraint_reach(v: &VariationStudy, rows: &[Row]) -> Vec<ConstraintReach> {
     let ok: Vec<&Row> = rows.iter().filter(|r| r.error.is_none()).collect();
     let mut out = Vec::new();
@@ -664,9 +663,10 @@ pub fn constraint_reach(v: &VariationStudy, rows: &[Row]) -> Vec<ConstraintReach
                     continue;
                 }
                 let inside = match bound {
-                    Bound::Max => x / limit - 1.0 <= 0.0,
-                    Bound::Min => 1.0 - x / limit <= 0.0,
-                };
+                    Bound::Max => super::engine::excess(Some(limit), None, x, x),
+                    Bound::Min => super::engine::excess(None, Some(limit), x, x),
+                }
+                .is_some_and(|(over, under)| over + under <= 0.0);
                 met += usize::from(inside);
                 let better = best.is_none_or(|(b, _)| match bound {
                     Bound::Max => x < b,
