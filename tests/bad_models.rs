@@ -1915,6 +1915,8 @@ fn a_key_indented_under_a_line_that_opens_nothing_is_named() {
 
 #[test]
 fn an_under_indented_key_of_a_body_is_named_as_such() {
+    // One error: the body's missing `motions` (so its default pitch and the pitch inertia it
+    // would need) follows from the misplaced key.
     let yaml = edit(
         QUARTER,
         8,
@@ -1923,16 +1925,37 @@ fn an_under_indented_key_of_a_body_is_named_as_such() {
     mass: m_b
   motions: [bounce]",
     );
-    let got = problems(&yaml);
-    assert!(
-        got.contains(
-            "error: 'motions' is a key of a body, not a body name
+    assert_problems(
+        &yaml,
+        "error: 'motions' is a key of a body, not a body name
   --> demo.yaml:10:3
    = at: bodies.motions
    = hint: line 10 is indented to the level of the body names; if it belongs to body 'body' \
 (line 8), indent it to line up with that body's keys
-"
-        ),
-        "{got}"
+1 error in demo.yaml",
+    );
+}
+
+#[test]
+fn an_under_indented_required_key_of_an_axle_is_one_error() {
+    let yaml = edit(
+        QUARTER,
+        10,
+        "  wheel: {body: body, x: 0, mass: m_w, suspension: {stiffness: k_s}, tire: {stiffness: k_t}}",
+        "  wheel:
+    body: body
+    x: 0
+    mass: m_w
+    suspension: {stiffness: k_s}
+  tire: {stiffness: k_t}",
+    );
+    assert_problems(
+        &yaml,
+        "error: 'tire' is a key of an axle, not an axle name
+  --> demo.yaml:15:3
+   = at: axles.tire
+   = hint: line 15 is indented to the level of the axle names; if it belongs to axle 'wheel' \
+(line 10), indent it to line up with that axle's keys
+1 error in demo.yaml",
     );
 }

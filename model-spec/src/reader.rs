@@ -41,6 +41,9 @@ pub struct Reader<'s> {
     file: Arc<str>,
     source: &'s str,
     diags: Vec<Diagnostic>,
+    /// `(entry path, key)`: a key reported by [`Reader::named_of`] as under-indented after that
+    /// entry, whose absence from the entry is therefore not reported again.
+    misplaced: Vec<(String, String)>,
 }
 
 /// The entries of a mapping that passed [`Reader::mapping`] or [`Reader::entries`]: document
@@ -130,6 +133,7 @@ impl<'s> Reader<'s> {
             file: Arc::from(file),
             source,
             diags: Vec::new(),
+            misplaced: Vec::new(),
         }
     }
 
@@ -323,8 +327,9 @@ impl<'s> Reader<'s> {
     /// The value of a required key; a missing one is reported at the mapping.
     pub fn require<'n>(&mut self, map: &Map<'n>, key: &str, hint: Option<&str>) -> Option<&'n Node> {
         let value = map.get(key);
-        // A misspelled key is reported as unknown, with this one suggested: once is enough.
-        if value.is_none() && !map.misspelled(key) {
+        // A misspelled key is reported as unknown, with this one suggested, and an
+        // under-indented one as such: once is enough.
+        if value.is_none() && !map.misspelled(key) && !self.is_misplaced(&map.path, key) {
             self.error(
                 map.pos,
                 &map.path,
@@ -335,8 +340,12 @@ impl<'s> Reader<'s> {
         value
     }
 
-    /// A mapping of user-chosen names (parameters, bodies, roads, …): names must be
-    /// identifiers and unique. An empty value is an empty mapping.
+    /// Whether `key` of the entry at `path` was reported as under-indented after it (see
+    /// [`Reader::named_of`]): a check that the entry lacks it would follow from that error.
+    pub fn is_misplaced(&self, path: &str, key: &str) -> bool {
+        self.misplaced.iter().any(|(p, k)| p == path && k == key)
+    }
+
     /// [`Reader::named`] for a section whose entries are mappings with the keys `item_keys`: an
     /// entry named like one of those keys (after the first) is most likely a key of the entry
     /// before it, indented too little; it is reported as such and left out.
@@ -353,13 +362,19 @@ impl<'s> Reader<'s> {
             if let Some((prev, _)) = out.last()
                 && item_keys.contains(&key.name.as_str())
             {
-                let message = format!("'{}' is a key of a {what}, not a {what} name", key.name);
+                let a = if what.starts_with(['a', 'e', 'i', 'o', 'u']) {
+                    "an"
+                } else {
+                    "a"
+                };
+                let message = format!("'{}' is a key of {a} {what}, not {a} {what} name", key.name);
                 let hint = format!(
                     "line {} is indented to the level of the {what} names; if it belongs to {what} '{}' \
                      (line {}), indent it to line up with that {what}'s keys",
                     key.pos.line, prev.name, prev.pos.line
                 );
                 self.error(key.pos, &join(path, &key.name), message, Some(hint));
+                self.misplaced.push((join(path, &prev.name), key.name.clone()));
                 continue;
             }
             out.push((key, value));
@@ -367,6 +382,8 @@ impl<'s> Reader<'s> {
         out
     }
 
+    /// A mapping of user-chosen names (parameters, bodies, roads, …): names must be
+    /// identifiers and unique. An empty value is an empty mapping.
     pub fn named<'n>(&mut self, node: &'n Node, path: &str, what: &str) -> Vec<(&'n Key, &'n Node)> {
         let Value::Map(entries) = &node.value else {
             if node.value != Value::Null {

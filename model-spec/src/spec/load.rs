@@ -944,7 +944,12 @@ fn read_bodies(cx: &mut Cx, node: &Node, params: &Params, names: &mut NameTable)
         }
         let mass = required_field(cx, &f, "mass", &path, Dimension::MASS, params);
         let pitch_inertia = required_field(cx, &f, "pitch_inertia", &path, Dimension::INERTIA, params);
-        if motions.contains(&Motion::Pitch) && f.get("pitch_inertia").is_none() {
+        // Without `motions` (the default, bounce and pitch) because it was under-indented: the
+        // error about it says so; a pitch inertia the body may not need is not asked for too.
+        if motions.contains(&Motion::Pitch)
+            && f.get("pitch_inertia").is_none()
+            && !cx.is_misplaced(&path, "motions")
+        {
             cx.error(
                 f.pos,
                 &path,
