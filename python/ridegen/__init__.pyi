@@ -29,6 +29,10 @@ class Diagnostic:
     def message(self) -> str: ...
     @property
     def hint(self) -> Optional[str]: ...
+    @property
+    def notes(self) -> List[Tuple[int, int, str]]:
+        """Other places in ``file`` the problem involves, as ``(line, column, message)``."""
+        ...
 
 class ModelError(ValueError):
     """A model or study file, or a value set for it, is invalid."""

@@ -46,9 +46,30 @@ def test_a_bad_model_raises_with_file_line_column_path_and_hint(tmp_path, cli):
     assert expected["ok"] is False
     got = [
         {k: getattr(x, k) for k in ("severity", "file", "line", "column", "path", "message", "hint")}
+        | {"notes": [{"line": l, "column": c, "message": m} for (l, c, m) in x.notes]}
         for x in e.diagnostics
     ]
     assert got == expected["diagnostics"]
+
+
+def test_a_unit_mistake_notes_the_parameters_declaration(tmp_path, cli):
+    """The second place a unit mistake involves, as the command line's JSON `notes`."""
+    text = (ROOT / "models" / "quarter_car.yaml").read_text()
+    assert "k_s: {value: 16, unit: N/mm" in text
+    path = tmp_path / "ks.yaml"
+    path.write_text(text.replace("k_s: {value: 16, unit: N/mm", "k_s: {value: 16, unit: N*s/mm"))
+    declared = next(i for i, l in enumerate(path.read_text().splitlines(), 1) if "k_s: {value: 16" in l)
+    with pytest.raises(ridegen.ModelError) as e:
+        ridegen.load(str(path))
+    (d,) = e.value.diagnostics
+    assert d.notes == [(declared, 3, "'k_s' is declared here in N*s/mm: a damping coefficient (kg*s^-1)")]
+    assert f"ks.yaml:{declared}:3" in str(e.value)
+    import json
+
+    done = cli.run("check", str(path), "--format", "json", check=False)
+    assert json.loads(done.stdout)["diagnostics"][0]["notes"] == [
+        {"line": declared, "column": 3, "message": d.notes[0][2]}
+    ]
 
 
 def test_a_bad_study_raises_located(tmp_path):
