@@ -653,6 +653,39 @@ fn an_infeasible_sweep_names_the_constraint_that_binds() {
     let weights = json["objective"]["case_weights"].as_array().unwrap();
     assert_eq!(weights.len(), 8);
     assert!(weights.iter().all(|w| w["weight"] == 1.0), "{weights:?}");
+
+    // optimize.md names the limit its infeasible best violates, both sides in its unit.
+    // (The optimiser takes ranges only: the same study without the listed `m_u`.)
+    let ranged = dir.join("ranged.yaml");
+    let listed = "  m_u: {set: [m_u], values: [30 kg, 35 kg, 45 kg]}\n";
+    assert!(text.contains(listed));
+    std::fs::write(&ranged, text.replace(listed, "")).unwrap();
+    let o = dir.join("o");
+    ok(&[
+        "optimize",
+        ranged.to_str().unwrap(),
+        "--out",
+        o.to_str().unwrap(),
+        "--confirm-seconds",
+        "0",
+    ]);
+    let md = read(&o.join("optimize.md"));
+    assert!(md.contains("**No feasible set was found**"), "{md}");
+    let line = md
+        .lines()
+        .find(|l| l.starts_with("- grip: dynamic_load_coefficient "))
+        .unwrap_or_else(|| panic!("no violated grip limit:\n{md}"));
+    let (value, limit) = line
+        .trim_start_matches("- grip: dynamic_load_coefficient ")
+        .split_once(" > ")
+        .unwrap_or_else(|| panic!("{line}"));
+    assert_eq!(limit, "0.01000", "{line}");
+    let value: f64 = value.parse().unwrap_or_else(|_| panic!("{line}"));
+    assert!(value > 0.01, "{line}");
+    assert!(
+        !md.lines().any(|l| l.starts_with("- travel:")),
+        "travel is met: {md}"
+    );
 }
 
 /// An edited study re-runs into the same folder with `--overwrite`: the new sweep's rows equal

@@ -644,33 +644,24 @@ pub fn report_markdown(study: &Study, results: &StudyResults, figures: &[String]
                     };
                     let label =
                         |a: Option<f64>| a.map_or_else(|| "-".into(), |a| comfort_reactions(a).to_string());
-                    if cal.is_some() {
-                        let _ = writeln!(
-                            s,
-                            "| {} | {} | {v} | {} | {} | {} | {} | {} | {}; {} |",
-                            road.name,
-                            load.name,
-                            p.map_or_else(|| "-".into(), sig),
-                            iso.map_or_else(|| "-".into(), sig),
-                            ratio(iso),
-                            c.map_or_else(|| "-".into(), sig),
-                            ratio(c),
-                            label(p),
-                            label(c)
-                        );
+                    let dash = || "-".to_string();
+                    let mut cells = vec![
+                        road.name.clone(),
+                        load.name.clone(),
+                        v.to_string(),
+                        p.map_or_else(dash, sig),
+                        iso.map_or_else(dash, sig),
+                        ratio(iso),
+                    ];
+                    // The Annex C label of the mode the table ends with.
+                    let last = if cal.is_some() {
+                        cells.extend([c.map_or_else(dash, sig), ratio(c)]);
+                        c
                     } else {
-                        let _ = writeln!(
-                            s,
-                            "| {} | {} | {v} | {} | {} | {} | {}; {} |",
-                            road.name,
-                            load.name,
-                            p.map_or_else(|| "-".into(), sig),
-                            iso.map_or_else(|| "-".into(), sig),
-                            ratio(iso),
-                            label(p),
-                            label(iso)
-                        );
-                    }
+                        iso
+                    };
+                    cells.push(format!("{}; {}", label(p), label(last)));
+                    let _ = writeln!(s, "| {} |", cells.join(" | "));
                 }
             }
         }

@@ -499,23 +499,16 @@ fn violated(v: &VariationStudy, values: &[(f64, f64)]) -> Vec<String> {
             ));
             continue;
         };
-        if let Some(max) = c.max.filter(|_| over > 0.0) {
-            out.push(format!(
-                "{}: {} {} > {}",
-                c.name,
-                c.measure.name(),
-                value_unit(hi, &c.unit),
-                value_unit(max, &c.unit)
-            ));
-        }
-        if let Some(min) = c.min.filter(|_| under > 0.0) {
-            out.push(format!(
-                "{}: {} {} < {}",
-                c.name,
-                c.measure.name(),
-                value_unit(lo, &c.unit),
-                value_unit(min, &c.unit)
-            ));
+        for (limit, value, excess, sign) in [(c.max, hi, over, '>'), (c.min, lo, under, '<')] {
+            if let Some(limit) = limit.filter(|_| excess > 0.0) {
+                out.push(format!(
+                    "{}: {} {} {sign} {}",
+                    c.name,
+                    c.measure.name(),
+                    value_unit(value, &c.unit),
+                    value_unit(limit, &c.unit)
+                ));
+            }
         }
     }
     out
